@@ -1,0 +1,10 @@
+# The `vibrheo` command: argument parsing, config files and output formatting
+# only; every computation lives in the libraries.
+add_executable(vibrheo
+  main.cpp
+  inputs.cpp
+  scenario_command.cpp
+  law_command.cpp)
+target_link_libraries(vibrheo PRIVATE
+  vibrheo::rheology CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  vibrheo_warnings)

@@ -1,0 +1,129 @@
+#include "inputs.hpp"
+
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <toml++/toml.h>
+
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::app {
+
+using rheology::InputError;
+
+const char* to_string(Origin o) {
+  switch (o) {
+    case Origin::flag: return "flag";
+    case Origin::config: return "config";
+    case Origin::embedded_default: return "default";
+  }
+  return "?";
+}
+
+double parse_number(const std::string& field, const std::string& text) {
+  double value = 0.0;
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  if (!text.empty() && *begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc{} || ptr != end || !std::isfinite(value))
+    throw InputError(field, "'" + text + "' is not a number; allowed: a finite decimal number such as 2.5e5");
+  return value;
+}
+
+void InputSet::add_number(CLI::App& app, const std::string& name, const std::string& unit,
+                          const std::string& help, std::optional<double> fallback) {
+  InputField f;
+  f.name = name;
+  f.unit = unit;
+  f.help = help;
+  fields_.push_back(std::move(f));
+  InputField& stored = fields_.back();
+  stored.option = app.add_option("--" + name, stored.flag_text, help + (unit.empty() ? "" : " [" + unit + "]"));
+  number_defaults_[name] = fallback;
+}
+
+void InputSet::add_text(CLI::App& app, const std::string& name, const std::string& help,
+                        std::optional<std::string> fallback) {
+  InputField f;
+  f.name = name;
+  f.help = help;
+  f.is_text = true;
+  fields_.push_back(std::move(f));
+  InputField& stored = fields_.back();
+  stored.option = app.add_option("--" + name, stored.flag_text, help);
+  text_defaults_[name] = std::move(fallback);
+}
+
+InputField& InputSet::find(const std::string& name) {
+  for (auto& f : fields_)
+    if (f.name == name) return f;
+  throw std::logic_error("no input field " + name);
+}
+
+const InputField& InputSet::field(const std::string& name) const {
+  for (const auto& f : fields_)
+    if (f.name == name) return f;
+  throw std::logic_error("no input field " + name);
+}
+
+void InputSet::resolve(const std::string& config_path) {
+  toml::table config;
+  if (!config_path.empty()) {
+    if (!std::filesystem::is_regular_file(config_path))
+      throw InputError("config", "cannot read '" + config_path + "': no such file");
+    try {
+      config = toml::parse_file(config_path);
+    } catch (const toml::parse_error& e) {
+      throw InputError("config", config_path + ":" + std::to_string(e.source().begin.line) + ":" +
+                                     std::to_string(e.source().begin.column) + ": malformed TOML: " +
+                                     std::string(e.description()));
+    } catch (const std::exception& e) {
+      throw InputError("config", "cannot read '" + config_path + "': " + e.what());
+    }
+    for (const auto& [key, node] : config) {
+      const std::string k(key.str());
+      bool known = false;
+      for (const auto& f : fields_) known = known || f.name == k;
+      if (!known) {
+        std::string allowed;
+        for (const auto& f : fields_) allowed += (allowed.empty() ? "" : ", ") + f.name;
+        throw InputError(k, config_path + ":" + std::to_string(node.source().begin.line) +
+                                ": unknown key in config file; allowed keys: " + allowed);
+      }
+    }
+  }
+  for (auto& f : fields_) {
+    const std::string flag = "--" + f.name;
+    if (f.option != nullptr && f.option->count() > 0) {
+      f.origin = Origin::flag;
+      if (f.is_text)
+        f.text_value = f.flag_text;
+      else
+        f.value = parse_number(flag, f.flag_text);
+      continue;
+    }
+    if (const toml::node* node = config.get(f.name)) {
+      f.origin = Origin::config;
+      const std::string where = config_path + ":" + std::to_string(node->source().begin.line);
+      if (f.is_text) {
+        if (!node->is_string()) throw InputError(f.name, where + ": expected a string");
+        f.text_value = node->as_string()->get();
+      } else {
+        if (const auto v = node->value<double>(); v && node->is_number())
+          f.value = *v;
+        else
+          throw InputError(f.name, where + ": expected a number" + (f.unit.empty() ? "" : " in " + f.unit));
+      }
+      continue;
+    }
+    f.origin = Origin::embedded_default;
+    if (f.is_text)
+      f.text_value = text_defaults_[f.name];
+    else
+      f.value = number_defaults_[f.name];
+  }
+}
+
+}  // namespace vibrheo::app

@@ -1,0 +1,48 @@
+// vibrheo: predicts when vibration weakens granular flows.
+// Exit codes: 0 success, 1 failure while running, 2 bad input.
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "commands.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vibrheo: predicts when vibration weakens granular flows (Clark et al., frictional weakening "
+               "of vibrated granular flows)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vibrheo 0.1.0");
+  std::vector<std::unique_ptr<vibrheo::app::Command>> commands;
+  commands.push_back(vibrheo::app::make_scenario_command(app));
+  commands.push_back(vibrheo::app::make_law_command(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    fmt::print(stderr, "run 'vibrheo --help' or 'vibrheo <command> --help' for the options\n");
+    return 2;
+  }
+
+  try {
+    for (auto& c : commands)
+      if (c->selected()) return c->run();
+  } catch (const vibrheo::rheology::InputError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 2;
+}

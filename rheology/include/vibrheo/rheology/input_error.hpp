@@ -1,0 +1,40 @@
+#pragma once
+/// \file input_error.hpp
+/// The one error type for bad user input, and the range checks that raise it.
+///
+/// Every check names the field (as the user typed it: a flag, a config key or a
+/// law-file key), the value it got and the range that is allowed, so that the
+/// command-line tool can print one clear line and exit with code 2.
+
+#include <stdexcept>
+#include <string>
+
+namespace vibrheo::rheology {
+
+/// Bad input: a value outside its allowed range, a malformed or unknown key.
+class InputError : public std::invalid_argument {
+public:
+  InputError(std::string field, const std::string& message);
+  /// The offending field, e.g. "E" or "gates.Gamma_on".
+  const std::string& field() const noexcept { return field_; }
+
+private:
+  std::string field_;
+};
+
+/// Formats a double for messages: shortest round-trip form ("0.25", "7e+10").
+std::string format_number(double value);
+/// Formats a double with 3 significant digits for reports ("4.18e-06").
+std::string format_short(double value);
+
+/// Throws InputError unless `value` is finite and > 0.
+void require_positive(const std::string& field, double value, const std::string& unit = "");
+/// Throws InputError unless `value` is finite and >= 0.
+void require_non_negative(const std::string& field, double value, const std::string& unit = "");
+/// Throws InputError unless `value` is finite and in the interval; each end open or closed.
+void require_in_interval(const std::string& field, double value, double lo, bool lo_closed,
+                         double hi, bool hi_closed);
+/// The restitution coefficient must lie in (0, 1].
+void require_restitution(const std::string& field, double e_n);
+
+}  // namespace vibrheo::rheology

@@ -1,0 +1,25 @@
+#pragma once
+/// \file law_file.hpp
+/// The law file: every parameter of the vibration-weakening law in one JSON
+/// document (format "vibrheo-law", version 1; docs/law-file.md documents each key).
+///
+/// Reading is strict: malformed JSON is reported with its line and column, an
+/// unknown or missing key and a value out of range are reported by their key path
+/// (e.g. "amplitude.by_en[1].beta"), all as InputError.  Writing is atomic.
+
+#include <string>
+
+#include "vibrheo/rheology/vibration_law.hpp"
+
+namespace vibrheo::rheology {
+
+/// The law file's text for these parameters (pretty-printed JSON).
+std::string to_law_json(const VibrationLawParameters& parameters);
+/// Parses and validates a law file's text; `origin` (a path) prefixes error messages.
+VibrationLawParameters parse_law_json(const std::string& text, const std::string& origin = "law file");
+/// Reads and validates a law file.
+VibrationLawParameters read_law_file(const std::string& path);
+/// Writes a law file atomically (a temporary file in the same folder, then rename).
+void write_law_file(const std::string& path, const VibrationLawParameters& parameters);
+
+}  // namespace vibrheo::rheology

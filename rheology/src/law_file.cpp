@@ -1,0 +1,199 @@
+#include "vibrheo/rheology/law_file.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::rheology {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+constexpr const char* format_name = "vibrheo-law";
+constexpr int format_version = 1;
+
+json range_json(const Range& r) { return json::array({r.lo, r.hi}); }
+
+// A strict view of one JSON object: every access names the full key path, and
+// finish() rejects keys nobody asked for.
+class StrictObject {
+public:
+  StrictObject(const json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) throw InputError(path_.empty() ? "law file" : path_, "expected a JSON object");
+  }
+
+  const json& member(const std::string& key) {
+    seen_.push_back(key);
+    const auto it = j_.find(key);
+    if (it == j_.end()) throw InputError(name(key), "missing key");
+    return *it;
+  }
+  bool has(const std::string& key) const { return j_.contains(key); }
+
+  double number(const std::string& key) {
+    const json& v = member(key);
+    if (!v.is_number()) throw InputError(name(key), "expected a number, got " + v.dump());
+    return v.get<double>();
+  }
+  std::string string(const std::string& key) {
+    const json& v = member(key);
+    if (!v.is_string()) throw InputError(name(key), "expected a string, got " + v.dump());
+    return v.get<std::string>();
+  }
+  Range range(const std::string& key) {
+    const json& v = member(key);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      throw InputError(name(key), "expected [low, high] (two numbers), got " + v.dump());
+    return {v[0].get<double>(), v[1].get<double>()};
+  }
+  StrictObject object(const std::string& key) { return StrictObject(member(key), name(key)); }
+
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (std::find(seen_.begin(), seen_.end(), it.key()) == seen_.end())
+        throw InputError(name(it.key()), "unknown key (see docs/law-file.md for the allowed keys)");
+  }
+  std::string name(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+private:
+  const json& j_;
+  std::string path_;
+  std::vector<std::string> seen_;
+};
+
+// Byte offset -> "line L, column C" for parse errors.
+std::string line_and_column(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+}  // namespace
+
+std::string to_law_json(const VibrationLawParameters& P) {
+  json j;
+  j["format"] = format_name;
+  j["version"] = format_version;
+  j["label"] = P.label;
+  j["source"] = P.source;
+  j["mu_s0"] = P.mu_s0;
+  j["weakened_below"] = P.weakened_below;
+  j["gates"] = {{"Gamma_on", P.Gamma_on},
+                {"Gamma_full", P.Gamma_full},
+                {"f_tilde_full", P.f_tilde_full},
+                {"f_tilde_off", P.f_tilde_off}};
+  json by_en = json::array();
+  for (const auto& a : P.anchors)
+    by_en.push_back({{"en", a.e_n}, {"beta", a.beta}, {"A2_over_p_half", a.A2_over_p_half}});
+  j["amplitude"] = {{"p_tilde_ref", P.p_tilde_ref}, {"by_en", by_en}};
+  if (P.rate.form == "power")
+    j["rate"] = {{"form", "power"}, {"b", P.rate.b}, {"a", P.rate.a}};
+  else
+    j["rate"] = {{"form", P.rate.form}, {"mu_2", P.rate.mu_2}, {"I_0", P.rate.I_0}};
+  const auto& e = P.envelope;
+  j["envelope"] = {{"Gamma", range_json(e.Gamma)},     {"f_tilde", range_json(e.f_tilde)},
+                   {"A_tilde", range_json(e.A_tilde)}, {"p_tilde", range_json(e.p_tilde)},
+                   {"en", range_json(e.e_n)},          {"A2_over_p", range_json(e.A2_over_p)},
+                   {"I", range_json(e.I)}};
+  // max_digits10 round trip: nlohmann prints doubles with 17 significant digits where needed.
+  return j.dump(2) + "\n";
+}
+
+VibrationLawParameters parse_law_json(const std::string& text, const std::string& origin) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(origin, "not valid JSON at " + line_and_column(text, e.byte == 0 ? 0 : e.byte - 1) +
+                                 " (" + std::string(e.what()).substr(std::string(e.what()).find(':') + 2) + ")");
+  }
+  try {
+    StrictObject root(j, "");
+    if (root.string("format") != format_name)
+      throw InputError("format", "expected \"" + std::string(format_name) + "\"");
+    if (root.number("version") != format_version)
+      throw InputError("version", "this build reads version " + std::to_string(format_version));
+    VibrationLawParameters P;
+    P.label = root.string("label");
+    P.source = root.string("source");
+    P.mu_s0 = root.number("mu_s0");
+    P.weakened_below = root.number("weakened_below");
+    {
+      StrictObject g = root.object("gates");
+      P.Gamma_on = g.number("Gamma_on");
+      P.Gamma_full = g.number("Gamma_full");
+      P.f_tilde_full = g.number("f_tilde_full");
+      P.f_tilde_off = g.number("f_tilde_off");
+      g.finish();
+    }
+    {
+      StrictObject a = root.object("amplitude");
+      P.p_tilde_ref = a.number("p_tilde_ref");
+      const json& list = a.member("by_en");
+      if (!list.is_array()) throw InputError("amplitude.by_en", "expected a list of {en, beta, A2_over_p_half}");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        StrictObject entry(list[i], "amplitude.by_en[" + std::to_string(i) + "]");
+        P.anchors.push_back({entry.number("en"), entry.number("beta"), entry.number("A2_over_p_half")});
+        entry.finish();
+      }
+      a.finish();
+    }
+    {
+      StrictObject r = root.object("rate");
+      P.rate.form = r.string("form");
+      if (P.rate.form == "power") {
+        P.rate.b = r.number("b");
+        P.rate.a = r.number("a");
+      } else if (P.rate.form == "jfp") {
+        P.rate.mu_2 = r.number("mu_2");
+        P.rate.I_0 = r.number("I_0");
+      } else {
+        throw InputError("rate.form", "got '" + P.rate.form + "'; allowed: \"power\" or \"jfp\"");
+      }
+      r.finish();
+    }
+    {
+      StrictObject e = root.object("envelope");
+      P.envelope.Gamma = e.range("Gamma");
+      P.envelope.f_tilde = e.range("f_tilde");
+      P.envelope.A_tilde = e.range("A_tilde");
+      P.envelope.p_tilde = e.range("p_tilde");
+      P.envelope.e_n = e.range("en");
+      P.envelope.A2_over_p = e.range("A2_over_p");
+      P.envelope.I = e.range("I");
+      e.finish();
+    }
+    root.finish();
+    P.validate();
+    return P;
+  } catch (const InputError& e) {
+    throw InputError(origin + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+}
+
+VibrationLawParameters read_law_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("law", "cannot open law file '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_law_json(text.str(), path);
+}
+
+void write_law_file(const std::string& path, const VibrationLawParameters& parameters) {
+  parameters.validate();
+  write_file_atomically(path, to_law_json(parameters));
+}
+
+}  // namespace vibrheo::rheology

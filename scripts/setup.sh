@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# vibrheo set-up on a fresh Debian 12 machine, as root (or with sudo):
+#   scripts/setup.sh run    install what is missing, build (Release), run the main job on its embedded default
+#   scripts/setup.sh test   install what is missing, build (Release), run the whole test suite through ctest
+# Idempotent: packages already installed are not touched, the build is incremental.
+set -euo pipefail
+
+mode=${1:-}
+case "$mode" in
+  run|test) ;;
+  *) echo "usage: $0 run|test" >&2; exit 2 ;;
+esac
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${VIBRHEO_BUILD_DIR:-$root/build}
+
+# Debian packages the project builds and tests with (docs/dependencies.md says why each is here).
+packages=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libdeal.ii-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
+  libhdf5-openmpi-dev catch2 libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev
+  python3-matplotlib python3-h5py python3-numpy
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON >/dev/null
+cmake --build "$build" --parallel "$jobs"
+
+if [ "$mode" = run ]; then
+  exec "$build/app/vibrheo" scenario
+else
+  exec ctest --test-dir "$build" --output-on-failure --parallel "$jobs"
+fi

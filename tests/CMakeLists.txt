@@ -1,0 +1,2 @@
+add_subdirectory(rheology)
+add_subdirectory(app)

@@ -1,0 +1,8 @@
+# Behaviour of the real `vibrheo` executable: outputs, exit codes, messages.
+add_executable(vibrheo_cli_tests test_cli.cpp)
+target_link_libraries(vibrheo_cli_tests PRIVATE Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+target_compile_definitions(vibrheo_cli_tests PRIVATE
+  VIBRHEO_EXE="$<TARGET_FILE:vibrheo>"
+  VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(vibrheo_cli_tests vibrheo)
+catch_discover_tests(vibrheo_cli_tests TEST_PREFIX "cli: ")

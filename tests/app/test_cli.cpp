@@ -1,0 +1,210 @@
+// The real `vibrheo` executable: outputs, exit codes and error messages.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Sandbox {
+  static inline int count = 0;
+  fs::path dir = fs::temp_directory_path() /
+                 ("vibrheo-cli-test-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
+  Sandbox() { fs::create_directories(dir); }
+  ~Sandbox() { fs::remove_all(dir); }
+  fs::path write(const std::string& name, const std::string& content) const {
+    std::ofstream(dir / name) << content;
+    return dir / name;
+  }
+};
+
+Result run(const std::vector<std::string>& args) {
+  static Sandbox box;
+  std::string cmd = quote(VIBRHEO_EXE);
+  // Appends only: GCC 12 warns falsely (-Wrestrict, PR 105329) on "literal" + std::string&&.
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += quote(a);
+  }
+  const fs::path err = box.dir / "stderr.txt";
+  cmd += " 2>";
+  cmd += quote(err.string());
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[4096];
+  std::size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err);
+  return r;
+}
+
+// A bad input: exit code 2, one message naming the field and what is allowed, no result.
+void expect_bad_input(const std::vector<std::string>& args, const std::string& field, const std::string& allowed) {
+  const Result r = run(args);
+  INFO("stderr: " << r.err);
+  CHECK(r.rc == 2);
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err, Catch::StartsWith("error: ") && Catch::Contains(field) && Catch::Contains(allowed));
+}
+
+}  // namespace
+
+TEST_CASE("scenario --json with the paper's example prints the paper's numbers", "[cli][paper]") {
+  const Result r = run({"scenario", "--A", "1e-3", "--f", "10", "--d", "1e-4", "--E", "70e9", "--p", "0.25e6",
+                        "--rho", "2650", "--en", "0.5", "--json"});
+  REQUIRE(r.rc == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("Gamma").get<double>() == Approx(4e-6).epsilon(0.125));
+  CHECK(j.at("A2_over_p").get<double>() == Approx(3e7).epsilon(0.17));
+  CHECK(j.at("melosh_ratio").get<double>() == Approx(3.0).epsilon(0.17));
+  CHECK(j.at("A_tilde").get<double>() == Approx(10.0));
+  CHECK(j.at("p_tilde").get<double>() == Approx(0.25e6 / 70e9));
+  CHECK(j.at("f_tilde").get<double>() > 0.0);
+  CHECK(j.at("mu_s_ratio").get<double>() > 0.95);
+  CHECK(j.at("weakened").at("melosh").get<bool>());
+  CHECK_FALSE(j.at("weakened").at("dijksman").get<bool>());
+  CHECK_FALSE(j.at("weakened").at("vibrheo").get<bool>());
+  // The same numbers are the embedded default.
+  const auto d = nlohmann::json::parse(run({"scenario", "--json"}).out);
+  CHECK(d.at("Gamma").get<double>() == j.at("Gamma").get<double>());
+  CHECK(d.at("inputs").at("E").at("from") == "default");
+  CHECK(j.at("inputs").at("E").at("from") == "flag");
+}
+
+TEST_CASE("scenario prints a readable table by default", "[cli]") {
+  const Result r = run({"scenario"});
+  REQUIRE(r.rc == 0);
+  CHECK_THAT(r.out, Catch::Contains("Dimensionless groups") && Catch::Contains("Verdicts") &&
+                        Catch::Contains("Melosh (ratio > 1)") && Catch::Contains("WEAKENED") &&
+                        Catch::Contains("vibration: on"));
+  CHECK_THAT(r.err, Catch::Contains("outside the law's validity envelope"));
+}
+
+TEST_CASE("config file: values are read, flags override them, unknown keys are refused", "[cli][config]") {
+  Sandbox box;
+  const auto cfg = box.write("scene.toml",
+                             "# a soft, shallow, strongly shaken layer\n"
+                             "A = 1e-4\nf = 3183.098861837907\nd = 1e-3\nrho = 2500\nE = 1e8\np = 1e3\nen = 0.8\n");
+  auto j = nlohmann::json::parse(run({"scenario", "--config", cfg.string(), "--json"}).out);
+  CHECK(j.at("Gamma").get<double>() == Approx(100.0).epsilon(1e-9));
+  CHECK(j.at("inputs").at("A").at("from") == "config");
+  CHECK(j.at("weakened").at("vibrheo").get<bool>());
+  j = nlohmann::json::parse(run({"scenario", "--config", cfg.string(), "--A", "2e-4", "--json"}).out);
+  CHECK(j.at("A_tilde").get<double>() == Approx(0.2));
+  CHECK(j.at("inputs").at("A").at("from") == "flag");
+
+  expect_bad_input({"scenario", "--config", box.write("typo.toml", "A = 1e-4\nfrequency = 10\n").string()},
+                   "frequency", "unknown key");
+  CHECK_THAT(run({"scenario", "--config", (box.dir / "typo.toml").string()}).err, Catch::Contains("typo.toml:2"));
+  expect_bad_input({"scenario", "--config", box.write("bad.toml", "A = [1,\n").string()}, "config", "malformed TOML");
+  expect_bad_input({"scenario", "--config", box.write("str.toml", "E = \"hard\"\n").string()}, "E",
+                   "expected a number");
+  expect_bad_input({"scenario", "--config", box.write("neg.toml", "E = -7e10\n").string()}, "E", "> 0");
+  expect_bad_input({"scenario", "--config", (box.dir / "missing.toml").string()}, "config", "cannot read");
+}
+
+TEST_CASE("each bad input gets one clear message and exit code 2", "[cli][errors]") {
+  expect_bad_input({"scenario", "--E", "-70e9"}, "E", "allowed: a finite number > 0 Pa");
+  expect_bad_input({"scenario", "--E", "0"}, "E", "> 0");
+  expect_bad_input({"scenario", "--d", "0"}, "d", "> 0");
+  expect_bad_input({"scenario", "--d", "-1e-4"}, "d", "> 0");
+  expect_bad_input({"scenario", "--rho", "-2650"}, "rho", "> 0");
+  expect_bad_input({"scenario", "--rho", "0"}, "rho", "> 0");
+  expect_bad_input({"scenario", "--p", "-1"}, "p", "> 0");
+  expect_bad_input({"scenario", "--p", "0"}, "p", "> 0");
+  expect_bad_input({"scenario", "--en", "0"}, "en", "(0, 1]");
+  expect_bad_input({"scenario", "--en", "1.2"}, "en", "(0, 1]");
+  expect_bad_input({"scenario", "--en", "-0.5"}, "en", "(0, 1]");
+  expect_bad_input({"scenario", "--E", "abc"}, "--E", "not a number");
+  expect_bad_input({"scenario", "--p", "2.5e5Pa"}, "--p", "not a number");
+  expect_bad_input({"scenario", "--A", "nan"}, "--A", "not a number");
+  expect_bad_input({"scenario", "--gamma-dot", "1", "--I", "1e-3"}, "gamma-dot", "not both");
+  expect_bad_input({"scenario", "--depth", "0:10"}, "depth", "FROM:TO:STEP");
+  expect_bad_input({"scenario", "--depth", "0:10:1"}, "rho-bulk", "required with --depth");
+  expect_bad_input({"scenario", "--depth", "0:10:-1", "--rho-bulk", "1800"}, "depth", "> 0");
+  expect_bad_input({"scenario", "--frequency", "10"}, "--frequency", "not expected");
+  expect_bad_input({"scenario", "--law", "/nonexistent/law.json"}, "law", "cannot open");
+}
+
+TEST_CASE("depth profile as CSV and JSON", "[cli][depth]") {
+  const Result csv = run({"scenario", "--A", "1e-4", "--f", "100", "--d", "1e-3", "--E", "1e9", "--p", "100",
+                          "--en", "0.8", "--depth", "0:10:0.5", "--rho-bulk", "1800", "--csv"});
+  REQUIRE(csv.rc == 0);
+  std::istringstream lines(csv.out);
+  std::string line;
+  std::getline(lines, line);
+  CHECK_THAT(line, Catch::StartsWith("z_m,p_Pa,p_tilde,Gamma"));
+  int rows = 0;
+  double last_p = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    last_p = std::stod(line.substr(line.find(',') + 1));
+  }
+  CHECK(rows == 21);
+  CHECK(last_p == Approx(100.0 + 1800 * 9.80665 * 10));
+  const Result js = run({"scenario", "--A", "1e-4", "--f", "100", "--d", "1e-3", "--E", "1e9", "--p", "100",
+                         "--en", "0.8", "--depth", "0:10:0.5", "--rho-bulk", "1800", "--json"});
+  const auto j = nlohmann::json::parse(js.out);
+  CHECK(j.at("rows").size() == 21);
+  CHECK(j.at("weakened_depths").at("dijksman").at(0).at(0).get<double>() == 0.0);
+}
+
+TEST_CASE("law file: export, edit, use; a corrupt one is refused", "[cli][law_file]") {
+  Sandbox box;
+  const auto file = (box.dir / "law.json").string();
+  REQUIRE(run({"law", "--out", file}).rc == 0);
+  auto with_default = nlohmann::json::parse(run({"scenario", "--A", "3e-5", "--json"}).out);
+  auto with_file = nlohmann::json::parse(run({"scenario", "--A", "3e-5", "--law", file, "--json"}).out);
+  CHECK(with_file.at("mu_s_ratio") == with_default.at("mu_s_ratio"));
+  CHECK(with_file.at("law").at("file") == file);
+  // Halve the threshold for weakening verdicts, and see the verdict move.
+  auto law = nlohmann::json::parse(slurp(file));
+  law["weakened_below"] = 1.0 - 1e-12;
+  const auto edited = box.write("edited.json", law.dump(2));
+  const std::vector<std::string> strong = {"scenario", "--A", "1e-4", "--f", "400", "--d", "1e-3", "--E", "1e8",
+                                           "--p",      "1e4", "--en", "0.8", "--json"};
+  auto args = strong;
+  const double w = nlohmann::json::parse(run(args).out).at("mu_s_ratio").get<double>();
+  REQUIRE(w < 1.0 - 1e-9);
+  args.insert(args.end(), {"--law", edited.string()});
+  CHECK(nlohmann::json::parse(run(args).out).at("weakened").at("vibrheo").get<bool>());
+
+  const auto corrupt = box.write("corrupt.json", slurp(file).substr(0, 200));
+  expect_bad_input({"scenario", "--law", corrupt.string()}, "corrupt.json", "not valid JSON at line");
+  expect_bad_input({"law", "--law", box.write("unknown.json", [&] {
+                      auto l = nlohmann::json::parse(slurp(file));
+                      l["gates"]["Gamma_onset"] = 0.2;
+                      return l.dump();
+                    }()).string()},
+                   "gates.Gamma_onset", "unknown key");
+}

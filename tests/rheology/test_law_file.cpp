@@ -1,0 +1,108 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
+
+using namespace vibrheo::rheology;
+namespace fs = std::filesystem;
+
+namespace {
+
+void require_same(const VibrationLawParameters& a, const VibrationLawParameters& b) {
+  CHECK(a.label == b.label);
+  CHECK(a.source == b.source);
+  CHECK(a.mu_s0 == b.mu_s0);
+  CHECK(a.Gamma_on == b.Gamma_on);
+  CHECK(a.Gamma_full == b.Gamma_full);
+  CHECK(a.f_tilde_full == b.f_tilde_full);
+  CHECK(a.f_tilde_off == b.f_tilde_off);
+  CHECK(a.p_tilde_ref == b.p_tilde_ref);
+  CHECK(a.weakened_below == b.weakened_below);
+  REQUIRE(a.anchors.size() == b.anchors.size());
+  for (std::size_t i = 0; i < a.anchors.size(); ++i) {
+    CHECK(a.anchors[i].e_n == b.anchors[i].e_n);
+    CHECK(a.anchors[i].beta == b.anchors[i].beta);
+    CHECK(a.anchors[i].A2_over_p_half == b.anchors[i].A2_over_p_half);
+  }
+  CHECK(a.rate.form == b.rate.form);
+  CHECK(a.rate.b == b.rate.b);
+  CHECK(a.rate.a == b.rate.a);
+  CHECK(a.rate.mu_2 == b.rate.mu_2);
+  CHECK(a.rate.I_0 == b.rate.I_0);
+  for (auto r : {&ValidityEnvelope::Gamma, &ValidityEnvelope::f_tilde, &ValidityEnvelope::A_tilde,
+                 &ValidityEnvelope::p_tilde, &ValidityEnvelope::e_n, &ValidityEnvelope::A2_over_p,
+                 &ValidityEnvelope::I}) {
+    CHECK((a.envelope.*r).lo == (b.envelope.*r).lo);
+    CHECK((a.envelope.*r).hi == (b.envelope.*r).hi);
+  }
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("vibrheo-law-test-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  REQUIRE(pos != std::string::npos);
+  return text.replace(pos, from.size(), to);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_law_json(text, "law.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("law file round trip is exact", "[law_file]") {
+  auto P = VibrationLawParameters::paper_figures();
+  require_same(parse_law_json(to_law_json(P)), P);
+  // Awkward values survive bit for bit, and the JFP form too.
+  P.mu_s0 = 0.1 + 1e-17 * 3;
+  P.anchors[1].beta = 1.0 / 3.0;
+  P.anchors[0].A2_over_p_half = 123.456789012345678;
+  P.rate = RatePart{"jfp", 0.0, 1.0, 0.5, 0.279};
+  require_same(parse_law_json(to_law_json(P)), P);
+
+  TempDir dir;
+  const auto file = (dir.path / "law.json").string();
+  write_law_file(file, P);
+  require_same(read_law_file(file), P);
+  // No temporary file is left behind.
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path)) ++n;
+  CHECK(n == 1);
+}
+
+TEST_CASE("bad law files are refused with the key or the line", "[law_file][errors]") {
+  const std::string good = to_law_json(VibrationLawParameters::paper_figures());
+  CHECK(error_of(good).empty());
+  // Malformed JSON: line and column.
+  const std::string broken = replaced(good, "\"mu_s0\": 0.12,", "\"mu_s0\": 0.12,,");
+  CHECK_THAT(error_of(broken), Catch::Contains("not valid JSON at line 6"));
+  CHECK_THAT(error_of(""), Catch::Contains("not valid JSON"));
+  // Unknown key, missing key, wrong type, out of range: the key path.
+  CHECK_THAT(error_of(replaced(good, "\"gates\": {", "\"gates\": {\n    \"Gamma_of\": 1,")),
+             Catch::Contains("gates.Gamma_of: unknown key"));
+  CHECK_THAT(error_of(replaced(good, "\"mu_s0\": 0.12,", "")), Catch::Contains("mu_s0: missing key"));
+  CHECK_THAT(error_of(replaced(good, "\"mu_s0\": 0.12", "\"mu_s0\": \"0.12\"")),
+             Catch::Contains("mu_s0: expected a number"));
+  CHECK_THAT(error_of(replaced(good, "\"beta\": 0.92", "\"beta\": -0.92")),
+             Catch::Contains("amplitude.by_en[1].beta: got -0.92; allowed: (0, 5]"));
+  CHECK_THAT(error_of(replaced(good, "\"format\": \"vibrheo-law\"", "\"format\": \"other\"")),
+             Catch::Contains("format"));
+  CHECK_THAT(error_of(replaced(good, "\"version\": 1", "\"version\": 7")), Catch::Contains("version"));
+  CHECK_THAT(error_of("[1, 2]"), Catch::Contains("expected a JSON object"));
+  // Every message starts with the file's name.
+  CHECK_THAT(error_of(replaced(good, "\"mu_s0\": 0.12,", "")), Catch::StartsWith("law.json: "));
+  CHECK_THROWS_AS(read_law_file("/nonexistent/law.json"), InputError);
+}
