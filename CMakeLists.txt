@@ -22,6 +22,7 @@ include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(rheology)
+add_subdirectory(dem)
 add_subdirectory(app)
 
 if(BUILD_TESTING)

@@ -1,2 +1,3 @@
 add_subdirectory(rheology)
+add_subdirectory(dem)
 add_subdirectory(app)

@@ -1,0 +1,83 @@
+#pragma once
+/// \file contact_model.hpp
+/// Grain-grain contact models, composed from a normal, a damping and a tangential
+/// part chosen by name (LAMMPS GRANULAR style; each part lives in its own file
+/// under dem/src/contact/).  The composition is resolved once, here, into a
+/// compiled kernel: no per-contact dispatch.
+///
+///   normal:     "linear" (k_n = E d_mean)  | "hertz" (Y* = E / (2 (1 - nu^2)))
+///   damping:    "mean_pair" (gamma_n fixed for the mean pair, as LAMMPS gran/hooke)
+///             | "per_pair"  (exact e_n for every pair)
+///   tangential: "none" | "cundall_strack" (spring-slider with history, Coulomb limit mu_g)
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vibrheo/dem/neighbor_list.hpp"
+#include "vibrheo/dem/particles.hpp"
+
+namespace vibrheo::dem {
+
+struct ContactModelSpec {
+  std::string normal = "linear";
+  std::string damping = "mean_pair";
+  std::string tangential = "none";
+  double E = 0.0;            ///< grain modulus (linear: k_n = E d_mean)
+  double e_n = 0.5;          ///< normal restitution coefficient, (0, 1]
+  double d_mean = 1.0;       ///< mean grain diameter
+  double m_mean = 0.0;       ///< mass of a grain of diameter d_mean (mean pair: m_eff = m_mean / 2)
+  double poisson = 0.0;      ///< Hertz only
+  double mu_g = 0.0;         ///< Coulomb friction coefficient (cundall_strack)
+  double kt_over_kn = 2.0 / 7.0;      ///< tangential / normal stiffness (cundall_strack)
+  double eta_t_over_eta_n = 0.5;      ///< tangential / normal damping (cundall_strack)
+  bool limit_damping = false;         ///< clip the normal force at 0 (no attraction before separation)
+
+  /// Throws std::invalid_argument naming the field ("contact.normal", "contact.e_n", ...).
+  void validate() const;
+};
+
+/// Per-call counts from the force computation.
+struct ContactStats {
+  std::size_t contacts = 0;             ///< pairs in contact
+  std::size_t free_free_contacts = 0;   ///< of which both grains are free
+  double max_overlap = 0.0;             ///< largest delta
+  std::size_t max_overlap_particle = 0; ///< i of that pair
+};
+
+/// Collision time and stable step for the stiffest and lightest pair.
+struct TimeScales {
+  double collision_time = 0.0;
+  double stability_limit = 0.0;
+};
+
+class ContactModel {
+public:
+  virtual ~ContactModel() = default;
+  /// e.g. "linear + mean_pair + none".
+  virtual std::string description() const = 0;
+  virtual bool needs_rotation() const = 0;
+  /// Doubles of per-pair history (0 or 3).
+  virtual int history_width() const = 0;
+  /// Zeroes forces (and torques) and accumulates every contact in the list.
+  virtual void compute(ParticleSystem& p, NeighborList& list, const PeriodicBox& box, double dt,
+                       ContactStats& stats) const = 0;
+  /// Collision time of the lightest pair (m_eff_min, R_star_min) at impact speed v_ref (Hertz only).
+  virtual TimeScales time_scales(double m_eff_min, double R_star_min, double v_ref) const = 0;
+  /// The per-mass gamma_n of the mean pair (mean_pair damping), 0 otherwise.
+  virtual double mean_pair_gamma_n() const = 0;
+  /// k_n (linear) or Y* (Hertz).
+  virtual double stiffness_parameter() const = 0;
+};
+
+/// Builds the compiled kernel for the named parts; throws std::invalid_argument for unknown names
+/// or an impossible composition (e.g. mean_pair damping with Hertz).
+std::unique_ptr<ContactModel> make_contact_model(const ContactModelSpec& spec);
+
+/// The names accepted for each part.
+std::vector<std::string> normal_model_names();
+std::vector<std::string> damping_model_names();
+std::vector<std::string> tangential_model_names();
+
+}  // namespace vibrheo::dem

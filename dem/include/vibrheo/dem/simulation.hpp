@@ -1,0 +1,93 @@
+#pragma once
+/// \file simulation.hpp
+/// The DEM engine: free spheres and rigid walls in a box periodic in x and y,
+/// a contact model, a Verlet list, velocity-Verlet time integration.
+///
+/// A rigid wall is a group of particles that moves as one body: horizontally at a
+/// prescribed velocity, and vertically either prescribed (Z = Z0 + A sin(omega t))
+/// or integrated under the contact force plus an external force (a load).
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vibrheo/dem/contact_model.hpp"
+#include "vibrheo/dem/neighbor_list.hpp"
+#include "vibrheo/dem/particles.hpp"
+
+namespace vibrheo::dem {
+
+struct RigidWall {
+  std::string name;
+  std::size_t first = 0, count = 0;        ///< its particles: [first, first + count)
+  std::vector<double> ox, oy, oz;          ///< particle offsets from the wall's origin
+  double X = 0.0, Y = 0.0, Z = 0.0;        ///< origin
+  double VX = 0.0, VY = 0.0, VZ = 0.0;     ///< velocity (VX, VY prescribed)
+  double mass = 0.0;                       ///< body mass (integrated z motion)
+  bool free_z = false;                     ///< integrate Z; otherwise prescribed
+  double external_fz = 0.0;                ///< applied force in z (free_z), e.g. -F_p
+  double Z0 = 0.0, amplitude = 0.0, omega = 0.0;  ///< prescribed Z = Z0 + amplitude sin(omega t)
+  double Fx = 0.0, Fy = 0.0, Fz = 0.0;     ///< contact force on the wall after the last step
+};
+
+struct SimulationOptions {
+  double dt = 0.0;
+  double skin = 0.3;
+  std::array<double, 3> gravity{0.0, 0.0, 0.0};
+  double drag = 0.0;  ///< viscous drag rate on free particles, F = -drag m v (preparation only)
+};
+
+class Simulation {
+public:
+  /// Wall particles must already be in `particles` (body index = wall index) and listed in `walls`.
+  Simulation(PeriodicBox box, ParticleSystem particles, std::vector<RigidWall> walls,
+             std::unique_ptr<ContactModel> model, SimulationOptions options);
+
+  /// One velocity-Verlet step.
+  void step();
+  /// n steps.
+  void run(std::int64_t n);
+
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double dt() const { return options_.dt; }
+  void set_dt(double dt) { options_.dt = dt; }
+  void set_drag(double drag) { options_.drag = drag; }
+  void set_time(double t, std::int64_t steps);
+
+  const PeriodicBox& box() const { return box_; }
+  ParticleSystem& particles() { return particles_; }
+  const ParticleSystem& particles() const { return particles_; }
+  std::vector<RigidWall>& walls() { return walls_; }
+  const std::vector<RigidWall>& walls() const { return walls_; }
+  const ContactModel& model() const { return *model_; }
+  const ContactStats& contact_stats() const { return stats_; }
+  NeighborList& neighbor_list() { return list_; }
+  const NeighborList& neighbor_list() const { return list_; }
+
+  /// Translational + rotational kinetic energy of the free particles.
+  double kinetic_energy() const;
+  /// Re-places wall particles from their walls' state (after changing a wall by hand)
+  /// and recomputes forces so that the next step starts consistently.
+  void refresh();
+
+private:
+  void place_walls();
+  void compute_forces();
+  void maybe_rebuild();
+
+  PeriodicBox box_;
+  ParticleSystem particles_;
+  std::vector<RigidWall> walls_;
+  std::unique_ptr<ContactModel> model_;
+  SimulationOptions options_;
+  NeighborList list_;
+  ContactStats stats_;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  std::vector<double> saved_vx_, saved_vy_, saved_vz_;
+};
+
+}  // namespace vibrheo::dem

@@ -1,0 +1,224 @@
+// The engine: neighbour-list forces against a brute-force sum, conservation laws, determinism.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "vibrheo/dem/contact_model.hpp"
+#include "vibrheo/dem/contact_parameters.hpp"
+#include "vibrheo/dem/simulation.hpp"
+
+using namespace vibrheo::dem;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+double sphere_mass(double d) { return pi / 6.0 * d * d * d; }
+
+ContactModelSpec linear(double e_n) {
+  ContactModelSpec s;
+  s.E = 1e3;
+  s.e_n = e_n;
+  s.m_mean = sphere_mass(1.0);
+  return s;
+}
+
+// Random polydisperse grains in [0, L)^2 x [z0, z0 + H), overlapping (a dense random gas).
+ParticleSystem random_grains(std::size_t n, double L, double z0, double H, std::uint64_t seed, double v_scale) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ParticleSystem p;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = 0.8 + 0.4 * u(rng);
+    const auto k = p.add(L * u(rng), L * u(rng), z0 + H * u(rng), 0.5 * d, sphere_mass(d), -1);
+    p.vx[k] = v_scale * (u(rng) - 0.5);
+    p.vy[k] = v_scale * (u(rng) - 0.5);
+    p.vz[k] = v_scale * (u(rng) - 0.5);
+  }
+  return p;
+}
+
+// The same, but placed without overlaps (random sequential addition).
+ParticleSystem random_gas(std::size_t n, double L, double z0, double H, std::uint64_t seed, double v_scale) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const PeriodicBox box{L, L};
+  ParticleSystem p;
+  while (p.size() < n) {
+    const double d = 0.8 + 0.4 * u(rng);
+    const double x = L * u(rng), y = L * u(rng), z = z0 + 0.5 * d + (H - d) * u(rng);
+    bool free = true;
+    for (std::size_t j = 0; j < p.size() && free; ++j) {
+      const double dx = box.wrap_dx(x - p.x[j]), dy = box.wrap_dy(y - p.y[j]), dz = z - p.z[j];
+      free = dx * dx + dy * dy + dz * dz > std::pow(0.5 * d + p.radius[j], 2);
+    }
+    if (!free) continue;
+    const auto k = p.add(x, y, z, 0.5 * d, sphere_mass(d), -1);
+    p.vx[k] = v_scale * (u(rng) - 0.5);
+    p.vy[k] = v_scale * (u(rng) - 0.5);
+    p.vz[k] = v_scale * (u(rng) - 0.5);
+  }
+  return p;
+}
+
+// A fixed flat wall of grains on a square lattice at height z.
+void add_wall(ParticleSystem& p, std::vector<RigidWall>& walls, double L, double z, double spacing) {
+  RigidWall w;
+  w.name = "wall" + std::to_string(walls.size());
+  w.first = p.size();
+  const int m = static_cast<int>(L / spacing);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) {
+      p.add((a + 0.5) * L / m, (b + 0.5) * L / m, z, 0.5, sphere_mass(1.0), static_cast<std::int32_t>(walls.size()));
+      w.ox.push_back((a + 0.5) * L / m);
+      w.oy.push_back((b + 0.5) * L / m);
+      w.oz.push_back(0.0);
+    }
+  w.count = p.size() - w.first;
+  w.Z = z;
+  w.Z0 = z;
+  walls.push_back(w);
+  w.X = 0.0;
+}
+
+// Linear spring-dashpot forces by brute force over all pairs and their periodic images.
+void brute_force(const ParticleSystem& p, const PeriodicBox& box, double k_n, double gamma_n, std::vector<double>& f) {
+  const std::size_t n = p.size();
+  f.assign(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (p.body[i] >= 0 && p.body[j] >= 0) continue;
+      for (int ix = -1; ix <= 1; ++ix)
+        for (int iy = -1; iy <= 1; ++iy) {
+          const double dx = p.x[i] - p.x[j] + ix * box.Lx, dy = p.y[i] - p.y[j] + iy * box.Ly, dz = p.z[i] - p.z[j];
+          const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const double rs = p.radius[i] + p.radius[j];
+          if (r >= rs) continue;
+          const double nx = dx / r, ny = dy / r, nz = dz / r;
+          const double m_eff = 1.0 / (p.contact_inv_mass[i] + p.contact_inv_mass[j]);
+          const double vn = (p.vx[i] - p.vx[j]) * nx + (p.vy[i] - p.vy[j]) * ny + (p.vz[i] - p.vz[j]) * nz;
+          const double fn = k_n * (rs - r) - m_eff * gamma_n * vn;
+          f[3 * i] += fn * nx, f[3 * i + 1] += fn * ny, f[3 * i + 2] += fn * nz;
+          f[3 * j] -= fn * nx, f[3 * j + 1] -= fn * ny, f[3 * j + 2] -= fn * nz;
+        }
+    }
+}
+
+double potential_energy(const ParticleSystem& p, const PeriodicBox& box, double k_n) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      if (p.body[i] >= 0 && p.body[j] >= 0) continue;
+      const double dx = box.wrap_dx(p.x[i] - p.x[j]), dy = box.wrap_dy(p.y[i] - p.y[j]), dz = p.z[i] - p.z[j];
+      const double delta = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (delta > 0.0) e += 0.5 * k_n * delta * delta;
+    }
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("neighbour-list forces equal a brute-force sum over periodic images", "[engine][neighbors]") {
+  const double L = 6.0;
+  ParticleSystem p = random_grains(300, L, 1.0, 5.0, 11, 0.2);
+  std::vector<RigidWall> walls;
+  add_wall(p, walls, L, 0.6, 0.8);
+  const PeriodicBox box{L, L};
+  auto spec = linear(0.5);
+  auto model = make_contact_model(spec);
+  const double gamma_n = model->mean_pair_gamma_n();
+  SimulationOptions opt;
+  opt.dt = 1e-3;
+  opt.skin = 0.3;
+  Simulation sim(box, std::move(p), std::move(walls), std::move(model), opt);
+  std::vector<double> f;
+  for (int round = 0; round < 3; ++round) {
+    // Before the step the kernel saw the current velocities (the predictor acts inside step()).
+    brute_force(sim.particles(), box, 1e3, gamma_n, f);
+    const auto& q = sim.particles();
+    std::size_t touching = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double scale = 1.0 + std::abs(f[3 * i]) + std::abs(f[3 * i + 1]) + std::abs(f[3 * i + 2]);
+      CHECK(std::abs(q.fx[i] - f[3 * i]) < 1e-12 * scale);
+      CHECK(std::abs(q.fy[i] - f[3 * i + 1]) < 1e-12 * scale);
+      CHECK(std::abs(q.fz[i] - f[3 * i + 2]) < 1e-12 * scale);
+      touching += (f[3 * i] != 0.0);
+    }
+    CHECK(touching > 100);  // a dense gas: many contacts, across the periodic boundaries too
+    // Move on without rebuilding (small steps inside the skin), then compare again.
+    sim.run(20);
+    sim.refresh();  // forces at the current velocities, with the list as the engine keeps it
+  }
+}
+
+TEST_CASE("e_n = 1: energy is conserved in a dense gas between fixed walls", "[engine][conservation]") {
+  // About 30 % solid fraction. Energy = kinetic + elastic; the walls are fixed (they do no work).
+  // Velocity Verlet makes an O((omega dt)^2) energy error at each contact onset and release, of random sign:
+  // at the production step t_c/100 this gas random-walks by ~5e-5 over 1e5 steps (measured, docs/dem.md);
+  // at t_c/400 the drift over 1e5 steps is below 1e-5 (measured ~2e-6), which this test asserts.
+  const double L = 6.0;
+  for (std::uint64_t seed : {5u, 6u}) {
+    ParticleSystem p = random_gas(100, L, 1.0, 5.0, seed, 1.0);
+    std::vector<RigidWall> walls;
+    add_wall(p, walls, L, 0.5, 0.7);
+    add_wall(p, walls, L, 6.5, 0.7);
+    const PeriodicBox box{L, L};
+    auto model = make_contact_model(linear(1.0));
+    SimulationOptions opt;
+    opt.dt = model->time_scales(sphere_mass(0.8) / 2, 0.2, 1.0).collision_time / 400;
+    Simulation sim(box, std::move(p), std::move(walls), std::move(model), opt);
+    auto energy = [&] { return sim.kinetic_energy() + potential_energy(sim.particles(), box, 1e3); };
+    // Means over the first and the last 10^4 steps (sampled every 10), 8e4 steps apart.
+    auto window_mean = [&] {
+      double e = 0.0;
+      for (int s = 0; s < 1000; ++s) {
+        sim.run(10);
+        e += energy();
+      }
+      return e / 1000;
+    };
+    const double e0 = window_mean();
+    sim.run(80000);
+    const double e1 = window_mean();
+    INFO("seed " << seed << ": E0 = " << e0 << " E1 = " << e1 << ", relative drift " << std::abs(e1 - e0) / e0);
+    CHECK(std::abs(e1 - e0) / e0 < 1e-5);
+    CHECK(sim.kinetic_energy() > 0.9 * e0);  // still a gas: the test measured something
+  }
+}
+
+TEST_CASE("without walls, momentum is conserved to round-off", "[engine][conservation]") {
+  const double L = 5.0;
+  const PeriodicBox box{L, L};
+  ParticleSystem p = random_grains(250, L, 0.0, 5.0, 3, 0.5);
+  auto momentum = [](const ParticleSystem& q) {
+    std::array<double, 3> m{0, 0, 0};
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      m[0] += q.mass[i] * q.vx[i];
+      m[1] += q.mass[i] * q.vy[i];
+      m[2] += q.mass[i] * q.vz[i];
+    }
+    return m;
+  };
+  const auto m0 = momentum(p);
+  SimulationOptions opt;
+  opt.dt = 2e-4;
+  Simulation sim(box, std::move(p), {}, make_contact_model(linear(0.5)), opt);
+  sim.run(5000);
+  const auto m1 = momentum(sim.particles());
+  double scale = 0.0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) scale += sim.particles().mass[i] * 0.5;
+  for (int a = 0; a < 3; ++a) CHECK(std::abs(m1[a] - m0[a]) < 1e-12 * scale);
+  CHECK(sim.neighbor_list().builds() > 1);  // the test crossed rebuilds
+}
+
+TEST_CASE("same inputs give bit-identical trajectories", "[engine][determinism]") {
+  auto trajectory = [] {
+    const PeriodicBox box{5.0, 5.0};
+    SimulationOptions opt;
+    opt.dt = 2e-4;
+    Simulation sim(box, random_grains(200, 5.0, 0.0, 5.0, 9, 0.5), {}, make_contact_model(linear(0.3)), opt);
+    sim.run(2000);
+    return sim.particles().x;
+  };
+  CHECK(trajectory() == trajectory());
+}
