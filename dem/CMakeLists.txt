@@ -4,7 +4,8 @@ add_library(vibrheo_dem
   src/contact_parameters.cpp
   src/neighbor_list.cpp
   src/particles.cpp
-  src/simulation.cpp)
+  src/simulation.cpp
+  src/statistics.cpp)
 add_library(vibrheo::dem ALIAS vibrheo_dem)
 target_include_directories(vibrheo_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -216,7 +216,7 @@ MeanEstimate block_bootstrap_mean(std::span<const double> x, std::uint64_t seed,
 
   std::size_t L = block_length;
   if (L == 0) {
-    const double from_tau = std::ceil(2.0 * e.tau_int);
+    const double from_tau = std::ceil(4.0 * e.tau_int);  // 2 tau left the error ~13 % low (coverage 0.90)
     const double from_n = std::round(std::cbrt(static_cast<double>(n)));
     L = static_cast<std::size_t>(std::max({1.0, from_tau, from_n}));
     L = std::min(L, n / 4);  // n >= 8, so n/4 >= 2

@@ -127,8 +127,8 @@ TEST_CASE("AR(1), phi = 0.9: tau_int = 19 and the block bootstrap sees it", "[st
   const auto e = st::block_bootstrap_mean(x, 99);
   const double se_theory = std::sqrt(tau_theory * var / static_cast<double>(n));
   CHECK(e.standard_error == Approx(se_theory).epsilon(0.20));
-  // L = max(ceil(2 tau) ~ 38, round(200000^(1/3)) = 58).
-  CHECK(e.block_length == 58);
+  // L = max(ceil(4 tau), round(200000^(1/3)) = 58) = ceil(4 * 18.79) = 76.
+  CHECK(e.block_length == static_cast<std::size_t>(std::ceil(4.0 * tau)));
 
   // The naive iid standard error misses the correlation by ~sqrt(tau) ~ 4.4.
   const double naive = sample_sd(x) / std::sqrt(static_cast<double>(n));
@@ -145,10 +145,9 @@ TEST_CASE("mean +- 1.96 stderr covers the true mean ~95% of the time (AR(1), phi
     const auto e = st::block_bootstrap_mean(x, 5000 + s, 500);
     if (std::abs(e.mean - 0.0) <= 1.96 * e.standard_error) ++covered;
   }
-  // Expected coverage with the automatic block length (L ~ 18 for tau = 9) is
-  // ~0.90, not 0.95: the moving-block variance is biased low by
-  // sum_k |k| rho_k / (L tau) ~ 25% here (Kuensch 1989), i.e. stderr ~ 0.87 of
-  // the truth (measured over 2000 series: coverage 0.90, stderr ratio 0.874).
+  // Expected coverage with the automatic block length (L = ceil(4 tau) ~ 36 for tau = 9) is
+  // ~0.92, not 0.95: the moving-block variance is biased low by sum_k |k| rho_k / (L tau)
+  // (Kuensch 1989); with L = 2 tau it was ~0.90 (measured over 2000 series), hence 4 tau.
   const double coverage = static_cast<double>(covered) / static_cast<double>(n_series);
   INFO("coverage = " << coverage);
   CHECK(coverage >= 0.88);

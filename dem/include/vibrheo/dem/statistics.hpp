@@ -88,7 +88,7 @@ struct MeanEstimate {
 /// denominator) of the n_resamples resampled means.
 ///
 /// block_length = 0 picks L automatically:
-///     L = min(max(1, ceil(2 tau_int), round(n^(1/3))), floor(n/4)),
+///     L = min(max(1, ceil(4 tau_int), round(n^(1/3))), floor(n/4)),
 /// blocks long compared with the correlation time, and never shorter than the
 /// n^(1/3) growth that is optimal for variance estimation (Hall, Horowitz &
 /// Jing 1995).  A given block_length must lie in [1, n]; n_resamples >= 2.
