@@ -24,6 +24,7 @@ include(cmake/Dependencies.cmake)
 add_subdirectory(rheology)
 add_subdirectory(dem)
 add_subdirectory(app)
+add_subdirectory(bench)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -356,7 +356,7 @@ void Object::set_attribute(const std::string& name, const std::string& value) {
 void Object::set_attribute(const std::string& name, const std::vector<double>& values) {
   const QuietErrors quiet;
   const hsize_t dims[1] = {values.size()};
-  write_attribute(id_.get(), name, H5T_IEEE_F32LE, H5T_NATIVE_DOUBLE, dims, values.data(),
+  write_attribute(id_.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, values.data(),
                   attribute_where(*this, name));
 }
 
@@ -448,7 +448,7 @@ std::vector<std::string> Group::children() const {
 void Group::write(const std::string& name, std::span<const double> values) {
   const QuietErrors quiet;
   const hsize_t dims[1] = {values.size()};
-  write_dataset(id_.get(), name, H5T_IEEE_F32LE, H5T_NATIVE_DOUBLE, dims, values.data(),
+  write_dataset(id_.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, values.data(),
                 file_path_ + ": " + join(path_, name));
 }
 

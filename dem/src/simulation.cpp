@@ -126,8 +126,9 @@ void Simulation::step() {
       wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;
       wall.Z += dt * wall.VZ;
     } else if (wall.amplitude != 0.0) {
-      wall.Z = wall.Z0 + wall.amplitude * std::sin(wall.omega * t_new);
-      wall.VZ = wall.amplitude * wall.omega * std::cos(wall.omega * t_new);
+      const double phase = wall.omega * (t_new - wall.t0);
+      wall.Z = wall.Z0 + wall.amplitude * std::sin(phase);
+      wall.VZ = wall.amplitude * wall.omega * std::cos(phase);
     }
   }
   place_walls();

@@ -28,7 +28,7 @@ struct RigidWall {
   double mass = 0.0;                       ///< body mass (integrated z motion)
   bool free_z = false;                     ///< integrate Z; otherwise prescribed
   double external_fz = 0.0;                ///< applied force in z (free_z), e.g. -F_p
-  double Z0 = 0.0, amplitude = 0.0, omega = 0.0;  ///< prescribed Z = Z0 + amplitude sin(omega t)
+  double Z0 = 0.0, amplitude = 0.0, omega = 0.0, t0 = 0.0;  ///< prescribed Z = Z0 + amplitude sin(omega (t - t0))
   double Fx = 0.0, Fy = 0.0, Fz = 0.0;     ///< contact force on the wall after the last step
 };
 

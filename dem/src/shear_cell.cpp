@@ -1,0 +1,448 @@
+#include "vibrheo/dem/shear_cell.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "vibrheo/dem/contact_parameters.hpp"
+#include "vibrheo/dem/statistics.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
+
+namespace vibrheo::dem {
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+double sphere_mass(double d) { return pi / 6.0 * d * d * d; }  // rho = 1
+
+[[noreturn]] void bad(const std::string& field, const std::string& message) {
+  throw std::invalid_argument(field + ": " + message);
+}
+
+void require_range(const std::string& field, double v, double lo, bool lo_closed, double hi, bool hi_closed) {
+  const bool ok = std::isfinite(v) && (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi);
+  if (!ok) {
+    auto num = [](double x) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", x);
+      return std::string(b);
+    };
+    bad(field, "got " + num(v) + "; allowed: " + (lo_closed ? "[" : "(") + num(lo) + ", " + num(hi) +
+                   (hi_closed ? "]" : ")"));
+  }
+}
+
+// Truncated normal diameters: mean 1, sd `sd`, within 1 +- cut sd (rejection sampling).
+double draw_diameter(std::mt19937_64& rng, double sd, double cut) {
+  std::normal_distribution<double> normal(1.0, sd);
+  for (;;) {
+    const double d = normal(rng);
+    if (std::abs(d - 1.0) <= cut * sd) return d;
+  }
+}
+
+double wall_clock() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+void ShearCellConfig::validate() const {
+  require_range("I", I, 0.0, false, 1.0, true);
+  require_range("p-tilde", p_tilde, 1e-8, true, 0.1, true);
+  require_range("en", e_n, 0.0, false, 1.0, true);
+  require_range("A-tilde", A_tilde, 0.0, true, 10.0, true);
+  if (Gamma && f_tilde) bad("Gamma", "give Gamma or f-tilde, not both");
+  if (A_tilde > 0.0 && !Gamma && !f_tilde) bad("Gamma", "with A-tilde > 0 give Gamma or f-tilde");
+  if (Gamma) require_range("Gamma", *Gamma, 0.0, true, 1e6, true);
+  if (f_tilde) require_range("f-tilde", *f_tilde, 0.0, true, 10.0, true);
+  require_range("mu-g", mu_g, 0.0, true, 10.0, true);
+  if (n_particles < 10 || n_particles > 100000000)
+    bad("n-particles", "got " + std::to_string(n_particles) + "; allowed: [10, 1e8]");
+  require_range("L", L, 4.0, true, 1e4, true);
+  require_range("strain", strain, 0.0, false, 1e4, true);
+  if (contact != "linear" && contact != "hertz") bad("contact", "got \"" + contact + "\"; allowed: \"linear\", \"hertz\"");
+  if (!damping.empty() && damping != "mean_pair" && damping != "per_pair")
+    bad("damping", "got \"" + damping + "\"; allowed: \"mean_pair\", \"per_pair\"");
+  require_range("steps-per-collision", steps_per_collision, 1.0, true, 1e5, true);
+  require_range("skin", skin, 0.01, true, 2.0, true);
+  require_range("polydispersity", polydispersity, 0.0, true, 0.3, true);
+  require_range("diameter-cut", diameter_cut, 0.5, true, 4.0, true);
+  if (polydispersity * diameter_cut >= 0.6)
+    bad("diameter-cut", "diameters must stay above 0.4 d: polydispersity * diameter-cut < 0.6");
+  require_range("wall-spacing", wall_spacing, 0.3, true, 1.0, true);
+  if (top_wall_mass) require_range("top-wall-mass", *top_wall_mass, 0.0, false, 1e12, true);
+  require_range("samples-per-strain", samples_per_strain, 10.0, true, 1e6, true);
+  require_range("max-overlap", max_overlap, 0.01, true, 1.0, true);
+  require_range("initial-solid-fraction", initial_solid_fraction, 0.01, true, 0.35, true);
+  require_range("preparation-drag", preparation_drag, 0.0, true, 1e3, true);
+}
+
+ShearCell::ShearCell(ShearCellConfig config) : config_(std::move(config)) {
+  config_.validate();
+  build();
+}
+
+std::size_t ShearCell::n_wall_particles() const {
+  return sim_->particles().size() - sim_->particles().n_free;
+}
+
+void ShearCell::build() {
+  const auto& c = config_;
+  std::mt19937_64 rng(c.seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double d_max = 1.0 + c.diameter_cut * c.polydispersity;
+  const double d_min = 1.0 - c.diameter_cut * c.polydispersity;
+  const PeriodicBox box{c.L, c.L};
+
+  // --- Walls: two square-lattice layers each, the outer one offset by half a cell so that it
+  // covers the inner layer's holes; diameters from the flow's distribution. ---
+  const int m = std::max(3, static_cast<int>(std::lround(c.L / c.wall_spacing)));
+  const double s = c.L / m;
+  struct WallParticle {
+    double ox, oy, oz, d;
+  };
+  auto make_wall = [&](double inner_sign) {
+    std::vector<WallParticle> w;
+    for (int layer = 0; layer < 2; ++layer)
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b) {
+          const double shift = layer == 0 ? 0.0 : 0.5 * s;
+          w.push_back({(a + 0.5) * s + shift, (b + 0.5) * s + shift, -inner_sign * layer * 0.5 * s,
+                       draw_diameter(rng, c.polydispersity, c.diameter_cut)});
+        }
+    return w;
+  };
+  const auto bottom = make_wall(+1.0);  // inner layer at z = 0, outer below
+  const auto top = make_wall(-1.0);     // inner layer at z = 0, outer above
+  // Inner surfaces: mean of (centre +- radius) over the inner layer.
+  bottom_surface_ = 0.0;
+  top_surface_ = 0.0;
+  for (int k = 0; k < m * m; ++k) {
+    bottom_surface_ += 0.5 * bottom[k].d;
+    top_surface_ -= 0.5 * top[k].d;
+  }
+  bottom_surface_ /= m * m;
+  top_surface_ /= m * m;
+
+  // --- Flow particles: random sequential addition at the initial solid fraction. ---
+  std::vector<double> diameters(c.n_particles);
+  double volume = 0.0;
+  for (auto& d : diameters) {
+    d = draw_diameter(rng, c.polydispersity, c.diameter_cut);
+    volume += pi / 6.0 * d * d * d;
+  }
+  // Largest first: big grains are the hardest to place.
+  std::sort(diameters.begin(), diameters.end(), std::greater<>());
+  const double z_lo = bottom_surface_ + 0.5 * d_max;  // clear of the bottom wall's bumps
+  const double height = volume / (c.initial_solid_fraction * c.L * c.L);
+  // Grid of cells >= d_max for the overlap test.
+  const int gx = std::max(1, static_cast<int>(c.L / d_max));
+  const int gz = std::max(1, static_cast<int>(height / d_max)) + 1;
+  const double hx = c.L / gx, hz = height / (gz - 1 > 0 ? gz - 1 : 1);
+  std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(gx) * gx * (gz + 1));
+  ParticleSystem p;
+  auto cell_of = [&](double x, double y, double z) {
+    const int ix = std::min(gx - 1, static_cast<int>(x / hx)), iy = std::min(gx - 1, static_cast<int>(y / hx));
+    const int iz = std::clamp(static_cast<int>((z - z_lo) / hz), 0, gz);
+    return std::array<int, 3>{ix, iy, iz};
+  };
+  for (const double d : diameters) {
+    bool placed = false;
+    for (int attempt = 0; attempt < 100000 && !placed; ++attempt) {
+      const double x = c.L * uniform(rng), y = c.L * uniform(rng), z = z_lo + height * uniform(rng);
+      const auto cc = cell_of(x, y, z);
+      bool free = true;
+      for (int dz = -1; dz <= 1 && free; ++dz) {
+        const int iz = cc[2] + dz;
+        if (iz < 0 || iz > gz) continue;
+        for (int dy = -1; dy <= 1 && free; ++dy)
+          for (int dx = -1; dx <= 1 && free; ++dx) {
+            const int ix = (cc[0] + dx + gx) % gx, iy = (cc[1] + dy + gx) % gx;
+            for (const std::size_t j : grid[(static_cast<std::size_t>(iz) * gx + iy) * gx + ix]) {
+              const double ddx = box.wrap_dx(x - p.x[j]), ddy = box.wrap_dy(y - p.y[j]), ddz = z - p.z[j];
+              const double reach = 0.5 * d + p.radius[j];
+              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
+                free = false;
+                break;
+              }
+            }
+          }
+      }
+      if (!free) continue;
+      const std::size_t i = p.add(x, y, z, 0.5 * d, sphere_mass(d), -1);
+      grid[(static_cast<std::size_t>(cc[2]) * gx + cc[1]) * gx + cc[0]].push_back(i);
+      placed = true;
+    }
+    if (!placed) throw std::runtime_error("shear cell: could not place the grains loosely; lower initial-solid-fraction");
+  }
+
+  // --- Wall particles and bodies. ---
+  std::vector<RigidWall> walls(2);
+  const double z_top = z_lo + height + 0.5 * d_max - top_surface_;
+  for (int w = 0; w < 2; ++w) {
+    auto& wall = walls[w];
+    const auto& layout = w == 0 ? bottom : top;
+    wall.name = w == 0 ? "bottom" : "top";
+    wall.first = p.size();
+    wall.count = layout.size();
+    wall.Z = w == 0 ? 0.0 : z_top;
+    double mass = 0.0;
+    for (const auto& q : layout) {
+      p.add(q.ox, q.oy, wall.Z + q.oz, 0.5 * q.d, sphere_mass(q.d), w);
+      wall.ox.push_back(q.ox);
+      wall.oy.push_back(q.oy);
+      wall.oz.push_back(q.oz);
+      mass += sphere_mass(q.d);
+    }
+    wall.Z0 = wall.Z;
+    wall.mass = mass;
+  }
+  auto& top_wall = walls[1];
+  if (c.top_wall_mass) top_wall.mass = *c.top_wall_mass;
+  top_wall.free_z = true;
+  top_wall.external_fz = -F_p();
+
+  // --- Contact model and time step from the stiffest and lightest pair. ---
+  ContactModelSpec spec;
+  spec.normal = c.contact;
+  spec.damping = c.damping.empty() ? (c.contact == "linear" ? "mean_pair" : "per_pair") : c.damping;
+  spec.tangential = c.mu_g > 0.0 ? "cundall_strack" : "none";
+  spec.E = E();
+  spec.e_n = c.e_n;
+  spec.d_mean = 1.0;
+  spec.m_mean = sphere_mass(1.0);
+  spec.mu_g = c.mu_g;
+  auto model = make_contact_model(spec);
+  // Vibration: the frequency from Gamma (or f_tilde), in units d = rho = p = 1.
+  if (c.A_tilde > 0.0) {
+    if (c.Gamma)
+      f_ = rheology::frequency_from_Gamma(*c.Gamma, c.A_tilde, 1.0, 1.0, 1.0);
+    else
+      f_ = *c.f_tilde / (2.0 * pi * std::sqrt(1.0 / E()));  // f_tilde = 2 pi f d sqrt(rho / E)
+  }
+  const double omega = 2.0 * pi * f_;
+  const double v_ref = std::max({1.0, c.A_tilde * omega, c.I * 2.0 * height});
+  const double m_light = sphere_mass(d_min) / 2.0;
+  const auto scales = model->time_scales(m_light, 0.25 * d_min, v_ref);
+  t_c_ = scales.collision_time;
+  dt_ = t_c_ / c.steps_per_collision;
+  if (dt_ > scales.stability_limit)
+    throw std::invalid_argument("steps-per-collision: dt = t_c / " + std::to_string(c.steps_per_collision) + " = " +
+                                std::to_string(dt_) + " exceeds the stability limit " +
+                                std::to_string(scales.stability_limit) + " of velocity Verlet for the stiffest, " +
+                                "lightest pair; allowed: steps-per-collision >= " +
+                                std::to_string(t_c_ / scales.stability_limit));
+  if (f_ > 0.0 && 1.0 / f_ < 20.0 * dt_)
+    throw std::invalid_argument("f-tilde: the vibration period 1/f = " + std::to_string(1.0 / f_) +
+                                " is shorter than 20 time steps (dt = " + std::to_string(dt_) +
+                                "); allowed: f_tilde below ~" +
+                                std::to_string(2.0 * pi * std::sqrt(1.0 / E()) / (20.0 * dt_)));
+  // The bottom wall stays still during preparation; run() switches the vibration on.
+  walls[0].amplitude = 0.0;
+  walls[0].omega = omega;
+
+  SimulationOptions opt;
+  opt.dt = dt_;
+  opt.skin = c.skin;
+  opt.drag = c.preparation_drag;
+  sim_ = std::make_unique<Simulation>(box, std::move(p), std::move(walls), std::move(model), opt);
+}
+
+double ShearCell::current_H() const {
+  const auto& w = sim_->walls();
+  return (w[1].Z + top_surface_) - (w[0].Z + bottom_surface_);
+}
+
+void ShearCell::check_health(const char* phase) const {
+  const auto& sim = *sim_;
+  const auto& st = sim.contact_stats();
+  const auto where = std::string(phase) + ", step " + std::to_string(sim.steps()) + ", t = " + std::to_string(sim.time());
+  if (st.max_overlap > config_.max_overlap)
+    throw BlowUp(where + ": overlap " + std::to_string(st.max_overlap) + " d at particle " +
+                 std::to_string(st.max_overlap_particle) + " exceeds max-overlap = " +
+                 std::to_string(config_.max_overlap) +
+                 " d (grains too soft for the load or the shaking: lower p-tilde, or raise steps-per-collision "
+                 "if the step is too coarse)");
+  const auto& q = sim.particles();
+  for (std::size_t i = 0; i < q.n_free; ++i)
+    if (!std::isfinite(q.x[i] + q.y[i] + q.z[i] + q.vx[i] + q.vy[i] + q.vz[i]))
+      throw BlowUp(where + ": particle " + std::to_string(i) + " has a non-finite position or velocity");
+  const double ke_per_grain = sim.kinetic_energy() / static_cast<double>(q.n_free);
+  // Energy the walls can give a grain: its mass times the square of the fastest wall speed, plus the
+  // pressure scale p d^3 = 1. A hundred times that is a blow-up, not physics.
+  const double wall_speed = std::max(v_, config_.A_tilde * 2.0 * pi * f_);
+  const double limit = 100.0 * (1.0 + sphere_mass(1.0) * wall_speed * wall_speed);
+  if (!(ke_per_grain < limit))
+    throw BlowUp(where + ": kinetic energy per grain " + std::to_string(ke_per_grain) + " p d^3 grew beyond " +
+                 std::to_string(limit) + " with no input to explain it (numerical instability)");
+  const double H = current_H();
+  if (!std::isfinite(H) || (H_prep_ > 0.0 && H > 4.0 * H_prep_))
+    throw BlowUp(where + ": the top wall left the packing (H = " + std::to_string(H) + " d, prepared " +
+                 std::to_string(H_prep_) + " d)");
+}
+
+void ShearCell::prepare() {
+  auto& sim = *sim_;
+  const double t0 = wall_clock();
+  sim.set_drag(config_.preparation_drag);
+  const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / dt_));  // one time unit d sqrt(rho/p)
+  const double n = static_cast<double>(config_.n_particles);
+  double H_previous = current_H();
+  // Compression: the top wall, loaded by F_p, pushes the loose grains down; drag removes the kinetic
+  // energy. Done when the height has stopped changing and the grains are at rest.
+  for (double t = 0.0;; t += 1.0) {
+    sim.run(chunk);
+    check_health("preparation");
+    const double H = current_H();
+    const double ke = sim.kinetic_energy() / n;
+    if (t > 5.0 && std::abs(H - H_previous) < 5e-4 * H && ke < 1e-5) break;
+    if (t > config_.preparation_max_time)
+      throw std::runtime_error("preparation: the packing did not settle within preparation-max-time = " +
+                               std::to_string(config_.preparation_max_time) + " (H = " + std::to_string(H) +
+                               ", kinetic energy per grain " + std::to_string(ke) + ")");
+    H_previous = H;
+  }
+  // Relaxation without drag.
+  sim.set_drag(0.0);
+  sim.run(2 * chunk);
+  check_health("relaxation");
+  H_prep_ = current_H();
+  v_ = config_.I * H_prep_;  // gamma_dot = I in units d = rho = p = 1
+  prep_wall_s_ = wall_clock() - t0;
+}
+
+void ShearCell::start_shear() {
+  if (H_prep_ <= 0.0) prepare();
+  auto& sim = *sim_;
+  auto& walls = sim.walls();
+  auto& p = sim.particles();
+  // Start the shear: the top wall at v, the grains on a linear profile (shortens the transient).
+  walls[1].VX = v_;
+  const double z0 = walls[0].Z + bottom_surface_;
+  for (std::size_t i = 0; i < p.n_free; ++i) p.vx[i] = v_ * std::clamp((p.z[i] - z0) / H_prep_, 0.0, 1.0);
+  // Vibration of the bottom wall: Z = Z0 + A sin(2 pi f (t - t_start)).
+  walls[0].Z0 = walls[0].Z;
+  walls[0].amplitude = config_.A_tilde;
+  walls[0].t0 = sim.time();
+  walls[0].VZ = config_.A_tilde * walls[0].omega;
+  sim.refresh();
+  shear_start_time_ = sim.time();
+  shear_started_ = true;
+}
+
+std::int64_t ShearCell::shear_total_steps() const {
+  return static_cast<std::int64_t>(std::ceil(config_.strain / (v_ / H_prep_) / dt_));
+}
+
+std::int64_t ShearCell::sample_interval() const {
+  const double gamma_dot = v_ / H_prep_;
+  return std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::llround(1.0 / gamma_dot / dt_ / config_.samples_per_strain)));
+}
+
+void ShearCell::run(const std::function<void(double, double, double)>& progress) {
+  if (!shear_started_) start_shear();
+  auto& sim = *sim_;
+  auto& walls = sim.walls();
+  auto& p = sim.particles();
+  const double gamma_dot = v_ / H_prep_;
+  const auto total_steps = shear_total_steps();
+  const auto interval = sample_interval();
+  samples_.clear();
+  samples_.reserve(static_cast<std::size_t>(total_steps / interval + 1));
+  const double t_wall0 = wall_clock();
+  const double n_free = static_cast<double>(p.n_free);
+  std::int64_t done = 0;
+  while (done < total_steps) {
+    const std::int64_t n = std::min(interval, total_steps - done);
+    double F_tau = 0.0, F_n = 0.0, H = 0.0, Z = 0.0, F_bottom = 0.0;
+    for (std::int64_t s = 0; s < n; ++s) {
+      sim.step();
+      F_tau -= walls[1].Fx;  // the grains push back against the wall's motion
+      F_bottom += walls[0].Fx;
+      F_n += walls[1].Fz;
+      H += current_H();
+      const auto& st = sim.contact_stats();
+      Z += static_cast<double>(st.contacts + st.free_free_contacts) / n_free;
+    }
+    done += n;
+    const double inv = 1.0 / static_cast<double>(n);
+    ShearSample sample;
+    sample.step = sim.steps();
+    sample.time = sim.time() - shear_start_time_;
+    sample.strain = gamma_dot * sample.time;
+    sample.F_tau = F_tau * inv;
+    sample.F_tau_bottom = F_bottom * inv;
+    sample.F_normal = F_n * inv;
+    sample.H = H * inv;
+    sample.coordination = Z * inv;
+    sample.kinetic_energy = sim.kinetic_energy();
+    samples_.push_back(sample);
+    check_health("shear");
+    if (progress) progress(sample.strain, config_.strain, sample.F_tau / F_p());
+  }
+  shear_steps_ = done;
+  shear_wall_s_ = wall_clock() - t_wall0;
+}
+
+ShearCellSummary summarise_samples(const std::vector<ShearSample>& samples, double F_p, double v,
+                                   std::uint64_t seed) {
+  if (samples.size() < 2 * stats::min_samples)
+    throw std::runtime_error("summary: only " + std::to_string(samples.size()) +
+                             " samples; run a longer strain or raise samples-per-strain");
+  std::vector<double> F(samples.size());
+  for (std::size_t k = 0; k < F.size(); ++k) F[k] = samples[k].F_tau;
+  // Steady state: MSER-5 on F_tau (docs/dem.md); mu and its error from the rest.
+  const auto steady = stats::detect_steady_state(F);
+  const std::span<const double> tail(F.data() + steady.start, F.size() - steady.start);
+  const auto estimate = stats::block_bootstrap_mean(tail, seed);
+  ShearCellSummary s;
+  s.mu = estimate.mean / F_p;
+  s.mu_stderr = estimate.standard_error / F_p;
+  s.tau_int_samples = estimate.tau_int;
+  s.samples_used = tail.size();
+  s.steady_state_reached = steady.reached;
+  s.steady_start_strain = samples[steady.start].strain;
+  double H = 0.0, Fn = 0.0, Z = 0.0;
+  for (std::size_t k = steady.start; k < samples.size(); ++k) {
+    H += samples[k].H;
+    Fn += samples[k].F_normal;
+    Z += samples[k].coordination;
+  }
+  const double inv = 1.0 / static_cast<double>(tail.size());
+  s.H_mean = H * inv;
+  s.F_normal_mean = Fn * inv;
+  s.coordination_mean = Z * inv;
+  s.I = v / s.H_mean;  // I = gamma_dot d sqrt(rho/p) with gamma_dot = v / <H>
+  return s;
+}
+
+ShearCellSummary ShearCell::summarise() const { return summarise_samples(samples_, F_p(), v_, config_.seed); }
+
+std::vector<std::string> ShearCell::active_physics() const {
+  std::vector<std::string> lines;
+  lines.push_back("contact: " + sim_->model().description());
+  lines.push_back(config_.mu_g > 0.0 ? "friction: on (mu_g = " + std::to_string(config_.mu_g) +
+                                           "): Cundall-Strack springs and grain rotation integrated"
+                                     : "friction: off (mu_g = 0): no tangential or rotational work");
+  if (config_.A_tilde > 0.0 && f_ > 0.0) {
+    const double Gamma = rheology::Gamma(config_.A_tilde, f_, 1.0, 1.0, 1.0);
+    lines.push_back("vibration: on (A_tilde = " + std::to_string(config_.A_tilde) + ", f = " + std::to_string(f_) +
+                    ", Gamma = " + std::to_string(Gamma) +
+                    ", f_tilde = " + std::to_string(rheology::f_tilde(f_, 1.0, 1.0, E())) + ")");
+  } else {
+    lines.push_back("vibration: off (A_tilde = 0): the bottom wall is fixed");
+  }
+  lines.push_back("time step: dt = t_c / " + std::to_string(config_.steps_per_collision) + " = " +
+                  std::to_string(dt_) + " (t_c of the lightest pair, d = " +
+                  std::to_string(1.0 - config_.diameter_cut * config_.polydispersity) + ")");
+  return lines;
+}
+
+}  // namespace vibrheo::dem
