@@ -4,7 +4,8 @@ add_executable(vibrheo
   main.cpp
   inputs.cpp
   scenario_command.cpp
-  law_command.cpp)
+  law_command.cpp
+  dem_command.cpp)
 target_link_libraries(vibrheo PRIVATE
-  vibrheo::rheology CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  vibrheo::rheology vibrheo::dem CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
   vibrheo_warnings)

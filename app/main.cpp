@@ -1,5 +1,5 @@
 // vibrheo: predicts when vibration weakens granular flows.
-// Exit codes: 0 success, 1 failure while running, 2 bad input.
+// Exit codes: 0 success, 1 failure while running, 2 bad input, 3 numerical blow-up (with a diagnosis).
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "vibrheo/dem/shear_cell.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 int main(int argc, char** argv) {
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<vibrheo::app::Command>> commands;
   commands.push_back(vibrheo::app::make_scenario_command(app));
   commands.push_back(vibrheo::app::make_law_command(app));
+  commands.push_back(vibrheo::app::make_dem_command(app));
 
   try {
     app.parse(argc, argv);
@@ -37,9 +39,12 @@ int main(int argc, char** argv) {
   try {
     for (auto& c : commands)
       if (c->selected()) return c->run();
-  } catch (const vibrheo::rheology::InputError& e) {
+  } catch (const std::invalid_argument& e) {  // bad input (InputError and the libraries' range checks)
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;
+  } catch (const vibrheo::dem::BlowUp& e) {  // numerical trouble, with its diagnosis
+    fmt::print(stderr, "error: the DEM run blew up: {}\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 1;

@@ -6,6 +6,7 @@ add_library(vibrheo_dem
   src/lammps_export.cpp
   src/neighbor_list.cpp
   src/particles.cpp
+  src/run_record.cpp
   src/shear_cell.cpp
   src/simulation.cpp
   src/statistics.cpp)
@@ -17,3 +18,13 @@ target_compile_features(vibrheo_dem PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_dem
   PUBLIC vibrheo::rheology
   PRIVATE hdf5::hdf5 MPI::MPI_C $<BUILD_INTERFACE:vibrheo_warnings>)
+
+# The code version recorded in every output: the project version and, in a git checkout, the commit.
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE VIBRHEO_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+set(VIBRHEO_VERSION_STRING "${PROJECT_VERSION}")
+if(VIBRHEO_GIT_HASH)
+  string(APPEND VIBRHEO_VERSION_STRING " (git ${VIBRHEO_GIT_HASH})")
+endif()
+set_source_files_properties(src/run_record.cpp PROPERTIES
+  COMPILE_DEFINITIONS "VIBRHEO_VERSION=\"${VIBRHEO_VERSION_STRING}\"")

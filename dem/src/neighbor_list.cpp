@@ -4,10 +4,36 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "binary_io.hpp"
+
 namespace vibrheo::dem {
 
 NeighborList::NeighborList(double skin, int history_width) : skin_(skin), history_width_(history_width) {
   if (!(skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0");
+}
+
+void NeighborList::save(std::ostream& out) const {
+  binary::put(out, skin_);
+  binary::put(out, history_width_);
+  binary::put(out, builds_);
+  binary::put(out, offsets);
+  binary::put(out, neighbors);
+  binary::put(out, history);
+  binary::put(out, x0_);
+  binary::put(out, y0_);
+  binary::put(out, z0_);
+}
+
+void NeighborList::load(std::istream& in) {
+  binary::get(in, skin_);
+  binary::get(in, history_width_);
+  binary::get(in, builds_);
+  binary::get(in, offsets);
+  binary::get(in, neighbors);
+  binary::get(in, history);
+  binary::get(in, x0_);
+  binary::get(in, y0_);
+  binary::get(in, z0_);
 }
 
 bool NeighborList::needs_rebuild(const ParticleSystem& p) const {

@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <unistd.h>
 
+#include "binary_io.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/dem/statistics.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
@@ -57,8 +61,8 @@ void ShearCellConfig::validate() const {
   require_range("p-tilde", p_tilde, 1e-8, true, 0.1, true);
   require_range("en", e_n, 0.0, false, 1.0, true);
   require_range("A-tilde", A_tilde, 0.0, true, 10.0, true);
-  if (Gamma && f_tilde) bad("Gamma", "give Gamma or f-tilde, not both");
-  if (A_tilde > 0.0 && !Gamma && !f_tilde) bad("Gamma", "with A-tilde > 0 give Gamma or f-tilde");
+  if (Gamma && f_tilde) bad("Gamma", "given with f-tilde; allowed: Gamma or f-tilde, not both");
+  if (A_tilde > 0.0 && !Gamma && !f_tilde) bad("Gamma", "missing; allowed: Gamma or f-tilde, one of them, with A-tilde > 0");
   if (Gamma) require_range("Gamma", *Gamma, 0.0, true, 1e6, true);
   if (f_tilde) require_range("f-tilde", *f_tilde, 0.0, true, 10.0, true);
   require_range("mu-g", mu_g, 0.0, true, 10.0, true);
@@ -315,10 +319,11 @@ void ShearCell::prepare() {
   H_prep_ = current_H();
   v_ = config_.I * H_prep_;  // gamma_dot = I in units d = rho = p = 1
   prep_wall_s_ = wall_clock() - t0;
+  prepared_ = true;
 }
 
 void ShearCell::start_shear() {
-  if (H_prep_ <= 0.0) prepare();
+  if (!prepared_) prepare();
   auto& sim = *sim_;
   auto& walls = sim.walls();
   auto& p = sim.particles();
@@ -346,7 +351,7 @@ std::int64_t ShearCell::sample_interval() const {
       1, static_cast<std::int64_t>(std::llround(1.0 / gamma_dot / dt_ / config_.samples_per_strain)));
 }
 
-void ShearCell::run(const std::function<void(double, double, double)>& progress) {
+void ShearCell::run(const ShearRunOptions& options) {
   if (!shear_started_) start_shear();
   auto& sim = *sim_;
   auto& walls = sim.walls();
@@ -354,11 +359,11 @@ void ShearCell::run(const std::function<void(double, double, double)>& progress)
   const double gamma_dot = v_ / H_prep_;
   const auto total_steps = shear_total_steps();
   const auto interval = sample_interval();
-  samples_.clear();
   samples_.reserve(static_cast<std::size_t>(total_steps / interval + 1));
-  const double t_wall0 = wall_clock();
+  double t_wall0 = wall_clock();
   const double n_free = static_cast<double>(p.n_free);
-  std::int64_t done = 0;
+  std::int64_t done = shear_steps_;
+  double last_checkpoint_strain = done > 0 ? samples_.back().strain : 0.0;
   while (done < total_steps) {
     const std::int64_t n = std::min(interval, total_steps - done);
     double F_tau = 0.0, F_n = 0.0, H = 0.0, Z = 0.0, F_bottom = 0.0;
@@ -385,10 +390,17 @@ void ShearCell::run(const std::function<void(double, double, double)>& progress)
     sample.kinetic_energy = sim.kinetic_energy();
     samples_.push_back(sample);
     check_health("shear");
-    if (progress) progress(sample.strain, config_.strain, sample.F_tau / F_p());
+    shear_steps_ = done;
+    if (options.progress) options.progress(sample.strain, config_.strain, sample.F_tau / F_p());
+    if (!options.checkpoint_path.empty() && options.checkpoint_every_strain > 0.0 &&
+        sample.strain - last_checkpoint_strain >= options.checkpoint_every_strain && done < total_steps) {
+      shear_wall_s_ += wall_clock() - t_wall0;
+      t_wall0 = wall_clock();
+      save_checkpoint(options.checkpoint_path);
+      last_checkpoint_strain = sample.strain;
+    }
   }
-  shear_steps_ = done;
-  shear_wall_s_ = wall_clock() - t_wall0;
+  shear_wall_s_ += wall_clock() - t_wall0;
 }
 
 ShearCellSummary summarise_samples(const std::vector<ShearSample>& samples, double F_p, double v,
@@ -443,6 +455,110 @@ std::vector<std::string> ShearCell::active_physics() const {
                   std::to_string(dt_) + " (t_c of the lightest pair, d = " +
                   std::to_string(1.0 - config_.diameter_cut * config_.polydispersity) + ")");
   return lines;
+}
+
+namespace {
+
+constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-1";
+
+// The configuration as (name, text) pairs, in a fixed order: written to the checkpoint and compared on resume.
+std::vector<std::pair<std::string, std::string>> config_fields(const ShearCellConfig& c) {
+  auto num = [](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  auto opt = [&num](const std::optional<double>& v) { return v ? num(*v) : std::string("none"); };
+  return {{"I", num(c.I)},
+          {"p-tilde", num(c.p_tilde)},
+          {"en", num(c.e_n)},
+          {"A-tilde", num(c.A_tilde)},
+          {"Gamma", opt(c.Gamma)},
+          {"f-tilde", opt(c.f_tilde)},
+          {"mu-g", num(c.mu_g)},
+          {"n-particles", std::to_string(c.n_particles)},
+          {"L", num(c.L)},
+          {"seed", std::to_string(c.seed)},
+          {"contact", c.contact},
+          {"damping", c.damping},
+          {"steps-per-collision", num(c.steps_per_collision)},
+          {"skin", num(c.skin)},
+          {"polydispersity", num(c.polydispersity)},
+          {"diameter-cut", num(c.diameter_cut)},
+          {"wall-spacing", num(c.wall_spacing)},
+          {"top-wall-mass", opt(c.top_wall_mass)},
+          {"samples-per-strain", num(c.samples_per_strain)},
+          {"max-overlap", num(c.max_overlap)},
+          {"initial-solid-fraction", num(c.initial_solid_fraction)},
+          {"preparation-drag", num(c.preparation_drag)},
+          {"preparation-max-time", num(c.preparation_max_time)}};
+}
+
+}  // namespace
+
+void ShearCell::save_checkpoint(const std::string& path) const {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    const auto fields = config_fields(config_);
+    binary::put<std::uint64_t>(out, fields.size());
+    for (const auto& [k, v] : fields) {
+      binary::put(out, k);
+      binary::put(out, v);
+    }
+    for (double v : {dt_, t_c_, v_, H_prep_, f_, bottom_surface_, top_surface_, shear_start_time_, shear_wall_s_,
+                     prep_wall_s_})
+      binary::put(out, v);
+    binary::put(out, shear_steps_);
+    binary::put(out, static_cast<std::uint8_t>(prepared_));
+    binary::put(out, static_cast<std::uint8_t>(shear_started_));
+    binary::put(out, samples_);
+    sim_->save(out);
+    out.flush();
+    if (!out) {
+      std::filesystem::remove(tmp);
+      throw std::runtime_error("cannot write checkpoint " + tmp);
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const ShearCellConfig& config) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("resume: cannot open checkpoint " + path);
+  char magic[sizeof checkpoint_magic] = {};
+  in.read(magic, sizeof magic);
+  if (!in || std::string(magic) != checkpoint_magic)
+    throw std::runtime_error("resume: " + path + " is not a vibrheo shear-cell checkpoint (or is corrupt)");
+  try {
+    std::uint64_t n = 0;
+    binary::get(in, n);
+    const auto expected = config_fields(config);
+    if (n != expected.size()) throw std::runtime_error("written by another version of vibrheo");
+    for (const auto& [key, value] : expected) {
+      std::string k, v;
+      binary::get(in, k);
+      binary::get(in, v);
+      if (k != key || v != value)
+        throw std::runtime_error("was written for " + k + " = " + v + ", this run has " + key + " = " + value);
+    }
+    auto cell = std::make_unique<ShearCell>(config);
+    for (double* v : {&cell->dt_, &cell->t_c_, &cell->v_, &cell->H_prep_, &cell->f_, &cell->bottom_surface_,
+                      &cell->top_surface_, &cell->shear_start_time_, &cell->shear_wall_s_, &cell->prep_wall_s_})
+      binary::get(in, *v);
+    binary::get(in, cell->shear_steps_);
+    std::uint8_t prepared = 0, started = 0;
+    binary::get(in, prepared);
+    binary::get(in, started);
+    cell->prepared_ = prepared != 0;
+    cell->shear_started_ = started != 0;
+    binary::get(in, cell->samples_);
+    cell->sim_->load(in);
+    return cell;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("resume: checkpoint " + path + ": " + e.what());
+  }
 }
 
 }  // namespace vibrheo::dem

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "binary_io.hpp"
+
 namespace vibrheo::dem {
 
 Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<RigidWall> walls,
@@ -186,6 +188,61 @@ double Simulation::kinetic_energy() const {
     for (std::size_t i = 0; i < p.n_free; ++i)
       e += 0.5 * p.inertia(i) * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
   return e;
+}
+
+}  // namespace vibrheo::dem
+
+namespace vibrheo::dem {
+
+void Simulation::save(std::ostream& out) const {
+  const auto& p = particles_;
+  binary::put(out, time_);
+  binary::put(out, steps_);
+  binary::put(out, options_.dt);
+  binary::put(out, options_.drag);
+  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.fx, &p.fy, &p.fz, &p.wx, &p.wy, &p.wz, &p.tx,
+                        &p.ty, &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
+    binary::put(out, *v);
+  binary::put(out, p.body);
+  binary::put<std::uint64_t>(out, p.n_free);
+  binary::put<std::uint64_t>(out, walls_.size());
+  for (const auto& w : walls_) {
+    for (double v : {w.X, w.Y, w.Z, w.VX, w.VY, w.VZ, w.mass, w.external_fz, w.Z0, w.amplitude, w.omega, w.t0, w.Fx,
+                     w.Fy, w.Fz})
+      binary::put(out, v);
+    binary::put(out, static_cast<std::uint8_t>(w.free_z));
+  }
+  binary::put(out, stats_);
+  list_.save(out);
+}
+
+void Simulation::load(std::istream& in) {
+  auto& p = particles_;
+  binary::get(in, time_);
+  binary::get(in, steps_);
+  binary::get(in, options_.dt);
+  binary::get(in, options_.drag);
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.fx, &p.fy, &p.fz, &p.wx, &p.wy, &p.wz, &p.tx, &p.ty,
+                  &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
+    binary::get(in, *v);
+  binary::get(in, p.body);
+  std::uint64_t n_free = 0, n_walls = 0;
+  binary::get(in, n_free);
+  p.n_free = n_free;
+  binary::get(in, n_walls);
+  if (n_walls != walls_.size()) throw std::runtime_error("checkpoint: wall count differs from the configuration");
+  for (auto& w : walls_) {
+    for (double* v : {&w.X, &w.Y, &w.Z, &w.VX, &w.VY, &w.VZ, &w.mass, &w.external_fz, &w.Z0, &w.amplitude, &w.omega,
+                      &w.t0, &w.Fx, &w.Fy, &w.Fz})
+      binary::get(in, *v);
+    std::uint8_t free_z = 0;
+    binary::get(in, free_z);
+    w.free_z = free_z != 0;
+  }
+  binary::get(in, stats_);
+  list_.load(in);
+  if (p.x.size() != p.body.size() || p.n_free > p.size())
+    throw std::runtime_error("checkpoint: inconsistent particle arrays (corrupt file)");
 }
 
 }  // namespace vibrheo::dem

@@ -208,3 +208,33 @@ TEST_CASE("law file: export, edit, use; a corrupt one is refused", "[cli][law_fi
                     }()).string()},
                    "gates.Gamma_onset", "unknown key");
 }
+
+TEST_CASE("dem run: a tiny cell end to end, with its record and JSON summary", "[cli][dem]") {
+  Sandbox box;
+  const auto record = (box.dir / "run.h5").string();
+  const Result r = run({"dem", "run", "--n-particles", "60", "--L", "4", "--I", "2e-2", "--strain", "0.1", "--out",
+                        record, "--json"});
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"mu", "mu_stderr", "I", "H_mean", "n_particles", "steps", "wall_s", "particle_steps_per_s"})
+    CHECK(j.contains(key));
+  CHECK(j.at("n_particles").get<int>() == 60);
+  CHECK(j.at("mu").get<double>() > 0.0);
+  CHECK(fs::exists(record));
+  CHECK_FALSE(fs::exists(record + ".checkpoint"));
+  CHECK(r.err.empty());  // not a terminal: no progress output
+}
+
+TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][errors]") {
+  expect_bad_input({"dem", "run", "--en", "1.5"}, "en", "allowed: (0, 1]");
+  expect_bad_input({"dem", "run", "--p-tilde", "-1e-3"}, "p-tilde", "allowed");
+  expect_bad_input({"dem", "run", "--contact", "hook"}, "contact", "\"linear\", \"hertz\"");
+  expect_bad_input({"dem", "run", "--A-tilde", "0.1"}, "Gamma", "allowed: Gamma or f-tilde");
+  expect_bad_input({"dem", "run", "--threads", "4"}, "threads", "allowed: auto or 1");
+  expect_bad_input({"dem", "run", "--n-particles", "12.5"}, "n-particles", "an integer");
+  expect_bad_input({"dem", "run", "--steps-per-collision", "1.5"}, "steps-per-collision", "stability limit");
+  expect_bad_input({"dem", "run", "--resume", "--out", "/tmp/nonexistent-vibrheo.h5"}, "resume", "no checkpoint");
+  expect_bad_input({"dem", "run", "--checkpoint-every", "0.1"}, "checkpoint-every", "needs --out");
+  expect_bad_input({"dem", "run", "--strain", "abc"}, "--strain", "not a number");
+}

@@ -9,6 +9,7 @@
 /// each entry carries three doubles that survive rebuilds for pairs that persist.
 
 #include <cstdint>
+#include <iosfwd>
 #include <vector>
 
 #include "vibrheo/dem/particles.hpp"
@@ -28,6 +29,10 @@ public:
   double skin() const { return skin_; }
   std::int64_t builds() const { return builds_; }
   std::size_t size() const { return neighbors.size(); }
+  /// Exact state, for checkpoints (the list is part of the trajectory: restoring it makes a resumed
+  /// run bit-identical to an uninterrupted one).
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
 
   std::vector<std::uint32_t> offsets;    ///< n + 1 row starts
   std::vector<std::uint32_t> neighbors;  ///< j of each pair (j > i)

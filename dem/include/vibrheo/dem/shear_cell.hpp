@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,6 +91,14 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// Options of ShearCell::run(): progress reports and checkpoints.
+struct ShearRunOptions {
+  /// Called at every sample with (strain done, strain total, current mu).
+  std::function<void(double, double, double)> progress;
+  std::string checkpoint_path;           ///< empty: no checkpoints
+  double checkpoint_every_strain = 0.0;  ///< write a checkpoint each time this much strain is done
+};
+
 class ShearCell {
 public:
   explicit ShearCell(ShearCellConfig config);
@@ -98,9 +107,13 @@ public:
   void prepare();
   /// Sets the shear going (top wall velocity, linear initial profile, vibration on); run() calls it.
   void start_shear();
-  /// Shears to the configured strain. `progress(strain_done, strain_total, current_mu)` is called
-  /// at every sample.
-  void run(const std::function<void(double, double, double)>& progress = {});
+  /// Shears to the configured strain (continuing from where a resumed cell stopped).
+  void run(const ShearRunOptions& options = ShearRunOptions());
+  /// Writes the complete state atomically (temporary file, then rename).
+  void save_checkpoint(const std::string& path) const;
+  /// Rebuilds a cell from a checkpoint written for `config` (its strain may be larger, to extend a run);
+  /// throws std::runtime_error naming the first field that differs, or for a corrupt file.
+  static std::unique_ptr<ShearCell> resume(const std::string& path, const ShearCellConfig& config);
   /// Steady state, mu with its bootstrap error, I from <H>.
   ShearCellSummary summarise() const;
 
@@ -142,6 +155,7 @@ private:
   double bottom_surface_ = 0.0, top_surface_ = 0.0;  // offsets of the inner surfaces from the wall origins
   double shear_start_time_ = 0.0;
   bool shear_started_ = false;
+  bool prepared_ = false;
   std::int64_t shear_steps_ = 0;
   double shear_wall_s_ = 0.0, prep_wall_s_ = 0.0;
   std::vector<ShearSample> samples_;

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,10 @@ public:
 
   /// Translational + rotational kinetic energy of the free particles.
   double kinetic_energy() const;
+  /// Exact dynamic state (particles, walls, list, clock), for checkpoints. load() expects a
+  /// Simulation built from the same configuration.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
   /// Re-places wall particles from their walls' state (after changing a wall by hand)
   /// and recomputes forces so that the next step starts consistently.
   void refresh();

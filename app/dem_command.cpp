@@ -1,0 +1,192 @@
+// `vibrheo dem run`: one shear-cell run of the embedded DEM, from the paper's groups.
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "inputs.hpp"
+#include "vibrheo/dem/run_record.hpp"
+#include "vibrheo/dem/shear_cell.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::app {
+namespace {
+
+using rheology::InputError;
+
+std::string duration_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 120) return fmt::format("{:.0f}s", s);
+  if (s < 7200) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+class DemRunCommand final : public Command {
+public:
+  explicit DemRunCommand(CLI::App& app) {
+    auto* dem = app.add_subcommand("dem", "The embedded DEM: the paper's vibrated shear cell");
+    dem->require_subcommand(1);
+    sub_ = dem->add_subcommand("run", "Run one shear cell (units d = rho = p = 1; inputs are the paper's groups)");
+    const dem::ShearCellConfig d;
+    inputs_.add_number(*sub_, "I", "", "Target inertial number", d.I);
+    inputs_.add_number(*sub_, "p-tilde", "", "Dimensionless pressure p/E", d.p_tilde);
+    inputs_.add_number(*sub_, "en", "", "Normal restitution coefficient, in (0, 1]", d.e_n);
+    inputs_.add_number(*sub_, "A-tilde", "", "Vibration amplitude A/d (0: no vibration)", d.A_tilde);
+    inputs_.add_number(*sub_, "Gamma", "", "Peak acceleration ratio A (2 pi f)^2 rho d / p (with --A-tilde)");
+    inputs_.add_number(*sub_, "f-tilde", "", "Frequency ratio 2 pi f d sqrt(rho/E) (instead of --Gamma)");
+    inputs_.add_number(*sub_, "mu-g", "", "Grain friction coefficient (0: frictionless)", d.mu_g);
+    inputs_.add_text(*sub_, "contact", "Normal contact model: linear | hertz", d.contact);
+    inputs_.add_text(*sub_, "damping", "Damping: mean_pair (LAMMPS gran/hooke) | per_pair (exact e_n per pair)");
+    inputs_.add_number(*sub_, "n-particles", "", "Number of flow particles", static_cast<double>(d.n_particles));
+    inputs_.add_number(*sub_, "L", "d", "Box side (periodic in x and y)", d.L);
+    inputs_.add_number(*sub_, "strain", "", "Shear strain to run", d.strain);
+    inputs_.add_number(*sub_, "seed", "", "Random seed (placement, diameters, bootstrap)", static_cast<double>(d.seed));
+    inputs_.add_number(*sub_, "steps-per-collision", "", "dt = t_c / this", d.steps_per_collision);
+    inputs_.add_number(*sub_, "skin", "d", "Verlet skin", d.skin);
+    inputs_.add_number(*sub_, "samples-per-strain", "", "Time-series resolution", d.samples_per_strain);
+    inputs_.add_text(*sub_, "threads", "Threads inside the run: auto | 1", std::string("auto"));
+    inputs_.add_text(*sub_, "out", "Run record (HDF5, H5MD layout), written atomically");
+    inputs_.add_number(*sub_, "checkpoint-every", "", "Write a checkpoint (OUT.checkpoint) every this much strain");
+    sub_->add_option("--config", config_path_, "TOML file with any of the keys above (flags override it)");
+    sub_->add_flag("--resume", resume_, "Continue from OUT.checkpoint (same inputs; a larger --strain extends the run)");
+    sub_->add_flag("--json", json_, "Print the summary as one JSON object");
+  }
+
+  bool selected() const override { return sub_->parsed(); }
+
+  int run() override {
+    inputs_.resolve(config_path_);
+    dem::ShearCellConfig c;
+    c.I = *inputs_.number("I");
+    c.p_tilde = *inputs_.number("p-tilde");
+    c.e_n = *inputs_.number("en");
+    c.A_tilde = *inputs_.number("A-tilde");
+    c.Gamma = inputs_.number("Gamma");
+    c.f_tilde = inputs_.number("f-tilde");
+    c.mu_g = *inputs_.number("mu-g");
+    c.contact = *inputs_.text("contact");
+    if (const auto damping = inputs_.text("damping")) c.damping = *damping;
+    c.n_particles = integer("n-particles", 10, 1e8);
+    c.L = *inputs_.number("L");
+    c.strain = *inputs_.number("strain");
+    c.seed = integer("seed", 0, 9e15);
+    c.steps_per_collision = *inputs_.number("steps-per-collision");
+    c.skin = *inputs_.number("skin");
+    c.samples_per_strain = *inputs_.number("samples-per-strain");
+    const std::string threads = *inputs_.text("threads");
+    if (threads != "auto" && threads != "1")
+      throw InputError("threads", "got '" + threads +
+                                      "'; allowed: auto or 1 (threads inside one run arrive with the performance "
+                                      "work; run cells side by side for parallelism)");
+    c.validate();
+    const auto out = inputs_.text("out");
+    const auto every = inputs_.number("checkpoint-every");
+    if (every && !out) throw InputError("checkpoint-every", "needs --out (the checkpoint is written next to it)");
+    if (every) rheology::require_positive("checkpoint-every", *every);
+    if (resume_ && !out) throw InputError("resume", "needs --out (the checkpoint is OUT.checkpoint)");
+    const std::string checkpoint = out ? *out + ".checkpoint" : "";
+
+    const bool terminal = ::isatty(2) != 0;
+    std::unique_ptr<dem::ShearCell> cell;
+    if (resume_) {
+      if (!std::filesystem::exists(checkpoint))
+        throw InputError("resume", "no checkpoint at " + checkpoint + " to resume from");
+      cell = dem::ShearCell::resume(checkpoint, c);
+      if (terminal) fmt::print(stderr, "resumed from {} at strain {:.3f}\n", checkpoint,
+                               cell->samples().empty() ? 0.0 : cell->samples().back().strain);
+    } else {
+      cell = std::make_unique<dem::ShearCell>(c);
+      if (terminal) fmt::print(stderr, "preparing {} grains (compression under F_p, relaxation)...\n", c.n_particles);
+      cell->prepare();
+    }
+
+    dem::ShearRunOptions options;
+    if (every) {
+      options.checkpoint_path = checkpoint;
+      options.checkpoint_every_strain = *every;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    double last_print = -1.0;
+    double strain_at_start = cell->samples().empty() ? 0.0 : cell->samples().back().strain;
+    if (terminal)
+      options.progress = [&](double strain, double total, double mu) {
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (elapsed - last_print < 1.0 && strain < total) return;
+        last_print = elapsed;
+        const double rate = (strain - strain_at_start) / std::max(elapsed, 1e-9);
+        fmt::print(stderr, "\rstrain {:.3f} / {:.3f}   mu {:.4f}   ETA {}      ", strain, total, mu,
+                   duration_text((total - strain) / rate));
+      };
+    cell->run(options);
+    if (terminal) fmt::print(stderr, "\n");
+    const auto s = cell->summarise();
+    if (out) {
+      dem::write_run_record(*out, *cell, s);
+      std::error_code ec;
+      std::filesystem::remove(checkpoint, ec);  // the run is complete: the record supersedes it
+    }
+    const double n_all = static_cast<double>(cell->simulation().particles().size());
+    const double rate = static_cast<double>(cell->shear_steps()) * n_all / cell->shear_wall_seconds();
+    if (json_) {
+      nlohmann::ordered_json j;
+      j["mu"] = s.mu;
+      j["mu_stderr"] = s.mu_stderr;
+      j["I"] = s.I;
+      j["H_mean"] = s.H_mean;
+      j["F_normal_over_F_p"] = s.F_normal_mean / cell->F_p();
+      j["coordination"] = s.coordination_mean;
+      j["steady_start_strain"] = s.steady_start_strain;
+      j["steady_state_reached"] = s.steady_state_reached;
+      j["n_particles"] = c.n_particles;
+      j["n_wall_particles"] = cell->n_wall_particles();
+      j["steps"] = cell->shear_steps();
+      j["wall_s"] = cell->shear_wall_seconds();
+      j["preparation_wall_s"] = cell->preparation_wall_seconds();
+      j["particle_steps_per_s"] = rate;
+      j["dt"] = cell->dt();
+      j["active"] = cell->active_physics();
+      j["record"] = out ? nlohmann::ordered_json(*out) : nlohmann::ordered_json(nullptr);
+      j["code_version"] = dem::code_version();
+      fmt::print("{}\n", j.dump(2));
+    } else {
+      fmt::print("vibrheo dem run: {} flow + {} wall particles, L = {:g} d, H = {:.3f} d\n", c.n_particles,
+                 cell->n_wall_particles(), c.L, s.H_mean);
+      fmt::print("  mu = {:.4f} +- {:.4f}   I = {:.4g}   F_normal/F_p = {:.4f}   Z = {:.2f}\n", s.mu, s.mu_stderr,
+                 s.I, s.F_normal_mean / cell->F_p(), s.coordination_mean);
+      fmt::print("  steady state from strain {:.3f}{} ({} samples, tau_int {:.1f})\n", s.steady_start_strain,
+                 s.steady_state_reached ? "" : " (NOT reached: MSER hit its limit; run longer)", s.samples_used,
+                 s.tau_int_samples);
+      fmt::print("  {} steps in {:.1f} s ({:.3g} particle-steps/s); preparation {:.1f} s\n", cell->shear_steps(),
+                 cell->shear_wall_seconds(), rate, cell->preparation_wall_seconds());
+      for (const auto& line : cell->active_physics()) fmt::print("  {}\n", line);
+      if (out) fmt::print("  record: {}\n", *out);
+    }
+    return 0;
+  }
+
+private:
+  std::size_t integer(const std::string& name, double lo, double hi) const {
+    const double v = *inputs_.number(name);
+    if (!(v >= lo && v <= hi && std::floor(v) == v))
+      throw InputError(name, "got " + rheology::format_number(v) + "; allowed: an integer in [" +
+                                 rheology::format_number(lo) + ", " + rheology::format_number(hi) + "]");
+    return static_cast<std::size_t>(v);
+  }
+
+  CLI::App* sub_ = nullptr;
+  InputSet inputs_;
+  std::string config_path_;
+  bool resume_ = false, json_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_dem_command(CLI::App& app) { return std::make_unique<DemRunCommand>(app); }
+
+}  // namespace vibrheo::app

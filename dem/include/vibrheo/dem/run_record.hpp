@@ -1,0 +1,40 @@
+#pragma once
+/// \file run_record.hpp
+/// The record of one shear-cell run, in HDF5 following the H5MD 1.1 layout:
+///
+///   /h5md                       version [1, 1], author, creator (vibrheo and its version)
+///   /parameters                 every input (attributes), the derived groups, the numerics
+///   /observables/NAME/{step,time,value}  F_tau, F_normal, H, kinetic_energy, coordination,
+///                               strain, F_tau_bottom; `unit` attributes in units d = rho = p = 1
+///   /summary                    mu, mu_stderr, I, H_mean, steps, wall_s, particle_steps_per_s, ...
+///   /provenance                 code version, seed, what physics was active
+///
+/// Written atomically: a temporary file next to the target, renamed over it when complete.
+
+#include <string>
+#include <vector>
+
+#include "vibrheo/dem/shear_cell.hpp"
+
+namespace vibrheo::dem {
+
+/// The code version recorded in every output ("0.1.0 (git abc1234)").
+std::string code_version();
+
+/// The numbers a sweep or a dataset needs back from a record.
+struct RunRecordSummary {
+  ShearCellConfig config;
+  ShearCellSummary summary;
+  std::int64_t steps = 0;
+  double wall_s = 0.0;
+  double particle_steps_per_s = 0.0;
+  double Gamma = 0.0, f_tilde = 0.0, A2_over_p = 0.0;
+  std::string code_version;
+};
+
+/// Writes the record of a finished run.
+void write_run_record(const std::string& path, const ShearCell& cell, const ShearCellSummary& summary);
+/// Reads a record's inputs and summary; throws h5::Error (naming the file) for a missing or corrupt record.
+RunRecordSummary read_run_record(const std::string& path);
+
+}  // namespace vibrheo::dem

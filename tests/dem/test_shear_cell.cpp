@@ -1,0 +1,233 @@
+// The paper's shear cell, in small honest versions: steady state, physics bands, vibration weakening,
+// checkpoint-resume equality, hard cases, the run record.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "vibrheo/dem/hdf5_file.hpp"
+#include "vibrheo/dem/run_record.hpp"
+#include "vibrheo/dem/shear_cell.hpp"
+
+using namespace vibrheo::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+ShearCellConfig small_cell() {
+  ShearCellConfig c;
+  c.n_particles = 200;
+  c.L = 5.0;
+  c.I = 1e-2;
+  c.p_tilde = 1e-3;
+  c.e_n = 0.5;
+  c.strain = 0.6;
+  c.seed = 3;
+  return c;
+}
+
+// The unvibrated small cell, shared by the tests that compare against it.
+const ShearCell& reference_cell() {
+  static const std::unique_ptr<ShearCell> cell = [] {
+    auto c = std::make_unique<ShearCell>(small_cell());
+    c->run();
+    return c;
+  }();
+  return *cell;
+}
+
+fs::path temp_path(const std::string& name) {
+  return fs::temp_directory_path() / ("vibrheo-shear-" + std::to_string(::getpid()) + "-" + name);
+}
+
+}  // namespace
+
+TEST_CASE("a small frictionless cell reaches a steady state with a sensible mu", "[shear_cell]") {
+  const auto& cell = reference_cell();
+  const auto s = cell.summarise();
+  INFO("mu = " << s.mu << " +- " << s.mu_stderr << ", I = " << s.I << ", H = " << s.H_mean);
+  CHECK(s.steady_state_reached);
+  // Frictionless spheres: mu_s0 ~ 0.1-0.12, a little more at I = 1e-2 (paper; Peyneau and Roux 2008).
+  CHECK(s.mu > 0.07);
+  CHECK(s.mu < 0.25);
+  CHECK(s.mu_stderr > 0.0);
+  CHECK(s.mu_stderr < 0.2 * s.mu);
+  // The load is carried: the mean wall normal force equals F_p.
+  CHECK(s.F_normal_mean == Approx(cell.F_p()).epsilon(0.01));
+  // I is measured from <H>; the cell barely dilates, so it stays near the target.
+  CHECK(s.I == Approx(1e-2).epsilon(0.05));
+  // <H> ~ N V / (phi L^2) with phi ~ 0.6: the grains fill the gap.
+  CHECK(s.H_mean > 5.0);
+  CHECK(s.H_mean < 12.0);
+  // Momentum balance in steady state: the bottom wall feels the same shear force on average.
+  double top = 0.0, bottom = 0.0;
+  for (const auto& sample : cell.samples())
+    if (sample.strain > 0.2) {
+      top += sample.F_tau;
+      bottom += sample.F_tau_bottom;
+    }
+  CHECK(bottom == Approx(top).epsilon(0.1));
+  CHECK(s.coordination_mean > 3.0);  // a dense flowing packing (isostatic frictionless: 6 at jamming)
+}
+
+TEST_CASE("strong vibration (Gamma = 100, A~^2/p~ = 100) lowers mu clearly", "[shear_cell][vibration]") {
+  auto c = small_cell();
+  c.A_tilde = std::sqrt(100.0 * c.p_tilde);  // A~^2/p~ = 100
+  c.Gamma = 100.0;                            // f_tilde = sqrt(Gamma p~ / A~) = 0.56 < 1
+  c.e_n = 0.5;
+  ShearCell vibrated(c);
+  vibrated.run();
+  const auto v = vibrated.summarise();
+  const auto r = reference_cell().summarise();
+  INFO("vibrated mu = " << v.mu << " +- " << v.mu_stderr << ", unvibrated " << r.mu << " +- " << r.mu_stderr);
+  const double combined = std::sqrt(v.mu_stderr * v.mu_stderr + r.mu_stderr * r.mu_stderr);
+  CHECK(v.mu < r.mu - 3.0 * combined);
+  CHECK(v.mu < 0.7 * r.mu);
+  CHECK(vibrated.active_physics()[2].find("vibration: on") == 0);
+}
+
+TEST_CASE("a resumed run ends bit for bit where an uninterrupted one does", "[shear_cell][checkpoint]") {
+  auto c = small_cell();
+  c.n_particles = 120;
+  c.strain = 0.2;
+  ShearCell straight(c);
+  straight.run();
+
+  const auto ckpt = temp_path("resume.ckpt");
+  {
+    ShearCell first(c);
+    ShearRunOptions options;
+    options.checkpoint_path = ckpt.string();
+    options.checkpoint_every_strain = 0.08;
+    // Stop early: emulate a kill by running only part of the strain, then drop the object.
+    first.prepare();
+    auto half = c;
+    half.strain = 0.1;
+    ShearCell partial(half);
+    partial.prepare();
+    partial.run(options);
+    REQUIRE(fs::exists(ckpt));
+  }
+  auto resumed = ShearCell::resume(ckpt.string(), c);  // same inputs, the full strain
+  REQUIRE(resumed->samples().size() < straight.samples().size());
+  resumed->run();
+  REQUIRE(resumed->samples().size() == straight.samples().size());
+  for (std::size_t k = 0; k < straight.samples().size(); ++k) {
+    CHECK(resumed->samples()[k].F_tau == straight.samples()[k].F_tau);
+    CHECK(resumed->samples()[k].H == straight.samples()[k].H);
+  }
+  CHECK(resumed->summarise().mu == straight.summarise().mu);
+  // A checkpoint for other inputs is refused, naming the field.
+  auto other = c;
+  other.e_n = 0.6;
+  CHECK_THROWS_WITH(ShearCell::resume(ckpt.string(), other), Catch::Contains("en"));
+  // A corrupt checkpoint is refused.
+  { std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << "garbage"; }
+  CHECK_THROWS_WITH(ShearCell::resume(ckpt.string(), c), Catch::Contains("not a vibrheo shear-cell checkpoint"));
+  fs::remove(ckpt);
+}
+
+TEST_CASE("hard cases run to the end or stop with a diagnosis, never silently wrong", "[shear_cell][hard]") {
+  struct Case {
+    const char* name;
+    ShearCellConfig config;
+  };
+  auto base = small_cell();
+  base.n_particles = 100;
+  base.L = 4.0;
+  base.strain = 0.05;
+  std::vector<Case> cases;
+  auto c = base;
+  c.e_n = 0.99;
+  cases.push_back({"e_n = 0.99", c});
+  c = base;
+  c.p_tilde = 1e-5;  // stiff: tiny steps
+  cases.push_back({"p_tilde = 1e-5", c});
+  c = base;
+  c.p_tilde = 1e-2;  // soft: large overlaps
+  cases.push_back({"p_tilde = 1e-2", c});
+  c = base;
+  c.A_tilde = 0.1;
+  c.f_tilde = 0.9;  // vibration period near the collision time
+  cases.push_back({"f_tilde = 0.9", c});
+  c = base;
+  c.A_tilde = 0.3;
+  c.Gamma = 1000.0;  // violent shaking, grains leaving the wall
+  cases.push_back({"Gamma = 1000, A_tilde = 0.3", c});
+  for (const auto& k : cases) {
+    INFO(k.name);
+    try {
+      ShearCell cell(k.config);
+      cell.run();
+      const auto s = cell.summarise();
+      CHECK(std::isfinite(s.mu));
+      CHECK(std::isfinite(s.mu_stderr));
+      CHECK(std::isfinite(s.H_mean));
+      for (const auto& sample : cell.samples()) CHECK(std::isfinite(sample.F_tau + sample.H + sample.kinetic_energy));
+    } catch (const BlowUp& e) {
+      // A diagnosis: where and what.
+      CHECK_THAT(e.what(), Catch::Contains("step") && Catch::Contains("t = "));
+    }
+  }
+}
+
+TEST_CASE("bad shear-cell inputs are refused by name", "[shear_cell][errors]") {
+  auto expect = [](ShearCellConfig c, const std::string& field) {
+    try {
+      ShearCell cell(c);
+      FAIL("accepted bad " << field);
+    } catch (const std::invalid_argument& e) {
+      CHECK_THAT(e.what(), Catch::StartsWith(field + ":") && Catch::Contains("allowed"));
+    }
+  };
+  auto c = small_cell();
+  c.e_n = 1.2;
+  expect(c, "en");
+  c = small_cell();
+  c.p_tilde = -1e-3;
+  expect(c, "p-tilde");
+  c = small_cell();
+  c.A_tilde = 0.1;  // no Gamma or f_tilde
+  expect(c, "Gamma");
+  c = small_cell();
+  c.L = 2.0;
+  expect(c, "L");
+  c = small_cell();
+  c.contact = "hook";
+  expect(c, "contact");
+  c = small_cell();
+  c.steps_per_collision = 1.5;  // dt = t_c / 1.5 is above the stability limit of velocity Verlet (~t_c / 1.95)
+  expect(c, "steps-per-collision");
+}
+
+TEST_CASE("the run record holds inputs, groups, series and summary, in the H5MD layout", "[shear_cell][record]") {
+  const auto& cell = reference_cell();
+  const auto s = cell.summarise();
+  const auto path = temp_path("record.h5");
+  write_run_record(path.string(), cell, s);
+  const auto back = read_run_record(path.string());
+  CHECK(back.summary.mu == s.mu);
+  CHECK(back.summary.mu_stderr == s.mu_stderr);
+  CHECK(back.config.n_particles == cell.config().n_particles);
+  CHECK(back.steps == cell.shear_steps());
+  CHECK(back.particle_steps_per_s > 0.0);
+  const auto file = h5::File::open_read(path.string());
+  const auto root = file.root();
+  CHECK(root.open_group("h5md").attribute_ints("version") == std::vector<std::int64_t>{1, 1});
+  const auto tau = root.open_group("observables/F_tau");
+  CHECK(tau.read_doubles("value").size() == cell.samples().size());
+  CHECK(tau.dataset("value").attribute_string("unit") == "p d^2");
+  CHECK(root.open_group("parameters").attribute_double("p_tilde") == 1e-3);
+  // A truncated record is refused, naming the file.
+  const auto broken = temp_path("broken.h5");
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(broken, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  }
+  CHECK_THROWS_WITH(read_run_record(broken.string()), Catch::Contains(broken.string()));
+  fs::remove(path);
+  fs::remove(broken);
+}
