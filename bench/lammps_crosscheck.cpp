@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s OUT_DIR [n_particles L I p_tilde e_n strain seed]\n", argv[0]);
     return 2;
   }
-  const std::filesystem::path out = argv[1];
-  std::filesystem::create_directories(out);
+  std::filesystem::create_directories(argv[1]);
+  const std::filesystem::path out = std::filesystem::absolute(argv[1]);  // LAMMPS runs inside it
   ShearCellConfig c;
   c.n_particles = argc > 2 ? std::stoul(argv[2]) : 2000;
   c.L = argc > 3 ? std::stod(argv[3]) : 10.0;
