@@ -13,6 +13,7 @@
 #include "inputs.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
+#include "vibrheo/dem/snapshot.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::app {
@@ -53,6 +54,8 @@ public:
     inputs_.add_text(*sub_, "threads", "Threads inside the run: auto | 1", std::string("auto"));
     inputs_.add_text(*sub_, "out", "Run record (HDF5, H5MD layout), written atomically");
     inputs_.add_number(*sub_, "checkpoint-every", "", "Write a checkpoint (OUT.checkpoint) every this much strain");
+    inputs_.add_number(*sub_, "snapshot-every", "",
+                       "Write particle snapshots (VTK, for ParaView/OVITO) to OUT.snapshots/ every this much strain");
     sub_->add_option("--config", config_path_, "TOML file with any of the keys above (flags override it)");
     sub_->add_flag("--resume", resume_, "Continue from OUT.checkpoint (same inputs; a larger --strain extends the run)");
     sub_->add_flag("--json", json_, "Print the summary as one JSON object");
@@ -89,6 +92,9 @@ public:
     const auto every = inputs_.number("checkpoint-every");
     if (every && !out) throw InputError("checkpoint-every", "needs --out (the checkpoint is written next to it)");
     if (every) rheology::require_positive("checkpoint-every", *every);
+    const auto snapshot_every = inputs_.number("snapshot-every");
+    if (snapshot_every && !out) throw InputError("snapshot-every", "needs --out (snapshots go to OUT.snapshots/)");
+    if (snapshot_every) rheology::require_positive("snapshot-every", *snapshot_every);
     if (resume_ && !out) throw InputError("resume", "needs --out (the checkpoint is OUT.checkpoint)");
     const std::string checkpoint = out ? *out + ".checkpoint" : "";
 
@@ -110,6 +116,17 @@ public:
     if (every) {
       options.checkpoint_path = checkpoint;
       options.checkpoint_every_strain = *every;
+    }
+    if (snapshot_every) {
+      const std::filesystem::path folder = *out + ".snapshots";
+      std::filesystem::create_directories(folder);
+      auto next = std::make_shared<double>(cell->samples().empty() ? 0.0 : cell->samples().back().strain);
+      options.on_sample = [folder, next, every_s = *snapshot_every](const dem::ShearCell& state,
+                                                                    const dem::ShearSample& sample) {
+        if (sample.strain + 1e-12 < *next) return;
+        dem::write_vtk_snapshot(state.simulation(), (folder / fmt::format("cell_{:010d}.vtk", sample.step)).string());
+        *next = sample.strain + every_s;
+      };
     }
     const auto t0 = std::chrono::steady_clock::now();
     double last_print = -1.0;

@@ -9,6 +9,7 @@ add_library(vibrheo_dem
   src/run_record.cpp
   src/shear_cell.cpp
   src/simulation.cpp
+  src/snapshot.cpp
   src/statistics.cpp)
 add_library(vibrheo::dem ALIAS vibrheo_dem)
 target_include_directories(vibrheo_dem PUBLIC

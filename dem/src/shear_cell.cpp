@@ -392,6 +392,7 @@ void ShearCell::run(const ShearRunOptions& options) {
     check_health("shear");
     shear_steps_ = done;
     if (options.progress) options.progress(sample.strain, config_.strain, sample.F_tau / F_p());
+    if (options.on_sample) options.on_sample(*this, sample);
     if (!options.checkpoint_path.empty() && options.checkpoint_every_strain > 0.0 &&
         sample.strain - last_checkpoint_strain >= options.checkpoint_every_strain && done < total_steps) {
       shear_wall_s_ += wall_clock() - t_wall0;

@@ -92,9 +92,12 @@ public:
 };
 
 /// Options of ShearCell::run(): progress reports and checkpoints.
+class ShearCell;
 struct ShearRunOptions {
   /// Called at every sample with (strain done, strain total, current mu).
   std::function<void(double, double, double)> progress;
+  /// Called after every sample with the cell in its current state (e.g. to write snapshots).
+  std::function<void(const ShearCell&, const ShearSample&)> on_sample;
   std::string checkpoint_path;           ///< empty: no checkpoints
   double checkpoint_every_strain = 0.0;  ///< write a checkpoint each time this much strain is done
 };
