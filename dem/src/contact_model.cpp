@@ -10,6 +10,7 @@
 #include "contact/tangential_cundall_strack.hpp"
 #include "contact/tangential_none.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
+#include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::dem {
 
@@ -33,11 +34,6 @@ void require_name(const std::string& field, const std::string& value, const std:
   for (const auto& a : allowed)
     if (a == value) return;
   throw std::invalid_argument(field + ": got \"" + value + "\"; allowed: " + join(allowed));
-}
-
-void require_positive(const std::string& field, double v) {
-  if (!(std::isfinite(v) && v > 0.0))
-    throw std::invalid_argument(field + ": got " + std::to_string(v) + "; allowed: a finite number > 0");
 }
 
 // The compiled kernel for one composition.
@@ -209,24 +205,20 @@ void ContactModelSpec::validate() const {
   require_name("contact.normal", normal, normal_model_names());
   require_name("contact.damping", damping, damping_model_names());
   require_name("contact.tangential", tangential, tangential_model_names());
-  require_positive("contact.E", E);
-  if (!(e_n > 0.0 && e_n <= 1.0))
-    throw std::invalid_argument("contact.e_n: got " + std::to_string(e_n) + "; allowed: (0, 1]");
-  require_positive("contact.d_mean", d_mean);
-  require_positive("contact.m_mean", m_mean);
-  if (!(poisson >= 0.0 && poisson < 0.5))
-    throw std::invalid_argument("contact.poisson: got " + std::to_string(poisson) + "; allowed: [0, 0.5)");
-  if (!(mu_g >= 0.0 && std::isfinite(mu_g)))
-    throw std::invalid_argument("contact.mu_g: got " + std::to_string(mu_g) + "; allowed: >= 0");
+  rheology::require_positive("contact.E", E);
+  rheology::require_restitution("contact.e_n", e_n);
+  rheology::require_positive("contact.d_mean", d_mean);
+  rheology::require_positive("contact.m_mean", m_mean);
+  rheology::require_in_interval("contact.poisson", poisson, 0.0, true, 0.5, false);
+  rheology::require_non_negative("contact.mu_g", mu_g);
   if (tangential == "cundall_strack" && mu_g == 0.0)
     throw std::invalid_argument(
         "contact.tangential: \"cundall_strack\" with mu_g = 0 is frictionless; use \"none\" (no tangential work)");
   if (tangential == "none" && mu_g > 0.0)
     throw std::invalid_argument("contact.mu_g: got " + std::to_string(mu_g) +
                                 " with tangential \"none\"; use tangential \"cundall_strack\" for friction");
-  require_positive("contact.kt_over_kn", kt_over_kn);
-  if (!(eta_t_over_eta_n >= 0.0))
-    throw std::invalid_argument("contact.eta_t_over_eta_n: allowed: >= 0");
+  rheology::require_positive("contact.kt_over_kn", kt_over_kn);
+  rheology::require_non_negative("contact.eta_t_over_eta_n", eta_t_over_eta_n);
   if (normal == "hertz" && damping == "mean_pair")
     throw std::invalid_argument(
         "contact.damping: \"mean_pair\" needs a fixed stiffness (normal \"linear\"); use \"per_pair\" with \"hertz\"");

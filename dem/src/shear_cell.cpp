@@ -16,6 +16,7 @@
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/dem/statistics.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
+#include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::dem {
 
@@ -26,19 +27,6 @@ double sphere_mass(double d) { return pi / 6.0 * d * d * d; }  // rho = 1
 
 [[noreturn]] void bad(const std::string& field, const std::string& message) {
   throw std::invalid_argument(field + ": " + message);
-}
-
-void require_range(const std::string& field, double v, double lo, bool lo_closed, double hi, bool hi_closed) {
-  const bool ok = std::isfinite(v) && (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi);
-  if (!ok) {
-    auto num = [](double x) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%g", x);
-      return std::string(b);
-    };
-    bad(field, "got " + num(v) + "; allowed: " + (lo_closed ? "[" : "(") + num(lo) + ", " + num(hi) +
-                   (hi_closed ? "]" : ")"));
-  }
 }
 
 // Truncated normal diameters: mean 1, sd `sd`, within 1 +- cut sd (rejection sampling).
@@ -57,34 +45,34 @@ double wall_clock() {
 }  // namespace
 
 void ShearCellConfig::validate() const {
-  require_range("I", I, 0.0, false, 1.0, true);
-  require_range("p-tilde", p_tilde, 1e-8, true, 0.1, true);
-  require_range("en", e_n, 0.0, false, 1.0, true);
-  require_range("A-tilde", A_tilde, 0.0, true, 10.0, true);
+  rheology::require_in_interval("I", I, 0.0, false, 1.0, true);
+  rheology::require_in_interval("p-tilde", p_tilde, 1e-8, true, 0.1, true);
+  rheology::require_in_interval("en", e_n, 0.0, false, 1.0, true);
+  rheology::require_in_interval("A-tilde", A_tilde, 0.0, true, 10.0, true);
   if (Gamma && f_tilde) bad("Gamma", "given with f-tilde; allowed: Gamma or f-tilde, not both");
   if (A_tilde > 0.0 && !Gamma && !f_tilde) bad("Gamma", "missing; allowed: Gamma or f-tilde, one of them, with A-tilde > 0");
-  if (Gamma) require_range("Gamma", *Gamma, 0.0, true, 1e6, true);
-  if (f_tilde) require_range("f-tilde", *f_tilde, 0.0, true, 10.0, true);
-  require_range("mu-g", mu_g, 0.0, true, 10.0, true);
+  if (Gamma) rheology::require_in_interval("Gamma", *Gamma, 0.0, true, 1e6, true);
+  if (f_tilde) rheology::require_in_interval("f-tilde", *f_tilde, 0.0, true, 10.0, true);
+  rheology::require_in_interval("mu-g", mu_g, 0.0, true, 10.0, true);
   if (n_particles < 10 || n_particles > 100000000)
     bad("n-particles", "got " + std::to_string(n_particles) + "; allowed: [10, 1e8]");
-  require_range("L", L, 4.0, true, 1e4, true);
-  require_range("strain", strain, 0.0, false, 1e4, true);
+  rheology::require_in_interval("L", L, 4.0, true, 1e4, true);
+  rheology::require_in_interval("strain", strain, 0.0, false, 1e4, true);
   if (contact != "linear" && contact != "hertz") bad("contact", "got \"" + contact + "\"; allowed: \"linear\", \"hertz\"");
   if (!damping.empty() && damping != "mean_pair" && damping != "per_pair")
     bad("damping", "got \"" + damping + "\"; allowed: \"mean_pair\", \"per_pair\"");
-  require_range("steps-per-collision", steps_per_collision, 1.0, true, 1e5, true);
-  require_range("skin", skin, 0.01, true, 2.0, true);
-  require_range("polydispersity", polydispersity, 0.0, true, 0.3, true);
-  require_range("diameter-cut", diameter_cut, 0.5, true, 4.0, true);
+  rheology::require_in_interval("steps-per-collision", steps_per_collision, 1.0, true, 1e5, true);
+  rheology::require_in_interval("skin", skin, 0.01, true, 2.0, true);
+  rheology::require_in_interval("polydispersity", polydispersity, 0.0, true, 0.3, true);
+  rheology::require_in_interval("diameter-cut", diameter_cut, 0.5, true, 4.0, true);
   if (polydispersity * diameter_cut >= 0.6)
     bad("diameter-cut", "diameters must stay above 0.4 d: polydispersity * diameter-cut < 0.6");
-  require_range("wall-spacing", wall_spacing, 0.3, true, 1.0, true);
-  if (top_wall_mass) require_range("top-wall-mass", *top_wall_mass, 0.0, false, 1e12, true);
-  require_range("samples-per-strain", samples_per_strain, 10.0, true, 1e6, true);
-  require_range("max-overlap", max_overlap, 0.01, true, 1.0, true);
-  require_range("initial-solid-fraction", initial_solid_fraction, 0.01, true, 0.35, true);
-  require_range("preparation-drag", preparation_drag, 0.0, true, 1e3, true);
+  rheology::require_in_interval("wall-spacing", wall_spacing, 0.3, true, 1.0, true);
+  if (top_wall_mass) rheology::require_in_interval("top-wall-mass", *top_wall_mass, 0.0, false, 1e12, true);
+  rheology::require_in_interval("samples-per-strain", samples_per_strain, 10.0, true, 1e6, true);
+  rheology::require_in_interval("max-overlap", max_overlap, 0.01, true, 1.0, true);
+  rheology::require_in_interval("initial-solid-fraction", initial_solid_fraction, 0.01, true, 0.35, true);
+  rheology::require_in_interval("preparation-drag", preparation_drag, 0.0, true, 1e3, true);
 }
 
 ShearCell::ShearCell(ShearCellConfig config) : config_(std::move(config)) {

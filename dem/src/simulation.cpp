@@ -99,26 +99,33 @@ void Simulation::compute_forces() {
   }
 }
 
-void Simulation::step() {
+void Simulation::kick(double h, bool with_rotation) {
   auto& p = particles_;
-  const double dt = options_.dt, half = 0.5 * dt;
-  // First half kick and drift of the free particles.
   for (std::size_t i = 0; i < p.n_free; ++i) {
-    const double a = half / p.mass[i];
+    const double a = h / p.mass[i];
     p.vx[i] += a * p.fx[i];
     p.vy[i] += a * p.fy[i];
     p.vz[i] += a * p.fz[i];
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
   }
-  if (p.has_rotation())
+  if (with_rotation && p.has_rotation())
     for (std::size_t i = 0; i < p.n_free; ++i) {
-      const double a = half / p.inertia(i);
+      const double a = h / p.inertia(i);
       p.wx[i] += a * p.tx[i];
       p.wy[i] += a * p.ty[i];
       p.wz[i] += a * p.tz[i];
     }
+}
+
+void Simulation::step() {
+  auto& p = particles_;
+  const double dt = options_.dt, half = 0.5 * dt;
+  // First half kick and drift of the free particles.
+  kick(half, true);
+  for (std::size_t i = 0; i < p.n_free; ++i) {
+    p.x[i] += dt * p.vx[i];
+    p.y[i] += dt * p.vy[i];
+    p.z[i] += dt * p.vz[i];
+  }
   // Walls.
   const double t_new = time_ + dt;
   for (auto& wall : walls_) {
@@ -140,34 +147,17 @@ void Simulation::step() {
   // Velocity-dependent forces (damping, tangential dashpot) are evaluated with a
   // second-order estimate of v(t + dt), v(t + dt/2) + (dt/2) F(t)/m, rather than with
   // the half-step velocity: the latter makes the restitution coefficient an O(dt) error.
-  std::size_t nf = p.n_free;
+  const std::size_t nf = p.n_free;
   saved_vx_.assign(p.vx.begin(), p.vx.begin() + nf);
   saved_vy_.assign(p.vy.begin(), p.vy.begin() + nf);
   saved_vz_.assign(p.vz.begin(), p.vz.begin() + nf);
-  for (std::size_t i = 0; i < nf; ++i) {
-    const double a = half / p.mass[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-  }
+  kick(half, false);
   compute_forces();
   std::copy(saved_vx_.begin(), saved_vx_.end(), p.vx.begin());
   std::copy(saved_vy_.begin(), saved_vy_.end(), p.vy.begin());
   std::copy(saved_vz_.begin(), saved_vz_.end(), p.vz.begin());
   // Second half kick.
-  for (std::size_t i = 0; i < p.n_free; ++i) {
-    const double a = half / p.mass[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-  }
-  if (p.has_rotation())
-    for (std::size_t i = 0; i < p.n_free; ++i) {
-      const double a = half / p.inertia(i);
-      p.wx[i] += a * p.tx[i];
-      p.wy[i] += a * p.ty[i];
-      p.wz[i] += a * p.tz[i];
-    }
+  kick(half, true);
   for (auto& wall : walls_)
     if (wall.free_z) {
       wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;

@@ -80,6 +80,8 @@ public:
 
 private:
   void place_walls();
+  /// v += h F/m for the free particles (and w += h T/I when `with_rotation` and rotation is on).
+  void kick(double h, bool with_rotation);
   void compute_forces();
   void maybe_rebuild();
 
