@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "vibrheo/dem/lammps_export.hpp"
+#include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
 
 using namespace vibrheo::dem;
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
   cell.run();
   lammps.join();
   const auto ours = cell.summarise();
+  write_run_record((out / "vibrheo_run.h5").string(), cell, ours);
   const double gamma_dot = cell.velocity() / cell.H_prepared();
   const auto peer_samples = read_lammps_series(series, gamma_dot, cell.dt());
   if (lammps_rc != 0 || peer_samples.size() < 16) {
