@@ -97,16 +97,13 @@ TEST_CASE("a resumed run ends bit for bit where an uninterrupted one does", "[sh
 
   const auto ckpt = temp_path("resume.ckpt");
   {
-    ShearCell first(c);
+    // Emulate a run killed after strain 0.1: a checkpoint at 0.08, then the process is gone.
     ShearRunOptions options;
     options.checkpoint_path = ckpt.string();
     options.checkpoint_every_strain = 0.08;
-    // Stop early: emulate a kill by running only part of the strain, then drop the object.
-    first.prepare();
     auto half = c;
     half.strain = 0.1;
     ShearCell partial(half);
-    partial.prepare();
     partial.run(options);
     REQUIRE(fs::exists(ckpt));
   }
