@@ -22,13 +22,12 @@ ScenarioPoint evaluate_scenario(const PhysicalInputs& inputs, const VibrationLaw
   }
   pt.mu_s = law.parameters().mu_s0 * pt.weakening.value;
   if (pt.groups.I) {
-    const double rate = law.rate_law().mu(*pt.groups.I) - law.parameters().mu_s0;
-    pt.mu = pt.mu_s + rate;
+    pt.mu = pt.mu_s + law.rate_part(*pt.groups.I);
     pt.active.push_back("rate part: on (I given): " + law.rate_law().form() + " law");
   } else {
     pt.active.push_back("rate part: off (no shear rate given): quasi-static limit, mu = mu_s");
   }
-  pt.verdicts = evaluate_verdicts(pt.groups, law);
+  pt.verdicts = evaluate_verdicts(pt.groups, pt.weakening.value, law);
   pt.envelope_notes = law.outside_envelope(state, pt.groups.I);
   return pt;
 }

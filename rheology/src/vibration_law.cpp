@@ -205,14 +205,14 @@ LawValue VibrationLaw::mu_s(const VibrationState& s) const {
 
 LawValue VibrationLaw::mu(double I, const VibrationState& s) const {
   LawValue result = mu_s(s);
-  result.value += rate_law_->mu(I) - parameters_.mu_s0;
+  result.value += rate_part(I);
   result.d_I = rate_law_->dmu_dI(I);
   return result;
 }
 
-bool VibrationLaw::weakens(const VibrationState& s) const {
-  return weakening(s).value < parameters_.weakened_below;
-}
+double VibrationLaw::rate_part(double I) const { return rate_law_->mu(I) - parameters_.mu_s0; }
+
+bool VibrationLaw::weakens(const VibrationState& s) const { return is_weakened(weakening(s).value); }
 
 std::vector<std::string> VibrationLaw::outside_envelope(const VibrationState& s, std::optional<double> I) const {
   std::vector<std::string> notes;

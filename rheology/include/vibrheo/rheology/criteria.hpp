@@ -24,5 +24,7 @@ struct Verdicts {
 };
 
 Verdicts evaluate_verdicts(const DimensionlessGroups& g, const VibrationLaw& law);
+/// The same, with the law's mu_s/mu_s0 already evaluated for these groups.
+Verdicts evaluate_verdicts(const DimensionlessGroups& g, double mu_s_ratio, const VibrationLaw& law);
 
 }  // namespace vibrheo::rheology

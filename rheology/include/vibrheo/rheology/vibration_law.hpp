@@ -118,6 +118,8 @@ public:
   LawValue mu_s(const VibrationState& s) const;
   /// The full law mu(I, ...) = mu_s0 w + [mu_0(I) - mu_s0] and its derivatives.
   LawValue mu(double I, const VibrationState& s) const;
+  /// The rate part mu_0(I) - mu_s0 of the full law.
+  double rate_part(double I) const;
 
   /// The pieces, for reports and plots.
   double Gamma_gate(double Gamma) const;
@@ -134,6 +136,8 @@ public:
 
   /// True when mu_s/mu_s0 is below the law's verdict threshold.
   bool weakens(const VibrationState& s) const;
+  /// The same verdict for an already evaluated mu_s/mu_s0.
+  bool is_weakened(double mu_s_ratio) const { return mu_s_ratio < parameters_.weakened_below; }
   /// Human-readable notes, one per group outside the validity envelope.
   std::vector<std::string> outside_envelope(const VibrationState& s,
                                             std::optional<double> I = std::nullopt) const;
