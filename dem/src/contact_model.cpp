@@ -22,6 +22,14 @@ std::vector<std::string> tangential_model_names() {
   return {contact::NoTangential::name, contact::CundallStrack::name};
 }
 
+void ContactWorkspace::reserve(std::size_t n) {
+  // Some slack, so that a growing list does not reallocate at every build.
+  const std::size_t size = n + n / 4 + 64;
+  ci.resize(size);
+  cj.resize(size);
+  for (auto* v : {&dx, &dy, &dz, &r2, &rs}) v->resize(size);
+}
+
 namespace {
 
 std::string join(const std::vector<std::string>& names) {
@@ -79,45 +87,137 @@ public:
     }
   }
 
-  void compute(ParticleSystem& p, NeighborList& list, const PeriodicBox& box, double dt,
-               ContactStats& stats) const override {
-    const std::size_t n = p.size();
-    std::fill(p.fx.begin(), p.fx.end(), 0.0);
-    std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    std::fill(p.fz.begin(), p.fz.end(), 0.0);
-    if constexpr (Tangential::active) {
-      std::fill(p.tx.begin(), p.tx.end(), 0.0);
-      std::fill(p.ty.begin(), p.ty.end(), 0.0);
-      std::fill(p.tz.begin(), p.tz.end(), 0.0);
-    }
-    stats = ContactStats{};
+  void compute(const ForcePass& pass, ContactStats& stats) const override {
+    if constexpr (Tangential::active)
+      compute_with_history(pass, stats);
+    else
+      compute_compacted(pass, stats);
+  }
+
+private:
+  // Frictionless contacts in two passes. Pass 1 walks the list entries and keeps those in contact:
+  // every entry is written to the buffer and the count advances by (r2 < rs^2), so that there is no
+  // data-dependent branch (about half the entries touch, a branch on it mispredicts often). Pass 2
+  // computes the forces of the contacts only.
+  void compute_compacted(const ForcePass& pass, ContactStats& stats) const {
+    const ParticleSystem& p = *pass.particles;
+    const NeighborList& list = *pass.list;
+    ContactWorkspace& ws = *pass.workspace;
+    const std::size_t entries = list.offsets[pass.row_end] - list.offsets[pass.row_begin];
+    if (ws.ci.size() < entries + 1) ws.reserve(entries + 1);
     const double* x = p.x.data();
     const double* y = p.y.data();
     const double* z = p.z.data();
-    const double* vx = p.vx.data();
-    const double* vy = p.vy.data();
-    const double* vz = p.vz.data();
+    const double* rad = p.radius.data();
+    const double* shx = list.image_dx();
+    const double* shy = list.image_dy();
+    const std::uint32_t* nb = list.neighbors.data();
+    std::uint32_t* ci = ws.ci.data();
+    std::uint32_t* cj = ws.cj.data();
+    double* bdx = ws.dx.data();
+    double* bdy = ws.dy.data();
+    double* bdz = ws.dz.data();
+    double* br2 = ws.r2.data();
+    double* brs = ws.rs.data();
+    std::size_t m = 0;
+    for (std::size_t i = pass.row_begin; i < pass.row_end; ++i) {
+      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+      const auto ii = static_cast<std::uint32_t>(i);
+      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        const std::uint32_t e = nb[k];
+        const std::uint32_t j = NeighborList::index_of(e), s = NeighborList::image_of(e);
+        const double dx = xi - x[j] + shx[s], dy = yi - y[j] + shy[s], dz = zi - z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double rs = ri + rad[j];
+        ci[m] = ii;
+        cj[m] = j;
+        bdx[m] = dx;
+        bdy[m] = dy;
+        bdz[m] = dz;
+        br2[m] = r2;
+        brs[m] = rs;
+        m += static_cast<std::size_t>(r2 < rs * rs);
+      }
+    }
+    const double* vx = pass.vx;
+    const double* vy = pass.vy;
+    const double* vz = pass.vz;
+    const double* inv_m = p.contact_inv_mass.data();
+    double* fx = pass.fx;
+    double* fy = pass.fy;
+    double* fz = pass.fz;
+    const std::uint32_t n_free = static_cast<std::uint32_t>(p.n_free);
+    std::size_t free_free = 0;
+    double max_overlap = 0.0;
+    std::size_t max_at = 0;
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::uint32_t i = ci[c], j = cj[c];
+      const double r = std::sqrt(br2[c]);
+      const double inv_r = 1.0 / r;
+      const double delta = brs[c] - r;
+      const double nx = bdx[c] * inv_r, ny = bdy[c] * inv_r, nz = bdz[c] * inv_r;
+      const double m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+      const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny + (vz[i] - vz[j]) * nz;
+      double R_star = 0.0;
+      if constexpr (Normal::needs_R_star) R_star = rad[i] * rad[j] / brs[c];
+      const auto elastic = normal_(delta, R_star);
+      double fn = elastic.force - damping_.eta(m_eff, elastic.stiffness) * vn;
+      if (limit_damping_) fn = std::max(fn, 0.0);
+      const double gx = fn * nx, gy = fn * ny, gz = fn * nz;
+      fx[i] += gx;
+      fy[i] += gy;
+      fz[i] += gz;
+      fx[j] -= gx;
+      fy[j] -= gy;
+      fz[j] -= gz;
+      free_free += static_cast<std::size_t>(j < n_free);
+      if (delta > max_overlap) {
+        max_overlap = delta;
+        max_at = i;
+      }
+    }
+    stats.contacts += m;
+    stats.free_free_contacts += free_free;
+    if (max_overlap > stats.max_overlap) {
+      stats.max_overlap = max_overlap;
+      stats.max_overlap_particle = max_at;
+    }
+  }
+
+  // Contacts with tangential history: one pass over the entries (the spring of an entry that lost
+  // contact is reset, so every entry is visited anyway).
+  void compute_with_history(const ForcePass& pass, ContactStats& stats) const {
+    const ParticleSystem& p = *pass.particles;
+    NeighborList& list = *pass.list;
+    const double* x = p.x.data();
+    const double* y = p.y.data();
+    const double* z = p.z.data();
+    const double* vx = pass.vx;
+    const double* vy = pass.vy;
+    const double* vz = pass.vz;
+    const double* wx = p.wx.data();
+    const double* wy = p.wy.data();
+    const double* wz = p.wz.data();
     const double* rad = p.radius.data();
     const double* inv_m = p.contact_inv_mass.data();
-    double* fx = p.fx.data();
-    double* fy = p.fy.data();
-    double* fz = p.fz.data();
-    (void)dt;
-    for (std::size_t i = 0; i < n; ++i) {
+    const double* shx = list.image_dx();
+    const double* shy = list.image_dy();
+    double* fx = pass.fx;
+    double* fy = pass.fy;
+    double* fz = pass.fz;
+    const double dt = pass.dt;
+    for (std::size_t i = pass.row_begin; i < pass.row_end; ++i) {
       const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0;
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const std::uint32_t j = list.neighbors[k];
-        const double dx = box.wrap_dx(xi - x[j]);
-        const double dy = box.wrap_dy(yi - y[j]);
-        const double dz = zi - z[j];
+        const std::uint32_t e = list.neighbors[k];
+        const std::uint32_t j = NeighborList::index_of(e), s = NeighborList::image_of(e);
+        const double dx = xi - x[j] + shx[s], dy = yi - y[j] + shy[s], dz = zi - z[j];
         const double r2 = dx * dx + dy * dy + dz * dz;
         const double rs = ri + rad[j];
-        if (r2 >= rs * rs) {
-          if constexpr (Tangential::active) {  // contact lost: forget the spring
-            double* xi_hist = &list.history[3 * k];
-            xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;
-          }
+        double* xi_hist = &list.history[3 * k];
+        if (r2 >= rs * rs) {  // contact lost: forget the spring
+          xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;
           continue;
         }
         const double r = std::sqrt(r2);
@@ -132,31 +232,23 @@ public:
         const double eta = damping_.eta(m_eff, elastic.stiffness);
         double fn = elastic.force - eta * vn;
         if (limit_damping_ && fn < 0.0) fn = 0.0;
-        double gx = fn * nx, gy = fn * ny, gz = fn * nz;
-        if constexpr (Tangential::active) {
-          const double* wx = p.wx.data();
-          const double* wy = p.wy.data();
-          const double* wz = p.wz.data();
-          // Relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n.
-          const double sx = ri * wx[i] + rad[j] * wx[j], sy = ri * wy[i] + rad[j] * wy[j],
-                       sz = ri * wz[i] + rad[j] * wz[j];
-          const double cx = sy * nz - sz * ny, cy = sz * nx - sx * nz, cz = sx * ny - sy * nx;
-          const double vt[3] = {dvx - vn * nx - cx, dvy - vn * ny - cy, dvz - vn * nz - cz};
-          const double nvec[3] = {nx, ny, nz};
-          double ft[3];
-          tangential_.force(&list.history[3 * k], nvec, vt, std::abs(fn), eta, dt, ft);
-          gx += ft[0];
-          gy += ft[1];
-          gz += ft[2];
-          // Torques: -r n x F_t on both grains.
-          const double tcx = ny * ft[2] - nz * ft[1], tcy = nz * ft[0] - nx * ft[2], tcz = nx * ft[1] - ny * ft[0];
-          p.tx[i] -= ri * tcx;
-          p.ty[i] -= ri * tcy;
-          p.tz[i] -= ri * tcz;
-          p.tx[j] -= rad[j] * tcx;
-          p.ty[j] -= rad[j] * tcy;
-          p.tz[j] -= rad[j] * tcz;
-        }
+        // Relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n.
+        const double sx = ri * wx[i] + rad[j] * wx[j], sy = ri * wy[i] + rad[j] * wy[j],
+                     sz = ri * wz[i] + rad[j] * wz[j];
+        const double cx = sy * nz - sz * ny, cy = sz * nx - sx * nz, cz = sx * ny - sy * nx;
+        const double vt[3] = {dvx - vn * nx - cx, dvy - vn * ny - cy, dvz - vn * nz - cz};
+        const double nvec[3] = {nx, ny, nz};
+        double ft[3];
+        tangential_.force(xi_hist, nvec, vt, std::abs(fn), eta, dt, ft);
+        const double gx = fn * nx + ft[0], gy = fn * ny + ft[1], gz = fn * nz + ft[2];
+        // Torques: -r n x F_t on both grains.
+        const double tcx = ny * ft[2] - nz * ft[1], tcy = nz * ft[0] - nx * ft[2], tcz = nx * ft[1] - ny * ft[0];
+        pass.tx[i] -= ri * tcx;
+        pass.ty[i] -= ri * tcy;
+        pass.tz[i] -= ri * tcz;
+        pass.tx[j] -= rad[j] * tcx;
+        pass.ty[j] -= rad[j] * tcy;
+        pass.tz[j] -= rad[j] * tcz;
         fxi += gx;
         fyi += gy;
         fzi += gz;
@@ -176,7 +268,6 @@ public:
     }
   }
 
-private:
   Normal normal_;
   Damping damping_;
   Tangential tangential_;

@@ -8,10 +8,10 @@
 namespace vibrheo::dem {
 
 void write_lammps_cell(const ShearCell& cell, const std::string& data_path, const std::string& input_path,
-                       const std::string& series_path) {
+                       const std::string& series_path, const LammpsDeckOptions& options) {
   const auto& c = cell.config();
-  if (c.mu_g != 0.0 || c.A_tilde != 0.0 || c.contact != "linear" || (!c.damping.empty() && c.damping != "mean_pair"))
-    throw std::invalid_argument("LAMMPS export: only frictionless, unvibrated, linear mean_pair cells");
+  if (c.mu_g != 0.0 || c.contact != "linear" || (!c.damping.empty() && c.damping != "mean_pair"))
+    throw std::invalid_argument("LAMMPS export: only frictionless, linear mean_pair cells");
   const auto& sim = cell.simulation();
   const auto& p = sim.particles();
   const auto& walls = sim.walls();
@@ -47,7 +47,9 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
   }
   const double top_shift = top.oz.empty() ? 0.0 : moz / m_sum;
   const double bottom_level = walls[0].Z + cell.bottom_surface_offset();
-  const auto steps = cell.shear_total_steps();
+  const auto steps = options.steps.value_or(cell.shear_total_steps());
+  const double skin = options.skin.value_or(c.skin);
+  const auto& bottom = walls[0];
   const auto every = cell.sample_interval();
   const double gamma_n = cell.simulation().model().mean_pair_gamma_n();
   std::ofstream in(input_path);
@@ -59,22 +61,38 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
      << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair, frictionless\n"
      << "pair_style gran/hooke " << cell.simulation().model().stiffness_parameter() << " 0 " << gamma_n
      << " 0 0 0\npair_coeff * *\n"
-     << "neighbor " << c.skin << " bin\nneigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3 "
+     << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3 "
      << "exclude type 2 3\n"
      << "timestep " << cell.dt() << "\n"
      << "fix integrate flow nve/sphere\n"
-     << "fix still bottom freeze\n"
-     << "# top wall: the load -F_p shared by its atoms; one rigid body free in z only, keeping its vx = v\n"
+     << "fix still bottom freeze\n";
+  if (bottom.amplitude != 0.0) {
+    // Our wall: Z = Z0 + A sin(omega (t - t0)). LAMMPS's clock starts at 0 with the data file, at our
+    // phase time s0 = t - t0: its displacement from the data file's position is
+    // A [sin(omega (time + s0)) - sin(omega s0)], with velocity A omega cos(omega (time + s0)).
+    const double s0 = sim.time() - bottom.t0;
+    in << "# the vibrating bottom wall (freeze keeps its atoms out of the integration and their mass out of m_eff)\n"
+       << "variable dzb equal " << bottom.amplitude << "*(sin(" << bottom.omega << "*(time+" << s0 << "))-sin("
+       << bottom.omega * s0 << "))\n"
+       << "variable vzb equal " << bottom.amplitude * bottom.omega << "*cos(" << bottom.omega << "*(time+" << s0
+       << "))\n"
+       << "fix shake bottom move variable NULL NULL v_dzb NULL NULL v_vzb\n";
+  }
+  in << "# top wall: the load -F_p shared by its atoms; one rigid body free in z only, keeping its vx = v\n"
      << "fix load top addforce 0 0 " << -cell.F_p() / static_cast<double>(top.count) << "\n"
      << "fix wall top rigid single force * off off on torque * off off off\n"
-     << "compute ftop top reduce sum fx fz\n"
+     ;
+  if (options.write_series)
+    in << "compute ftop top reduce sum fx fz\n"
      << "variable Ftau equal -c_ftop[1]\n"
      << "variable Fn equal c_ftop[2]+" << cell.F_p() << "\n"
      << "variable H equal xcm(top,z)-(" << top_shift << ")+(" << cell.top_surface_offset() << ")-(" << bottom_level
      << ")\n"
      << "fix series all ave/time 1 " << every << " " << every << " v_Ftau v_Fn v_H file " << series_path << "\n"
-     << "thermo " << 100 * every << "\nthermo_style custom step v_Ftau v_Fn v_H\nthermo_modify norm no\n"
-     << "run " << steps << "\n";
+     << "thermo " << 100 * every << "\nthermo_style custom step v_Ftau v_Fn v_H\nthermo_modify norm no\n";
+  else
+    in << "thermo " << steps << "\n";
+  in << "run " << steps << "\n";
   if (!in) throw std::runtime_error("cannot write " + input_path);
 }
 

@@ -12,6 +12,20 @@ NeighborList::NeighborList(double skin, int history_width) : skin_(skin), histor
   if (!(skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0");
 }
 
+void NeighborList::set_images(const PeriodicBox& box) {
+  for (int sx = -1; sx <= 1; ++sx)
+    for (int sy = -1; sy <= 1; ++sy) {
+      image_dx_[(sx + 1) * 3 + (sy + 1)] = sx * box.Lx;
+      image_dy_[(sx + 1) * 3 + (sy + 1)] = sy * box.Ly;
+    }
+}
+
+void NeighborList::set_skin(double skin) {
+  if (!(skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0");
+  skin_ = skin;
+  x0_.clear();
+}
+
 void NeighborList::save(std::ostream& out) const {
   binary::put(out, skin_);
   binary::put(out, history_width_);
@@ -48,12 +62,14 @@ bool NeighborList::needs_rebuild(const ParticleSystem& p) const {
 
 void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
   const std::size_t n = p.size();
+  if (n > index_mask) throw std::length_error("neighbour list: more than 2^28 particles");
   double r_max = 0.0, z_min = INFINITY, z_max = -INFINITY;
   for (std::size_t i = 0; i < n; ++i) {
     r_max = std::max(r_max, p.radius[i]);
     z_min = std::min(z_min, p.z[i]);
     z_max = std::max(z_max, p.z[i]);
   }
+  set_images(box);
   const double cut = 2.0 * r_max + skin_;
   // Cell grid: cells at least `cut` wide, so that every neighbour lies in the 27 cells around.
   const int nx = std::max(1, static_cast<int>(box.Lx / cut));
@@ -61,20 +77,46 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
   const int nz = std::max(1, static_cast<int>((z_max - z_min) / cut));
   const double hz = nz > 1 ? (z_max - z_min) / nz : 1.0;
   const std::size_t n_cells = static_cast<std::size_t>(nx) * ny * nz;
-  std::vector<std::uint32_t> cell_of(n);
+  cell_of_.resize(n);
   cell_start_.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const int cx = std::min(nx - 1, static_cast<int>(box.fold_x(p.x[i]) / box.Lx * nx));
     const int cy = std::min(ny - 1, static_cast<int>(box.fold_y(p.y[i]) / box.Ly * ny));
     const int cz = nz > 1 ? std::clamp(static_cast<int>((p.z[i] - z_min) / hz), 0, nz - 1) : 0;
-    cell_of[i] = static_cast<std::uint32_t>((cz * ny + cy) * nx + cx);
-    ++cell_start_[cell_of[i] + 1];
+    cell_of_[i] = static_cast<std::uint32_t>((cz * ny + cy) * nx + cx);
+    ++cell_start_[cell_of_[i] + 1];
   }
   for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
   {
     std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_particles_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) cell_particles_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  // The stencil of each cell: the distinct cells among its 27 neighbours (small grids map several offsets
+  // to one cell), computed once per build rather than once per particle.
+  stencil_start_.assign(n_cells + 1, 0);
+  stencil_.clear();
+  {
+    std::vector<std::uint32_t> near;
+    for (int cz = 0; cz < nz; ++cz)
+      for (int cy = 0; cy < ny; ++cy)
+        for (int cx = 0; cx < nx; ++cx) {
+          near.clear();
+          for (int dz = -1; dz <= 1; ++dz) {
+            const int zz = cz + dz;
+            if (zz < 0 || zz >= nz) continue;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int xx = (cx + dx + nx) % nx, yy = (cy + dy + ny) % ny;
+                near.push_back(static_cast<std::uint32_t>((zz * ny + yy) * nx + xx));
+              }
+          }
+          std::sort(near.begin(), near.end());
+          near.erase(std::unique(near.begin(), near.end()), near.end());
+          stencil_.insert(stencil_.end(), near.begin(), near.end());
+          stencil_start_[static_cast<std::size_t>((cz * ny + cy) * nx + cx) + 1] =
+              static_cast<std::uint32_t>(stencil_.size());
+        }
   }
 
   // Keep the old list for the history transfer.
@@ -90,46 +132,41 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
   offsets.assign(n + 1, 0);
   neighbors.clear();
   history.clear();
-  std::vector<std::uint32_t> row;
-  std::vector<std::uint32_t> nearby_cells;
+  const double inv_Lx = 1.0 / box.Lx, inv_Ly = 1.0 / box.Ly;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = cell_of[i];
-    const int cx = static_cast<int>(c % nx), cy = static_cast<int>((c / nx) % ny), cz = static_cast<int>(c / (nx * ny));
-    nearby_cells.clear();
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int zz = cz + dz;
-      if (zz < 0 || zz >= nz) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = (cx + dx + nx) % nx, yy = (cy + dy + ny) % ny;
-          nearby_cells.push_back(static_cast<std::uint32_t>((zz * ny + yy) * nx + xx));
-        }
-    }
-    // Small grids map several offsets to one cell: visit each cell once.
-    std::sort(nearby_cells.begin(), nearby_cells.end());
-    nearby_cells.erase(std::unique(nearby_cells.begin(), nearby_cells.end()), nearby_cells.end());
-    row.clear();
-    for (const std::uint32_t cell : nearby_cells)
+    const std::uint32_t c = cell_of_[i];
+    const bool i_rigid = p.body[i] >= 0;
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i] + skin_;
+    row_.clear();
+    for (std::uint32_t s = stencil_start_[c]; s < stencil_start_[c + 1]; ++s) {
+      const std::uint32_t cell = stencil_[s];
       for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
         const std::uint32_t j = cell_particles_[k];
         if (j <= i) continue;
-        if (p.body[i] >= 0 && p.body[j] >= 0) continue;  // rigid-rigid: no contact force
-        const double dx = box.wrap_dx(p.x[i] - p.x[j]);
-        const double dy = box.wrap_dy(p.y[i] - p.y[j]);
-        const double dz = p.z[i] - p.z[j];
-        const double reach = p.radius[i] + p.radius[j] + skin_;
-        if (dx * dx + dy * dy + dz * dz < reach * reach) row.push_back(j);
+        if (i_rigid && p.body[j] >= 0) continue;  // rigid-rigid: no contact force
+        // Minimum image: j's image shifted by (sx Lx, sy Ly).
+        const double rx = xi - p.x[j], ry = yi - p.y[j];
+        const int sx = -static_cast<int>(std::nearbyint(rx * inv_Lx));
+        const int sy = -static_cast<int>(std::nearbyint(ry * inv_Ly));
+        const double dx = rx + sx * box.Lx, dy = ry + sy * box.Ly, dz = zi - p.z[j];
+        const double reach = ri + p.radius[j];
+        if (dx * dx + dy * dy + dz * dz < reach * reach)
+          row_.push_back(j | (static_cast<std::uint32_t>((sx + 1) * 3 + (sy + 1)) << index_bits));
       }
-    // Sorted rows make the force summation order a function of the build positions only.
-    std::sort(row.begin(), row.end());
-    for (const std::uint32_t j : row) {
-      neighbors.push_back(j);
+    }
+    // Sorted rows (by j) make the summation order a function of the build positions only and walk
+    // memory forwards.
+    std::sort(row_.begin(), row_.end(),
+              [](std::uint32_t a, std::uint32_t b) { return index_of(a) < index_of(b); });
+    for (const std::uint32_t e : row_) {
+      neighbors.push_back(e);
       if (history_width_ > 0) {
         // Carry over the pair's history if it was in the old list.
+        const std::uint32_t j = index_of(e);
         bool found = false;
         if (transfer)
           for (std::uint32_t k = old_offsets[i]; k < old_offsets[i + 1]; ++k)
-            if (old_neighbors[k] == j) {
+            if (index_of(old_neighbors[k]) == j) {
               for (int h = 0; h < history_width_; ++h) history.push_back(old_history[k * history_width_ + h]);
               found = true;
               break;

@@ -1,12 +1,19 @@
 #include "vibrheo/dem/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 #include "binary_io.hpp"
 
 namespace vibrheo::dem {
+
+namespace {
+double seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
 
 Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<RigidWall> walls,
                        std::unique_ptr<ContactModel> model, SimulationOptions options)
@@ -33,15 +40,31 @@ Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<Ri
   refresh();
 }
 
+void Simulation::set_skin(double skin) {
+  list_.set_skin(skin);
+  options_.skin = skin;
+}
+
 void Simulation::set_time(double t, std::int64_t steps) {
   time_ = t;
   steps_ = steps;
 }
 
 void Simulation::refresh() {
+  auto& p = particles_;
+  inv_mass_.resize(p.n_free);
+  for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
   place_walls();
-  list_.build(particles_, box_);
+  rebuild_list();
+  use_current_velocities();
   compute_forces();
+}
+
+void Simulation::use_current_velocities() {
+  const auto& p = particles_;
+  vpx_ = p.vx;
+  vpy_ = p.vy;
+  vpz_ = p.vz;
 }
 
 void Simulation::place_walls() {
@@ -58,8 +81,7 @@ void Simulation::place_walls() {
     }
 }
 
-void Simulation::maybe_rebuild() {
-  if (!list_.needs_rebuild(particles_)) return;
+void Simulation::rebuild_list() {
   // Fold positions into the box before binning; walls fold their origin.
   auto& p = particles_;
   for (std::size_t i = 0; i < p.n_free; ++i) {
@@ -74,17 +96,59 @@ void Simulation::maybe_rebuild() {
   list_.build(p, box_);
 }
 
+void Simulation::maybe_rebuild(double free_disp2) {
+  const double limit = 0.25 * list_.skin() * list_.skin();  // (skin/2)^2
+  bool rebuild = !list_.valid() || free_disp2 > limit;
+  // A wall's particles all move with its origin: test one of them.
+  const auto& p = particles_;
+  for (std::size_t w = 0; w < walls_.size() && !rebuild; ++w) {
+    if (walls_[w].count == 0) continue;
+    const std::size_t i = walls_[w].first;
+    const double dx = p.x[i] - list_.built_x()[i], dy = p.y[i] - list_.built_y()[i],
+                 dz = p.z[i] - list_.built_z()[i];
+    rebuild = dx * dx + dy * dy + dz * dz > limit;
+  }
+  if (rebuild) rebuild_list();
+}
+
 void Simulation::compute_forces() {
   auto& p = particles_;
-  model_->compute(p, list_, box_, options_.dt, stats_);
-  // Body forces on free particles.
+  std::fill(p.fx.begin(), p.fx.end(), 0.0);
+  std::fill(p.fy.begin(), p.fy.end(), 0.0);
+  std::fill(p.fz.begin(), p.fz.end(), 0.0);
+  if (p.has_rotation()) {
+    std::fill(p.tx.begin(), p.tx.end(), 0.0);
+    std::fill(p.ty.begin(), p.ty.end(), 0.0);
+    std::fill(p.tz.begin(), p.tz.end(), 0.0);
+  }
+  ForcePass pass;
+  pass.particles = &p;
+  pass.vx = vpx_.data();
+  pass.vy = vpy_.data();
+  pass.vz = vpz_.data();
+  pass.list = &list_;
+  pass.dt = options_.dt;
+  pass.row_begin = 0;
+  pass.row_end = p.size();
+  pass.fx = p.fx.data();
+  pass.fy = p.fy.data();
+  pass.fz = p.fz.data();
+  if (p.has_rotation()) {
+    pass.tx = p.tx.data();
+    pass.ty = p.ty.data();
+    pass.tz = p.tz.data();
+  }
+  pass.workspace = &workspace_;
+  stats_ = ContactStats{};
+  model_->compute(pass, stats_);
+  // Body forces on free particles (the drag sees the same velocities as the dashpots).
   const auto& g = options_.gravity;
   const double c = options_.drag;
   if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0 || c != 0.0)
     for (std::size_t i = 0; i < p.n_free; ++i) {
-      p.fx[i] += p.mass[i] * (g[0] - c * p.vx[i]);
-      p.fy[i] += p.mass[i] * (g[1] - c * p.vy[i]);
-      p.fz[i] += p.mass[i] * (g[2] - c * p.vz[i]);
+      p.fx[i] += p.mass[i] * (g[0] - c * vpx_[i]);
+      p.fy[i] += p.mass[i] * (g[1] - c * vpy_[i]);
+      p.fz[i] += p.mass[i] * (g[2] - c * vpz_[i]);
     }
   for (auto& wall : walls_) {
     double Fx = 0.0, Fy = 0.0, Fz = 0.0;
@@ -101,14 +165,22 @@ void Simulation::compute_forces() {
 
 void Simulation::kick(double h, bool with_rotation) {
   auto& p = particles_;
-  for (std::size_t i = 0; i < p.n_free; ++i) {
-    const double a = h / p.mass[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
+  const std::size_t nf = p.n_free;
+  double* vx = p.vx.data();
+  double* vy = p.vy.data();
+  double* vz = p.vz.data();
+  const double* fx = p.fx.data();
+  const double* fy = p.fy.data();
+  const double* fz = p.fz.data();
+  const double* inv_m = inv_mass_.data();
+  for (std::size_t i = 0; i < nf; ++i) {
+    const double a = h * inv_m[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
   }
   if (with_rotation && p.has_rotation())
-    for (std::size_t i = 0; i < p.n_free; ++i) {
+    for (std::size_t i = 0; i < nf; ++i) {
       const double a = h / p.inertia(i);
       p.wx[i] += a * p.tx[i];
       p.wy[i] += a * p.ty[i];
@@ -119,12 +191,53 @@ void Simulation::kick(double h, bool with_rotation) {
 void Simulation::step() {
   auto& p = particles_;
   const double dt = options_.dt, half = 0.5 * dt;
-  // First half kick and drift of the free particles.
-  kick(half, true);
-  for (std::size_t i = 0; i < p.n_free; ++i) {
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
+  const std::size_t nf = p.n_free;
+  const double t_start = seconds();
+  // Free particles, in one pass: half kick, drift, and the velocity the dashpots will see,
+  // v(t + dt/2) + (dt/2) F(t)/m, a second-order estimate of v(t + dt). (The half-step velocity
+  // itself would make the restitution coefficient an O(dt) error.) The pass also finds the largest
+  // displacement since the list was built.
+  if (p.has_rotation())
+    for (std::size_t i = 0; i < nf; ++i) {
+      const double a = half / p.inertia(i);
+      p.wx[i] += a * p.tx[i];
+      p.wy[i] += a * p.ty[i];
+      p.wz[i] += a * p.tz[i];
+    }
+  double free_disp2 = 0.0;
+  {
+    double* x = p.x.data();
+    double* y = p.y.data();
+    double* z = p.z.data();
+    double* vx = p.vx.data();
+    double* vy = p.vy.data();
+    double* vz = p.vz.data();
+    double* px = vpx_.data();
+    double* py = vpy_.data();
+    double* pz = vpz_.data();
+    const double* fx = p.fx.data();
+    const double* fy = p.fy.data();
+    const double* fz = p.fz.data();
+    const double* inv_m = inv_mass_.data();
+    const bool have_reference = list_.valid();
+    const double* x0 = have_reference ? list_.built_x().data() : x;
+    const double* y0 = have_reference ? list_.built_y().data() : y;
+    const double* z0 = have_reference ? list_.built_z().data() : z;
+    for (std::size_t i = 0; i < nf; ++i) {
+      const double a = half * inv_m[i];
+      const double ax = a * fx[i], ay = a * fy[i], az = a * fz[i];
+      vx[i] += ax;
+      vy[i] += ay;
+      vz[i] += az;
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      px[i] = vx[i] + ax;
+      py[i] = vy[i] + ay;
+      pz[i] = vz[i] + az;
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      free_disp2 = std::max(free_disp2, dx * dx + dy * dy + dz * dz);
+    }
   }
   // Walls.
   const double t_new = time_ + dt;
@@ -141,21 +254,21 @@ void Simulation::step() {
     }
   }
   place_walls();
+  for (const auto& wall : walls_) {
+    std::fill(vpx_.begin() + static_cast<std::ptrdiff_t>(wall.first),
+              vpx_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VX);
+    std::fill(vpy_.begin() + static_cast<std::ptrdiff_t>(wall.first),
+              vpy_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VY);
+    std::fill(vpz_.begin() + static_cast<std::ptrdiff_t>(wall.first),
+              vpz_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VZ);
+  }
   time_ = t_new;
   ++steps_;
-  maybe_rebuild();
-  // Velocity-dependent forces (damping, tangential dashpot) are evaluated with a
-  // second-order estimate of v(t + dt), v(t + dt/2) + (dt/2) F(t)/m, rather than with
-  // the half-step velocity: the latter makes the restitution coefficient an O(dt) error.
-  const std::size_t nf = p.n_free;
-  saved_vx_.assign(p.vx.begin(), p.vx.begin() + nf);
-  saved_vy_.assign(p.vy.begin(), p.vy.begin() + nf);
-  saved_vz_.assign(p.vz.begin(), p.vz.begin() + nf);
-  kick(half, false);
+  const double t_drifted = seconds();
+  maybe_rebuild(free_disp2);
+  const double t_listed = seconds();
   compute_forces();
-  std::copy(saved_vx_.begin(), saved_vx_.end(), p.vx.begin());
-  std::copy(saved_vy_.begin(), saved_vy_.end(), p.vy.begin());
-  std::copy(saved_vz_.begin(), saved_vz_.end(), p.vz.begin());
+  const double t_forced = seconds();
   // Second half kick.
   kick(half, true);
   for (auto& wall : walls_)
@@ -163,6 +276,10 @@ void Simulation::step() {
       wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;
       for (std::size_t i = wall.first; i < wall.first + wall.count; ++i) p.vz[i] = wall.VZ;
     }
+  const double t_end = seconds();
+  phase_times_.integrate += (t_drifted - t_start) + (t_end - t_forced);
+  phase_times_.neighbor += t_listed - t_drifted;
+  phase_times_.force += t_forced - t_listed;
 }
 
 void Simulation::run(std::int64_t n) {
@@ -233,6 +350,12 @@ void Simulation::load(std::istream& in) {
   list_.load(in);
   if (p.x.size() != p.body.size() || p.n_free > p.size())
     throw std::runtime_error("checkpoint: inconsistent particle arrays (corrupt file)");
+  list_.set_images(box_);
+  inv_mass_.resize(p.n_free);
+  for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
+  vpx_.resize(p.size());
+  vpy_.resize(p.size());
+  vpz_.resize(p.size());
 }
 
 }  // namespace vibrheo::dem

@@ -9,6 +9,7 @@ namespace vibrheo::dem::contact {
 struct HertzNormal {
   static constexpr const char* name = "hertz";
   /// LIGGGHTS / Tsuji form: eta = 2 sqrt(5/6) zeta sqrt(m_eff S_n).
+  static constexpr bool needs_R_star = true;  ///< the force depends on the pair's radii
   static constexpr double damping_shape = 0.91287092917527685576;  // sqrt(5/6)
   double Y_star = 0.0;
 

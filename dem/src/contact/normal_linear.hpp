@@ -5,6 +5,7 @@ namespace vibrheo::dem::contact {
 struct LinearNormal {
   static constexpr const char* name = "linear";
   /// Prefactor of the damping coefficient: eta = 2 zeta sqrt(m_eff S) exactly reproduces e_n.
+  static constexpr bool needs_R_star = false;  ///< the force depends on the pair's radii
   static constexpr double damping_shape = 1.0;
   double k_n = 0.0;
 

@@ -46,6 +46,32 @@ struct ContactStats {
   std::size_t max_overlap_particle = 0; ///< i of that pair
 };
 
+/// Scratch space of a force pass (contact compaction buffers), kept between calls so that the
+/// force loop never allocates.
+struct ContactWorkspace {
+  std::vector<std::uint32_t> ci, cj;
+  std::vector<double> dx, dy, dz, r2, rs;
+  void reserve(std::size_t n);
+};
+
+/// What one force pass reads and writes: the rows [row_begin, row_end) of the half list.
+struct ForcePass {
+  const ParticleSystem* particles = nullptr;
+  const double* vx = nullptr;  ///< velocities seen by the dashpots (the engine's predictor)
+  const double* vy = nullptr;
+  const double* vz = nullptr;
+  NeighborList* list = nullptr;
+  double dt = 0.0;
+  std::size_t row_begin = 0, row_end = 0;
+  double* fx = nullptr;  ///< force accumulators indexed by particle, zeroed by the caller
+  double* fy = nullptr;
+  double* fz = nullptr;
+  double* tx = nullptr;  ///< torque accumulators (rotation only)
+  double* ty = nullptr;
+  double* tz = nullptr;
+  ContactWorkspace* workspace = nullptr;
+};
+
 /// Collision time and stable step for the stiffest and lightest pair.
 struct TimeScales {
   double collision_time = 0.0;
@@ -60,9 +86,8 @@ public:
   virtual bool needs_rotation() const = 0;
   /// Doubles of per-pair history (0 or 3).
   virtual int history_width() const = 0;
-  /// Zeroes forces (and torques) and accumulates every contact in the list.
-  virtual void compute(ParticleSystem& p, NeighborList& list, const PeriodicBox& box, double dt,
-                       ContactStats& stats) const = 0;
+  /// Adds the contact forces (and torques) of the pass's rows to its accumulators; `stats` covers those rows.
+  virtual void compute(const ForcePass& pass, ContactStats& stats) const = 0;
   /// Collision time of the lightest pair (m_eff_min, R_star_min) at impact speed v_ref (Hertz only).
   virtual TimeScales time_scales(double m_eff_min, double R_star_min, double v_ref) const = 0;
   /// The per-mass gamma_n of the mean pair (mean_pair damping), 0 otherwise.

@@ -4,17 +4,27 @@
 /// prepared particles and an input deck with the same contact law, walls, load,
 /// time step and sampling (pair gran/hooke, fix freeze / fix rigid, fix addforce).
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "vibrheo/dem/shear_cell.hpp"
 
 namespace vibrheo::dem {
 
-/// Writes `data_path` (atom_style sphere; types 1 flow, 2 bottom wall, 3 top wall) and `input_path`,
-/// which runs the cell's shear for its configured strain and writes `series_path`: one line per
-/// sample with step, F_tau, F_normal, H (the same averages as ShearSample). The cell must be at the
-/// start of its shear (after start_shear()). Frictionless linear cells without vibration only.
+/// What the deck runs, beyond the cell itself.
+struct LammpsDeckOptions {
+  std::optional<double> skin;          ///< neighbour skin (default: the cell's)
+  std::optional<std::int64_t> steps;   ///< steps to run (default: the cell's configured strain)
+  bool write_series = true;            ///< the sampled time series (off for a pure speed run)
+};
+
+/// Writes `data_path` (atom_style sphere; types 1 flow, 2 bottom wall, 3 top wall) with the cell's
+/// current state and `input_path`, which runs the cell's shear and writes `series_path`: one line per
+/// sample with step, F_tau, F_normal, H (the same averages as ShearSample). For a cross-check the cell
+/// is at the start of its shear (after start_shear()). Frictionless linear mean_pair cells; a vibrated
+/// bottom wall becomes fix move wiggle with the same phase (zero at the data file's time).
 void write_lammps_cell(const ShearCell& cell, const std::string& data_path, const std::string& input_path,
-                       const std::string& series_path);
+                       const std::string& series_path, const LammpsDeckOptions& options = {});
 
 }  // namespace vibrheo::dem

@@ -7,6 +7,11 @@
 /// of particles that both belong to rigid bodies.  The list stays valid while no
 /// particle has moved more than skin/2 since the build.  With tangential history,
 /// each entry carries three doubles that survive rebuilds for pairs that persist.
+///
+/// An entry packs j (low 28 bits) with the periodic image of j that is nearest to i at
+/// the build (high 4 bits): the pair's separation is x_i - x_j + image_dx[code], with no
+/// rounding or division per pair.  Positions are not folded between builds, so the image
+/// found at the build stays the right one until the next.
 
 #include <cstdint>
 #include <iosfwd>
@@ -27,6 +32,10 @@ public:
   bool needs_rebuild(const ParticleSystem& p) const;
 
   double skin() const { return skin_; }
+  /// Sets the image shift tables for the box (build() does it; a loaded list needs it).
+  void set_images(const PeriodicBox& box);
+  /// Changes the skin; the next needs_rebuild() answers true.
+  void set_skin(double skin);
   std::int64_t builds() const { return builds_; }
   std::size_t size() const { return neighbors.size(); }
   /// Exact state, for checkpoints (the list is part of the trajectory: restoring it makes a resumed
@@ -34,8 +43,23 @@ public:
   void save(std::ostream& out) const;
   void load(std::istream& in);
 
+  /// The packed entry's parts.
+  static constexpr std::uint32_t index_bits = 28;
+  static constexpr std::uint32_t index_mask = (1u << index_bits) - 1u;
+  static std::uint32_t index_of(std::uint32_t entry) { return entry & index_mask; }
+  static std::uint32_t image_of(std::uint32_t entry) { return entry >> index_bits; }
+  /// Image shifts by code (9 codes: sx, sy in {-1, 0, 1} times the box sides).
+  const double* image_dx() const { return image_dx_; }
+  const double* image_dy() const { return image_dy_; }
+  /// Positions at the last build (displacements are measured from them).
+  const std::vector<double>& built_x() const { return x0_; }
+  const std::vector<double>& built_y() const { return x0_.empty() ? x0_ : y0_; }
+  const std::vector<double>& built_z() const { return x0_.empty() ? x0_ : z0_; }
+  /// False before the first build and after set_skin().
+  bool valid() const { return !x0_.empty(); }
+
   std::vector<std::uint32_t> offsets;    ///< n + 1 row starts
-  std::vector<std::uint32_t> neighbors;  ///< j of each pair (j > i)
+  std::vector<std::uint32_t> neighbors;  ///< packed (j, image) of each pair (j > i)
   std::vector<double> history;           ///< history_width per pair
 
 private:
@@ -43,7 +67,9 @@ private:
   int history_width_;
   std::int64_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;
-  std::vector<std::uint32_t> cell_start_, cell_particles_;
+  double image_dx_[9] = {}, image_dy_[9] = {};
+  std::vector<std::uint32_t> cell_start_, cell_particles_, cell_of_, stencil_, stencil_start_;
+  std::vector<std::uint32_t> row_;
 };
 
 }  // namespace vibrheo::dem

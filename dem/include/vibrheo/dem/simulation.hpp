@@ -40,6 +40,13 @@ struct SimulationOptions {
   double drag = 0.0;  ///< viscous drag rate on free particles, F = -drag m v (preparation only)
 };
 
+/// Wall time spent in each phase of step(), accumulated since construction (for profiles).
+struct PhaseTimes {
+  double integrate = 0.0;  ///< kicks, drift, predictor, walls
+  double neighbor = 0.0;   ///< list rebuilds (folding, binning, building)
+  double force = 0.0;      ///< contact and body forces, wall sums
+};
+
 class Simulation {
 public:
   /// Wall particles must already be in `particles` (body index = wall index) and listed in `walls`.
@@ -56,6 +63,8 @@ public:
   double dt() const { return options_.dt; }
   void set_dt(double dt) { options_.dt = dt; }
   void set_drag(double drag) { options_.drag = drag; }
+  /// Changes the Verlet skin (the list is rebuilt at the next step).
+  void set_skin(double skin);
   void set_time(double t, std::int64_t steps);
 
   const PeriodicBox& box() const { return box_; }
@@ -68,6 +77,7 @@ public:
   NeighborList& neighbor_list() { return list_; }
   const NeighborList& neighbor_list() const { return list_; }
 
+  const PhaseTimes& phase_times() const { return phase_times_; }
   /// Translational + rotational kinetic energy of the free particles.
   double kinetic_energy() const;
   /// Exact dynamic state (particles, walls, list, clock), for checkpoints. load() expects a
@@ -82,8 +92,14 @@ private:
   void place_walls();
   /// v += h F/m for the free particles (and w += h T/I when `with_rotation` and rotation is on).
   void kick(double h, bool with_rotation);
+  /// Contact and body forces from the positions and the velocities in vpx_/vpy_/vpz_.
   void compute_forces();
-  void maybe_rebuild();
+  /// Rebuilds the list if some particle (or wall) moved more than skin/2 since the last build;
+  /// `free_disp2` is the largest squared displacement of a free particle, found during the drift.
+  void maybe_rebuild(double free_disp2);
+  void rebuild_list();
+  /// vp = v for all particles (forces at the current velocities, outside a step).
+  void use_current_velocities();
 
   PeriodicBox box_;
   ParticleSystem particles_;
@@ -94,7 +110,11 @@ private:
   ContactStats stats_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
-  std::vector<double> saved_vx_, saved_vy_, saved_vz_;
+  /// Velocities seen by the dashpots: v(t + dt/2) + (dt/2) F(t)/m for free particles, the wall's for walls.
+  std::vector<double> vpx_, vpy_, vpz_;
+  std::vector<double> inv_mass_;                 ///< 1/m of the free particles
+  ContactWorkspace workspace_;
+  PhaseTimes phase_times_;
 };
 
 }  // namespace vibrheo::dem

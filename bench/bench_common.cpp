@@ -1,0 +1,136 @@
+#include "bench_common.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace vibrheo::bench {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+bool pin_to_core(int core) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(core, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+
+double peak_rss_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::stod(line.substr(6));
+  return 0.0;
+}
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config, const std::string& cache_dir,
+                                             double warm_strain, bool verbose) {
+  std::ostringstream key;
+  key << "cell-n" << config.n_particles << "-L" << config.L << "-I" << config.I << "-p" << config.p_tilde << "-en"
+      << config.e_n << "-A" << config.A_tilde << "-G" << config.Gamma.value_or(0.0) << "-f"
+      << config.f_tilde.value_or(0.0) << "-spc" << config.steps_per_collision << "-skin" << config.skin << "-seed"
+      << config.seed << "-warm" << warm_strain << ".ckpt";
+  std::filesystem::create_directories(cache_dir);
+  const std::string path = (std::filesystem::path(cache_dir) / key.str()).string();
+  if (std::filesystem::exists(path)) {
+    try {
+      return dem::ShearCell::resume(path, config);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "cache %s unusable (%s): preparing again\n", path.c_str(), e.what());
+    }
+  }
+  const double t0 = now();
+  auto cell = std::make_unique<dem::ShearCell>(config);
+  cell->prepare();
+  cell->start_shear();
+  auto& sim = cell->simulation();
+  const double gamma_dot = cell->velocity() / cell->H_prepared();
+  sim.run(static_cast<std::int64_t>(warm_strain / gamma_dot / cell->dt()));
+  cell->save_checkpoint(path);
+  if (verbose)
+    std::fprintf(stderr, "prepared %zu grains in %.0f s (cached in %s)\n", config.n_particles, now() - t0,
+                 path.c_str());
+  return cell;
+}
+
+Args::Args(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    std::string a = argv[k];
+    if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");
+    a = a.substr(2);
+    if (k + 1 < argc && std::string(argv[k + 1]).rfind("--", 0) != 0)
+      values_[a] = argv[++k];
+    else
+      values_[a] = "";
+  }
+}
+
+bool Args::flag(const std::string& name) const { return values_.count(name) > 0; }
+
+std::string Args::text(const std::string& name, const std::string& fallback) const {
+  const auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double Args::number(const std::string& name, double fallback) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  std::size_t used = 0;
+  const double v = std::stod(it->second, &used);
+  if (used != it->second.size()) throw std::invalid_argument("--" + name + ": not a number: '" + it->second + "'");
+  return v;
+}
+
+std::vector<double> Args::numbers(const std::string& name, const std::vector<double>& fallback) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  std::vector<double> out;
+  std::stringstream ss(it->second);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stod(item));
+  if (out.empty()) throw std::invalid_argument("--" + name + ": empty list");
+  return out;
+}
+
+void Args::check(const std::vector<std::string>& known) const {
+  for (const auto& [k, v] : values_) {
+    bool ok = false;
+    for (const auto& n : known) ok = ok || n == k;
+    if (!ok) {
+      std::string list;
+      for (const auto& n : known) list += " --" + n;
+      throw std::invalid_argument("unknown option --" + k + "; known:" + list);
+    }
+  }
+}
+
+dem::ShearCellConfig standard_cell(bool vibrated, std::size_t n_particles, double L) {
+  dem::ShearCellConfig c;
+  c.n_particles = n_particles;
+  c.L = L;
+  c.I = 1e-3;
+  c.p_tilde = 1e-3;
+  c.e_n = 0.5;
+  c.seed = 1;
+  if (vibrated) {
+    c.A_tilde = 0.1;
+    c.Gamma = 10.0;
+  }
+  return c;
+}
+
+}  // namespace vibrheo::bench
