@@ -19,6 +19,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)            # Eigen3::Eigen
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR}) # deal.II targets / macros
 find_package(SUNDIALS 6 REQUIRED)                     # SUNDIALS::ida, ::arkode, ::kinsol
 find_package(NLopt 2.7 REQUIRED)                      # NLopt::nlopt
+find_package(hwy 1.0 REQUIRED)                        # hwy::hwy (Highway: portable SIMD with run-time dispatch)
 find_package(CLI11 2.1 REQUIRED)                      # CLI11::CLI11
 find_package(tomlplusplus 3.3 REQUIRED)               # tomlplusplus::tomlplusplus
 find_package(fmt 9 REQUIRED)                          # fmt::fmt

@@ -1,6 +1,7 @@
 # vibrheo::dem: the embedded DEM engine and the vibrated shear cell.
 add_library(vibrheo_dem
   src/contact_model.cpp
+  src/contact_passes_simd.cpp
   src/contact_parameters.cpp
   src/hdf5_file.cpp
   src/lammps_export.cpp
@@ -18,7 +19,9 @@ target_include_directories(vibrheo_dem PUBLIC
 target_compile_features(vibrheo_dem PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_dem
   PUBLIC vibrheo::rheology
-  PRIVATE hdf5::hdf5 MPI::MPI_C $<BUILD_INTERFACE:vibrheo_warnings>)
+  PRIVATE hdf5::hdf5 MPI::MPI_C hwy::hwy $<BUILD_INTERFACE:vibrheo_warnings>)
+# Highway's foreach_target re-includes the SIMD source by its name from this folder.
+target_include_directories(vibrheo_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # The code version recorded in every output: the project version and, in a git checkout, the commit.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "contact_passes.hpp"
 #include "contact/damping_mean_pair.hpp"
 #include "contact/damping_per_pair.hpp"
 #include "contact/normal_hertz.hpp"
@@ -25,9 +26,8 @@ std::vector<std::string> tangential_model_names() {
 void ContactWorkspace::reserve(std::size_t n) {
   // Some slack, so that a growing list does not reallocate at every build.
   const std::size_t size = n + n / 4 + 64;
-  ci.resize(size);
-  cj.resize(size);
-  for (auto* v : {&dx, &dy, &dz, &r2, &rs}) v->resize(size);
+  ij.resize(size);
+  for (auto* v : {&dx, &dy, &dz, &r2, &rs, &gx, &gy, &gz, &delta}) v->resize(size);
 }
 
 namespace {
@@ -95,84 +95,71 @@ public:
   }
 
 private:
-  // Frictionless contacts in two passes. Pass 1 walks the list entries and keeps those in contact:
-  // every entry is written to the buffer and the count advances by (r2 < rs^2), so that there is no
-  // data-dependent branch (about half the entries touch, a branch on it mispredicts often). Pass 2
-  // computes the forces of the contacts only.
+  // Frictionless contacts in passes over arrays. Pass 1 walks the list entries and keeps those in
+  // contact, compacted without a data-dependent branch (about half the entries touch: a branch on it
+  // mispredicts often); pass 2 computes the force of each contact; pass 3 adds them to the particles.
+  // Passes 1 and 2 are vectorised (contact_passes_simd.cpp) for the linear, mean-pair model; the other
+  // normal and damping parts share pass 1 and run pass 2 here, one contact at a time.
   void compute_compacted(const ForcePass& pass, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
     const NeighborList& list = *pass.list;
     ContactWorkspace& ws = *pass.workspace;
-    const std::size_t entries = list.offsets[pass.row_end] - list.offsets[pass.row_begin];
-    if (ws.ci.size() < entries + 1) ws.reserve(entries + 1);
-    const double* x = p.x.data();
-    const double* y = p.y.data();
-    const double* z = p.z.data();
-    const double* rad = p.radius.data();
-    const double* shx = list.image_dx();
-    const double* shy = list.image_dy();
-    const std::uint32_t* nb = list.neighbors.data();
-    std::uint32_t* ci = ws.ci.data();
-    std::uint32_t* cj = ws.cj.data();
-    double* bdx = ws.dx.data();
-    double* bdy = ws.dy.data();
-    double* bdz = ws.dz.data();
-    double* br2 = ws.r2.data();
-    double* brs = ws.rs.data();
-    std::size_t m = 0;
-    for (std::size_t i = pass.row_begin; i < pass.row_end; ++i) {
-      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-      const auto ii = static_cast<std::uint32_t>(i);
-      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const std::uint32_t e = nb[k];
-        const std::uint32_t j = NeighborList::index_of(e), s = NeighborList::image_of(e);
-        const double dx = xi - x[j] + shx[s], dy = yi - y[j] + shy[s], dz = zi - z[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double rs = ri + rad[j];
-        ci[m] = ii;
-        cj[m] = j;
-        bdx[m] = dx;
-        bdy[m] = dy;
-        bdz[m] = dz;
-        br2[m] = r2;
-        brs[m] = rs;
-        m += static_cast<std::size_t>(r2 < rs * rs);
+    const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
+    if (ws.ij.size() < k1 - k0 + 16) ws.reserve(k1 - k0 + 16);
+    const simd::ContactBuffers buffers{ws.ij.data(), ws.dx.data(), ws.dy.data(),
+                                       ws.dz.data(), ws.r2.data(), ws.rs.data()};
+    const std::size_t m = simd::compact_contacts(list.owner.data(), list.neighbors.data(), k0, k1, pass.pos4,
+                                                 pass.Lx, pass.Ly, buffers);
+    double* gx = ws.gx.data();
+    double* gy = ws.gy.data();
+    double* gz = ws.gz.data();
+    double* dl = ws.delta.data();
+    if constexpr (std::is_same_v<Normal, contact::LinearNormal> && std::is_same_v<Damping, contact::MeanPairDamping>) {
+      simd::linear_mean_pair_forces(buffers, m, pass.vel4, normal_.k_n, damping_.gamma_n, limit_damping_, gx, gy, gz,
+                                    dl);
+    } else {
+      const double* vel4 = pass.vel4;
+      const double* pos4 = pass.pos4;
+      for (std::size_t c = 0; c < m; ++c) {
+        const auto i = static_cast<std::uint32_t>(ws.ij[c]), j = static_cast<std::uint32_t>(ws.ij[c] >> 32);
+        const double* vi = vel4 + 4 * std::size_t{i};
+        const double* vj = vel4 + 4 * std::size_t{j};
+        const double r = std::sqrt(ws.r2[c]);
+        const double inv_r = 1.0 / r;
+        const double delta = ws.rs[c] - r;
+        const double nx = ws.dx[c] * inv_r, ny = ws.dy[c] * inv_r, nz = ws.dz[c] * inv_r;
+        const double m_eff = 1.0 / (vi[3] + vj[3]);
+        const double vn = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny + (vi[2] - vj[2]) * nz;
+        double R_star = 0.0;
+        if constexpr (Normal::needs_R_star) R_star = pos4[4 * i + 3] * pos4[4 * j + 3] / ws.rs[c];
+        const auto elastic = normal_(delta, R_star);
+        double fn = elastic.force - damping_.eta(m_eff, elastic.stiffness) * vn;
+        if (limit_damping_) fn = std::max(fn, 0.0);
+        gx[c] = fn * nx;
+        gy[c] = fn * ny;
+        gz[c] = fn * nz;
+        dl[c] = delta;
       }
     }
-    const double* vx = pass.vx;
-    const double* vy = pass.vy;
-    const double* vz = pass.vz;
-    const double* inv_m = p.contact_inv_mass.data();
+    // Pass 3: accumulate (i's row is contiguous: its sum stays in registers until i changes).
     double* fx = pass.fx;
     double* fy = pass.fy;
     double* fz = pass.fz;
-    const std::uint32_t n_free = static_cast<std::uint32_t>(p.n_free);
+    const auto n_free = static_cast<std::uint32_t>(p.n_free);
     std::size_t free_free = 0;
     double max_overlap = 0.0;
     std::size_t max_at = 0;
     for (std::size_t c = 0; c < m; ++c) {
-      const std::uint32_t i = ci[c], j = cj[c];
-      const double r = std::sqrt(br2[c]);
-      const double inv_r = 1.0 / r;
-      const double delta = brs[c] - r;
-      const double nx = bdx[c] * inv_r, ny = bdy[c] * inv_r, nz = bdz[c] * inv_r;
-      const double m_eff = 1.0 / (inv_m[i] + inv_m[j]);
-      const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny + (vz[i] - vz[j]) * nz;
-      double R_star = 0.0;
-      if constexpr (Normal::needs_R_star) R_star = rad[i] * rad[j] / brs[c];
-      const auto elastic = normal_(delta, R_star);
-      double fn = elastic.force - damping_.eta(m_eff, elastic.stiffness) * vn;
-      if (limit_damping_) fn = std::max(fn, 0.0);
-      const double gx = fn * nx, gy = fn * ny, gz = fn * nz;
-      fx[i] += gx;
-      fy[i] += gy;
-      fz[i] += gz;
-      fx[j] -= gx;
-      fy[j] -= gy;
-      fz[j] -= gz;
+      const auto i = static_cast<std::uint32_t>(ws.ij[c]), j = static_cast<std::uint32_t>(ws.ij[c] >> 32);
+      fx[i] += gx[c];
+      fy[i] += gy[c];
+      fz[i] += gz[c];
+      fx[j] -= gx[c];
+      fy[j] -= gy[c];
+      fz[j] -= gz[c];
       free_free += static_cast<std::size_t>(j < n_free);
-      if (delta > max_overlap) {
-        max_overlap = delta;
+      if (dl[c] > max_overlap) {
+        max_overlap = dl[c];
         max_at = i;
       }
     }
@@ -189,17 +176,12 @@ private:
   void compute_with_history(const ForcePass& pass, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
     NeighborList& list = *pass.list;
-    const double* x = p.x.data();
-    const double* y = p.y.data();
-    const double* z = p.z.data();
-    const double* vx = pass.vx;
-    const double* vy = pass.vy;
-    const double* vz = pass.vz;
+    const double* pos4 = pass.pos4;
+    const double* vel4 = pass.vel4;
     const double* wx = p.wx.data();
     const double* wy = p.wy.data();
     const double* wz = p.wz.data();
     const double* rad = p.radius.data();
-    const double* inv_m = p.contact_inv_mass.data();
     const double* shx = list.image_dx();
     const double* shy = list.image_dy();
     double* fx = pass.fx;
@@ -207,12 +189,15 @@ private:
     double* fz = pass.fz;
     const double dt = pass.dt;
     for (std::size_t i = pass.row_begin; i < pass.row_end; ++i) {
-      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+      const double xi = pos4[4 * i], yi = pos4[4 * i + 1], zi = pos4[4 * i + 2], ri = rad[i];
+      const double* vi = vel4 + 4 * i;
       double fxi = 0.0, fyi = 0.0, fzi = 0.0;
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::uint32_t e = list.neighbors[k];
         const std::uint32_t j = NeighborList::index_of(e), s = NeighborList::image_of(e);
-        const double dx = xi - x[j] + shx[s], dy = yi - y[j] + shy[s], dz = zi - z[j];
+        const double* pj = pos4 + 4 * std::size_t{j};
+        const double* vj = vel4 + 4 * std::size_t{j};
+        const double dx = xi - pj[0] + shx[s], dy = yi - pj[1] + shy[s], dz = zi - pj[2];
         const double r2 = dx * dx + dy * dy + dz * dz;
         const double rs = ri + rad[j];
         double* xi_hist = &list.history[3 * k];
@@ -224,9 +209,9 @@ private:
         const double delta = rs - r;
         const double inv_r = 1.0 / r;
         const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-        const double m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+        const double m_eff = 1.0 / (vi[3] + vj[3]);
         const double R_star = ri * rad[j] / rs;
-        const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
+        const double dvx = vi[0] - vj[0], dvy = vi[1] - vj[1], dvz = vi[2] - vj[2];
         const double vn = dvx * nx + dvy * ny + dvz * nz;
         const auto elastic = normal_(delta, R_star);
         const double eta = damping_.eta(m_eff, elastic.stiffness);

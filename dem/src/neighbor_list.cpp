@@ -15,8 +15,8 @@ NeighborList::NeighborList(double skin, int history_width) : skin_(skin), histor
 void NeighborList::set_images(const PeriodicBox& box) {
   for (int sx = -1; sx <= 1; ++sx)
     for (int sy = -1; sy <= 1; ++sy) {
-      image_dx_[(sx + 1) * 3 + (sy + 1)] = sx * box.Lx;
-      image_dy_[(sx + 1) * 3 + (sy + 1)] = sy * box.Ly;
+      image_dx_[image_code(sx, sy)] = sx * box.Lx;
+      image_dy_[image_code(sx, sy)] = sy * box.Ly;
     }
 }
 
@@ -48,6 +48,13 @@ void NeighborList::load(std::istream& in) {
   binary::get(in, x0_);
   binary::get(in, y0_);
   binary::get(in, z0_);
+  fill_owner();
+}
+
+void NeighborList::fill_owner() {
+  owner.resize(neighbors.size());
+  for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
+    std::fill(owner.begin() + offsets[i], owner.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
 }
 
 bool NeighborList::needs_rebuild(const ParticleSystem& p) const {
@@ -151,7 +158,7 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
         const double dx = rx + sx * box.Lx, dy = ry + sy * box.Ly, dz = zi - p.z[j];
         const double reach = ri + p.radius[j];
         if (dx * dx + dy * dy + dz * dz < reach * reach)
-          row_.push_back(j | (static_cast<std::uint32_t>((sx + 1) * 3 + (sy + 1)) << index_bits));
+          row_.push_back(j | image_code(sx, sy) << index_bits);
       }
     }
     // Sorted rows (by j) make the summation order a function of the build positions only and walk
@@ -177,6 +184,7 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
     }
     offsets[i + 1] = static_cast<std::uint32_t>(neighbors.size());
   }
+  fill_owner();
   x0_ = p.x;
   y0_ = p.y;
   z0_ = p.z;

@@ -60,11 +60,24 @@ void Simulation::refresh() {
   compute_forces();
 }
 
-void Simulation::use_current_velocities() {
+void Simulation::use_current_velocities() { pack(0, particles_.size()); }
+
+void Simulation::pack(std::size_t first, std::size_t last) {
   const auto& p = particles_;
-  vpx_ = p.vx;
-  vpy_ = p.vy;
-  vpz_ = p.vz;
+  pos4_.resize(4 * p.size());
+  vel4_.resize(4 * p.size());
+  for (std::size_t i = first; i < last; ++i) {
+    double* q = &pos4_[4 * i];
+    q[0] = p.x[i];
+    q[1] = p.y[i];
+    q[2] = p.z[i];
+    q[3] = p.radius[i];
+    double* v = &vel4_[4 * i];
+    v[0] = p.vx[i];
+    v[1] = p.vy[i];
+    v[2] = p.vz[i];
+    v[3] = p.contact_inv_mass[i];
+  }
 }
 
 void Simulation::place_walls() {
@@ -94,6 +107,14 @@ void Simulation::rebuild_list() {
   }
   place_walls();
   list_.build(p, box_);
+  // Folding moved the particles: repack the positions (the velocity records stay as they are).
+  pos4_.resize(4 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    pos4_[4 * i] = p.x[i];
+    pos4_[4 * i + 1] = p.y[i];
+    pos4_[4 * i + 2] = p.z[i];
+    pos4_[4 * i + 3] = p.radius[i];
+  }
 }
 
 void Simulation::maybe_rebuild(double free_disp2) {
@@ -123,9 +144,10 @@ void Simulation::compute_forces() {
   }
   ForcePass pass;
   pass.particles = &p;
-  pass.vx = vpx_.data();
-  pass.vy = vpy_.data();
-  pass.vz = vpz_.data();
+  pass.pos4 = pos4_.data();
+  pass.vel4 = vel4_.data();
+  pass.Lx = box_.Lx;
+  pass.Ly = box_.Ly;
   pass.list = &list_;
   pass.dt = options_.dt;
   pass.row_begin = 0;
@@ -146,9 +168,9 @@ void Simulation::compute_forces() {
   const double c = options_.drag;
   if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0 || c != 0.0)
     for (std::size_t i = 0; i < p.n_free; ++i) {
-      p.fx[i] += p.mass[i] * (g[0] - c * vpx_[i]);
-      p.fy[i] += p.mass[i] * (g[1] - c * vpy_[i]);
-      p.fz[i] += p.mass[i] * (g[2] - c * vpz_[i]);
+      p.fx[i] += p.mass[i] * (g[0] - c * vel4_[4 * i]);
+      p.fy[i] += p.mass[i] * (g[1] - c * vel4_[4 * i + 1]);
+      p.fz[i] += p.mass[i] * (g[2] - c * vel4_[4 * i + 2]);
     }
   for (auto& wall : walls_) {
     double Fx = 0.0, Fy = 0.0, Fz = 0.0;
@@ -212,9 +234,8 @@ void Simulation::step() {
     double* vx = p.vx.data();
     double* vy = p.vy.data();
     double* vz = p.vz.data();
-    double* px = vpx_.data();
-    double* py = vpy_.data();
-    double* pz = vpz_.data();
+    double* q4 = pos4_.data();
+    double* v4 = vel4_.data();
     const double* fx = p.fx.data();
     const double* fy = p.fy.data();
     const double* fz = p.fz.data();
@@ -232,9 +253,12 @@ void Simulation::step() {
       x[i] += dt * vx[i];
       y[i] += dt * vy[i];
       z[i] += dt * vz[i];
-      px[i] = vx[i] + ax;
-      py[i] = vy[i] + ay;
-      pz[i] = vz[i] + az;
+      q4[4 * i] = x[i];
+      q4[4 * i + 1] = y[i];
+      q4[4 * i + 2] = z[i];
+      v4[4 * i] = vx[i] + ax;
+      v4[4 * i + 1] = vy[i] + ay;
+      v4[4 * i + 2] = vz[i] + az;
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       free_disp2 = std::max(free_disp2, dx * dx + dy * dy + dz * dz);
     }
@@ -254,14 +278,7 @@ void Simulation::step() {
     }
   }
   place_walls();
-  for (const auto& wall : walls_) {
-    std::fill(vpx_.begin() + static_cast<std::ptrdiff_t>(wall.first),
-              vpx_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VX);
-    std::fill(vpy_.begin() + static_cast<std::ptrdiff_t>(wall.first),
-              vpy_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VY);
-    std::fill(vpz_.begin() + static_cast<std::ptrdiff_t>(wall.first),
-              vpz_.begin() + static_cast<std::ptrdiff_t>(wall.first + wall.count), wall.VZ);
-  }
+  for (const auto& wall : walls_) pack(wall.first, wall.first + wall.count);
   time_ = t_new;
   ++steps_;
   const double t_drifted = seconds();
@@ -353,9 +370,9 @@ void Simulation::load(std::istream& in) {
   list_.set_images(box_);
   inv_mass_.resize(p.n_free);
   for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
-  vpx_.resize(p.size());
-  vpy_.resize(p.size());
-  vpz_.resize(p.size());
+  // The records: positions as loaded; velocities are re-derived at the next step (free particles in the
+  // drift, walls from their state), so the loaded velocities serve until then.
+  pack(0, p.size());
 }
 
 }  // namespace vibrheo::dem

@@ -49,17 +49,18 @@ struct ContactStats {
 /// Scratch space of a force pass (contact compaction buffers), kept between calls so that the
 /// force loop never allocates.
 struct ContactWorkspace {
-  std::vector<std::uint32_t> ci, cj;
-  std::vector<double> dx, dy, dz, r2, rs;
+  std::vector<std::uint64_t> ij;                 ///< i | j << 32 of each contact
+  std::vector<double> dx, dy, dz, r2, rs;        ///< its geometry
+  std::vector<double> gx, gy, gz, delta;         ///< its force on i and overlap
   void reserve(std::size_t n);
 };
 
 /// What one force pass reads and writes: the rows [row_begin, row_end) of the half list.
 struct ForcePass {
   const ParticleSystem* particles = nullptr;
-  const double* vx = nullptr;  ///< velocities seen by the dashpots (the engine's predictor)
-  const double* vy = nullptr;
-  const double* vz = nullptr;
+  const double* pos4 = nullptr;  ///< packed (x, y, z, radius) per particle
+  const double* vel4 = nullptr;  ///< packed (vx, vy, vz, contact 1/m): the velocities the dashpots see
+  double Lx = 0.0, Ly = 0.0;     ///< periodic box
   NeighborList* list = nullptr;
   double dt = 0.0;
   std::size_t row_begin = 0, row_end = 0;

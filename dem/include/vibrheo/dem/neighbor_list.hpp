@@ -48,7 +48,9 @@ public:
   static constexpr std::uint32_t index_mask = (1u << index_bits) - 1u;
   static std::uint32_t index_of(std::uint32_t entry) { return entry & index_mask; }
   static std::uint32_t image_of(std::uint32_t entry) { return entry >> index_bits; }
-  /// Image shifts by code (9 codes: sx, sy in {-1, 0, 1} times the box sides).
+  static std::uint32_t image_code(int sx, int sy) { return static_cast<std::uint32_t>((sx + 1) | (sy + 1) << 2); }
+  /// Image shifts by code: code = (sx + 1) | (sy + 1) << 2 with sx, sy in {-1, 0, 1}, so that
+  /// image_dx = ((code & 3) - 1) Lx and image_dy = ((code >> 2) - 1) Ly (tables of 16, 9 used).
   const double* image_dx() const { return image_dx_; }
   const double* image_dy() const { return image_dy_; }
   /// Positions at the last build (displacements are measured from them).
@@ -61,13 +63,15 @@ public:
   std::vector<std::uint32_t> offsets;    ///< n + 1 row starts
   std::vector<std::uint32_t> neighbors;  ///< packed (j, image) of each pair (j > i)
   std::vector<double> history;           ///< history_width per pair
+  std::vector<std::uint32_t> owner;      ///< i of each entry (for passes over the flat list)
 
 private:
+  void fill_owner();
   double skin_;
   int history_width_;
   std::int64_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;
-  double image_dx_[9] = {}, image_dy_[9] = {};
+  double image_dx_[16] = {}, image_dy_[16] = {};
   std::vector<std::uint32_t> cell_start_, cell_particles_, cell_of_, stencil_, stencil_start_;
   std::vector<std::uint32_t> row_;
 };

@@ -92,13 +92,13 @@ private:
   void place_walls();
   /// v += h F/m for the free particles (and w += h T/I when `with_rotation` and rotation is on).
   void kick(double h, bool with_rotation);
-  /// Contact and body forces from the positions and the velocities in vpx_/vpy_/vpz_.
+  /// Contact and body forces from the positions and the velocities in pos4_ and vel4_.
   void compute_forces();
   /// Rebuilds the list if some particle (or wall) moved more than skin/2 since the last build;
   /// `free_disp2` is the largest squared displacement of a free particle, found during the drift.
   void maybe_rebuild(double free_disp2);
   void rebuild_list();
-  /// vp = v for all particles (forces at the current velocities, outside a step).
+  /// Packs all particles with their current velocities (forces at the current state, outside a step).
   void use_current_velocities();
 
   PeriodicBox box_;
@@ -110,8 +110,11 @@ private:
   ContactStats stats_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
-  /// Velocities seen by the dashpots: v(t + dt/2) + (dt/2) F(t)/m for free particles, the wall's for walls.
-  std::vector<double> vpx_, vpy_, vpz_;
+  /// Packed records for the force kernel: (x, y, z, radius) and (vx, vy, vz, contact 1/m), where the
+  /// velocity is the one the dashpots see: v(t + dt/2) + (dt/2) F(t)/m for free particles, the wall's for walls.
+  std::vector<double> pos4_, vel4_;
+  /// Writes the records of particles [first, last) from the arrays (velocities as they are).
+  void pack(std::size_t first, std::size_t last);
   std::vector<double> inv_mass_;                 ///< 1/m of the free particles
   ContactWorkspace workspace_;
   PhaseTimes phase_times_;

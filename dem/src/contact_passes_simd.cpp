@@ -1,0 +1,195 @@
+// Highway implementation of contact_passes.hpp: compiled once per target by foreach_target.h.
+#include <cstring>
+
+#include "contact_passes.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "contact_passes_simd.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace vibrheo::dem::simd {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// At most four lanes of doubles: one record of four doubles per lane, transposed in registers.
+using D = hn::CappedTag<double, 4>;
+using V = hn::Vec<D>;
+
+// Loads the records rec[idx[l]] (four doubles each) of the N lanes and transposes them into
+// (a, b, c, w) vectors: one lane per record. Record loads and in-register shuffles are much cheaper
+// than gathers on current x86 CPUs.
+template <class DD, class VV = hn::Vec<DD>>
+HWY_INLINE void load_records(DD d, const double* HWY_RESTRICT rec, const std::uint32_t* idx, VV& a, VV& b, VV& c,
+                             VV& w) {
+  constexpr std::size_t N = hn::MaxLanes(DD());
+  // (Unqualified calls: found by argument-dependent lookup only in the branches a target instantiates.)
+  if constexpr (N == 4) {
+    const VV r0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]});
+    const VV r1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]});
+    const VV r2 = hn::LoadU(d, rec + 4 * std::size_t{idx[2]});
+    const VV r3 = hn::LoadU(d, rec + 4 * std::size_t{idx[3]});
+    const VV t0 = InterleaveLower(d, r0, r1);  // a0 a1 | c0 c1
+    const VV t1 = InterleaveUpper(d, r0, r1);  // b0 b1 | w0 w1
+    const VV t2 = InterleaveLower(d, r2, r3);
+    const VV t3 = InterleaveUpper(d, r2, r3);
+    a = ConcatLowerLower(d, t2, t0);
+    c = ConcatUpperUpper(d, t2, t0);
+    b = ConcatLowerLower(d, t3, t1);
+    w = ConcatUpperUpper(d, t3, t1);
+  } else if constexpr (N == 2) {
+    const VV lo0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]}), hi0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]} + 2);
+    const VV lo1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]}), hi1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]} + 2);
+    a = InterleaveLower(d, lo0, lo1);
+    b = InterleaveUpper(d, lo0, lo1);
+    c = InterleaveLower(d, hi0, hi1);
+    w = InterleaveUpper(d, hi0, hi1);
+  } else {
+    static_assert(N == 1, "one, two or four lanes");
+    const double* r = rec + 4 * std::size_t{idx[0]};
+    a = hn::Set(d, r[0]);
+    b = hn::Set(d, r[1]);
+    c = hn::Set(d, r[2]);
+    w = hn::Set(d, r[3]);
+  }
+}
+
+std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::uint32_t* HWY_RESTRICT entries,
+                            std::size_t k0, std::size_t k1, const double* HWY_RESTRICT pos4, double Lx, double Ly,
+                            const ContactBuffers& out) {
+  const D d;
+  constexpr std::size_t N = hn::MaxLanes(D());
+  const hn::Rebind<std::uint32_t, D> du32;
+  const hn::Rebind<std::int32_t, D> di32;
+  const hn::Rebind<std::uint64_t, D> du64;
+  const auto index_mask = hn::Set(du32, (1u << 28) - 1u);
+  const auto three = hn::Set(du32, 3u);
+  const auto one = hn::Set(di32, 1);
+  const V vLx = hn::Set(d, Lx), vLy = hn::Set(d, Ly);
+  std::size_t m = 0;
+  std::size_t k = k0;
+  HWY_ALIGN std::uint32_t jj[N];
+  for (; k + N <= k1; k += N) {
+    const auto e = hn::LoadU(du32, entries + k);
+    const auto i = hn::LoadU(du32, owner + k);
+    const auto j = hn::And(e, index_mask);
+    const auto code = hn::ShiftRight<28>(e);
+    // Image shift: ((code & 3) - 1) Lx, ((code >> 2) - 1) Ly.
+    const V sx = hn::Mul(hn::PromoteTo(d, hn::Sub(hn::BitCast(di32, hn::And(code, three)), one)), vLx);
+    const V sy = hn::Mul(hn::PromoteTo(d, hn::Sub(hn::BitCast(di32, hn::ShiftRight<2>(code)), one)), vLy);
+    hn::Store(j, du32, jj);
+    V xi, yi, zi, ri, xj, yj, zj, rj;
+    load_records(d, pos4, owner + k, xi, yi, zi, ri);
+    load_records(d, pos4, jj, xj, yj, zj, rj);
+    const V dx = hn::Add(hn::Sub(xi, xj), sx);
+    const V dy = hn::Add(hn::Sub(yi, yj), sy);
+    const V dz = hn::Sub(zi, zj);
+    const V r2 = hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx)));
+    const V rs = hn::Add(ri, rj);
+    const auto touch = hn::Lt(r2, hn::Mul(rs, rs));
+    // (i | j << 32) in 64-bit lanes, so that one mask compacts everything.
+    const auto ij = hn::Or(hn::PromoteTo(du64, i), hn::ShiftLeft<32>(hn::PromoteTo(du64, j)));
+    // Compress in registers and store whole vectors (the buffers have room for the spill-over):
+    // no masked compress-to-memory, which is slow on some CPUs.
+    hn::StoreU(hn::Compress(ij, hn::RebindMask(du64, touch)), du64, out.ij + m);
+    hn::StoreU(hn::Compress(dx, touch), d, out.dx + m);
+    hn::StoreU(hn::Compress(dy, touch), d, out.dy + m);
+    hn::StoreU(hn::Compress(dz, touch), d, out.dz + m);
+    hn::StoreU(hn::Compress(r2, touch), d, out.r2 + m);
+    hn::StoreU(hn::Compress(rs, touch), d, out.rs + m);
+    m += hn::CountTrue(d, touch);
+  }
+  for (; k < k1; ++k) {  // the last few entries
+    const std::uint32_t e = entries[k], i = owner[k], j = e & ((1u << 28) - 1u), code = e >> 28;
+    const double* pi = pos4 + 4 * std::size_t{i};
+    const double* pj = pos4 + 4 * std::size_t{j};
+    const double dx = pi[0] - pj[0] + (static_cast<double>(code & 3u) - 1.0) * Lx;
+    const double dy = pi[1] - pj[1] + (static_cast<double>(code >> 2) - 1.0) * Ly;
+    const double dz = pi[2] - pj[2];
+    const double r2 = dx * dx + dy * dy + dz * dz, rs = pi[3] + pj[3];
+    out.ij[m] = std::uint64_t{i} | std::uint64_t{j} << 32;
+    out.dx[m] = dx;
+    out.dy[m] = dy;
+    out.dz[m] = dz;
+    out.r2[m] = r2;
+    out.rs[m] = rs;
+    m += static_cast<std::size_t>(r2 < rs * rs);
+  }
+  // Pad one block with a harmless pair (0, 0) so that pass 2 may read whole vectors.
+  for (std::size_t p = m; p < m + 8; ++p) {
+    out.ij[p] = 0;
+    out.dx[p] = 1.0;
+    out.dy[p] = out.dz[p] = 0.0;
+    out.r2[p] = 1.0;
+    out.rs[p] = 0.5;
+  }
+  return m;
+}
+
+void LinearMeanPairForces(const ContactBuffers& c, std::size_t m, const double* HWY_RESTRICT vel4, double k_n,
+                          double gamma_n, bool limit, double* HWY_RESTRICT gx, double* HWY_RESTRICT gy,
+                          double* HWY_RESTRICT gz, double* HWY_RESTRICT delta_out) {
+  const D d;
+  constexpr std::size_t N = hn::MaxLanes(D());
+  const V k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
+  HWY_ALIGN std::uint32_t ii[N], jj[N];
+  for (std::size_t q = 0; q < m; q += N) {
+    for (std::size_t l = 0; l < N; ++l) {
+      ii[l] = static_cast<std::uint32_t>(c.ij[q + l]);
+      jj[l] = static_cast<std::uint32_t>(c.ij[q + l] >> 32);
+    }
+    V vxi, vyi, vzi, mi, vxj, vyj, vzj, mj;
+    load_records(d, vel4, ii, vxi, vyi, vzi, mi);
+    load_records(d, vel4, jj, vxj, vyj, vzj, mj);
+    const V r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
+    const V inv_r = hn::Div(one, r);
+    const V delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
+    const V nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
+    const V ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
+    const V nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+    const V vn = hn::MulAdd(hn::Sub(vzi, vzj), nz, hn::MulAdd(hn::Sub(vyi, vyj), ny, hn::Mul(hn::Sub(vxi, vxj), nx)));
+    const V m_eff = hn::Div(one, hn::Add(mi, mj));
+    // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
+    V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
+    if (limit) fn = hn::Max(fn, zero);
+    hn::StoreU(hn::Mul(fn, nx), d, gx + q);
+    hn::StoreU(hn::Mul(fn, ny), d, gy + q);
+    hn::StoreU(hn::Mul(fn, nz), d, gz + q);
+    hn::StoreU(delta, d, delta_out + q);
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace vibrheo::dem::simd
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace vibrheo::dem::simd {
+
+HWY_EXPORT(CompactContacts);
+HWY_EXPORT(LinearMeanPairForces);
+
+std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* entries, std::size_t k0,
+                             std::size_t k1, const double* pos4, double Lx, double Ly, const ContactBuffers& out) {
+  return HWY_DYNAMIC_DISPATCH(CompactContacts)(owner, entries, k0, k1, pos4, Lx, Ly, out);
+}
+
+void linear_mean_pair_forces(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n, double gamma_n,
+                             bool limit, double* gx, double* gy, double* gz, double* delta) {
+  HWY_DYNAMIC_DISPATCH(LinearMeanPairForces)(c, m, vel4, k_n, gamma_n, limit, gx, gy, gz, delta);
+}
+
+const char* active_target() {
+  // The target the dispatch table resolves to: the best one supported and not disabled.
+  const std::int64_t supported = hwy::SupportedTargets() & HWY_TARGETS;
+  return hwy::TargetName(supported & -supported);
+}
+
+void use_baseline_only(bool on) {
+  // Keep only the compiled-in static target (the one the default compiler flags allow).
+  hwy::SetSupportedTargetsForTest(on ? HWY_STATIC_TARGET : 0);
+}
+
+}  // namespace vibrheo::dem::simd
+#endif
