@@ -1,52 +1,111 @@
-// Throughput of the DEM engine alone: against N, threads, and two concurrent runs; memory per particle.
+// Throughput of the DEM engine alone at one N: one run, and two concurrent runs (one per core); the time per
+// phase and the peak resident memory per particle. bench/scaling runs it for each N (one process per N, so
+// that the peak memory is that N's).
 //
-//   vibrheo_bench_scaling [--json] [--n 500,2000,8000,20000] [--steps-per-n 4e7] [--threads 1,2]
-//                         [--concurrent] [--cache build/bench-cache] [--skin 0.2]
+//   vibrheo_bench_scaling [--json] [--n 2000] [--steps-per-n 4e7] [--skin 0.1] [--concurrent]
+//                         [--cache build/bench-cache]
 //
-// Each N is the standard cell (frictionless, linear, p~ 1e-3, e_n 0.5, I 1e-3) with the box side scaled so
-// that the height stays about 18 d (L = 10 d sqrt(N / 2000)), prepared once (cached) and sheared to steady flow.
-// A block of steps (steps-per-n / N, at least 2000) is timed after a warm-up; the table gives particle-steps/s,
-// the time per phase (integration, list builds, forces) and the peak resident memory per particle.
-#include <algorithm>
+// The cell is the standard one (frictionless, linear, p~ 1e-3, e_n 0.5, I 1e-3) with the box side scaled so
+// that the height stays about 18 d (L = 10 d sqrt(N / 2000)), prepared once (cached) and sheared to steady
+// flow. A block of steps (steps-per-n / N, at least 2000) is timed after a warm-up.
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bench_common.hpp"
 
 using namespace vibrheo;
 
+namespace {
+
+struct Timing {
+  double rate = 0.0, wall = 0.0;
+  dem::PhaseTimes phases;
+  double pairs = 0.0, contacts = 0.0, particles = 0.0;
+  std::int64_t steps = 0;
+};
+
+Timing time_cell(dem::ShearCell& cell, double skin, std::int64_t steps, std::atomic<int>* gate = nullptr) {
+  auto& sim = cell.simulation();
+  sim.set_skin(skin);
+  sim.run(500);
+  if (gate) {  // start together with the other run
+    gate->fetch_add(1);
+    while (gate->load() < 2) {
+    }
+  }
+  const auto before = sim.phase_times();
+  const double t0 = bench::now();
+  sim.run(steps);
+  Timing t;
+  t.wall = bench::now() - t0;
+  const auto after = sim.phase_times();
+  t.phases.integrate = after.integrate - before.integrate;
+  t.phases.neighbor = after.neighbor - before.neighbor;
+  t.phases.force = after.force - before.force;
+  t.particles = static_cast<double>(sim.particles().size());
+  t.rate = t.particles * static_cast<double>(steps) / t.wall;
+  t.pairs = static_cast<double>(sim.neighbor_list().size()) / t.particles;
+  t.contacts = static_cast<double>(sim.contact_stats().contacts) / t.particles;
+  t.steps = steps;
+  return t;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) try {
   bench::Args args(argc, argv);
-  args.check({"json", "n", "steps-per-n", "threads", "concurrent", "cache", "skin", "core"});
+  args.check({"json", "n", "steps-per-n", "skin", "concurrent", "cache"});
   const bool json = args.flag("json");
-  bench::pin_to_core(static_cast<int>(args.number("core", 0)));
-  const auto ns = args.numbers("n", {2000});
-  const double budget = args.number("steps-per-n", 4e7);
-  const double skin = args.number("skin", 0.2);
-  std::printf("%8s %8s %12s %10s %10s %10s %10s %9s %9s\n", "grains", "total", "p-steps/s", "integ %", "list %",
-              "force %", "us/step", "pairs/p", "contacts/p");
-  for (const double nd : ns) {
-    const auto n = static_cast<std::size_t>(nd);
-    auto config = bench::standard_cell(false, n, 10.0 * std::sqrt(nd / 2000.0));
-    auto cell = bench::sheared_cell(config, args.text("cache", "build/bench-cache"), 0.02, !json);
-    auto& sim = cell->simulation();
-    sim.set_skin(skin);
-    sim.run(500);
-    const auto steps = std::max<std::int64_t>(2000, static_cast<std::int64_t>(budget / nd));
-    const auto before = sim.phase_times();
-    const double t0 = bench::now();
-    sim.run(steps);
-    const double wall = bench::now() - t0;
-    const auto after = sim.phase_times();
-    const double total = static_cast<double>(sim.particles().size());
-    std::printf("%8zu %8.0f %12.4g %10.1f %10.1f %10.1f %10.2f %9.2f %9.2f\n", n, total,
-                total * static_cast<double>(steps) / wall, 100.0 * (after.integrate - before.integrate) / wall,
-                100.0 * (after.neighbor - before.neighbor) / wall, 100.0 * (after.force - before.force) / wall,
-                1e6 * wall / static_cast<double>(steps), static_cast<double>(sim.neighbor_list().size()) / total,
-                static_cast<double>(sim.contact_stats().contacts) / total);
-    std::fflush(stdout);
+  const double nd = args.number("n", 2000);
+  const auto n = static_cast<std::size_t>(nd);
+  const double skin = args.number("skin", 0.1);
+  const auto steps = std::max<std::int64_t>(2000, static_cast<std::int64_t>(args.number("steps-per-n", 4e7) / nd));
+  const std::string cache = args.text("cache", "build/bench-cache");
+  const auto config = bench::standard_cell(false, n, 10.0 * std::sqrt(nd / 2000.0));
+  bench::pin_to_core(0);
+  auto cell = bench::sheared_cell(config, cache, 0.02, !json);
+  const Timing one = time_cell(*cell, skin, steps);
+  const double rss = bench::peak_rss_bytes();
+  cell.reset();
+  double two_rate = 0.0;
+  if (args.flag("concurrent")) {
+    // Two independent runs, one per core, each cell loaded (first touched) by its own thread.
+    std::atomic<int> gate{0};
+    Timing t[2];
+    std::vector<std::thread> workers;
+    for (int k = 0; k < 2; ++k)
+      workers.emplace_back([&, k] {
+        bench::pin_to_core(k);
+        auto c = bench::sheared_cell(config, cache, 0.02, false);
+        t[k] = time_cell(*c, skin, steps, &gate);
+      });
+    for (auto& w : workers) w.join();
+    two_rate = t[0].rate + t[1].rate;
+  }
+  const double w = one.wall;
+  if (json) {
+    std::printf("{\"benchmark\": \"scaling\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
+                "\"steps\": %lld, \"particle_steps_per_s\": %.4g, \"us_per_step\": %.3f, \"integrate_fraction\": "
+                "%.3f, \"neighbor_fraction\": %.3f, \"force_fraction\": %.3f, \"pairs_per_particle\": %.3f, "
+                "\"contacts_per_particle\": %.3f, \"peak_rss_bytes\": %.0f, \"bytes_per_particle\": %.0f",
+                bench::cpu_name().c_str(), n, one.particles, skin, static_cast<long long>(one.steps), one.rate,
+                1e6 * w / static_cast<double>(one.steps), one.phases.integrate / w, one.phases.neighbor / w,
+                one.phases.force / w, one.pairs, one.contacts, rss, rss / one.particles);
+    if (two_rate > 0.0)
+      std::printf(", \"two_runs_particle_steps_per_s\": %.4g, \"two_runs_speedup\": %.3f", two_rate,
+                  two_rate / one.rate);
+    std::printf("}\n");
+  } else {
+    std::printf("%8s %9s %12s %9s %8s %8s %8s %8s %9s %10s %12s\n", "grains", "particles", "p-steps/s", "us/step",
+                "integ %", "list %", "force %", "pairs/p", "contact/p", "RSS B/p", "2 runs x");
+    std::printf("%8zu %9.0f %12.4g %9.2f %8.1f %8.1f %8.1f %8.2f %9.2f %10.0f %12s\n", n, one.particles, one.rate,
+                1e6 * w / static_cast<double>(one.steps), 100 * one.phases.integrate / w,
+                100 * one.phases.neighbor / w, 100 * one.phases.force / w, one.pairs, one.contacts, rss / one.particles,
+                two_rate > 0.0 ? std::to_string(two_rate / one.rate).substr(0, 5).c_str() : "-");
   }
   return 0;
 } catch (const std::exception& e) {

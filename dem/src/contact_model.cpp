@@ -23,6 +23,10 @@ std::vector<std::string> tangential_model_names() {
   return {contact::NoTangential::name, contact::CundallStrack::name};
 }
 
+std::string simd_instruction_set() { return simd::active_target(); }
+std::vector<std::string> simd_instruction_sets() { return simd::available_targets(); }
+void use_simd_instruction_set(const std::string& name) { simd::use_target(name); }
+
 void ContactWorkspace::reserve(std::size_t n) {
   // Some slack, so that a growing list does not reallocate at every build.
   const std::size_t size = n + n / 4 + 64;
@@ -115,8 +119,21 @@ private:
     double* gz = ws.gz.data();
     double* dl = ws.delta.data();
     if constexpr (std::is_same_v<Normal, contact::LinearNormal> && std::is_same_v<Damping, contact::MeanPairDamping>) {
-      simd::linear_mean_pair_forces(buffers, m, pass.vel4, normal_.k_n, damping_.gamma_n, limit_damping_, gx, gy, gz,
-                                    dl);
+      std::size_t free_free = 0;
+      const double max_overlap =
+          simd::linear_mean_pair_accumulate(buffers, m, pass.vel4, normal_.k_n, damping_.gamma_n, limit_damping_,
+                                            pass.fx, pass.fy, pass.fz, dl, static_cast<std::uint32_t>(p.n_free),
+                                            free_free);
+      stats.contacts += m;
+      stats.free_free_contacts += free_free;
+      if (m > 0 && max_overlap > stats.max_overlap) {
+        // The particle of the largest overlap: a search that only ends early.
+        std::size_t c = 0;
+        while (c + 1 < m && dl[c] != max_overlap) ++c;
+        stats.max_overlap = max_overlap;
+        stats.max_overlap_particle = static_cast<std::uint32_t>(ws.ij[c]);
+      }
+      return;
     } else {
       const double* vel4 = pass.vel4;
       const double* pos4 = pass.pos4;

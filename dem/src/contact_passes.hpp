@@ -4,6 +4,8 @@
 // four doubles: positions (x, y, z, radius) and velocities (vx, vy, vz, contact inverse mass).
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace vibrheo::dem::simd {
 
@@ -22,15 +24,29 @@ struct ContactBuffers {
 std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* entries, std::size_t k0,
                              std::size_t k1, const double* pos4, double Lx, double Ly, const ContactBuffers& out);
 
-/// Pass 2 for the linear spring with mean-pair damping: for contacts [0, m) the force on i,
-/// g = (k_n delta - gamma_n m_eff v_n) n (clipped at 0 if `limit`), and the overlap delta.
-/// The buffers must hold m + 8 entries (the last block is computed in full).
-void linear_mean_pair_forces(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n, double gamma_n,
-                             bool limit, double* gx, double* gy, double* gz, double* delta);
+/// Passes 2 and 3 for the linear spring with mean-pair damping: for contacts [0, m) the force on i,
+/// g = (k_n delta - gamma_n m_eff v_n) n (clipped at 0 if `limit`), added to f_i and subtracted from f_j;
+/// the overlaps go to `delta` (m + 8 entries). Returns the largest overlap and counts the contacts
+/// whose j is a free particle (j < n_free) in `free_free`.
+double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n,
+                                   double gamma_n, bool limit, double* fx, double* fy, double* fz, double* delta,
+                                   std::uint32_t n_free, std::size_t& free_free);
 
-/// The instruction set the dispatch chose on this CPU ("AVX3", "AVX2", "SSE4", "EMU128", ...).
+/// The first half of a velocity-Verlet step for the free particles [0, n), in one pass: v += (dt/2) F/m,
+/// x += dt v, the packed records (x, y, z, radius) and (v + (dt/2) F/m, contact 1/m) for the force kernel;
+/// returns the largest squared displacement from (x0, y0, z0), the positions at the last list build.
+struct DriftArrays {
+  double *x, *y, *z, *vx, *vy, *vz;
+  const double *fx, *fy, *fz, *inv_m, *radius, *contact_inv_m, *x0, *y0, *z0;
+  double *pos4, *vel4;
+};
+double kick_drift_pack(const DriftArrays& a, std::size_t n, double dt);
+
+/// The instruction set the dispatch chooses on this CPU ("AVX3", "AVX2", "SSE4", "EMU128", ...).
 const char* active_target();
-/// Restricts the dispatch to the portable baseline (tests of the non-AVX path on an AVX-512 machine).
-void use_baseline_only(bool on);
+/// The compiled instruction sets this CPU can run, best first.
+std::vector<std::string> available_targets();
+/// Restricts the dispatch to one of them ("" restores the best).
+void use_target(const std::string& name);
 
 }  // namespace vibrheo::dem::simd

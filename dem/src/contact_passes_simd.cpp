@@ -1,5 +1,7 @@
 // Highway implementation of contact_passes.hpp: compiled once per target by foreach_target.h.
+#include <algorithm>
 #include <cstring>
+#include <stdexcept>
 
 #include "contact_passes.hpp"
 
@@ -53,6 +55,86 @@ HWY_INLINE void load_records(DD d, const double* HWY_RESTRICT rec, const std::ui
     c = hn::Set(d, r[2]);
     w = hn::Set(d, r[3]);
   }
+}
+
+// The inverse of load_records: lane l of (a, b, c, w) becomes the record rec[first + l].
+template <class DD, class VV = hn::Vec<DD>>
+HWY_INLINE void store_records(DD d, VV a, VV b, VV c, VV w, double* HWY_RESTRICT rec) {
+  constexpr std::size_t N = hn::MaxLanes(DD());
+  if constexpr (N == 4) {
+    const VV t0 = InterleaveLower(d, a, b);  // a0 b0 | a2 b2
+    const VV t1 = InterleaveUpper(d, a, b);  // a1 b1 | a3 b3
+    const VV t2 = InterleaveLower(d, c, w);
+    const VV t3 = InterleaveUpper(d, c, w);
+    hn::StoreU(ConcatLowerLower(d, t2, t0), d, rec);
+    hn::StoreU(ConcatLowerLower(d, t3, t1), d, rec + 4);
+    hn::StoreU(ConcatUpperUpper(d, t2, t0), d, rec + 8);
+    hn::StoreU(ConcatUpperUpper(d, t3, t1), d, rec + 12);
+  } else if constexpr (N == 2) {
+    hn::StoreU(InterleaveLower(d, a, b), d, rec);
+    hn::StoreU(InterleaveLower(d, c, w), d, rec + 2);
+    hn::StoreU(InterleaveUpper(d, a, b), d, rec + 4);
+    hn::StoreU(InterleaveUpper(d, c, w), d, rec + 6);
+  } else {
+    rec[0] = hn::GetLane(a);
+    rec[1] = hn::GetLane(b);
+    rec[2] = hn::GetLane(c);
+    rec[3] = hn::GetLane(w);
+  }
+}
+
+double KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
+  const D d;
+  constexpr std::size_t N = hn::MaxLanes(D());
+  const double half = 0.5 * dt;
+  const V vdt = hn::Set(d, dt), vhalf = hn::Set(d, half);
+  V disp = hn::Zero(d);
+  std::size_t i = 0;
+  for (; i + N <= n; i += N) {
+    const V a = hn::Mul(vhalf, hn::LoadU(d, q.inv_m + i));
+    const V ax = hn::Mul(a, hn::LoadU(d, q.fx + i)), ay = hn::Mul(a, hn::LoadU(d, q.fy + i)),
+            az = hn::Mul(a, hn::LoadU(d, q.fz + i));
+    const V vx = hn::Add(hn::LoadU(d, q.vx + i), ax), vy = hn::Add(hn::LoadU(d, q.vy + i), ay),
+            vz = hn::Add(hn::LoadU(d, q.vz + i), az);
+    const V x = hn::MulAdd(vdt, vx, hn::LoadU(d, q.x + i)), y = hn::MulAdd(vdt, vy, hn::LoadU(d, q.y + i)),
+            z = hn::MulAdd(vdt, vz, hn::LoadU(d, q.z + i));
+    hn::StoreU(vx, d, q.vx + i);
+    hn::StoreU(vy, d, q.vy + i);
+    hn::StoreU(vz, d, q.vz + i);
+    hn::StoreU(x, d, q.x + i);
+    hn::StoreU(y, d, q.y + i);
+    hn::StoreU(z, d, q.z + i);
+    store_records(d, x, y, z, hn::LoadU(d, q.radius + i), q.pos4 + 4 * i);
+    store_records(d, hn::Add(vx, ax), hn::Add(vy, ay), hn::Add(vz, az), hn::LoadU(d, q.contact_inv_m + i),
+                  q.vel4 + 4 * i);
+    const V dx = hn::Sub(x, hn::LoadU(d, q.x0 + i)), dy = hn::Sub(y, hn::LoadU(d, q.y0 + i)),
+            dz = hn::Sub(z, hn::LoadU(d, q.z0 + i));
+    disp = hn::Max(disp, hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx))));
+  }
+  double disp2 = hn::GetLane(hn::MaxOfLanes(d, disp));
+  for (; i < n; ++i) {
+    const double a = half * q.inv_m[i];
+    const double ax = a * q.fx[i], ay = a * q.fy[i], az = a * q.fz[i];
+    q.vx[i] += ax;
+    q.vy[i] += ay;
+    q.vz[i] += az;
+    q.x[i] += dt * q.vx[i];
+    q.y[i] += dt * q.vy[i];
+    q.z[i] += dt * q.vz[i];
+    double* r = q.pos4 + 4 * i;
+    r[0] = q.x[i];
+    r[1] = q.y[i];
+    r[2] = q.z[i];
+    r[3] = q.radius[i];
+    double* v = q.vel4 + 4 * i;
+    v[0] = q.vx[i] + ax;
+    v[1] = q.vy[i] + ay;
+    v[2] = q.vz[i] + az;
+    v[3] = q.contact_inv_m[i];
+    const double dx = q.x[i] - q.x0[i], dy = q.y[i] - q.y0[i], dz = q.z[i] - q.z0[i];
+    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+  }
+  return disp2;
 }
 
 std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::uint32_t* HWY_RESTRICT entries,
@@ -127,13 +209,17 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
   return m;
 }
 
-void LinearMeanPairForces(const ContactBuffers& c, std::size_t m, const double* HWY_RESTRICT vel4, double k_n,
-                          double gamma_n, bool limit, double* HWY_RESTRICT gx, double* HWY_RESTRICT gy,
-                          double* HWY_RESTRICT gz, double* HWY_RESTRICT delta_out) {
+double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const double* HWY_RESTRICT vel4, double k_n,
+                                double gamma_n, bool limit, double* HWY_RESTRICT fx, double* HWY_RESTRICT fy,
+                                double* HWY_RESTRICT fz, double* HWY_RESTRICT delta_out, std::uint32_t n_free,
+                                std::size_t& free_free) {
   const D d;
   constexpr std::size_t N = hn::MaxLanes(D());
   const V k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
   HWY_ALIGN std::uint32_t ii[N], jj[N];
+  HWY_ALIGN double gx[N], gy[N], gz[N];
+  V max_delta = hn::Set(d, -1.0);
+  std::size_t ff = 0;
   for (std::size_t q = 0; q < m; q += N) {
     for (std::size_t l = 0; l < N; ++l) {
       ii[l] = static_cast<std::uint32_t>(c.ij[q + l]);
@@ -153,11 +239,25 @@ void LinearMeanPairForces(const ContactBuffers& c, std::size_t m, const double* 
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
     V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
     if (limit) fn = hn::Max(fn, zero);
-    hn::StoreU(hn::Mul(fn, nx), d, gx + q);
-    hn::StoreU(hn::Mul(fn, ny), d, gy + q);
-    hn::StoreU(hn::Mul(fn, nz), d, gz + q);
+    hn::Store(hn::Mul(fn, nx), d, gx);
+    hn::Store(hn::Mul(fn, ny), d, gy);
+    hn::Store(hn::Mul(fn, nz), d, gz);
     hn::StoreU(delta, d, delta_out + q);
+    const std::size_t lanes = std::min(N, m - q);
+    // The padding lanes of the last block (pair 0, 0) carry delta = -0.5: they never win the maximum.
+    max_delta = hn::Max(max_delta, delta);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      fx[ii[l]] += gx[l];
+      fy[ii[l]] += gy[l];
+      fz[ii[l]] += gz[l];
+      fx[jj[l]] -= gx[l];
+      fy[jj[l]] -= gy[l];
+      fz[jj[l]] -= gz[l];
+      ff += static_cast<std::size_t>(jj[l] < n_free);
+    }
   }
+  free_free = ff;
+  return hn::GetLane(hn::MaxOfLanes(d, max_delta));
 }
 
 }  // namespace HWY_NAMESPACE
@@ -168,27 +268,48 @@ HWY_AFTER_NAMESPACE();
 namespace vibrheo::dem::simd {
 
 HWY_EXPORT(CompactContacts);
-HWY_EXPORT(LinearMeanPairForces);
+HWY_EXPORT(LinearMeanPairAccumulate);
+HWY_EXPORT(KickDriftPack);
+
+double kick_drift_pack(const DriftArrays& a, std::size_t n, double dt) {
+  return HWY_DYNAMIC_DISPATCH(KickDriftPack)(a, n, dt);
+}
 
 std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* entries, std::size_t k0,
                              std::size_t k1, const double* pos4, double Lx, double Ly, const ContactBuffers& out) {
   return HWY_DYNAMIC_DISPATCH(CompactContacts)(owner, entries, k0, k1, pos4, Lx, Ly, out);
 }
 
-void linear_mean_pair_forces(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n, double gamma_n,
-                             bool limit, double* gx, double* gy, double* gz, double* delta) {
-  HWY_DYNAMIC_DISPATCH(LinearMeanPairForces)(c, m, vel4, k_n, gamma_n, limit, gx, gy, gz, delta);
+double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n,
+                                   double gamma_n, bool limit, double* fx, double* fy, double* fz, double* delta,
+                                   std::uint32_t n_free, std::size_t& free_free) {
+  return HWY_DYNAMIC_DISPATCH(LinearMeanPairAccumulate)(c, m, vel4, k_n, gamma_n, limit, fx, fy, fz, delta, n_free,
+                                                         free_free);
 }
 
 const char* active_target() {
-  // The target the dispatch table resolves to: the best one supported and not disabled.
-  const std::int64_t supported = hwy::SupportedTargets() & HWY_TARGETS;
+  // The target the dispatch table resolves to: the best one supported and not disabled (lower bit = better).
+  const std::int64_t supported = hwy::SupportedTargets() & (HWY_TARGETS);
   return hwy::TargetName(supported & -supported);
 }
 
-void use_baseline_only(bool on) {
-  // Keep only the compiled-in static target (the one the default compiler flags allow).
-  hwy::SetSupportedTargetsForTest(on ? HWY_STATIC_TARGET : 0);
+std::vector<std::string> available_targets() {
+  std::vector<std::string> out;
+  hwy::SetSupportedTargetsForTest(0);
+  for (std::int64_t bits = hwy::SupportedTargets() & (HWY_TARGETS); bits != 0; bits &= bits - 1)
+    out.emplace_back(hwy::TargetName(bits & -bits));
+  return out;
+}
+
+void use_target(const std::string& name) {
+  hwy::SetSupportedTargetsForTest(0);
+  if (name.empty()) return;
+  for (std::int64_t bits = hwy::SupportedTargets() & (HWY_TARGETS); bits != 0; bits &= bits - 1)
+    if (name == hwy::TargetName(bits & -bits)) {
+      hwy::SetSupportedTargetsForTest(bits & -bits);
+      return;
+    }
+  throw std::invalid_argument("SIMD instruction set \"" + name + "\" is not available on this CPU");
 }
 
 }  // namespace vibrheo::dem::simd

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "binary_io.hpp"
+#include "contact_passes.hpp"
 
 namespace vibrheo::dem {
 
@@ -228,40 +229,25 @@ void Simulation::step() {
     }
   double free_disp2 = 0.0;
   {
-    double* x = p.x.data();
-    double* y = p.y.data();
-    double* z = p.z.data();
-    double* vx = p.vx.data();
-    double* vy = p.vy.data();
-    double* vz = p.vz.data();
-    double* q4 = pos4_.data();
-    double* v4 = vel4_.data();
-    const double* fx = p.fx.data();
-    const double* fy = p.fy.data();
-    const double* fz = p.fz.data();
-    const double* inv_m = inv_mass_.data();
     const bool have_reference = list_.valid();
-    const double* x0 = have_reference ? list_.built_x().data() : x;
-    const double* y0 = have_reference ? list_.built_y().data() : y;
-    const double* z0 = have_reference ? list_.built_z().data() : z;
-    for (std::size_t i = 0; i < nf; ++i) {
-      const double a = half * inv_m[i];
-      const double ax = a * fx[i], ay = a * fy[i], az = a * fz[i];
-      vx[i] += ax;
-      vy[i] += ay;
-      vz[i] += az;
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      z[i] += dt * vz[i];
-      q4[4 * i] = x[i];
-      q4[4 * i + 1] = y[i];
-      q4[4 * i + 2] = z[i];
-      v4[4 * i] = vx[i] + ax;
-      v4[4 * i + 1] = vy[i] + ay;
-      v4[4 * i + 2] = vz[i] + az;
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      free_disp2 = std::max(free_disp2, dx * dx + dy * dy + dz * dz);
-    }
+    simd::DriftArrays a{p.x.data(),
+                        p.y.data(),
+                        p.z.data(),
+                        p.vx.data(),
+                        p.vy.data(),
+                        p.vz.data(),
+                        p.fx.data(),
+                        p.fy.data(),
+                        p.fz.data(),
+                        inv_mass_.data(),
+                        p.radius.data(),
+                        p.contact_inv_mass.data(),
+                        have_reference ? list_.built_x().data() : p.x.data(),
+                        have_reference ? list_.built_y().data() : p.y.data(),
+                        have_reference ? list_.built_z().data() : p.z.data(),
+                        pos4_.data(),
+                        vel4_.data()};
+    free_disp2 = simd::kick_drift_pack(a, nf, dt);
   }
   // Walls.
   const double t_new = time_ + dt;

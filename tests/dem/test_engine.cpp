@@ -222,3 +222,43 @@ TEST_CASE("same inputs give bit-identical trajectories", "[engine][determinism]"
   };
   CHECK(trajectory() == trajectory());
 }
+
+TEST_CASE("every SIMD instruction set this CPU runs gives the brute-force forces and the same trajectory",
+          "[engine][simd]") {
+  // The binary carries AVX-512, AVX2, SSE4 and portable versions of the kernels and picks one at run
+  // time; each must agree with the brute-force sum, and short trajectories must agree to round-off.
+  const auto sets = simd_instruction_sets();
+  REQUIRE(!sets.empty());
+  CHECK(sets.front() == simd_instruction_set());
+  const double L = 6.0;
+  std::vector<std::vector<double>> final_x;
+  for (const auto& set : sets) {
+    use_simd_instruction_set(set);
+    CHECK(simd_instruction_set() == set);
+    ParticleSystem p = random_grains(300, L, 1.0, 5.0, 11, 0.2);
+    std::vector<RigidWall> walls;
+    add_wall(p, walls, L, 0.6, 0.8);
+    auto model = make_contact_model(linear(0.5));
+    const double gamma_n = model->mean_pair_gamma_n();
+    SimulationOptions opt;
+    opt.dt = 1e-3;
+    opt.skin = 0.3;
+    Simulation sim(PeriodicBox{L, L}, std::move(p), std::move(walls), std::move(model), opt);
+    std::vector<double> f;
+    brute_force(sim.particles(), PeriodicBox{L, L}, 1e3, gamma_n, f);
+    const auto& q = sim.particles();
+    double worst = 0.0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double scale = 1.0 + std::abs(f[3 * i]) + std::abs(f[3 * i + 1]) + std::abs(f[3 * i + 2]);
+      worst = std::max({worst, std::abs(q.fx[i] - f[3 * i]) / scale, std::abs(q.fy[i] - f[3 * i + 1]) / scale,
+                        std::abs(q.fz[i] - f[3 * i + 2]) / scale});
+    }
+    INFO("instruction set " << set);
+    CHECK(worst < 1e-12);
+    sim.run(200);
+    final_x.push_back(sim.particles().x);
+  }
+  use_simd_instruction_set("");
+  for (std::size_t s = 1; s < final_x.size(); ++s)
+    for (std::size_t i = 0; i < final_x[0].size(); ++i) REQUIRE(std::abs(final_x[s][i] - final_x[0][i]) < 1e-9);
+}

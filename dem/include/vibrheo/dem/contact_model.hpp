@@ -101,6 +101,14 @@ public:
 /// or an impossible composition (e.g. mean_pair damping with Hertz).
 std::unique_ptr<ContactModel> make_contact_model(const ContactModelSpec& spec);
 
+/// The SIMD instruction set the force kernel runs with on this CPU (chosen at run time: "AVX3" is
+/// AVX-512, then "AVX2", "SSE4", and portable code for any other CPU).
+std::string simd_instruction_set();
+/// The instruction sets compiled in that this CPU can run, best first.
+std::vector<std::string> simd_instruction_sets();
+/// Runs the kernels with the named one ("" = the best): for tests of the portable paths.
+void use_simd_instruction_set(const std::string& name);
+
 /// The names accepted for each part.
 std::vector<std::string> normal_model_names();
 std::vector<std::string> damping_model_names();
