@@ -11,3 +11,6 @@ target_link_libraries(vibrheo_bench_lammps_speed PRIVATE vibrheo_bench_common vi
 
 add_executable(vibrheo_bench_scaling scaling.cpp)
 target_link_libraries(vibrheo_bench_scaling PRIVATE vibrheo_bench_common vibrheo_warnings)
+
+add_executable(vibrheo_bench_speed_vs_error speed_vs_error.cpp)
+target_link_libraries(vibrheo_bench_speed_vs_error PRIVATE vibrheo_bench_common vibrheo_warnings)

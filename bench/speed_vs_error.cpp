@@ -1,0 +1,163 @@
+// Analysis of the speed-against-error study (bench/speed-vs-error runs the cells and calls this).
+//
+//   vibrheo_bench_speed_vs_error DIR [--json] [--scaling bench/results/scaling.json]
+//
+// Reads every run record DIR/*.h5, re-summarises each one's F_tau series over strain windows [0, W]
+// (the same rule as every run: MSER-5 steady state, moving-block bootstrap) and compares mu with the
+// reference (n2000-spc100 over its whole strain). Cost is particle-steps, and wall seconds at the engine's
+// throughput for that N from the scaling benchmark (or the run's own recorded rate). A setting passes when
+// |mu - mu_ref| < 1 % of mu_ref and is within 2 combined standard errors of the reference.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_common.hpp"
+#include "vibrheo/dem/hdf5_file.hpp"
+#include "vibrheo/dem/run_record.hpp"
+
+namespace fs = std::filesystem;
+using namespace vibrheo;
+
+namespace {
+
+struct Row {
+  std::string run;
+  std::size_t grains = 0;
+  double spc = 0.0, window = 0.0, mu = 0.0, err = 0.0, particle_steps = 0.0, wall_s = 0.0;
+  bool pass = false;
+  double rel = 0.0;
+};
+
+// Throughput by N from the scaling benchmark's JSON (an array of objects with grains, particle_steps_per_s).
+std::map<std::size_t, double> read_scaling(const std::string& path) {
+  std::map<std::size_t, double> out;
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  while ((pos = text.find("\"grains\": ", pos)) != std::string::npos) {
+    const std::size_t n = std::stoul(text.substr(pos + 10));
+    const auto r = text.find("\"particle_steps_per_s\": ", pos);
+    if (r == std::string::npos) break;
+    out[n] = std::stod(text.substr(r + 24));
+    pos = r;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s DIR [--json] [--scaling FILE]\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1];
+  bool json = false;
+  std::string scaling_path = "bench/results/scaling.json";
+  for (int k = 2; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--json")
+      json = true;
+    else if (a == "--scaling" && k + 1 < argc)
+      scaling_path = argv[++k];
+    else
+      throw std::invalid_argument("unknown option " + a);
+  }
+  const auto rates = read_scaling(scaling_path);
+  std::vector<fs::path> records;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".h5") records.push_back(e.path());
+  std::sort(records.begin(), records.end());
+  std::vector<Row> rows;
+  const std::vector<double> windows = {0.5, 1.0, 2.0, 3.0, 4.0, 6.0};
+  for (const auto& path : records) {
+    const auto rec = dem::read_run_record(path.string());
+    const auto root = dem::h5::File::open_read(path.string()).root();
+    const auto obs = root.open_group("observables");
+    const double spc = root.open_group("parameters").attribute_double("steps_per_collision");
+    const auto F = obs.open_group("F_tau").read_doubles("value");
+    const auto Fn = obs.open_group("F_normal").read_doubles("value");
+    const auto H = obs.open_group("H").read_doubles("value");
+    const auto strain = obs.open_group("strain").read_doubles("value");
+    const double F_p = rec.config.L * rec.config.L;
+    const double v = rec.config.I * rec.summary.H_mean;  // only I is reported from it
+    const double total_strain = strain.empty() ? 0.0 : strain.back();
+    const double particles = rec.particle_steps_per_s * rec.wall_s / static_cast<double>(rec.steps);
+    const auto it = rates.find(rec.config.n_particles);
+    const double rate = it != rates.end() ? it->second : rec.particle_steps_per_s;
+    for (const double W : windows) {
+      if (W > total_strain + 1e-6) continue;
+      std::vector<dem::ShearSample> samples;
+      for (std::size_t k = 0; k < F.size() && strain[k] <= W + 1e-9; ++k) {
+        dem::ShearSample s;
+        s.strain = strain[k];
+        s.F_tau = F[k];
+        s.F_normal = Fn[k];
+        s.H = H[k];
+        samples.push_back(s);
+      }
+      const auto sum = dem::summarise_samples(samples, F_p, v, rec.config.seed);
+      Row r;
+      r.run = path.stem().string();
+      r.grains = rec.config.n_particles;
+      r.spc = spc;
+      r.window = W;
+      r.mu = sum.mu;
+      r.err = sum.mu_stderr;
+      r.particle_steps = static_cast<double>(rec.steps) * particles * W / total_strain;
+      r.wall_s = r.particle_steps / rate;
+      rows.push_back(r);
+    }
+  }
+  const Row* ref = nullptr;
+  for (const auto& r : rows)
+    if (r.run == "n2000-spc100" && (!ref || r.window > ref->window)) ref = &r;
+  if (ref)
+    for (auto& r : rows) {
+      r.rel = (r.mu - ref->mu) / ref->mu;
+      const double combined = std::sqrt(r.err * r.err + ref->err * ref->err);
+      r.pass = &r != ref && std::abs(r.mu - ref->mu) < 0.01 * ref->mu && std::abs(r.mu - ref->mu) < 2.0 * combined;
+    }
+  const Row* cheapest = nullptr;
+  for (const auto& r : rows)
+    if (r.pass && (!cheapest || r.particle_steps < cheapest->particle_steps)) cheapest = &r;
+  if (json) {
+    std::printf("{\"benchmark\": \"speed_vs_error\", \"cpu\": \"%s\", \"reference\": ", bench::cpu_name().c_str());
+    if (ref)
+      std::printf("{\"run\": \"%s\", \"strain\": %.2f, \"mu\": %.5f, \"mu_stderr\": %.5f}", ref->run.c_str(),
+                  ref->window, ref->mu, ref->err);
+    else
+      std::printf("null");
+    std::printf(", \"cheapest_passing\": %s, \"rows\": [", cheapest ? ("\"" + cheapest->run + "\"").c_str() : "null");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& r = rows[k];
+      std::printf("%s\n  {\"run\": \"%s\", \"grains\": %zu, \"steps_per_collision\": %.0f, \"strain\": %.2f, "
+                  "\"mu\": %.5f, \"mu_stderr\": %.5f, \"relative_to_reference\": %.4f, \"particle_steps\": %.4g, "
+                  "\"wall_s\": %.1f, \"passes\": %s}",
+                  k ? "," : "", r.run.c_str(), r.grains, r.spc, r.window, r.mu, r.err, r.rel, r.particle_steps,
+                  r.wall_s, r.pass ? "true" : "false");
+    }
+    std::printf("]}\n");
+  } else {
+    if (!ref) std::printf("reference n2000-spc100 not finished yet: differences are blank\n");
+    std::printf("%-14s %6s %5s %7s %8s %8s %9s %11s %9s %5s\n", "run", "grains", "t_c/", "strain", "mu", "stderr",
+                "vs ref %", "p-steps", "wall s", "pass");
+    for (const auto& r : rows)
+      std::printf("%-14s %6zu %5.0f %7.2f %8.4f %8.4f %9s %11.3g %9.0f %5s\n", r.run.c_str(), r.grains, r.spc,
+                  r.window, r.mu, r.err, ref ? std::to_string(100.0 * r.rel).substr(0, 6).c_str() : "-",
+                  r.particle_steps, r.wall_s, r.pass ? "yes" : "");
+    if (cheapest)
+      std::printf("cheapest setting within 1 %% and 2 combined standard errors: %s over strain %.1f (%.0f s)\n",
+                  cheapest->run.c_str(), cheapest->window, cheapest->wall_s);
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 1;
+}
