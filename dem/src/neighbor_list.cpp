@@ -57,16 +57,6 @@ void NeighborList::fill_owner() {
     std::fill(owner.begin() + offsets[i], owner.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
 }
 
-bool NeighborList::needs_rebuild(const ParticleSystem& p) const {
-  if (x0_.size() != p.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;  // (skin/2)^2
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double dx = p.x[i] - x0_[i], dy = p.y[i] - y0_[i], dz = p.z[i] - z0_[i];
-    if (dx * dx + dy * dy + dz * dz > limit) return true;
-  }
-  return false;
-}
-
 void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
   const std::size_t n = p.size();
   if (n > index_mask) throw std::length_error("neighbour list: more than 2^28 particles");

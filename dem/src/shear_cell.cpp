@@ -1,7 +1,6 @@
 #include "vibrheo/dem/shear_cell.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <cstdio>
@@ -13,6 +12,7 @@
 #include <unistd.h>
 
 #include "binary_io.hpp"
+#include "clock.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/dem/statistics.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
@@ -36,10 +36,6 @@ double draw_diameter(std::mt19937_64& rng, double sd, double cut) {
     const double d = normal(rng);
     if (std::abs(d - 1.0) <= cut * sd) return d;
   }
-}
-
-double wall_clock() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -281,7 +277,7 @@ void ShearCell::check_health(const char* phase) const {
 
 void ShearCell::prepare() {
   auto& sim = *sim_;
-  const double t0 = wall_clock();
+  const double t0 = monotonic_seconds();
   sim.set_drag(config_.preparation_drag);
   const auto chunk = static_cast<std::int64_t>(std::ceil(1.0 / dt_));  // one time unit d sqrt(rho/p)
   const double n = static_cast<double>(config_.n_particles);
@@ -306,7 +302,7 @@ void ShearCell::prepare() {
   check_health("relaxation");
   H_prep_ = current_H();
   v_ = config_.I * H_prep_;  // gamma_dot = I in units d = rho = p = 1
-  prep_wall_s_ = wall_clock() - t0;
+  prep_wall_s_ = monotonic_seconds() - t0;
   prepared_ = true;
 }
 
@@ -348,7 +344,7 @@ void ShearCell::run(const ShearRunOptions& options) {
   const auto total_steps = shear_total_steps();
   const auto interval = sample_interval();
   samples_.reserve(static_cast<std::size_t>(total_steps / interval + 1));
-  double t_wall0 = wall_clock();
+  double t_wall0 = monotonic_seconds();
   const double n_free = static_cast<double>(p.n_free);
   std::int64_t done = shear_steps_;
   double last_checkpoint_strain = done > 0 ? samples_.back().strain : 0.0;
@@ -383,13 +379,13 @@ void ShearCell::run(const ShearRunOptions& options) {
     if (options.on_sample) options.on_sample(*this, sample);
     if (!options.checkpoint_path.empty() && options.checkpoint_every_strain > 0.0 &&
         sample.strain - last_checkpoint_strain >= options.checkpoint_every_strain && done < total_steps) {
-      shear_wall_s_ += wall_clock() - t_wall0;
-      t_wall0 = wall_clock();
+      shear_wall_s_ += monotonic_seconds() - t_wall0;
+      t_wall0 = monotonic_seconds();
       save_checkpoint(options.checkpoint_path);
       last_checkpoint_strain = sample.strain;
     }
   }
-  shear_wall_s_ += wall_clock() - t_wall0;
+  shear_wall_s_ += monotonic_seconds() - t_wall0;
 }
 
 ShearCellSummary summarise_samples(const std::vector<ShearSample>& samples, double F_p, double v,

@@ -1,20 +1,15 @@
 #include "vibrheo/dem/simulation.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 #include "binary_io.hpp"
+#include "clock.hpp"
 #include "contact_passes.hpp"
 
 namespace vibrheo::dem {
 
-namespace {
-double seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-}  // namespace
 
 Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<RigidWall> walls,
                        std::unique_ptr<ContactModel> model, SimulationOptions options)
@@ -52,27 +47,38 @@ void Simulation::set_time(double t, std::int64_t steps) {
 }
 
 void Simulation::refresh() {
-  auto& p = particles_;
-  inv_mass_.resize(p.n_free);
-  for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
+  update_inverse_masses();
   place_walls();
   rebuild_list();
   use_current_velocities();
   compute_forces();
 }
 
+void Simulation::update_inverse_masses() {
+  const auto& p = particles_;
+  inv_mass_.resize(p.n_free);
+  for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
+}
+
 void Simulation::use_current_velocities() { pack(0, particles_.size()); }
 
-void Simulation::pack(std::size_t first, std::size_t last) {
+void Simulation::pack_positions(std::size_t first, std::size_t last) {
   const auto& p = particles_;
   pos4_.resize(4 * p.size());
-  vel4_.resize(4 * p.size());
   for (std::size_t i = first; i < last; ++i) {
     double* q = &pos4_[4 * i];
     q[0] = p.x[i];
     q[1] = p.y[i];
     q[2] = p.z[i];
     q[3] = p.radius[i];
+  }
+}
+
+void Simulation::pack(std::size_t first, std::size_t last) {
+  const auto& p = particles_;
+  pack_positions(first, last);
+  vel4_.resize(4 * p.size());
+  for (std::size_t i = first; i < last; ++i) {
     double* v = &vel4_[4 * i];
     v[0] = p.vx[i];
     v[1] = p.vy[i];
@@ -109,13 +115,7 @@ void Simulation::rebuild_list() {
   place_walls();
   list_.build(p, box_);
   // Folding moved the particles: repack the positions (the velocity records stay as they are).
-  pos4_.resize(4 * p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    pos4_[4 * i] = p.x[i];
-    pos4_[4 * i + 1] = p.y[i];
-    pos4_[4 * i + 2] = p.z[i];
-    pos4_[4 * i + 3] = p.radius[i];
-  }
+  pack_positions(0, p.size());
 }
 
 void Simulation::maybe_rebuild(double free_disp2) {
@@ -186,7 +186,18 @@ void Simulation::compute_forces() {
   }
 }
 
-void Simulation::kick(double h, bool with_rotation) {
+void Simulation::kick_rotation(double h) {
+  auto& p = particles_;
+  if (!p.has_rotation()) return;
+  for (std::size_t i = 0; i < p.n_free; ++i) {
+    const double a = h / p.inertia(i);
+    p.wx[i] += a * p.tx[i];
+    p.wy[i] += a * p.ty[i];
+    p.wz[i] += a * p.tz[i];
+  }
+}
+
+void Simulation::kick(double h) {
   auto& p = particles_;
   const std::size_t nf = p.n_free;
   double* vx = p.vx.data();
@@ -202,31 +213,19 @@ void Simulation::kick(double h, bool with_rotation) {
     vy[i] += a * fy[i];
     vz[i] += a * fz[i];
   }
-  if (with_rotation && p.has_rotation())
-    for (std::size_t i = 0; i < nf; ++i) {
-      const double a = h / p.inertia(i);
-      p.wx[i] += a * p.tx[i];
-      p.wy[i] += a * p.ty[i];
-      p.wz[i] += a * p.tz[i];
-    }
+  kick_rotation(h);
 }
 
 void Simulation::step() {
   auto& p = particles_;
   const double dt = options_.dt, half = 0.5 * dt;
   const std::size_t nf = p.n_free;
-  const double t_start = seconds();
+  const double t_start = monotonic_seconds();
   // Free particles, in one pass: half kick, drift, and the velocity the dashpots will see,
   // v(t + dt/2) + (dt/2) F(t)/m, a second-order estimate of v(t + dt). (The half-step velocity
   // itself would make the restitution coefficient an O(dt) error.) The pass also finds the largest
   // displacement since the list was built.
-  if (p.has_rotation())
-    for (std::size_t i = 0; i < nf; ++i) {
-      const double a = half / p.inertia(i);
-      p.wx[i] += a * p.tx[i];
-      p.wy[i] += a * p.ty[i];
-      p.wz[i] += a * p.tz[i];
-    }
+  kick_rotation(half);
   double free_disp2 = 0.0;
   {
     const bool have_reference = list_.valid();
@@ -267,19 +266,19 @@ void Simulation::step() {
   for (const auto& wall : walls_) pack(wall.first, wall.first + wall.count);
   time_ = t_new;
   ++steps_;
-  const double t_drifted = seconds();
+  const double t_drifted = monotonic_seconds();
   maybe_rebuild(free_disp2);
-  const double t_listed = seconds();
+  const double t_listed = monotonic_seconds();
   compute_forces();
-  const double t_forced = seconds();
+  const double t_forced = monotonic_seconds();
   // Second half kick.
-  kick(half, true);
+  kick(half);
   for (auto& wall : walls_)
     if (wall.free_z) {
       wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;
       for (std::size_t i = wall.first; i < wall.first + wall.count; ++i) p.vz[i] = wall.VZ;
     }
-  const double t_end = seconds();
+  const double t_end = monotonic_seconds();
   phase_times_.integrate += (t_drifted - t_start) + (t_end - t_forced);
   phase_times_.neighbor += t_listed - t_drifted;
   phase_times_.force += t_forced - t_listed;
@@ -354,8 +353,7 @@ void Simulation::load(std::istream& in) {
   if (p.x.size() != p.body.size() || p.n_free > p.size())
     throw std::runtime_error("checkpoint: inconsistent particle arrays (corrupt file)");
   list_.set_images(box_);
-  inv_mass_.resize(p.n_free);
-  for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
+  update_inverse_masses();
   // The records: positions as loaded; velocities are re-derived at the next step (free particles in the
   // drift, walls from their state), so the loaded velocities serve until then.
   pack(0, p.size());

@@ -28,13 +28,12 @@ public:
 
   /// Builds from the current positions (which must be folded into the box by the caller).
   void build(const ParticleSystem& p, const PeriodicBox& box);
-  /// True when some particle moved more than skin/2 since the last build.
-  bool needs_rebuild(const ParticleSystem& p) const;
 
   double skin() const { return skin_; }
   /// Sets the image shift tables for the box (build() does it; a loaded list needs it).
   void set_images(const PeriodicBox& box);
-  /// Changes the skin; the next needs_rebuild() answers true.
+  /// Changes the skin; valid() answers false until the next build. (The engine rebuilds when some
+  /// particle moved more than skin/2 from built_x/y/z; it measures that during the drift.)
   void set_skin(double skin);
   std::int64_t builds() const { return builds_; }
   std::size_t size() const { return neighbors.size(); }

@@ -90,8 +90,12 @@ public:
 
 private:
   void place_walls();
-  /// v += h F/m for the free particles (and w += h T/I when `with_rotation` and rotation is on).
-  void kick(double h, bool with_rotation);
+  /// v += h F/m for the free particles, and w += h T/I when rotation is on.
+  void kick(double h);
+  /// w += h T/I for the free particles (nothing without rotation).
+  void kick_rotation(double h);
+  /// 1/m of the free particles, from their masses.
+  void update_inverse_masses();
   /// Contact and body forces from the positions and the velocities in pos4_ and vel4_.
   void compute_forces();
   /// Rebuilds the list if some particle (or wall) moved more than skin/2 since the last build;
@@ -115,6 +119,8 @@ private:
   std::vector<double> pos4_, vel4_;
   /// Writes the records of particles [first, last) from the arrays (velocities as they are).
   void pack(std::size_t first, std::size_t last);
+  /// Writes only their position records.
+  void pack_positions(std::size_t first, std::size_t last);
   std::vector<double> inv_mass_;                 ///< 1/m of the free particles
   ContactWorkspace workspace_;
   PhaseTimes phase_times_;
