@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -51,7 +52,9 @@ public:
     inputs_.add_number(*sub_, "steps-per-collision", "", "dt = t_c / this", d.steps_per_collision);
     inputs_.add_number(*sub_, "skin", "d", "Verlet skin", d.skin);
     inputs_.add_number(*sub_, "samples-per-strain", "", "Time-series resolution", d.samples_per_strain);
-    inputs_.add_text(*sub_, "threads", "Threads inside the run: auto | 1", std::string("auto"));
+    inputs_.add_text(*sub_, "threads",
+                     "Threads inside the run: auto (by cell size and the cores this process may use) | 1 - 64",
+                     std::string("auto"));
     inputs_.add_text(*sub_, "out", "Run record (HDF5, H5MD layout), written atomically");
     inputs_.add_number(*sub_, "checkpoint-every", "", "Write a checkpoint (OUT.checkpoint) every this much strain");
     inputs_.add_number(*sub_, "snapshot-every", "",
@@ -82,11 +85,15 @@ public:
     c.steps_per_collision = *inputs_.number("steps-per-collision");
     c.skin = *inputs_.number("skin");
     c.samples_per_strain = *inputs_.number("samples-per-strain");
-    const std::string threads = *inputs_.text("threads");
-    if (threads != "auto" && threads != "1")
-      throw InputError("threads", "got '" + threads +
-                                      "'; allowed: auto or 1 (threads inside one run arrive with the performance "
-                                      "work; run cells side by side for parallelism)");
+    const std::string threads_text = *inputs_.text("threads");
+    int threads = 0;  // auto
+    if (threads_text != "auto") {
+      char* end = nullptr;
+      const long t = std::strtol(threads_text.c_str(), &end, 10);
+      if (threads_text.empty() || *end != '\0' || t < 1 || t > 64)
+        throw InputError("threads", "got '" + threads_text + "'; allowed: auto or an integer in [1, 64]");
+      threads = static_cast<int>(t);
+    }
     c.validate();
     const auto out = inputs_.text("out");
     const auto every = inputs_.number("checkpoint-every");
@@ -104,10 +111,12 @@ public:
       if (!std::filesystem::exists(checkpoint))
         throw InputError("resume", "no checkpoint at " + checkpoint + " to resume from");
       cell = dem::ShearCell::resume(checkpoint, c);
+      set_threads(*cell, threads);
       if (terminal) fmt::print(stderr, "resumed from {} at strain {:.3f}\n", checkpoint,
                                cell->samples().empty() ? 0.0 : cell->samples().back().strain);
     } else {
       cell = std::make_unique<dem::ShearCell>(c);
+      set_threads(*cell, threads);
       if (terminal) fmt::print(stderr, "preparing {} grains (compression under F_p, relaxation)...\n", c.n_particles);
       cell->prepare();
     }
@@ -188,6 +197,12 @@ public:
   }
 
 private:
+  // 0 = auto: by the number of particles, walls included.
+  static void set_threads(dem::ShearCell& cell, int threads) {
+    auto& sim = cell.simulation();
+    sim.set_threads(threads > 0 ? threads : dem::auto_threads(sim.particles().size()));
+  }
+
   std::size_t integer(const std::string& name, double lo, double hi) const {
     const double v = *inputs_.number(name);
     if (!(v >= lo && v <= hi && std::floor(v) == v))

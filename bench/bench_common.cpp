@@ -38,7 +38,7 @@ std::string cpu_name() {
 }
 
 std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config, const std::string& cache_dir,
-                                             double warm_strain, bool verbose) {
+                                             double warm_strain, bool verbose, int threads) {
   std::ostringstream key;
   key << "cell-n" << config.n_particles << "-L" << config.L << "-I" << config.I << "-p" << config.p_tilde << "-en"
       << config.e_n << "-A" << config.A_tilde << "-G" << config.Gamma.value_or(0.0) << "-f"
@@ -55,12 +55,14 @@ std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config,
   }
   const double t0 = now();
   auto cell = std::make_unique<dem::ShearCell>(config);
+  cell->simulation().set_threads(threads);
   cell->prepare();
   cell->start_shear();
   auto& sim = cell->simulation();
   const double gamma_dot = cell->velocity() / cell->H_prepared();
   sim.run(static_cast<std::int64_t>(warm_strain / gamma_dot / cell->dt()));
   cell->save_checkpoint(path);
+  cell->simulation().set_threads(1);
   if (verbose)
     std::fprintf(stderr, "prepared %zu grains in %.0f s (cached in %s)\n", config.n_particles, now() - t0,
                  path.c_str());

@@ -21,8 +21,9 @@ std::string cpu_name();
 
 /// A cell in steady shear: prepared (and cached under `cache_dir` as a checkpoint keyed by its configuration,
 /// so that a second benchmark run skips the minute-long preparation), sheared for `warm_strain`.
+/// `threads` only speeds up the preparation (the cached state does not depend on it beyond round-off).
 std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config, const std::string& cache_dir,
-                                             double warm_strain, bool verbose);
+                                             double warm_strain, bool verbose, int threads = 1);
 
 /// `--name value` and `--flag` arguments.
 class Args {

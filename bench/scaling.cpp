@@ -2,12 +2,16 @@
 // phase and the peak resident memory per particle. bench/scaling runs it for each N (one process per N, so
 // that the peak memory is that N's).
 //
-//   vibrheo_bench_scaling [--json] [--n 2000] [--steps-per-n 4e7] [--skin 0.1] [--concurrent]
+//   vibrheo_bench_scaling [--json] [--n 2000] [--steps-per-n 4e7] [--skin 0.1] [--concurrent] [--rounds 1]
 //                         [--cache build/bench-cache]
+//
+// With --concurrent, each round times one run alone and then two at once; the reported ratio is the median
+// over the rounds of (two at once) / (the alone run just before), so that slow drifts of the machine cancel.
 //
 // The cell is the standard one (frictionless, linear, p~ 1e-3, e_n 0.5, I 1e-3) with the box side scaled so
 // that the height stays about 18 d (L = 10 d sqrt(N / 2000)), prepared once (cached) and sheared to steady
 // flow. A block of steps (steps-per-n / N, at least 2000) is timed after a warm-up.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -58,7 +62,8 @@ Timing time_cell(dem::ShearCell& cell, double skin, std::int64_t steps, std::ato
 
 int main(int argc, char** argv) try {
   bench::Args args(argc, argv);
-  args.check({"json", "n", "steps-per-n", "skin", "concurrent", "cache"});
+  args.check({"json", "n", "steps-per-n", "skin", "concurrent", "rounds", "cache"});
+  const int rounds = std::max(1, static_cast<int>(args.number("rounds", 1)));
   const bool json = args.flag("json");
   const double nd = args.number("n", 2000);
   const auto n = static_cast<std::size_t>(nd);
@@ -68,24 +73,31 @@ int main(int argc, char** argv) try {
   const auto config = bench::standard_cell(false, n, 10.0 * std::sqrt(nd / 2000.0));
   bench::pin_to_core(0);
   auto cell = bench::sheared_cell(config, cache, 0.02, !json);
-  const Timing one = time_cell(*cell, skin, steps);
+  Timing one = time_cell(*cell, skin, steps);
   const double rss = bench::peak_rss_bytes();
-  cell.reset();
   double two_rate = 0.0;
+  std::vector<double> ratios;
   if (args.flag("concurrent")) {
-    // Two independent runs, one per core, each cell loaded (first touched) by its own thread.
-    std::atomic<int> gate{0};
-    Timing t[2];
-    std::vector<std::thread> workers;
-    for (int k = 0; k < 2; ++k)
-      workers.emplace_back([&, k] {
-        bench::pin_to_core(k);
-        auto c = bench::sheared_cell(config, cache, 0.02, false);
-        t[k] = time_cell(*c, skin, steps, &gate);
-      });
-    for (auto& w : workers) w.join();
-    two_rate = t[0].rate + t[1].rate;
+    for (int r = 0; r < rounds; ++r) {
+      const Timing alone = r == 0 ? one : time_cell(*cell, skin, steps);
+      // Two independent runs, one per core, each cell loaded (first touched) by its own thread.
+      std::atomic<int> gate{0};
+      Timing t[2];
+      std::vector<std::thread> workers;
+      for (int k = 0; k < 2; ++k)
+        workers.emplace_back([&, k] {
+          bench::pin_to_core(k);
+          auto c = bench::sheared_cell(config, cache, 0.02, false);
+          t[k] = time_cell(*c, skin, steps, &gate);
+        });
+      for (auto& w : workers) w.join();
+      ratios.push_back((t[0].rate + t[1].rate) / alone.rate);
+      two_rate = t[0].rate + t[1].rate;
+    }
+    std::sort(ratios.begin(), ratios.end());
   }
+  cell.reset();
+  const double two_speedup = ratios.empty() ? 0.0 : ratios[ratios.size() / 2];
   const double w = one.wall;
   if (json) {
     std::printf("{\"benchmark\": \"scaling\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
@@ -95,9 +107,12 @@ int main(int argc, char** argv) try {
                 bench::cpu_name().c_str(), n, one.particles, skin, static_cast<long long>(one.steps), one.rate,
                 1e6 * w / static_cast<double>(one.steps), one.phases.integrate / w, one.phases.neighbor / w,
                 one.phases.force / w, one.pairs, one.contacts, rss, rss / one.particles);
-    if (two_rate > 0.0)
-      std::printf(", \"two_runs_particle_steps_per_s\": %.4g, \"two_runs_speedup\": %.3f", two_rate,
-                  two_rate / one.rate);
+    if (two_rate > 0.0) {
+      std::printf(", \"two_runs_particle_steps_per_s\": %.4g, \"two_runs_speedup\": %.3f, \"two_runs_speedup_rounds\": [",
+                  two_rate, two_speedup);
+      for (std::size_t r = 0; r < ratios.size(); ++r) std::printf("%s%.3f", r ? ", " : "", ratios[r]);
+      std::printf("]");
+    }
     std::printf("}\n");
   } else {
     std::printf("%8s %9s %12s %9s %8s %8s %8s %8s %9s %10s %12s\n", "grains", "particles", "p-steps/s", "us/step",
@@ -105,7 +120,7 @@ int main(int argc, char** argv) try {
     std::printf("%8zu %9.0f %12.4g %9.2f %8.1f %8.1f %8.1f %8.2f %9.2f %10.0f %12s\n", n, one.particles, one.rate,
                 1e6 * w / static_cast<double>(one.steps), 100 * one.phases.integrate / w,
                 100 * one.phases.neighbor / w, 100 * one.phases.force / w, one.pairs, one.contacts, rss / one.particles,
-                two_rate > 0.0 ? std::to_string(two_rate / one.rate).substr(0, 5).c_str() : "-");
+                two_rate > 0.0 ? std::to_string(two_speedup).substr(0, 5).c_str() : "-");
   }
   return 0;
 } catch (const std::exception& e) {

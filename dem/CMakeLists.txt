@@ -11,15 +11,17 @@ add_library(vibrheo_dem
   src/shear_cell.cpp
   src/simulation.cpp
   src/snapshot.cpp
+  src/worker_team.cpp
   src/statistics.cpp)
 add_library(vibrheo::dem ALIAS vibrheo_dem)
 target_include_directories(vibrheo_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(vibrheo_dem PUBLIC cxx_std_20)
+find_package(Threads REQUIRED)
 target_link_libraries(vibrheo_dem
   PUBLIC vibrheo::rheology
-  PRIVATE hdf5::hdf5 MPI::MPI_C hwy::hwy $<BUILD_INTERFACE:vibrheo_warnings>)
+  PRIVATE hdf5::hdf5 MPI::MPI_C hwy::hwy Threads::Threads $<BUILD_INTERFACE:vibrheo_warnings>)
 # Highway's foreach_target re-includes the SIMD source by its name from this folder.
 target_include_directories(vibrheo_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 

@@ -105,11 +105,20 @@ private:
   // Passes 1 and 2 are vectorised (contact_passes_simd.cpp) for the linear, mean-pair model; the other
   // normal and damping parts share pass 1 and run pass 2 here, one contact at a time.
   void compute_compacted(const ForcePass& pass, ContactStats& stats) const {
-    const ParticleSystem& p = *pass.particles;
     const NeighborList& list = *pass.list;
     ContactWorkspace& ws = *pass.workspace;
     const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
-    if (ws.ij.size() < k1 - k0 + 16) ws.reserve(k1 - k0 + 16);
+    // The entries in blocks whose contact buffers stay in the L1/L2 cache between the passes (a pass
+    // over all entries of a large cell would stream megabytes through memory three times).
+    constexpr std::size_t block = 2048;
+    if (ws.ij.size() < block + 16) ws.reserve(block + 16);
+    for (std::size_t kb = k0; kb < k1; kb += block) compute_block(pass, kb, std::min(k1, kb + block), stats);
+  }
+
+  void compute_block(const ForcePass& pass, std::size_t k0, std::size_t k1, ContactStats& stats) const {
+    const ParticleSystem& p = *pass.particles;
+    const NeighborList& list = *pass.list;
+    ContactWorkspace& ws = *pass.workspace;
     const simd::ContactBuffers buffers{ws.ij.data(), ws.dx.data(), ws.dy.data(),
                                        ws.dz.data(), ws.r2.data(), ws.rs.data()};
     const std::size_t m = simd::compact_contacts(list.owner.data(), list.neighbors.data(), k0, k1, pass.pos4,

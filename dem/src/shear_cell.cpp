@@ -260,7 +260,7 @@ void ShearCell::check_health(const char* phase) const {
   const auto& q = sim.particles();
   for (std::size_t i = 0; i < q.n_free; ++i)
     if (!std::isfinite(q.x[i] + q.y[i] + q.z[i] + q.vx[i] + q.vy[i] + q.vz[i]))
-      throw BlowUp(where + ": particle " + std::to_string(i) + " has a non-finite position or velocity");
+      throw BlowUp(where + ": particle " + std::to_string(q.id[i]) + " has a non-finite position or velocity");
   const double ke_per_grain = sim.kinetic_energy() / static_cast<double>(q.n_free);
   // Energy the walls can give a grain: its mass times the square of the fastest wall speed, plus the
   // pressure scale p d^3 = 1. A hundred times that is a blow-up, not physics.
@@ -439,12 +439,20 @@ std::vector<std::string> ShearCell::active_physics() const {
   lines.push_back("time step: dt = t_c / " + std::to_string(config_.steps_per_collision) + " = " +
                   std::to_string(dt_) + " (t_c of the lightest pair, d = " +
                   std::to_string(1.0 - config_.diameter_cut * config_.polydispersity) + ")");
+  const int threads = sim_->threads();
+  lines.push_back("threads: " + std::to_string(threads) +
+                  (threads == 1 ? " (the free particles in one slab)"
+                                : " (the free particles in " + std::to_string(threads) +
+                                      " z-slabs of equal list work, one per thread)") +
+                  (sim_->reorders_particles() ? "; particles kept in cell order" : "; particles in creation order"));
   return lines;
 }
 
 namespace {
 
-constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-1";
+// Format 2 adds the particle ids (the engine reorders particles); format 1 files still load.
+constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-2";
+constexpr char checkpoint_magic_v1[] = "VIBRHEO-SHEAR-CHECKPOINT-1";
 
 // The configuration as (name, text) pairs, in a fixed order: written to the checkpoint and compared on resume.
 std::vector<std::pair<std::string, std::string>> config_fields(const ShearCellConfig& c) {
@@ -514,7 +522,8 @@ std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const Shea
   if (!in) throw std::runtime_error("resume: cannot open checkpoint " + path);
   char magic[sizeof checkpoint_magic] = {};
   in.read(magic, sizeof magic);
-  if (!in || std::string(magic) != checkpoint_magic)
+  const int format = std::string(magic) == checkpoint_magic ? 2 : std::string(magic) == checkpoint_magic_v1 ? 1 : 0;
+  if (!in || format == 0)
     throw std::runtime_error("resume: " + path + " is not a vibrheo shear-cell checkpoint (or is corrupt)");
   try {
     std::uint64_t n = 0;
@@ -539,7 +548,7 @@ std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const Shea
     cell->prepared_ = prepared != 0;
     cell->shear_started_ = started != 0;
     binary::get(in, cell->samples_);
-    cell->sim_->load(in);
+    cell->sim_->load(in, format);
     return cell;
   } catch (const std::exception& e) {
     throw std::runtime_error("resume: checkpoint " + path + ": " + e.what());

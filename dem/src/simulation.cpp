@@ -4,11 +4,23 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <sched.h>
+
 #include "binary_io.hpp"
 #include "clock.hpp"
 #include "contact_passes.hpp"
+#include "worker_team.hpp"
 
 namespace vibrheo::dem {
+
+int auto_threads(std::size_t n_particles) {
+  int cores = 1;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = std::max(1, CPU_COUNT(&set));
+  const auto wanted = static_cast<int>(std::min<std::size_t>(64, n_particles / particles_per_thread_auto));
+  return std::clamp(wanted, 1, cores);
+}
 
 
 Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<RigidWall> walls,
@@ -20,6 +32,9 @@ Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<Ri
       options_(options),
       list_(options.skin, model_->history_width()) {
   if (!(options_.dt > 0.0)) throw std::invalid_argument("time step must be > 0");
+  if (options_.threads < 1) throw std::invalid_argument("threads must be >= 1");
+  team_ = std::make_unique<WorkerTeam>(options_.threads);
+  parts_.resize(static_cast<std::size_t>(options_.threads));
   if (model_->needs_rotation() && !particles_.has_rotation()) particles_.enable_rotation();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const auto& wall = walls_[w];
@@ -34,6 +49,21 @@ Simulation::Simulation(PeriodicBox box, ParticleSystem particles, std::vector<Ri
     }
   }
   refresh();
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+void Simulation::set_threads(int threads) {
+  if (threads < 1) throw std::invalid_argument("threads must be >= 1");
+  if (threads == options_.threads) return;
+  team_ = std::make_unique<WorkerTeam>(threads);
+  parts_.clear();
+  parts_.resize(static_cast<std::size_t>(threads));
+  share_.clear();
+  options_.threads = threads;
+  plan_parts();
 }
 
 void Simulation::set_skin(double skin) {
@@ -101,6 +131,91 @@ void Simulation::place_walls() {
     }
 }
 
+void Simulation::move_wall(std::size_t w, double t_new, double dt) {
+  auto& wall = walls_[w];
+  auto& p = particles_;
+  wall.X += dt * wall.VX;
+  wall.Y += dt * wall.VY;
+  if (wall.free_z) {
+    wall.VZ += 0.5 * dt * (wall.Fz + wall.external_fz) / wall.mass;
+    wall.Z += dt * wall.VZ;
+  } else if (wall.amplitude != 0.0) {
+    const double phase = wall.omega * (t_new - wall.t0);
+    wall.Z = wall.Z0 + wall.amplitude * std::sin(phase);
+    wall.VZ = wall.amplitude * wall.omega * std::cos(phase);
+  }
+  for (std::size_t k = 0; k < wall.count; ++k) {
+    const std::size_t i = wall.first + k;
+    p.x[i] = wall.X + wall.ox[k];
+    p.y[i] = wall.Y + wall.oy[k];
+    p.z[i] = wall.Z + wall.oz[k];
+    p.vx[i] = wall.VX;
+    p.vy[i] = wall.VY;
+    p.vz[i] = wall.VZ;
+  }
+  pack(wall.first, wall.first + wall.count);
+}
+
+double Simulation::wall_disp2(std::size_t w) const {
+  const auto& wall = walls_[w];
+  if (wall.count == 0 || !list_.valid()) return 0.0;
+  const auto& p = particles_;
+  const std::size_t i = wall.first;
+  const double dx = p.x[i] - list_.built_x()[i], dy = p.y[i] - list_.built_y()[i], dz = p.z[i] - list_.built_z()[i];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+bool Simulation::reorders_particles() const { return options_.cell_order && model_->history_width() == 0; }
+
+void Simulation::sort_free_particles() {
+  auto& p = particles_;
+  const std::size_t nf = p.n_free;
+  if (!reorders_particles() || nf < 2) return;
+  // z-major order: slabs in z are index ranges.
+  double r_max = 0.0, z_min = INFINITY, z_max = -INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
+  for (std::size_t i = 0; i < nf; ++i) {
+    z_min = std::min(z_min, p.z[i]);
+    z_max = std::max(z_max, p.z[i]);
+  }
+  // Columns of the list's cells in x and y, sheets of a quarter cell in z: the slab boundaries between
+  // threads are then a quarter cell sharp (the pairs of one thread reach about one cell into the next
+  // slab, rather than up to two with whole-cell layers), and a particle's neighbours still lie within a
+  // few thousand indices of it.
+  const double cut = 2.0 * r_max + list_.skin();
+  const int nx = std::max(1, static_cast<int>(box_.Lx / cut));
+  const int ny = std::max(1, static_cast<int>(box_.Ly / cut));
+  const int nz = std::max(1, static_cast<int>(4.0 * (z_max - z_min) / cut));
+  const double hz = nz > 1 ? (z_max - z_min) / nz : 1.0;
+  std::vector<std::uint32_t> key(nf), start(static_cast<std::size_t>(nx) * ny * nz + 1, 0);
+  for (std::size_t i = 0; i < nf; ++i) {
+    // Positions are folded into [0, L) before the build.
+    const int cx = std::min(nx - 1, static_cast<int>(p.x[i] / box_.Lx * nx));
+    const int cy = std::min(ny - 1, static_cast<int>(p.y[i] / box_.Ly * ny));
+    const int cz = nz > 1 ? std::clamp(static_cast<int>((p.z[i] - z_min) / hz), 0, nz - 1) : 0;
+    key[i] = static_cast<std::uint32_t>((cz * ny + cy) * nx + cx);
+    ++start[key[i] + 1];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  // A stable counting sort: particles of one cell keep their relative order, so a settled packing
+  // hardly moves between builds.
+  order_.resize(nf);
+  bool identity = true;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const std::uint32_t k = start[key[i]]++;
+    order_[k] = static_cast<std::uint32_t>(i);
+    identity = identity && k == i;
+  }
+  if (identity) return;
+  p.permute_free(order_);
+  // The records of the predicted velocities move with their particles (positions are repacked after the build).
+  std::vector<double> v(4 * nf);
+  for (std::size_t k = 0; k < nf; ++k)
+    for (int c = 0; c < 4; ++c) v[4 * k + c] = vel4_[4 * std::size_t{order_[k]} + c];
+  std::copy(v.begin(), v.end(), vel4_.begin());
+  update_inverse_masses();
+}
+
 void Simulation::rebuild_list() {
   // Fold positions into the box before binning; walls fold their origin.
   auto& p = particles_;
@@ -113,36 +228,122 @@ void Simulation::rebuild_list() {
     wall.Y = box_.fold_y(wall.Y);
   }
   place_walls();
+  if (vel4_.size() == 4 * p.size()) sort_free_particles();
   list_.build(p, box_);
   // Folding moved the particles: repack the positions (the velocity records stay as they are).
   pack_positions(0, p.size());
+  plan_parts();
 }
 
-void Simulation::maybe_rebuild(double free_disp2) {
-  const double limit = 0.25 * list_.skin() * list_.skin();  // (skin/2)^2
-  bool rebuild = !list_.valid() || free_disp2 > limit;
-  // A wall's particles all move with its origin: test one of them.
+void Simulation::plan_parts() {
   const auto& p = particles_;
-  for (std::size_t w = 0; w < walls_.size() && !rebuild; ++w) {
-    if (walls_[w].count == 0) continue;
-    const std::size_t i = walls_[w].first;
-    const double dx = p.x[i] - list_.built_x()[i], dy = p.y[i] - list_.built_y()[i],
-                 dz = p.z[i] - list_.built_z()[i];
-    rebuild = dx * dx + dy * dy + dz * dz > limit;
+  const std::size_t nf = p.n_free, T = parts_.size();
+  const auto& off = list_.offsets;
+  const bool have_list = off.size() == p.size() + 1;
+  const std::size_t total = have_list ? off[nf] : 0;
+  // Load balance: each thread's share of the list entries follows its measured speed since the last
+  // plan (busy time, waits excluded, per share), half-way from the old shares to the ideal ones. Equal
+  // shares do not give equal times: the cores of these machines differ, and so do the slabs (walls,
+  // boundary layers, the list rebuild on thread 0).
+  if (share_.size() != T) share_.assign(T, 1.0 / static_cast<double>(T));
+  {
+    std::vector<double> speed(T, 0.0);
+    bool measured = true;
+    for (std::size_t t = 0; t < T; ++t) {
+      const auto& tm = parts_[t].times;
+      const double busy = tm.integrate + tm.force - parts_[t].busy_at_plan;
+      measured = measured && busy > 0.0;
+      speed[t] = busy > 0.0 ? share_[t] / busy : 0.0;
+      parts_[t].busy_at_plan = tm.integrate + tm.force;
+    }
+    if (measured && T > 1) {
+      double sum = 0.0;
+      for (double v : speed) sum += v;
+      for (std::size_t t = 0; t < T; ++t)
+        share_[t] = std::clamp(0.5 * share_[t] + 0.5 * speed[t] / sum, 0.1 / static_cast<double>(T), 1.0);
+      double norm = 0.0;
+      for (double v : share_) norm += v;
+      for (double& v : share_) v /= norm;
+    }
   }
-  if (rebuild) rebuild_list();
+  // Rows split at those shares of the entries, on multiples of 8 so that every slab's drift runs in full
+  // SIMD blocks as it does on one thread.
+  std::vector<std::size_t> cut(T + 1, 0);
+  cut[T] = nf;
+  double below = 0.0;
+  for (std::size_t t = 1; t < T; ++t) {
+    below += share_[t - 1];
+    std::size_t r = static_cast<std::size_t>(below * static_cast<double>(nf));
+    if (total > 0)
+      r = static_cast<std::size_t>(
+          std::lower_bound(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(nf),
+                           static_cast<std::uint32_t>(below * static_cast<double>(total))) -
+          off.begin());
+    cut[t] = std::clamp<std::size_t>(r / 8 * 8, cut[t - 1], nf);
+  }
+  for (std::size_t t = 0; t < T; ++t) {
+    auto& part = parts_[t];
+    part.row_begin = cut[t];
+    part.row_end = cut[t + 1];
+    part.reach = part.row_end;
+    part.touches_wall.assign(walls_.size(), 0);
+    if (have_list)
+      for (std::uint32_t k = off[part.row_begin]; k < off[part.row_end]; ++k) {
+        const std::uint32_t j = NeighborList::index_of(list_.neighbors[k]);
+        if (j < nf)
+          part.reach = std::max<std::size_t>(part.reach, j + 1);
+        else
+          part.touches_wall[static_cast<std::size_t>(p.body[j])] = 1;
+      }
+  }
+  // Direct mode: thread t's rows split into a boundary layer [row_begin, boundary_end), whose particles
+  // the pairs of thread t - 1 also reach, and the interior beyond. Every thread writes the particles'
+  // own force arrays from its interior rows (their pairs reach only particles above the layer), and a
+  // small buffer from its boundary rows, which it adds to its slab after the barrier. No two threads write
+  // one particle if every boundary (and what its rows reach) lies inside its own slab and every wall is
+  // touched by one thread only: true for slabs a few cells thick in cell order. Otherwise the threads
+  // t > 0 write whole-size buffers that are summed afterwards (buffer mode).
+  direct_ = have_list && T > 1;
+  for (std::size_t t = 0; t < T; ++t) {
+    auto& part = parts_[t];
+    part.boundary_end = t == 0 ? part.row_begin : std::clamp(parts_[t - 1].reach, part.row_begin, part.row_end);
+    part.boundary_reach = part.boundary_end;
+    if (have_list)
+      for (std::uint32_t k = off[part.row_begin]; k < off[part.boundary_end]; ++k) {
+        const std::uint32_t j = NeighborList::index_of(list_.neighbors[k]);
+        if (j < nf)
+          part.boundary_reach = std::max<std::size_t>(part.boundary_reach, j + 1);
+        else
+          direct_ = false;  // a boundary row touching a wall: the buffer covers free particles only
+      }
+    if (t > 0 && (parts_[t - 1].reach > part.row_end || part.boundary_reach > part.row_end)) direct_ = false;
+  }
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    int touching = 0;
+    for (std::size_t t = 0; t < T; ++t) touching += parts_[t].touches_wall[w];
+    if (touching > 1) direct_ = false;
+  }
+  for (std::size_t t = 1; t < T; ++t) {
+    auto& part = parts_[t];
+    // Buffers indexed by particle (direct mode touches only the boundary layer of them).
+    for (auto* v : {&part.fx, &part.fy, &part.fz}) v->resize(p.size());
+    if (p.has_rotation())
+      for (auto* v : {&part.tx, &part.ty, &part.tz}) v->resize(p.size());
+  }
+  // A wall belongs to the first thread whose rows touch it (thread 0 if none does).
+  wall_owner_.assign(walls_.size(), 0);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (std::size_t t = 0; t < T; ++t)
+      if (parts_[t].touches_wall[w]) {
+        wall_owner_[w] = static_cast<int>(t);
+        break;
+      }
 }
 
-void Simulation::compute_forces() {
+void Simulation::force_pass(int t, std::size_t row_begin, std::size_t row_end, bool own_arrays) {
   auto& p = particles_;
-  std::fill(p.fx.begin(), p.fx.end(), 0.0);
-  std::fill(p.fy.begin(), p.fy.end(), 0.0);
-  std::fill(p.fz.begin(), p.fz.end(), 0.0);
-  if (p.has_rotation()) {
-    std::fill(p.tx.begin(), p.tx.end(), 0.0);
-    std::fill(p.ty.begin(), p.ty.end(), 0.0);
-    std::fill(p.tz.begin(), p.tz.end(), 0.0);
-  }
+  auto& part = parts_[static_cast<std::size_t>(t)];
+  const bool rot = p.has_rotation();
   ForcePass pass;
   pass.particles = &p;
   pass.pos4 = pos4_.data();
@@ -151,31 +352,151 @@ void Simulation::compute_forces() {
   pass.Ly = box_.Ly;
   pass.list = &list_;
   pass.dt = options_.dt;
-  pass.row_begin = 0;
-  pass.row_end = p.size();
-  pass.fx = p.fx.data();
-  pass.fy = p.fy.data();
-  pass.fz = p.fz.data();
-  if (p.has_rotation()) {
-    pass.tx = p.tx.data();
-    pass.ty = p.ty.data();
-    pass.tz = p.tz.data();
+  pass.row_begin = row_begin;
+  pass.row_end = row_end;
+  pass.fx = own_arrays ? p.fx.data() : part.fx.data();
+  pass.fy = own_arrays ? p.fy.data() : part.fy.data();
+  pass.fz = own_arrays ? p.fz.data() : part.fz.data();
+  if (rot) {
+    pass.tx = own_arrays ? p.tx.data() : part.tx.data();
+    pass.ty = own_arrays ? p.ty.data() : part.ty.data();
+    pass.tz = own_arrays ? p.tz.data() : part.tz.data();
   }
-  pass.workspace = &workspace_;
-  stats_ = ContactStats{};
-  model_->compute(pass, stats_);
-  // Body forces on free particles (the drag sees the same velocities as the dashpots).
+  pass.workspace = &part.workspace;
+  model_->compute(pass, part.stats);
+}
+
+void Simulation::force_part(int t) {
+  auto& p = particles_;
+  const std::size_t ts = static_cast<std::size_t>(t);
+  auto& part = parts_[ts];
+  const bool rot = p.has_rotation();
+  const bool own_arrays = t == 0 || direct_;
+  double* fx = own_arrays ? p.fx.data() : part.fx.data();
+  double* fy = own_arrays ? p.fy.data() : part.fy.data();
+  double* fz = own_arrays ? p.fz.data() : part.fz.data();
+  double* tx = rot ? (own_arrays ? p.tx.data() : part.tx.data()) : nullptr;
+  double* ty = rot ? (own_arrays ? p.ty.data() : part.ty.data()) : nullptr;
+  double* tz = rot ? (own_arrays ? p.tz.data() : part.tz.data()) : nullptr;
+  auto zero = [&](std::size_t a, std::size_t b) {
+    if (a >= b) return;
+    std::fill(fx + a, fx + b, 0.0);
+    std::fill(fy + a, fy + b, 0.0);
+    std::fill(fz + a, fz + b, 0.0);
+    if (rot) {
+      std::fill(tx + a, tx + b, 0.0);
+      std::fill(ty + a, ty + b, 0.0);
+      std::fill(tz + a, tz + b, 0.0);
+    }
+  };
+  // Zero what this thread writes first: in direct mode, from where the thread below stops reaching to where
+  // this thread's pairs reach; in buffer mode, its whole reach in its buffer. And the walls it touches.
+  if (direct_)
+    zero(t == 0 ? 0 : parts_[ts - 1].reach, std::max(part.row_end, part.reach));
+  else
+    zero(part.row_begin, part.reach);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (part.touches_wall[w]) zero(walls_[w].first, walls_[w].first + walls_[w].count);
+  part.stats = ContactStats{};
+  if (direct_) {
+    force_pass(t, part.boundary_end, part.row_end, true);  // interior rows: straight into the force arrays
+    if (part.boundary_end > part.row_begin) {
+      // Boundary rows: into the buffer, over the particles they reach (inside this slab).
+      for (auto* v : {&part.fx, &part.fy, &part.fz})
+        std::fill(v->begin() + part.row_begin, v->begin() + part.boundary_reach, 0.0);
+      if (rot)
+        for (auto* v : {&part.tx, &part.ty, &part.tz})
+          std::fill(v->begin() + part.row_begin, v->begin() + part.boundary_reach, 0.0);
+      force_pass(t, part.row_begin, part.boundary_end, false);
+    }
+  } else {
+    force_pass(t, part.row_begin, part.row_end, own_arrays);
+  }
+}
+
+void Simulation::finish_forces_part(int t) {
+  auto& p = particles_;
+  const std::size_t T = parts_.size(), ts = static_cast<std::size_t>(t);
+  const auto& mine = parts_[ts];
+  const bool rot = p.has_rotation();
+  // Own particles [a, b): thread 0's sums are in place where its pairs reached, zero beyond; then the
+  // buffers of the threads below whose pairs reach into this slab (only a boundary layer, in cell order).
+  const std::size_t a = mine.row_begin, b = mine.row_end;
+  if (direct_) {
+    // The boundary rows' buffer, now that the thread below is done with this slab.
+    for (std::size_t i = a; i < mine.boundary_reach && mine.boundary_end > a; ++i) {
+      p.fx[i] += mine.fx[i];
+      p.fy[i] += mine.fy[i];
+      p.fz[i] += mine.fz[i];
+    }
+    if (rot)
+      for (std::size_t i = a; i < mine.boundary_reach && mine.boundary_end > a; ++i) {
+        p.tx[i] += mine.tx[i];
+        p.ty[i] += mine.ty[i];
+        p.tz[i] += mine.tz[i];
+      }
+  } else if (t > 0) {
+    const std::size_t z0 = std::clamp(parts_[0].reach, a, b);
+    for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + z0, v->begin() + b, 0.0);
+    if (rot)
+      for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + z0, v->begin() + b, 0.0);
+    for (std::size_t s = 1; s <= ts; ++s) {
+      const auto& src = parts_[s];
+      const std::size_t lo = std::max(a, src.row_begin), hi = std::min(b, src.reach);
+      for (std::size_t i = lo; i < hi; ++i) {
+        p.fx[i] += src.fx[i];
+        p.fy[i] += src.fy[i];
+        p.fz[i] += src.fz[i];
+      }
+      if (rot)
+        for (std::size_t i = lo; i < hi; ++i) {
+          p.tx[i] += src.tx[i];
+          p.ty[i] += src.ty[i];
+          p.tz[i] += src.tz[i];
+        }
+    }
+  }
+  // Body forces on own free particles (the drag sees the same velocities as the dashpots).
   const auto& g = options_.gravity;
   const double c = options_.drag;
   if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0 || c != 0.0)
-    for (std::size_t i = 0; i < p.n_free; ++i) {
+    for (std::size_t i = a; i < b; ++i) {
       p.fx[i] += p.mass[i] * (g[0] - c * vel4_[4 * i]);
       p.fy[i] += p.mass[i] * (g[1] - c * vel4_[4 * i + 1]);
       p.fz[i] += p.mass[i] * (g[2] - c * vel4_[4 * i + 2]);
     }
-  for (auto& wall : walls_) {
+  // Own walls: gather the buffers of every thread that touched them, then the wall's total.
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    if (wall_owner_[w] != t) continue;
+    auto& wall = walls_[w];
+    const std::size_t w0 = wall.first, w1 = wall.first + wall.count;
+    if (!direct_ && !parts_[0].touches_wall[w]) {
+      for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
+      if (rot)
+        for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
+    }
+    if (direct_ && !parts_[static_cast<std::size_t>(t)].touches_wall[w]) {
+      for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
+      if (rot)
+        for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
+    }
+    for (std::size_t s = 1; s < T && !direct_; ++s)
+      if (parts_[s].touches_wall[w]) {
+        const auto& src = parts_[s];
+        for (std::size_t i = w0; i < w1; ++i) {
+          p.fx[i] += src.fx[i];
+          p.fy[i] += src.fy[i];
+          p.fz[i] += src.fz[i];
+        }
+        if (rot)
+          for (std::size_t i = w0; i < w1; ++i) {
+            p.tx[i] += src.tx[i];
+            p.ty[i] += src.ty[i];
+            p.tz[i] += src.tz[i];
+          }
+      }
     double Fx = 0.0, Fy = 0.0, Fz = 0.0;
-    for (std::size_t i = wall.first; i < wall.first + wall.count; ++i) {
+    for (std::size_t i = w0; i < w1; ++i) {
       Fx += p.fx[i];
       Fy += p.fy[i];
       Fz += p.fz[i];
@@ -186,10 +507,32 @@ void Simulation::compute_forces() {
   }
 }
 
-void Simulation::kick_rotation(double h) {
+void Simulation::merge_stats() {
+  stats_ = ContactStats{};
+  for (const auto& part : parts_) {
+    stats_.contacts += part.stats.contacts;
+    stats_.free_free_contacts += part.stats.free_free_contacts;
+    if (part.stats.max_overlap > stats_.max_overlap) {
+      stats_.max_overlap = part.stats.max_overlap;
+      // Reported by identity, so that it names the same grain in every output.
+      stats_.max_overlap_particle = particles_.id[part.stats.max_overlap_particle];
+    }
+  }
+}
+
+void Simulation::compute_forces() {
+  team_->run([this](int t) {
+    force_part(t);
+    team_->barrier();
+    finish_forces_part(t);
+  });
+  merge_stats();
+}
+
+void Simulation::kick_rotation(double h, std::size_t first, std::size_t last) {
   auto& p = particles_;
   if (!p.has_rotation()) return;
-  for (std::size_t i = 0; i < p.n_free; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const double a = h / p.inertia(i);
     p.wx[i] += a * p.tx[i];
     p.wy[i] += a * p.ty[i];
@@ -197,9 +540,9 @@ void Simulation::kick_rotation(double h) {
   }
 }
 
-void Simulation::kick(double h) {
+void Simulation::kick_part(int t, double h) {
   auto& p = particles_;
-  const std::size_t nf = p.n_free;
+  const auto& part = parts_[static_cast<std::size_t>(t)];
   double* vx = p.vx.data();
   double* vy = p.vy.data();
   double* vz = p.vz.data();
@@ -207,81 +550,110 @@ void Simulation::kick(double h) {
   const double* fy = p.fy.data();
   const double* fz = p.fz.data();
   const double* inv_m = inv_mass_.data();
-  for (std::size_t i = 0; i < nf; ++i) {
+  for (std::size_t i = part.row_begin; i < part.row_end; ++i) {
     const double a = h * inv_m[i];
     vx[i] += a * fx[i];
     vy[i] += a * fy[i];
     vz[i] += a * fz[i];
   }
-  kick_rotation(h);
+  kick_rotation(h, part.row_begin, part.row_end);
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    auto& wall = walls_[w];
+    if (wall_owner_[w] != t || !wall.free_z) continue;
+    wall.VZ += h * (wall.Fz + wall.external_fz) / wall.mass;
+    for (std::size_t i = wall.first; i < wall.first + wall.count; ++i) p.vz[i] = wall.VZ;
+  }
 }
 
-void Simulation::step() {
+void Simulation::drift_part(int t, double t_new) {
   auto& p = particles_;
-  const double dt = options_.dt, half = 0.5 * dt;
-  const std::size_t nf = p.n_free;
-  const double t_start = monotonic_seconds();
+  auto& part = parts_[static_cast<std::size_t>(t)];
+  const double dt = options_.dt;
+  const std::size_t a = part.row_begin, n = part.row_end - part.row_begin;
   // Free particles, in one pass: half kick, drift, and the velocity the dashpots will see,
   // v(t + dt/2) + (dt/2) F(t)/m, a second-order estimate of v(t + dt). (The half-step velocity
   // itself would make the restitution coefficient an O(dt) error.) The pass also finds the largest
   // displacement since the list was built.
-  kick_rotation(half);
-  double free_disp2 = 0.0;
-  {
-    const bool have_reference = list_.valid();
-    simd::DriftArrays a{p.x.data(),
-                        p.y.data(),
-                        p.z.data(),
-                        p.vx.data(),
-                        p.vy.data(),
-                        p.vz.data(),
-                        p.fx.data(),
-                        p.fy.data(),
-                        p.fz.data(),
-                        inv_mass_.data(),
-                        p.radius.data(),
-                        p.contact_inv_mass.data(),
-                        have_reference ? list_.built_x().data() : p.x.data(),
-                        have_reference ? list_.built_y().data() : p.y.data(),
-                        have_reference ? list_.built_z().data() : p.z.data(),
-                        pos4_.data(),
-                        vel4_.data()};
-    free_disp2 = simd::kick_drift_pack(a, nf, dt);
-  }
-  // Walls.
-  const double t_new = time_ + dt;
-  for (auto& wall : walls_) {
-    wall.X += dt * wall.VX;
-    wall.Y += dt * wall.VY;
-    if (wall.free_z) {
-      wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;
-      wall.Z += dt * wall.VZ;
-    } else if (wall.amplitude != 0.0) {
-      const double phase = wall.omega * (t_new - wall.t0);
-      wall.Z = wall.Z0 + wall.amplitude * std::sin(phase);
-      wall.VZ = wall.amplitude * wall.omega * std::cos(phase);
+  kick_rotation(0.5 * dt, a, part.row_end);
+  const bool have_reference = list_.valid();
+  const double* x0 = have_reference ? list_.built_x().data() : p.x.data();
+  const double* y0 = have_reference ? list_.built_y().data() : p.y.data();
+  const double* z0 = have_reference ? list_.built_z().data() : p.z.data();
+  simd::DriftArrays arrays{p.x.data() + a,     p.y.data() + a,      p.z.data() + a,      p.vx.data() + a,
+                           p.vy.data() + a,    p.vz.data() + a,     p.fx.data() + a,     p.fy.data() + a,
+                           p.fz.data() + a,    inv_mass_.data() + a, p.radius.data() + a, p.contact_inv_mass.data() + a,
+                           x0 + a,             y0 + a,              z0 + a,              pos4_.data() + 4 * a,
+                           vel4_.data() + 4 * a};
+  double disp2 = simd::kick_drift_pack(arrays, n, dt);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (wall_owner_[w] == t) {
+      move_wall(w, t_new, dt);
+      disp2 = std::max(disp2, wall_disp2(w));
     }
-  }
-  place_walls();
-  for (const auto& wall : walls_) pack(wall.first, wall.first + wall.count);
+  part.disp2 = disp2;
+}
+
+void Simulation::step() {
+  const double dt = options_.dt, half = 0.5 * dt;
+  const double t_new = time_ + dt;
+  const bool list_valid = list_.valid();
+  const double limit = 0.25 * list_.skin() * list_.skin();  // (skin/2)^2
+  std::exception_ptr rebuild_error;
+  double t_drifted = 0.0, t_listed = 0.0, t_forced = 0.0;
+  const double t_start = monotonic_seconds();
+  // One team run per step, in three phases separated by barriers: (A) drift of each thread's slab and
+  // walls; a list rebuild by thread 0 if any particle moved more than skin/2; (B) forces of each
+  // thread's rows; (C) each thread sums the force buffers into its own particles and kicks them.
+  team_->run([&](int t) {
+    auto& times = parts_[static_cast<std::size_t>(t)].times;
+    const double a0 = monotonic_seconds();
+    drift_part(t, t_new);
+    const double a1 = monotonic_seconds();
+    team_->barrier();
+    const double a2 = monotonic_seconds();
+    bool rebuild = !list_valid;
+    for (const auto& part : parts_) rebuild = rebuild || part.disp2 > limit;
+    if (rebuild) {
+      if (t == 0) try {
+          rebuild_list();
+        } catch (...) {
+          rebuild_error = std::current_exception();
+        }
+      team_->barrier();
+      if (rebuild_error) return;
+    }
+    const double a3 = monotonic_seconds();
+    force_part(t);
+    const double b1 = monotonic_seconds();
+    team_->barrier();
+    const double b2 = monotonic_seconds();
+    finish_forces_part(t);
+    kick_part(t, half);
+    const double c1 = monotonic_seconds();
+    times.integrate += (a1 - a0) + (c1 - b2);
+    times.force += b1 - a3;
+    times.wait += (a2 - a1) + (b2 - b1);
+    (t == 0 ? times.neighbor : times.wait) += a3 - a2;
+    if (t == 0) {
+      t_drifted = a2;
+      t_listed = a3;
+      t_forced = b2;
+    }
+  });
+  if (rebuild_error) std::rethrow_exception(rebuild_error);
+  merge_stats();
   time_ = t_new;
   ++steps_;
-  const double t_drifted = monotonic_seconds();
-  maybe_rebuild(free_disp2);
-  const double t_listed = monotonic_seconds();
-  compute_forces();
-  const double t_forced = monotonic_seconds();
-  // Second half kick.
-  kick(half);
-  for (auto& wall : walls_)
-    if (wall.free_z) {
-      wall.VZ += half * (wall.Fz + wall.external_fz) / wall.mass;
-      for (std::size_t i = wall.first; i < wall.first + wall.count; ++i) p.vz[i] = wall.VZ;
-    }
   const double t_end = monotonic_seconds();
   phase_times_.integrate += (t_drifted - t_start) + (t_end - t_forced);
   phase_times_.neighbor += t_listed - t_drifted;
   phase_times_.force += t_forced - t_listed;
+}
+
+std::vector<PhaseTimes> Simulation::thread_phase_times() const {
+  std::vector<PhaseTimes> out;
+  for (const auto& part : parts_) out.push_back(part.times);
+  return out;
 }
 
 void Simulation::run(std::int64_t n) {
@@ -313,6 +685,7 @@ void Simulation::save(std::ostream& out) const {
                         &p.ty, &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
     binary::put(out, *v);
   binary::put(out, p.body);
+  binary::put(out, p.id);
   binary::put<std::uint64_t>(out, p.n_free);
   binary::put<std::uint64_t>(out, walls_.size());
   for (const auto& w : walls_) {
@@ -325,7 +698,7 @@ void Simulation::save(std::ostream& out) const {
   list_.save(out);
 }
 
-void Simulation::load(std::istream& in) {
+void Simulation::load(std::istream& in, int format) {
   auto& p = particles_;
   binary::get(in, time_);
   binary::get(in, steps_);
@@ -335,6 +708,13 @@ void Simulation::load(std::istream& in) {
                   &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
     binary::get(in, *v);
   binary::get(in, p.body);
+  if (format >= 2) {
+    binary::get(in, p.id);
+  } else {
+    // Written before particles were reordered: the index is the identity.
+    p.id.resize(p.body.size());
+    for (std::size_t i = 0; i < p.id.size(); ++i) p.id[i] = static_cast<std::uint32_t>(i);
+  }
   std::uint64_t n_free = 0, n_walls = 0;
   binary::get(in, n_free);
   p.n_free = n_free;
@@ -350,10 +730,11 @@ void Simulation::load(std::istream& in) {
   }
   binary::get(in, stats_);
   list_.load(in);
-  if (p.x.size() != p.body.size() || p.n_free > p.size())
+  if (p.x.size() != p.body.size() || p.id.size() != p.body.size() || p.n_free > p.size())
     throw std::runtime_error("checkpoint: inconsistent particle arrays (corrupt file)");
   list_.set_images(box_);
   update_inverse_masses();
+  plan_parts();
   // The records: positions as loaded; velocities are re-derived at the next step (free particles in the
   // drift, walls from their state), so the loaded velocities serve until then.
   pack(0, p.size());

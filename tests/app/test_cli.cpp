@@ -231,7 +231,8 @@ TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][err
   expect_bad_input({"dem", "run", "--p-tilde", "-1e-3"}, "p-tilde", "allowed");
   expect_bad_input({"dem", "run", "--contact", "hook"}, "contact", "\"linear\", \"hertz\"");
   expect_bad_input({"dem", "run", "--A-tilde", "0.1"}, "Gamma", "allowed: Gamma or f-tilde");
-  expect_bad_input({"dem", "run", "--threads", "4"}, "threads", "allowed: auto or 1");
+  expect_bad_input({"dem", "run", "--threads", "0"}, "threads", "allowed: auto or an integer in [1, 64]");
+  expect_bad_input({"dem", "run", "--threads", "two"}, "threads", "allowed: auto or an integer in [1, 64]");
   expect_bad_input({"dem", "run", "--n-particles", "12.5"}, "n-particles", "an integer");
   expect_bad_input({"dem", "run", "--steps-per-collision", "1.5"}, "steps-per-collision", "stability limit");
   expect_bad_input({"dem", "run", "--resume", "--out", "/tmp/nonexistent-vibrheo.h5"}, "resume", "no checkpoint");

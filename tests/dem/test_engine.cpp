@@ -262,3 +262,102 @@ TEST_CASE("every SIMD instruction set this CPU runs gives the brute-force forces
   for (std::size_t s = 1; s < final_x.size(); ++s)
     for (std::size_t i = 0; i < final_x[0].size(); ++i) REQUIRE(std::abs(final_x[s][i] - final_x[0][i]) < 1e-9);
 }
+
+namespace {
+
+// A slab of grains between a fixed bottom wall and a vibrating top wall, as a Simulation with the given
+// threads, particle reordering and friction.
+Simulation vibrated_slab(int threads, bool cell_order, double mu_g) {
+  const double L = 14.0;
+  ParticleSystem p = random_gas(1500, L, 1.0, 16.0, 5, 0.5);
+  std::vector<RigidWall> walls;
+  add_wall(p, walls, L, 0.6, 0.9);
+  add_wall(p, walls, L, 17.4, 0.9);
+  walls[1].amplitude = 0.3;
+  walls[1].omega = 2.0;
+  walls[1].VX = 0.5;
+  auto spec = linear(0.5);
+  if (mu_g > 0.0) {
+    spec.tangential = "cundall_strack";
+    spec.mu_g = mu_g;
+  }
+  SimulationOptions opt;
+  opt.dt = 2e-3;
+  opt.skin = 0.2;
+  opt.gravity = {0.0, 0.0, -1.0};
+  opt.threads = threads;
+  opt.cell_order = cell_order;
+  return Simulation(PeriodicBox{L, L}, std::move(p), std::move(walls), make_contact_model(spec), opt);
+}
+
+// Values of a per-particle array, indexed by particle id.
+std::vector<double> by_id(const ParticleSystem& p, const std::vector<double>& v) {
+  std::vector<double> out(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) out[p.id[i]] = v[i];
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("threads and cell-order reordering give one thread's forces and trajectory to round-off",
+          "[engine][threads]") {
+  for (const double mu_g : {0.0, 0.5}) {
+    INFO("mu_g = " << mu_g);
+    // Reference: one thread, particles in their original order.
+    Simulation ref = vibrated_slab(1, false, mu_g);
+    const auto ref_fz0 = by_id(ref.particles(), ref.particles().fz);
+    ref.run(400);
+    REQUIRE(ref.neighbor_list().builds() > 2);  // the run crosses several rebuilds (and reorderings)
+    const auto ref_x = by_id(ref.particles(), ref.particles().x);
+    const auto ref_vz = by_id(ref.particles(), ref.particles().vz);
+    for (const int threads : {1, 2, 3}) {
+      INFO("threads = " << threads);
+      Simulation sim = vibrated_slab(threads, true, mu_g);
+      CHECK(sim.reorders_particles() == (mu_g == 0.0));
+      const auto fz0 = by_id(sim.particles(), sim.particles().fz);
+      double worst_f = 0.0;
+      for (std::size_t i = 0; i < fz0.size(); ++i)
+        worst_f = std::max(worst_f, std::abs(fz0[i] - ref_fz0[i]) / (1.0 + std::abs(ref_fz0[i])));
+      CHECK(worst_f < 1e-12);
+      sim.run(400);
+      if (sim.reorders_particles()) {
+        // The run reordered the grains: some index no longer is its id.
+        bool moved = false;
+        for (std::size_t i = 0; i < sim.particles().n_free && !moved; ++i) moved = sim.particles().id[i] != i;
+        CHECK(moved);
+      }
+      const auto x = by_id(sim.particles(), sim.particles().x);
+      const auto vz = by_id(sim.particles(), sim.particles().vz);
+      double worst_x = 0.0, worst_v = 0.0;
+      const PeriodicBox box{14.0, 14.0};
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        worst_x = std::max(worst_x, std::abs(box.wrap_dx(x[i] - ref_x[i])));
+        worst_v = std::max(worst_v, std::abs(vz[i] - ref_vz[i]));
+      }
+      CHECK(worst_x < 1e-9);
+      CHECK(worst_v < 1e-8);
+      for (std::size_t w = 0; w < 2; ++w) {
+        CHECK(sim.walls()[w].Fz == Approx(ref.walls()[w].Fz).epsilon(1e-8));
+        CHECK(sim.walls()[w].Fx == Approx(ref.walls()[w].Fx).margin(1e-8 * std::abs(ref.walls()[w].Fz)));
+      }
+      CHECK(sim.kinetic_energy() == Approx(ref.kinetic_energy()).epsilon(1e-9));
+      CHECK(sim.contact_stats().contacts == ref.contact_stats().contacts);
+    }
+  }
+}
+
+TEST_CASE("set_threads changes the team of a running simulation without changing its physics", "[engine][threads]") {
+  Simulation a = vibrated_slab(1, true, 0.0);
+  Simulation b = vibrated_slab(1, true, 0.0);
+  a.run(100);
+  b.run(100);
+  b.set_threads(2);
+  CHECK(b.threads() == 2);
+  a.run(100);
+  b.run(100);
+  const auto xa = by_id(a.particles(), a.particles().z), xb = by_id(b.particles(), b.particles().z);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < xa.size(); ++i) worst = std::max(worst, std::abs(xa[i] - xb[i]));
+  CHECK(worst < 1e-10);
+  CHECK_THROWS_AS(b.set_threads(0), std::invalid_argument);
+}

@@ -34,11 +34,17 @@ struct ParticleSystem {
   std::vector<double> contact_inv_mass;
   /// -1 for a free particle, otherwise the index of its rigid body.
   std::vector<std::int32_t> body;
+  /// Identity of each particle: its index when it was added. The engine reorders the free particles
+  /// (in cell order, at list builds); outputs that follow particles use the id, not the index.
+  std::vector<std::uint32_t> id;
   std::size_t n_free = 0;
 
   std::size_t size() const { return x.size(); }
   /// Appends a particle (velocity 0); returns its index.
   std::size_t add(double px, double py, double pz, double r, double m, std::int32_t body_index);
+  /// Reorders the free particles: the particle at index k becomes order[k] of before (a permutation
+  /// of [0, n_free)). Wall particles keep their places.
+  void permute_free(const std::vector<std::uint32_t>& order);
   /// Allocates angular velocity and torque arrays (zero).
   void enable_rotation();
   bool has_rotation() const { return !wx.empty(); }

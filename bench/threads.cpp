@@ -1,0 +1,111 @@
+// Threads inside one run: throughput with 1 and 2 threads on the standard cell at one N, interleaved
+// (1, 2, 1, 2, ... blocks of steps on the same cell) so that machine noise cancels in the ratio, and the
+// error the threads cost: the largest force difference between 1 and 2 threads on the same state.
+// bench/threads runs it for each N and reports the crossover below which one thread is faster.
+//
+//   vibrheo_bench_threads [--json] [--n 2000] [--steps-per-n 2e7] [--rounds 3] [--skin 0.1]
+//                         [--cache build/bench-cache]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bench_common.hpp"
+
+using namespace vibrheo;
+
+namespace {
+
+double rate_of(dem::Simulation& sim, std::int64_t steps) {
+  sim.run(50);  // wake the team, warm the caches
+  const double t0 = bench::now();
+  sim.run(steps);
+  return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / (bench::now() - t0);
+}
+
+// Forces by particle id after a fresh force evaluation with the given threads.
+std::vector<double> forces_by_id(dem::Simulation& sim, int threads) {
+  sim.set_threads(threads);
+  sim.refresh();
+  const auto& p = sim.particles();
+  std::vector<double> f(3 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    f[3 * p.id[i]] = p.fx[i];
+    f[3 * p.id[i] + 1] = p.fy[i];
+    f[3 * p.id[i] + 2] = p.fz[i];
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  bench::Args args(argc, argv);
+  args.check({"json", "n", "steps-per-n", "rounds", "skin", "cache"});
+  const bool json = args.flag("json");
+  const double nd = args.number("n", 2000);
+  const auto n = static_cast<std::size_t>(nd);
+  const double skin = args.number("skin", 0.1);
+  const int rounds = static_cast<int>(args.number("rounds", 3));
+  const auto steps = std::max<std::int64_t>(500, static_cast<std::int64_t>(args.number("steps-per-n", 2e7) / nd));
+  const std::string cache = args.text("cache", "build/bench-cache");
+  const auto config = bench::standard_cell(false, n, 10.0 * std::sqrt(nd / 2000.0));
+  // Two copies of one state: one runs on 1 thread, the other on 2 (each keeps its team and load balance).
+  auto cell = bench::sheared_cell(config, cache, 0.02, !json, 2);
+  auto cell2 = bench::sheared_cell(config, cache, 0.02, false, 2);
+  auto& sim = cell->simulation();
+  auto& sim2 = cell2->simulation();
+  sim.set_skin(skin);
+  sim2.set_skin(skin);
+  // Error: 1 against 2 threads on one state (round-off only: the summation order of a few forces differs).
+  const auto f1 = forces_by_id(sim, 1), f2 = forces_by_id(sim2, 2);
+  double f_scale = 0.0, f_diff = 0.0;
+  for (std::size_t k = 0; k < f1.size(); ++k) {
+    f_scale = std::max(f_scale, std::abs(f1[k]));
+    f_diff = std::max(f_diff, std::abs(f1[k] - f2[k]));
+  }
+  std::vector<double> r1, r2;
+  for (int r = 0; r < rounds; ++r) {
+    r1.push_back(rate_of(sim, steps));
+    r2.push_back(rate_of(sim2, steps));
+  }
+  // Ratio of medians of the interleaved rounds.
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double one = median(r1), two = median(r2);
+  const double particles = static_cast<double>(sim.particles().size());
+  // Where the time of the 2-thread rounds went, per thread and step (warm-ups included).
+  const auto times = sim2.thread_phase_times();
+  const double per_step = 1e6 / static_cast<double>(rounds * (steps + 50));
+  std::string profile;
+  for (std::size_t t = 0; t < times.size(); ++t) {
+    char b[200];
+    std::snprintf(b, sizeof b, "%s{\"thread\": %zu, \"integrate_us\": %.2f, \"neighbor_us\": %.2f, \"force_us\": %.2f, "
+                  "\"wait_us\": %.2f}", t ? ", " : "", t, per_step * times[t].integrate, per_step * times[t].neighbor,
+                  per_step * times[t].force, per_step * times[t].wait);
+    profile += b;
+  }
+  if (json) {
+    std::printf("{\"benchmark\": \"threads\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
+                "\"steps_per_round\": %lld, \"rounds\": %d, \"one_thread_particle_steps_per_s\": %.4g, "
+                "\"two_threads_particle_steps_per_s\": %.4g, \"speedup\": %.3f, \"max_force_difference\": %.3g, "
+                "\"max_force\": %.4g, \"per_step_profile\": [%s]}\n",
+                bench::cpu_name().c_str(), n, particles, skin, static_cast<long long>(steps), rounds, one, two,
+                two / one, f_diff, f_scale, profile.c_str());
+  } else {
+    std::printf("%8s %9s %14s %14s %8s %14s\n", "grains", "particles", "1 thread p-s/s", "2 threads p-s/s", "speedup",
+                "max |dF|/Fmax");
+    std::printf("%8zu %9.0f %14.4g %14.4g %8.3f %14.2e\n", n, particles, one, two, two / one, f_diff / f_scale);
+    for (std::size_t t = 0; t < times.size(); ++t)
+      std::printf("  thread %zu, us per step: integrate %.2f  list %.2f  force %.2f  wait %.2f\n", t,
+                  per_step * times[t].integrate, per_step * times[t].neighbor, per_step * times[t].force,
+                  per_step * times[t].wait);
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 1;
+}
