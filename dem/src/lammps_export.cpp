@@ -30,12 +30,12 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
     for (std::size_t i = 0; i < p.size(); ++i) {
       const int type = p.body[i] < 0 ? 1 : 2 + p.body[i];
       // id type diameter density x y z (density 1: mass = pi d^3 / 6)
-      out << i + 1 << " " << type << " " << 2.0 * p.radius[i] << " 1 " << box.fold_x(p.x[i]) << " "
+      out << p.id[i] + 1 << " " << type << " " << 2.0 * p.radius[i] << " 1 " << box.fold_x(p.x[i]) << " "
           << box.fold_y(p.y[i]) << " " << p.z[i] << "\n";
     }
     out << "\nVelocities\n\n";
     for (std::size_t i = 0; i < p.size(); ++i)
-      out << i + 1 << " " << p.vx[i] << " " << p.vy[i] << " " << p.vz[i] << " 0 0 0\n";
+      out << p.id[i] + 1 << " " << p.vx[i] << " " << p.vy[i] << " " << p.vz[i] << " 0 0 0\n";
     if (!out) throw std::runtime_error("cannot write " + data_path);
   }
   // H from the top wall's centre of mass: Z_origin = zcm - sum(m oz)/M.

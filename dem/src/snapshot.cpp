@@ -19,6 +19,8 @@ void write_vtk_snapshot(const Simulation& sim, const std::string& path) {
   for (std::size_t i = 0; i < n; ++i) out << "1 " << i << '\n';
   out << "POINT_DATA " << n << "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
   for (std::size_t i = 0; i < n; ++i) out << p.radius[i] << '\n';
+  out << "SCALARS id int 1\nLOOKUP_TABLE default\n";  // identity: the engine reorders particles
+  for (std::size_t i = 0; i < n; ++i) out << p.id[i] << '\n';
   out << "SCALARS body int 1\nLOOKUP_TABLE default\n";
   for (std::size_t i = 0; i < n; ++i) out << p.body[i] << '\n';
   out << "VECTORS velocity double\n";
