@@ -1,0 +1,100 @@
+#pragma once
+/// \file granular_rheology.hpp
+/// The continuum law at a point of a finite-element flow: the vibration-weakened mu(I) of the rheology
+/// library turned into an effective viscosity eta(|gamma_dot|, p) with its derivatives, for the Newton
+/// Jacobians of the solvers.
+///
+///   tau = eta D-part,   eta = mu(I, Gamma, f_tilde, A_tilde, p_tilde, e_n) p / |gamma_dot|,
+///   I = d |gamma_dot| / sqrt(p / rho_s),  Gamma = A (2 pi f)^2 rho_s d / p,  p_tilde = p / E,  A_tilde = A / d.
+///
+/// The local pressure enters I, Gamma and p_tilde, so d eta/d p carries all three (chain rule). The yield
+/// singularity (eta -> infinity as gamma_dot -> 0) is regularised by one of:
+///  - Bercovier-Engelman: |gamma_dot| -> sqrt(gamma_dot^2 + lambda^2) in eta and in I (smooth, and a creep
+///    rate of order lambda below yield);
+///  - a viscosity cap: eta -> eta eta_max / (eta + eta_max) (a smooth harmonic cap at eta_max).
+/// Where the scene has no shaking (A = 0 or f = 0, or outside the shaking window), the vibration terms are
+/// not evaluated at all: mu = mu_0(I), the unvibrated rate law.
+
+#include <limits>
+#include <string>
+
+#include "vibrheo/rheology/vibration_law.hpp"
+
+namespace vibrheo::fem {
+
+/// The grains and their packing, SI.
+struct GrainMaterial {
+  double d = 1e-3;        ///< grain diameter [m]
+  double rho_s = 2500.0;  ///< grain density [kg/m^3]
+  double phi = 0.6;       ///< solid fraction
+  double E = 1e9;         ///< grain modulus [Pa] (enters p_tilde and f_tilde)
+  double e_n = 0.5;       ///< restitution coefficient
+  /// Throws rheology::InputError naming the key (prefix + "d", ...).
+  void validate(const std::string& prefix = "material.") const;
+};
+
+/// Ground motion: a sinusoid of amplitude A and frequency f, on between t_start and t_end, given at the
+/// scene's source boundary and attenuated as exp(-distance / attenuation_length) (0: no attenuation).
+struct GroundMotion {
+  double A = 0.0;   ///< displacement amplitude [m]
+  double f = 0.0;   ///< frequency [Hz]
+  double t_start = 0.0;
+  double t_end = std::numeric_limits<double>::infinity();
+  double attenuation_length = 0.0;  ///< [m], 0 = none
+  bool present() const { return A > 0.0 && f > 0.0; }
+  bool active(double t) const { return present() && t >= t_start && t < t_end; }
+  /// Local amplitude at `distance` from the source.
+  double amplitude(double distance) const;
+  void validate(const std::string& prefix = "shaking.") const;
+};
+
+enum class RegularisationKind { bercovier_engelman, viscosity_cap };
+
+struct Regularisation {
+  RegularisationKind kind = RegularisationKind::bercovier_engelman;
+  double lambda = 1e-6;    ///< Bercovier-Engelman shear-rate scale [1/s]
+  double eta_max = 1e9;    ///< viscosity cap [Pa s]
+  /// "bercovier_engelman" or "viscosity_cap"; InputError otherwise.
+  static RegularisationKind kind_from_name(const std::string& name, const std::string& key);
+  std::string describe() const;
+};
+
+/// eta and its derivatives at one point, with what went into it.
+struct Viscosity {
+  double eta = 0.0;
+  double d_eta_d_gamma_dot = 0.0;  ///< with respect to |gamma_dot|
+  double d_eta_d_p = 0.0;
+  double mu = 0.0, d_mu_d_gamma_dot = 0.0, d_mu_d_p = 0.0;
+  double I = 0.0;
+  double Gamma = 0.0, A_tilde = 0.0, f_tilde = 0.0, p_tilde = 0.0;
+  double mu_s_ratio = 1.0;  ///< mu_s / mu_s0 (1 where no shaking)
+  /// d tau / d gamma_dot for simple shear tau = eta gamma_dot: eta + |gamma_dot| d eta / d|gamma_dot|.
+  double tangent = 0.0;
+};
+
+class GranularRheology {
+public:
+  GranularRheology(const rheology::VibrationLaw& law, GrainMaterial material, Regularisation regularisation);
+
+  /// eta at shear rate |gamma_dot| and pressure p (floored at pressure_floor()), shaken with local
+  /// amplitude A and frequency f (A = 0: no shaking terms).
+  Viscosity viscosity(double gamma_dot, double p, double A, double f) const;
+  /// The friction coefficient alone (no regularisation), e.g. for yield tests.
+  double mu_static(double p, double A, double f) const;
+  /// Pressures below this are taken as this (a free surface has p = 0 exactly, where I and Gamma diverge).
+  double pressure_floor() const { return pressure_floor_; }
+  void set_pressure_floor(double p) { pressure_floor_ = p; }
+
+  const GrainMaterial& material() const { return material_; }
+  const Regularisation& regularisation() const { return regularisation_; }
+  void set_regularisation(const Regularisation& r) { regularisation_ = r; }
+  const rheology::VibrationLaw& law() const { return law_; }
+
+private:
+  const rheology::VibrationLaw& law_;
+  GrainMaterial material_;
+  Regularisation regularisation_;
+  double pressure_floor_ = 1e-9;
+};
+
+}  // namespace vibrheo::fem

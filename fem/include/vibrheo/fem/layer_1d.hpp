@@ -1,0 +1,119 @@
+#pragma once
+/// \file layer_1d.hpp
+/// A laterally uniform granular layer, resolved in depth: a fault-gouge layer (angle 0) or an infinite
+/// slope (angle theta > 0), driven by a top velocity, a top shear stress or gravity alone, shaken from its
+/// base. One class in the deal.II tutorial layout (setup_system, assemble, solve, output_results, run).
+///
+/// z runs from the base (z = 0) to the top (z = h). With overburden p(z) = sigma_top + phi rho_s g cos(theta)
+/// (h - z) and the downslope velocity u(z, t):
+///
+///   phi rho_s du/dt = d tau/dz + phi rho_s g sin(theta),   tau = eta(|du/dz|, p) du/dz,
+///   u(0) = 0;  at z = h: tau = 0 (gravity), tau = tau_top (stress) or u = U (velocity).
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vibrheo/fem/granular_rheology.hpp"
+
+namespace vibrheo::fem {
+
+enum class LayerDrive { gravity, top_stress, top_velocity };
+
+struct Layer1DScene {
+  // geometry and loading (SI)
+  double thickness = 0.1;  ///< h [m]
+  double angle = 0.0;      ///< theta [rad]
+  double sigma_top = 0.0;  ///< normal stress on the top [Pa]
+  double gravity = 9.81;   ///< [m/s^2]
+  LayerDrive drive = LayerDrive::gravity;
+  double top_value = 0.0;  ///< tau_top [Pa] or U [m/s]
+  GrainMaterial material;
+  GroundMotion shaking;    ///< source at the base (z = 0), distance = z
+  // numerics
+  unsigned int degree = 2;
+  unsigned int cells = 32;
+  double grading = 1.0;    ///< cells graded toward the top as z = h (1 - (1 - s)^grading); 1 = uniform
+  bool steady = true;      ///< steady Newton solve; otherwise time integration (IDA) to t_end
+  double t_end = 1.0;
+  double output_every = 0.1;  ///< [s] between profile outputs (transient)
+  double max_step = 0.0;      ///< [s], 0 = IDA's choice
+  double initial_step = 0.0;  ///< [s], 0 = t_end / 1000
+  Regularisation regularisation;
+  double newton_tolerance = 1e-10;  ///< relative residual
+  unsigned int max_newton_iterations = 50;
+  /// Throws rheology::InputError naming the scene key.
+  void validate() const;
+  /// p(z).
+  double pressure(double z) const;
+};
+
+/// One output time of the transient (or the steady state).
+struct LayerSnapshot {
+  double t = 0.0;
+  std::vector<double> z, u, gamma_dot, tau, p, mu, I, Gamma, A2_over_p, f_tilde, mu_s_ratio;
+};
+
+struct LayerHistoryRow {
+  double t = 0.0;
+  double slip_rate = 0.0;       ///< u(h) [m/s] (the velocity of the top relative to the base)
+  double slip = 0.0;            ///< integral of the slip rate [m]
+  double effective_friction = 0.0;  ///< tau / sigma at the base
+  double band_width = 0.0;      ///< thickness where gamma_dot > 10 % of its maximum [m]
+  bool shaking = false;
+};
+
+struct Layer1DResult {
+  bool converged = false;
+  std::string diagnosis;             ///< why not, when not
+  unsigned int newton_iterations = 0;  ///< steady: total over the continuation; transient: IDA's nonlinear iterations
+  unsigned int time_steps = 0;
+  double wall_s = 0.0;
+  std::vector<LayerSnapshot> snapshots;
+  std::vector<LayerHistoryRow> history;
+  std::vector<std::string> active;   ///< what was switched on and why
+  std::size_t n_dofs = 0;
+};
+
+class Layer1D {
+public:
+  Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law);
+  ~Layer1D();
+  /// Solves the scene (steady or transient).
+  Layer1DResult run();
+  /// The velocity at depth coordinate z of the last solution (finite-element interpolation).
+  double velocity(double z) const;
+  /// Relative L2 error of the last solution against u_exact(z) (Gauss quadrature of degree + 3 points).
+  template <typename F>
+  double relative_l2_error(F&& u_exact) const;
+  /// Quadrature points and weights of the error integral (for relative_l2_error).
+  void error_quadrature(std::vector<double>& z, std::vector<double>& w) const;
+  /// Values of the last solution at those points.
+  std::vector<double> values_at(const std::vector<double>& z) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+template <typename F>
+double Layer1D::relative_l2_error(F&& u_exact) const {
+  std::vector<double> z, w;
+  error_quadrature(z, w);
+  const auto uh = values_at(z);
+  double e2 = 0.0, n2 = 0.0;
+  for (std::size_t q = 0; q < z.size(); ++q) {
+    const double ue = u_exact(z[q]);
+    e2 += w[q] * (uh[q] - ue) * (uh[q] - ue);
+    n2 += w[q] * ue * ue;
+  }
+  return n2 > 0.0 ? std::sqrt(e2 / n2) : std::sqrt(e2);
+}
+
+/// The steady Bagnold velocity of a layer of thickness h on an incline theta with a free surface
+/// (sigma_top = 0, gravity drive): u(z) = (2/3)(I_theta/d) sqrt(phi g cos theta) [h^(3/2) - (h - z)^(3/2)],
+/// with mu_0(I_theta) = tan theta for the unvibrated law; 0 when tan theta <= mu_s.
+double bagnold_velocity(const Layer1DScene& scene, const rheology::VibrationLaw& law, double z);
+
+}  // namespace vibrheo::fem

@@ -1,0 +1,503 @@
+#include "vibrheo/fem/layer_1d.hpp"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/fe_field_function.h>
+#include <deal.II/numerics/vector_tools.h>
+#include <deal.II/sundials/ida.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::fem {
+
+using namespace dealii;
+
+void Layer1DScene::validate() const {
+  rheology::require_positive("geometry.thickness", thickness, "m");
+  rheology::require_in_interval("geometry.angle_deg", angle * 180.0 / M_PI, 0.0, true, 60.0, true);
+  rheology::require_non_negative("loading.sigma_top", sigma_top, "Pa");
+  rheology::require_non_negative("loading.gravity", gravity, "m/s^2");
+  if (drive == LayerDrive::top_velocity) rheology::require_non_negative("loading.top_velocity", top_value, "m/s");
+  if (drive == LayerDrive::top_stress) rheology::require_non_negative("loading.top_stress", top_value, "Pa");
+  if (sigma_top <= 0.0 && (gravity <= 0.0 || std::cos(angle) <= 0.0))
+    throw rheology::InputError("loading.sigma_top", "the layer has no pressure anywhere: give sigma_top > 0 or gravity");
+  material.validate();
+  shaking.validate();
+  if (degree < 1 || degree > 4) throw rheology::InputError("numerics.degree", "got " + std::to_string(degree) + "; allowed: 1 - 4");
+  if (cells < 1 || cells > 100000)
+    throw rheology::InputError("numerics.cells", "got " + std::to_string(cells) + "; allowed: 1 - 100000");
+  rheology::require_in_interval("numerics.grading", grading, 1.0, true, 4.0, true);
+  if (!steady) {
+    rheology::require_positive("numerics.t_end", t_end, "s");
+    rheology::require_positive("numerics.output_every", output_every, "s");
+  }
+  if (regularisation.kind == RegularisationKind::bercovier_engelman)
+    rheology::require_positive("numerics.lambda", regularisation.lambda, "1/s");
+  else
+    rheology::require_positive("numerics.eta_max", regularisation.eta_max, "Pa s");
+  rheology::require_in_interval("numerics.newton_tolerance", newton_tolerance, 0.0, false, 1e-2, true);
+}
+
+double Layer1DScene::pressure(double z) const {
+  return sigma_top + material.phi * material.rho_s * gravity * std::cos(angle) * (thickness - z);
+}
+
+double bagnold_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
+  const auto& m = s.material;
+  const double tan_theta = std::tan(s.angle);
+  const double I_theta = law.rate_law().I_of_mu(tan_theta);
+  if (!(I_theta > 0.0) || !std::isfinite(I_theta)) return 0.0;
+  const double h = s.thickness;
+  return 2.0 / 3.0 * I_theta / m.d * std::sqrt(m.phi * s.gravity * std::cos(s.angle)) *
+         (std::pow(h, 1.5) - std::pow(std::max(0.0, h - z), 1.5));
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+struct Layer1D::Impl {
+  Layer1DScene scene;
+  GranularRheology rheology;
+  Triangulation<1> triangulation;
+  FE_Q<1> fe;
+  DoFHandler<1> dof_handler;
+  SparsityPattern sparsity;
+  SparseMatrix<double> jacobian, mass;
+  Vector<double> solution;
+  std::map<types::global_dof_index, double> dirichlet;  // dof -> value (u(0) = 0; u(h) = U)
+  SparseDirectUMFPACK direct;
+  double pressure_scale = 1.0;
+
+  Impl(const Layer1DScene& s, const rheology::VibrationLaw& law)
+      : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
+
+  // Mesh, dofs, the Dirichlet values, the sparsity of the Jacobian, the mass matrix.
+  void setup_system() {
+    const double h = scene.thickness, q = scene.grading;
+    GridGenerator::subdivided_hyper_cube(triangulation, scene.cells, 0.0, 1.0, true);
+    // Grading toward the top (the free surface, where p -> 0 and the Bagnold profile is singular):
+    // z = h (1 - (1 - s)^q) puts cells of size ~ h (1/n)^q there.
+    GridTools::transform([h, q](const Point<1>& p) { return Point<1>(h * (1.0 - std::pow(1.0 - p[0], q))); },
+                         triangulation);
+    dof_handler.distribute_dofs(fe);
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    jacobian.reinit(sparsity);
+    mass.reinit(sparsity);
+    solution.reinit(dof_handler.n_dofs());
+    dirichlet.clear();
+    VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<1>(), dirichlet);
+    if (scene.drive == LayerDrive::top_velocity)
+      VectorTools::interpolate_boundary_values(dof_handler, 1, Functions::ConstantFunction<1>(scene.top_value),
+                                               dirichlet);
+    pressure_scale = std::max(scene.pressure(0.0), 1e-12);
+    rheology.set_pressure_floor(1e-12 * pressure_scale);
+    // M_ij = int phi rho_s N_i N_j dz.
+    const QGauss<1> quadrature(scene.degree + 2);
+    FEValues<1> fv(fe, quadrature, update_values | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_m(n, n);
+    std::vector<types::global_dof_index> idx(n);
+    const double rho_bulk = scene.material.phi * scene.material.rho_s;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      fv.reinit(cell);
+      cell_m = 0.0;
+      for (unsigned int qp = 0; qp < quadrature.size(); ++qp)
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            cell_m(i, j) += rho_bulk * fv.shape_value(i, qp) * fv.shape_value(j, qp) * fv.JxW(qp);
+      cell->get_dof_indices(idx);
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int j = 0; j < n; ++j) mass.add(idx[i], idx[j], cell_m(i, j));
+    }
+  }
+
+  double local_amplitude(double t, double z) const {
+    return scene.shaking.active(t) ? scene.shaking.amplitude(z) : 0.0;
+  }
+
+  // R(u) = int tau(u_z) N_i' dz - int phi rho_s g sin(theta) N_i dz - tau_top N_i(h): the stationary part of
+  // the residual (the inertia term M du/dt is added by the time integrator). With `tangent`, also
+  // K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
+  // in 1D). Returns false on a non-finite value.
+  bool assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent) {
+    const QGauss<1> quadrature(scene.degree + 2);
+    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    Vector<double> cell_r(n);
+    FullMatrix<double> cell_k(n, n);
+    std::vector<types::global_dof_index> idx(n);
+    std::vector<Tensor<1, 1>> grad(quadrature.size());
+    residual.reinit(dof_handler.n_dofs());
+    if (tangent) jacobian = 0.0;
+    const double body = scene.material.phi * scene.material.rho_s * scene.gravity * std::sin(scene.angle);
+    const double f = scene.shaking.f;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      fv.reinit(cell);
+      fv.get_function_gradients(u, grad);
+      cell_r = 0.0;
+      cell_k = 0.0;
+      for (unsigned int qp = 0; qp < quadrature.size(); ++qp) {
+        const double z = fv.quadrature_point(qp)[0];
+        const double gdot = grad[qp][0];
+        const auto v = rheology.viscosity(gdot, scene.pressure(z), local_amplitude(t, z), f);
+        const double tau = v.eta * gdot;
+        for (unsigned int i = 0; i < n; ++i) {
+          cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * fv.JxW(qp);
+          if (tangent)
+            for (unsigned int j = 0; j < n; ++j)
+              cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * fv.JxW(qp);
+        }
+      }
+      cell->get_dof_indices(idx);
+      for (unsigned int i = 0; i < n; ++i) {
+        residual(idx[i]) += cell_r(i);
+        if (tangent)
+          for (unsigned int j = 0; j < n; ++j) jacobian.add(idx[i], idx[j], cell_k(i, j));
+      }
+    }
+    if (scene.drive == LayerDrive::top_stress) residual(top_dof()) -= scene.top_value;
+    for (double r : residual)
+      if (!std::isfinite(r)) return false;
+    return true;
+  }
+
+  types::global_dof_index top_dof() const {
+    // The dof at z = h: the vertex dof of the last cell's right end.
+    types::global_dof_index top = 0;
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      if (cell->at_boundary(1)) top = cell->vertex_dof_index(1, 0);
+    return top;
+  }
+
+  // Dirichlet rows: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is unsymmetric).
+  void apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const {
+    for (const auto& [i, g] : dirichlet) {
+      residual(i) = u(i) - g;
+      if (matrix) {
+        for (auto it = matrix->begin(i); it != matrix->end(i); ++it) it->value() = 0.0;
+        matrix->set(i, i, 1.0);
+      }
+    }
+  }
+
+  // Steady state by Newton's method with a backtracking line search, continued in the regularisation:
+  // lambda starts at a fraction of the flow's rate scale and falls tenfold per stage to its target, each
+  // stage starting from the last (the unregularised yield problem has no good start of its own).
+  bool solve_steady(Layer1DResult& result) {
+    const auto& m = scene.material;
+    const double rate_scale = std::sqrt(pressure_scale / m.rho_s) / m.d * 1e-2;
+    std::vector<double> stages;
+    if (scene.regularisation.kind == RegularisationKind::bercovier_engelman) {
+      for (double l = std::max(scene.regularisation.lambda, rate_scale); l > scene.regularisation.lambda * 1.0001;
+           l /= 10.0)
+        stages.push_back(l);
+      stages.push_back(scene.regularisation.lambda);
+    } else {
+      stages.push_back(scene.regularisation.eta_max);
+    }
+    for (const auto& [i, g] : dirichlet) solution(i) = g;
+    Vector<double> residual, trial, trial_residual, du(dof_handler.n_dofs());
+    const double tolerance = scene.newton_tolerance * pressure_scale;
+    for (const double stage : stages) {
+      Regularisation r = scene.regularisation;
+      if (r.kind == RegularisationKind::bercovier_engelman) r.lambda = stage;
+      rheology.set_regularisation(r);
+      bool converged = false;
+      for (unsigned int it = 0; it < scene.max_newton_iterations; ++it) {
+        if (!assemble(0.0, solution, residual, true)) {
+          result.diagnosis = "non-finite residual at Newton iteration " + std::to_string(it) +
+                             " (the law returned NaN or infinity: check the pressure and the shaking inputs)";
+          return false;
+        }
+        apply_dirichlet(solution, residual, &jacobian);
+        const double norm = residual.linfty_norm();
+        if (norm <= tolerance) {
+          converged = true;
+          break;
+        }
+        direct.initialize(jacobian);
+        direct.vmult(du, residual);
+        du *= -1.0;
+        // Backtracking: halve the step until the residual's max norm decreases.
+        double alpha = 1.0;
+        bool accepted = false;
+        for (int k = 0; k < 30; ++k) {
+          trial = solution;
+          trial.add(alpha, du);
+          if (assemble(0.0, trial, trial_residual, false)) {
+            apply_dirichlet(trial, trial_residual, nullptr);
+            if (trial_residual.linfty_norm() < (1.0 - 1e-4 * alpha) * norm) {
+              accepted = true;
+              break;
+            }
+          }
+          alpha *= 0.5;
+        }
+        ++result.newton_iterations;
+        if (!accepted) {
+          result.diagnosis = "Newton stalled at regularisation " + rheology.regularisation().describe() +
+                             ": no step along the Newton direction lowers the residual (" +
+                             rheology::format_short(norm / pressure_scale) +
+                             " of the base pressure); refine the mesh or raise the regularisation";
+          return false;
+        }
+        solution = trial;
+      }
+      if (!converged) {
+        result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
+                           " iterations at regularisation " + rheology.regularisation().describe();
+        return false;
+      }
+    }
+    return true;
+  }
+
+  bool solve_transient(Layer1DResult& result) {
+    using VectorType = Vector<double>;
+    typename SUNDIALS::IDA<VectorType>::AdditionalData data(
+        0.0, scene.t_end, scene.initial_step > 0.0 ? scene.initial_step : scene.t_end / 1000.0, scene.output_every,
+        1e-14 * scene.t_end, 5, 10, 0.0,
+        // Absolute velocity tolerance: a millionth of the layer's velocity scale (the top velocity, or
+        // sqrt(g h) for gravity and stress drives); a flow that stops decays towards 0, where only this counts.
+        1e-6 * std::max(scene.top_value, std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)), 1e-6);
+    SUNDIALS::IDA<VectorType> ida(data);
+    Vector<double> residual_buffer;
+    std::string failure;
+    ida.reinit_vector = [this](VectorType& v) { v.reinit(dof_handler.n_dofs()); };
+    ida.residual = [&](const double t, const VectorType& y, const VectorType& y_dot, VectorType& res) -> int {
+      if (!assemble(t, y, res, false)) {
+        failure = "non-finite residual at t = " + std::to_string(t) + " s";
+        return 1;  // recoverable: IDA retries with a smaller step
+      }
+      mass.vmult_add(res, y_dot);
+      apply_dirichlet(y, res, nullptr);
+      return 0;
+    };
+    ida.setup_jacobian = [&](const double t, const VectorType& y, const VectorType&, const double alpha) -> int {
+      Vector<double> r;
+      if (!assemble(t, y, r, true)) return 1;
+      jacobian.add(alpha, mass);  // J = alpha M + K
+      apply_dirichlet(y, r, &jacobian);
+      direct.initialize(jacobian);
+      return 0;
+    };
+    ida.solve_with_jacobian = [&](const VectorType& rhs, VectorType& dst, const double) -> int {
+      direct.vmult(dst, rhs);
+      ++result.newton_iterations;
+      return 0;
+    };
+    ida.differential_components = [&]() {
+      IndexSet differential(dof_handler.n_dofs());
+      differential.add_range(0, dof_handler.n_dofs());
+      for (const auto& [i, g] : dirichlet) differential.subtract_set([&] {
+          IndexSet one(dof_handler.n_dofs());
+          one.add_index(i);
+          return one;
+        }());
+      return differential;
+    };
+    double last_t = 0.0, slip = 0.0, last_rate = 0.0;
+    std::string missed;
+    ida.output_step = [&](const double t, const VectorType& y, const VectorType&, const unsigned int step) {
+      // deal.II 9.4 calls IDASolve once per output period and, in a release build, ignores its error code:
+      // an output time off the grid means IDA stopped short (step limit or repeated convergence failures).
+      const double expected = std::min(scene.t_end, step * scene.output_every);
+      if (missed.empty() && step > 0 && std::abs(t - expected) > 1e-6 * scene.output_every)
+        missed = "IDA stopped at t = " + rheology::format_short(t) + " s short of the output time " +
+                 rheology::format_short(expected) +
+                 " s (too many steps or repeated Newton failures: the flow's start or stop is too stiff for "
+                 "this regularisation; raise numerics.lambda or shorten numerics.output_every)";
+      solution = y;
+      auto row = history_row(t);
+      slip += 0.5 * (row.slip_rate + last_rate) * (t - last_t);
+      row.slip = slip;
+      last_rate = row.slip_rate;
+      last_t = t;
+      result.history.push_back(row);
+      result.snapshots.push_back(snapshot(t));
+    };
+    VectorType y(dof_handler.n_dofs()), y_dot(dof_handler.n_dofs());
+    for (const auto& [i, g] : dirichlet) y(i) = g;
+    try {
+      result.time_steps = ida.solve_dae(y, y_dot);
+    } catch (const std::exception& e) {
+      result.diagnosis = "time integration failed" + (failure.empty() ? std::string() : " (" + failure + ")") +
+                         ": " + std::string(e.what()).substr(0, 400);
+      return false;
+    }
+    solution = y;
+    if (!missed.empty()) {
+      result.diagnosis = missed;
+      return false;
+    }
+    return true;
+  }
+
+  LayerSnapshot snapshot(double t) const {
+    LayerSnapshot s;
+    s.t = t;
+    const QGauss<1> quadrature(scene.degree + 1);
+    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points);
+    std::vector<double> val(quadrature.size());
+    std::vector<Tensor<1, 1>> grad(quadrature.size());
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      fv.reinit(cell);
+      fv.get_function_values(solution, val);
+      fv.get_function_gradients(solution, grad);
+      for (unsigned int q = 0; q < quadrature.size(); ++q) {
+        const double z = fv.quadrature_point(q)[0], p = scene.pressure(z), A = local_amplitude(t, z);
+        const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.f);
+        s.z.push_back(z);
+        s.u.push_back(val[q]);
+        s.gamma_dot.push_back(grad[q][0]);
+        s.tau.push_back(v.eta * grad[q][0]);
+        s.p.push_back(p);
+        s.mu.push_back(v.mu);
+        s.I.push_back(v.I);
+        s.Gamma.push_back(v.Gamma);
+        s.A2_over_p.push_back(v.p_tilde > 0.0 ? v.A_tilde * v.A_tilde / v.p_tilde : 0.0);
+        s.f_tilde.push_back(v.f_tilde);
+        s.mu_s_ratio.push_back(v.mu_s_ratio);
+      }
+    }
+    return s;
+  }
+
+  LayerHistoryRow history_row(double t) const {
+    LayerHistoryRow row;
+    row.t = t;
+    row.shaking = scene.shaking.active(t);
+    row.slip_rate = solution(top_dof());
+    const auto s = snapshot(t);
+    // Effective friction at the base: tau / sigma at the lowest quadrature point; band width: where the
+    // shear rate exceeds 10 % of its maximum (the quadrature points' spacing resolves it).
+    if (!s.z.empty()) row.effective_friction = s.tau.front() / std::max(s.p.front(), 1e-300);
+    double gmax = 0.0;
+    for (double g : s.gamma_dot) gmax = std::max(gmax, std::abs(g));
+    if (gmax > 0.0) {
+      double lo = scene.thickness, hi = 0.0;
+      for (std::size_t k = 0; k < s.z.size(); ++k)
+        if (std::abs(s.gamma_dot[k]) > 0.1 * gmax) {
+          lo = std::min(lo, s.z[k]);
+          hi = std::max(hi, s.z[k]);
+        }
+      row.band_width = std::max(0.0, hi - lo);
+    }
+    return row;
+  }
+};
+
+Layer1D::Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law) {
+  scene.validate();
+  impl_ = std::make_unique<Impl>(scene, law);
+}
+
+Layer1D::~Layer1D() = default;
+
+Layer1DResult Layer1D::run() {
+  auto& im = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  Layer1DResult result;
+  im.setup_system();
+  result.n_dofs = im.dof_handler.n_dofs();
+  const auto& s = im.scene;
+  result.active.push_back("solver: 1D depth-resolved layer (laterally uniform scene), Q" + std::to_string(s.degree) +
+                          " elements, " + std::to_string(s.cells) + " cells" +
+                          (s.grading > 1.0 ? " graded toward the top (exponent " + rheology::format_short(s.grading) + ")" : ""));
+  result.active.push_back(std::string("drive: ") +
+                          (s.drive == LayerDrive::gravity       ? "gravity alone"
+                           : s.drive == LayerDrive::top_stress ? "top shear stress"
+                                                                : "top velocity"));
+  result.active.push_back(s.shaking.present()
+                              ? "vibration: on (A = " + rheology::format_short(s.shaking.A) + " m, f = " +
+                                    rheology::format_short(s.shaking.f) + " Hz" +
+                                    (s.shaking.attenuation_length > 0.0
+                                         ? ", attenuated over " + rheology::format_short(s.shaking.attenuation_length) + " m"
+                                         : "") +
+                                    "): the weakening law is evaluated where the shaking is on"
+                              : "vibration: off (no shaking in the scene): the unvibrated mu(I) law alone");
+  result.active.push_back("regularisation: " + s.regularisation.describe());
+  result.active.push_back(s.steady ? "time: steady state (Newton with line search, continued in the regularisation)"
+                                   : "time: SUNDIALS IDA (variable order BDF) to t = " + rheology::format_short(s.t_end) + " s");
+  if (s.steady) {
+    result.converged = im.solve_steady(result);
+    result.snapshots.push_back(im.snapshot(0.0));
+    result.history.push_back(im.history_row(0.0));
+  } else {
+    result.converged = im.solve_transient(result);
+  }
+  // Resolution: a shear band narrower than two cells is not resolved.
+  if (result.converged && !result.history.empty()) {
+    double h_max = 0.0;
+    for (const auto& cell : im.triangulation.active_cell_iterators()) h_max = std::max(h_max, cell->diameter());
+    double band = 0.0;
+    for (const auto& row : result.history) band = std::max(band, row.band_width);
+    if (band > 0.0 && band < 2.0 * h_max)
+      result.active.push_back("warning: the shear band (" + rheology::format_short(band) +
+                              " m) is narrower than two cells (" + rheology::format_short(2.0 * h_max) +
+                              " m): the mesh is too coarse to resolve it; raise numerics.cells");
+  }
+  for (double v : im.solution)
+    if (!std::isfinite(v)) {
+      result.converged = false;
+      result.diagnosis = "non-finite velocity in the solution";
+      break;
+    }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+double Layer1D::velocity(double z) const {
+  Functions::FEFieldFunction<1> u(impl_->dof_handler, impl_->solution);
+  return u.value(Point<1>(std::clamp(z, 0.0, impl_->scene.thickness)));
+}
+
+void Layer1D::error_quadrature(std::vector<double>& z, std::vector<double>& w) const {
+  const auto& im = *impl_;
+  const QGauss<1> quadrature(im.scene.degree + 3);
+  FEValues<1> fv(im.fe, quadrature, update_quadrature_points | update_JxW_values);
+  z.clear();
+  w.clear();
+  for (const auto& cell : im.dof_handler.active_cell_iterators()) {
+    fv.reinit(cell);
+    for (unsigned int q = 0; q < quadrature.size(); ++q) {
+      z.push_back(fv.quadrature_point(q)[0]);
+      w.push_back(fv.JxW(q));
+    }
+  }
+}
+
+std::vector<double> Layer1D::values_at(const std::vector<double>& z) const {
+  const auto& im = *impl_;
+  const QGauss<1> quadrature(im.scene.degree + 3);
+  FEValues<1> fv(im.fe, quadrature, update_values);
+  std::vector<double> out, val(quadrature.size());
+  for (const auto& cell : im.dof_handler.active_cell_iterators()) {
+    fv.reinit(cell);
+    fv.get_function_values(im.solution, val);
+    out.insert(out.end(), val.begin(), val.end());
+  }
+  if (out.size() != z.size()) throw std::logic_error("Layer1D::values_at: points are not the error quadrature's");
+  return out;
+}
+
+}  // namespace vibrheo::fem

@@ -1,0 +1,116 @@
+// The 1D layer: the Bagnold profile and its convergence rates, no flow below yield, flow just above it, a slope
+// that flows while shaken and stops after, and bad scenes.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "vibrheo/fem/layer_1d.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+using namespace vibrheo;
+
+namespace {
+
+const rheology::VibrationLaw& paper_law() {
+  static const rheology::VibrationLaw law(rheology::VibrationLawParameters::paper_figures());
+  return law;
+}
+
+fem::Layer1DScene incline(double angle_deg, unsigned degree, unsigned cells) {
+  fem::Layer1DScene s;
+  s.thickness = 0.05;  // 50 grains of 1 mm
+  s.angle = angle_deg * M_PI / 180.0;
+  s.degree = degree;
+  s.cells = cells;
+  s.grading = 2.0;
+  s.regularisation.lambda = 1e-7;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("steady Bagnold profile: Q1 and Q2 converge at their rates on a graded mesh", "[fem][layer1d]") {
+  for (const unsigned degree : {1u, 2u}) {
+    std::vector<double> errors;
+    for (const unsigned cells : {4u, 8u, 16u, 32u}) {
+      const auto scene = incline(10.0, degree, cells);
+      fem::Layer1D layer(scene, paper_law());
+      const auto result = layer.run();
+      INFO("degree " << degree << ", cells " << cells << ": " << result.diagnosis);
+      REQUIRE(result.converged);
+      CHECK(result.newton_iterations < 80);
+      errors.push_back(layer.relative_l2_error([&](double z) { return fem::bagnold_velocity(scene, paper_law(), z); }));
+    }
+    for (std::size_t k = 1; k < errors.size(); ++k) {
+      const double rate = std::log2(errors[k - 1] / errors[k]);
+      INFO("degree " << degree << ": errors " << errors[k - 1] << " -> " << errors[k] << ", rate " << rate);
+      CHECK(rate > degree + 1 - 0.35);
+    }
+    CHECK(errors.back() < (degree == 1 ? 2e-3 : 1e-4));
+  }
+}
+
+TEST_CASE("below yield the answer is no flow, not creep of order one", "[fem][layer1d]") {
+  const auto flowing = incline(10.0, 2, 16);
+  const double u_scale = fem::bagnold_velocity(flowing, paper_law(), flowing.thickness);
+  auto scene = incline(5.0, 2, 16);  // tan 5 deg = 0.087 < mu_s = 0.12
+  fem::Layer1D layer(scene, paper_law());
+  const auto result = layer.run();
+  REQUIRE(result.converged);
+  // Bercovier-Engelman creep: gamma_dot ~ lambda tan(theta) / sqrt(mu_s^2 - tan^2): u(h) ~ lambda h.
+  CHECK(std::abs(layer.velocity(scene.thickness)) < 10.0 * scene.regularisation.lambda * scene.thickness);
+  CHECK(std::abs(layer.velocity(scene.thickness)) < 1e-6 * u_scale);
+}
+
+TEST_CASE("0.1 % above yield the slow Bagnold flow is found without stalling", "[fem][layer1d]") {
+  const double mu_s = paper_law().parameters().mu_s0;
+  auto scene = incline(std::atan(mu_s * 1.001) * 180.0 / M_PI, 2, 32);
+  scene.regularisation.lambda = 1e-10;  // far below the flow's shear rates (~3e-5 1/s)
+  fem::Layer1D layer(scene, paper_law());
+  const auto result = layer.run();
+  INFO(result.diagnosis);
+  REQUIRE(result.converged);
+  const double u_top = fem::bagnold_velocity(scene, paper_law(), scene.thickness);
+  CHECK(u_top > 0.0);
+  CHECK(layer.velocity(scene.thickness) == Approx(u_top).epsilon(0.02));
+}
+
+TEST_CASE("a slope below yield flows while it is shaken and stops after the shaking", "[fem][layer1d][transient]") {
+  auto scene = incline(std::atan(0.10) * 180.0 / M_PI, 2, 16);  // tan theta = 0.10 < mu_s = 0.12
+  scene.regularisation.lambda = 1e-4;  // creep ~ lambda h = 5e-6 m/s, far below the shaken flow
+  scene.steady = false;
+  scene.shaking.A = 1e-4;   // A_tilde = 0.1
+  scene.shaking.f = 500.0;  // Gamma ~ 3 at the base
+  scene.shaking.t_start = 0.05;
+  scene.shaking.t_end = 0.25;
+  scene.t_end = 1.5;
+  scene.output_every = 0.005;
+  fem::Layer1D layer(scene, paper_law());
+  const auto result = layer.run();
+  INFO(result.diagnosis);
+  REQUIRE(result.converged);
+  double peak = 0.0, before = 0.0, final_rate = 0.0;
+  for (const auto& row : result.history) {
+    if (row.t < 0.049) before = std::max(before, std::abs(row.slip_rate));
+    peak = std::max(peak, row.slip_rate);
+    final_rate = row.slip_rate;
+  }
+  // At rest before the shaking: only the regularisation's creep, ~ lambda h tan / sqrt(mu_s^2 - tan^2).
+  CHECK(before < 3.0 * scene.regularisation.lambda * scene.thickness);
+  CHECK(before < 1e-3 * peak);
+  CHECK(peak > 1e-2);             // flows while shaken (cm/s)
+  CHECK(std::abs(final_rate) < 1e-3 * peak);  // and stops after
+  CHECK(result.history.back().slip > 0.0);
+}
+
+TEST_CASE("bad scenes are refused with the key that is wrong", "[fem][layer1d]") {
+  auto scene = incline(10.0, 2, 8);
+  scene.thickness = -1.0;
+  CHECK_THROWS_WITH(fem::Layer1D(scene, paper_law()), Catch::Contains("geometry.thickness"));
+  scene = incline(10.0, 2, 8);
+  scene.degree = 7;
+  CHECK_THROWS_WITH(fem::Layer1D(scene, paper_law()), Catch::Contains("numerics.degree"));
+  scene = incline(10.0, 2, 8);
+  scene.gravity = 0.0;
+  CHECK_THROWS_WITH(fem::Layer1D(scene, paper_law()), Catch::Contains("loading.sigma_top"));
+}
