@@ -22,5 +22,6 @@ public:
 std::unique_ptr<Command> make_scenario_command(CLI::App& app);
 std::unique_ptr<Command> make_law_command(CLI::App& app);
 std::unique_ptr<Command> make_dem_command(CLI::App& app);
+std::unique_ptr<Command> make_fem_command(CLI::App& app);
 
 }  // namespace vibrheo::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   commands.push_back(vibrheo::app::make_scenario_command(app));
   commands.push_back(vibrheo::app::make_law_command(app));
   commands.push_back(vibrheo::app::make_dem_command(app));
+  commands.push_back(vibrheo::app::make_fem_command(app));
 
   try {
     app.parse(argc, argv);

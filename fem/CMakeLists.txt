@@ -1,7 +1,8 @@
 # vibrheo::fem: deal.II + SUNDIALS solvers that use a law of the rheology library to predict larger flows.
 add_library(vibrheo_fem
   src/granular_rheology.cpp
-  src/layer_1d.cpp)
+  src/layer_1d.cpp
+  src/scene.cpp)
 add_library(vibrheo::fem ALIAS vibrheo_fem)
 target_include_directories(vibrheo_fem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -14,4 +15,4 @@ target_compile_definitions(vibrheo_fem PRIVATE ${DEAL_II_USER_DEFINITIONS} $<$<C
 target_compile_features(vibrheo_fem PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_fem
   PUBLIC vibrheo::rheology
-  PRIVATE ${DEAL_II_LIBRARIES_RELEASE} $<BUILD_INTERFACE:vibrheo_warnings>)
+  PRIVATE ${DEAL_II_LIBRARIES_RELEASE} tomlplusplus::tomlplusplus $<BUILD_INTERFACE:vibrheo_warnings>)

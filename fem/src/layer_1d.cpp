@@ -14,6 +14,7 @@
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/fe_field_function.h>
 #include <deal.II/numerics/vector_tools.h>
 #include <deal.II/sundials/ida.h>
@@ -21,9 +22,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
 #include <map>
 #include <stdexcept>
 
+#include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::fem {
@@ -84,6 +89,7 @@ struct Layer1D::Impl {
   std::map<types::global_dof_index, double> dirichlet;  // dof -> value (u(0) = 0; u(h) = U)
   SparseDirectUMFPACK direct;
   double pressure_scale = 1.0;
+  std::vector<std::pair<double, Vector<double>>> stored;  // the solution at each output time
 
   Impl(const Layer1DScene& s, const rheology::VibrationLaw& law)
       : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
@@ -91,6 +97,9 @@ struct Layer1D::Impl {
   // Mesh, dofs, the Dirichlet values, the sparsity of the Jacobian, the mass matrix.
   void setup_system() {
     const double h = scene.thickness, q = scene.grading;
+    dof_handler.clear();
+    triangulation.clear();
+    stored.clear();
     GridGenerator::subdivided_hyper_cube(triangulation, scene.cells, 0.0, 1.0, true);
     // Grading toward the top (the free surface, where p -> 0 and the Bagnold profile is singular):
     // z = h (1 - (1 - s)^q) puts cells of size ~ h (1/n)^q there.
@@ -283,7 +292,17 @@ struct Layer1D::Impl {
     Vector<double> residual_buffer;
     std::string failure;
     ida.reinit_vector = [this](VectorType& v) { v.reinit(dof_handler.n_dofs()); };
+    // A budget of residual evaluations: IDA that creeps forward in ever smaller steps is stopped with a
+    // diagnosis rather than left to run for hours.
+    std::size_t evaluations = 0;
+    const std::size_t max_evaluations = 100000;
     ida.residual = [&](const double t, const VectorType& y, const VectorType& y_dot, VectorType& res) -> int {
+      if (++evaluations > max_evaluations) {
+        if (failure.empty())
+          failure = "more than " + std::to_string(max_evaluations) + " residual evaluations by t = " +
+                    rheology::format_short(t) + " s";
+        return -1;  // unrecoverable
+      }
       if (!assemble(t, y, res, false)) {
         failure = "non-finite residual at t = " + std::to_string(t) + " s";
         return 1;  // recoverable: IDA retries with a smaller step
@@ -334,9 +353,23 @@ struct Layer1D::Impl {
       last_t = t;
       result.history.push_back(row);
       result.snapshots.push_back(snapshot(t));
+      stored.emplace_back(t, y);
     };
+    // The initial state: the steady state of the scene at t = 0 (a layer pre-stressed by its load, resting or
+    // creeping under it before anything changes), so that the initial condition is consistent (du/dt = 0)
+    // and IDA does not have to resolve a nanosecond start-up transient of a suddenly applied load.
     VectorType y(dof_handler.n_dofs()), y_dot(dof_handler.n_dofs());
-    for (const auto& [i, g] : dirichlet) y(i) = g;
+    {
+      Layer1DResult initial;
+      if (solve_steady(initial)) {
+        y = solution;
+        result.newton_iterations += initial.newton_iterations;
+      } else {
+        solution = 0.0;
+        for (const auto& [i, g] : dirichlet) y(i) = g;
+      }
+      rheology.set_regularisation(scene.regularisation);
+    }
     try {
       result.time_steps = ida.solve_dae(y, y_dot);
     } catch (const std::exception& e) {
@@ -345,8 +378,9 @@ struct Layer1D::Impl {
       return false;
     }
     solution = y;
-    if (!missed.empty()) {
-      result.diagnosis = missed;
+    if (!missed.empty() || evaluations > max_evaluations) {
+      result.diagnosis = (missed.empty() ? std::string("IDA did not finish") : missed) +
+                         (failure.empty() ? std::string() : " [" + failure + "]");
       return false;
     }
     return true;
@@ -442,6 +476,7 @@ Layer1DResult Layer1D::run() {
     result.converged = im.solve_steady(result);
     result.snapshots.push_back(im.snapshot(0.0));
     result.history.push_back(im.history_row(0.0));
+    im.stored.emplace_back(0.0, im.solution);
   } else {
     result.converged = im.solve_transient(result);
   }
@@ -464,6 +499,32 @@ Layer1DResult Layer1D::run() {
     }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const {
+  const auto& im = *impl_;
+  std::vector<std::string> files;
+  std::vector<std::pair<double, std::string>> records;
+  for (std::size_t k = 0; k < im.stored.size(); ++k) {
+    DataOut<1> data_out;
+    data_out.attach_dof_handler(im.dof_handler);
+    data_out.add_data_vector(im.stored[k].second, "velocity");
+    data_out.build_patches(im.scene.degree);
+    char name[64];
+    std::snprintf(name, sizeof name, "solution-%04zu.vtu", k);
+    std::ostringstream o;
+    data_out.write_vtu(o);
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    rheology::write_file_atomically(path, o.str());
+    files.push_back(path);
+    records.emplace_back(im.stored[k].first, name);
+  }
+  std::ostringstream pvd;
+  DataOutBase::write_pvd_record(pvd, records);
+  const std::string path = (std::filesystem::path(dir) / "solution.pvd").string();
+  rheology::write_file_atomically(path, pvd.str());
+  files.push_back(path);
+  return files;
 }
 
 double Layer1D::velocity(double z) const {

@@ -239,3 +239,66 @@ TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][err
   expect_bad_input({"dem", "run", "--checkpoint-every", "0.1"}, "checkpoint-every", "needs --out");
   expect_bad_input({"dem", "run", "--strain", "abc"}, "--strain", "not a number");
 }
+
+TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there is a reference", "[cli][fem]") {
+  static Sandbox box;
+  const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
+  for (const std::string name : {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge"}) {
+    INFO(name);
+    const auto out = box.dir / name;
+    const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
+    INFO("stderr: " << r.err.substr(0, 2000));
+    REQUIRE(r.rc == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["converged"] == true);
+    CHECK(j["newton_iterations"].get<int>() > 0);
+    CHECK(j["wall_s"].get<double>() < 60.0);
+    if (name == "bagnold-1d" || name == "near-yield") {
+      REQUIRE(j.contains("l2_error"));
+      CHECK(j["l2_error"].get<double>() < 1e-4);
+    } else {
+      CHECK(!j.contains("l2_error"));
+    }
+    CHECK(fs::exists(out / "profiles.csv"));
+    CHECK(fs::exists(out / "history.csv"));
+    CHECK(fs::exists(out / "solution.pvd"));
+    if (name == "fault-gouge") {
+      // The shaken gouge's friction drops below the unshaken value and comes back.
+      std::istringstream h(slurp(out / "history.csv"));
+      std::string line;
+      std::getline(h, line);
+      double before = 0.0, during = 1.0, after = 0.0;
+      while (std::getline(h, line)) {
+        double t, rate, slip, friction, band;
+        int shaking;
+        REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%d", &t, &rate, &slip, &friction, &band, &shaking) == 6);
+        if (t < 0.09) before = friction;
+        if (shaking) during = std::min(during, friction);
+        after = friction;
+      }
+      CHECK(during < 0.8 * before);
+      CHECK(after == Approx(before).epsilon(0.01));
+    }
+  }
+}
+
+TEST_CASE("fem: bad scene files are refused with the key and its line", "[cli][fem][errors]") {
+  static Sandbox box;
+  const std::string ok = "[geometry]\nthickness = 0.05\nangle_deg = 10\n";
+  expect_bad_input({"fem", "--config", box.write("typo.toml", ok + "[numerics]\ncels = 10\n").string()},
+                   "numerics.cels", "allowed in [numerics]");
+  expect_bad_input({"fem", "--config", box.write("neg.toml", "[geometry]\nthickness = -1\n").string()},
+                   "geometry.thickness", "> 0");
+  expect_bad_input({"fem", "--config", box.write("missing.toml", "[geometry]\nangle_deg = 10\n").string()},
+                   "geometry.thickness", "missing");
+  expect_bad_input({"fem", "--config", box.write("type.toml", ok + "[material]\nd = \"fine\"\n").string()},
+                   "material.d", "type.toml:5: expected a number");
+  expect_bad_input({"fem", "--config", box.write("drive.toml", ok + "[loading]\ndrive = \"wind\"\n").string()},
+                   "loading.drive", "allowed: gravity, top_stress, top_velocity");
+  expect_bad_input({"fem", "--config", box.write("kind.toml", "[geometry]\nkind = \"dome\"\nthickness = 1\n").string()},
+                   "geometry.kind", "allowed: layer");
+  expect_bad_input({"fem", "--config", box.write("toml.toml", "[geometry\nthickness = 1\n").string()}, "scene",
+                   "malformed TOML");
+  expect_bad_input({"fem", "--config", box.write("en.toml", ok + "[material]\ne_n = 0\n").string()}, "material.e_n",
+                   "(0, 1]");
+}

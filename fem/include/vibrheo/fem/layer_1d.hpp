@@ -91,6 +91,9 @@ public:
   void error_quadrature(std::vector<double>& z, std::vector<double>& w) const;
   /// Values of the last solution at those points.
   std::vector<double> values_at(const std::vector<double>& z) const;
+  /// Writes DIR/solution-NNNN.vtu for each output time of the last run and DIR/solution.pvd indexing them
+  /// (ParaView), atomically; returns the paths.
+  std::vector<std::string> write_vtu_series(const std::string& dir) const;
 
 private:
   struct Impl;

@@ -1,0 +1,34 @@
+#pragma once
+/// \file scene.hpp
+/// The scene file of `vibrheo fem` (TOML; docs/fem.md lists every key): geometry, material, loading,
+/// shaking, the law file, numerics and an optional analytic reference. Reading is strict: malformed TOML,
+/// an unknown key, a value of the wrong type or out of range is an InputError naming the key and its line.
+
+#include <optional>
+#include <string>
+
+#include "vibrheo/fem/layer_1d.hpp"
+#include "vibrheo/rheology/vibration_law.hpp"
+
+namespace vibrheo::fem {
+
+struct Scene {
+  std::string path;
+  std::string kind = "layer";        ///< geometry.kind (the 1D layer; the 2D kinds come with the 2D solver)
+  Layer1DScene layer;
+  std::string law_file;              ///< law.file ("" = the built-in default)
+  std::string reference = "none";    ///< reference.solution: "none" | "bagnold"
+};
+
+/// Reads and validates a scene file.
+Scene read_scene_file(const std::string& path);
+/// Parses a scene from TOML text; `origin` names it in messages.
+Scene parse_scene(const std::string& text, const std::string& origin);
+/// The law the scene names (its law file, or the built-in default).
+rheology::VibrationLawParameters scene_law(const Scene& scene);
+
+/// Writes DIR/profiles.csv, DIR/history.csv and DIR/solution.pvd with one VTU per output time, each
+/// atomically; returns the files written.
+std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1DResult& result, const std::string& dir);
+
+}  // namespace vibrheo::fem

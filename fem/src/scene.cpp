@@ -1,0 +1,243 @@
+#include "vibrheo/fem/scene.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
+
+namespace vibrheo::fem {
+
+using rheology::InputError;
+
+namespace {
+
+// Reads a table's keys, refusing unknown ones, each value checked for its type.
+class TableReader {
+public:
+  TableReader(const toml::table& root, const std::string& name, const std::string& origin)
+      : name_(name), origin_(origin) {
+    if (const toml::node* n = root.get(name)) {
+      if (!n->is_table()) throw InputError(name, where(*n) + ": expected a table [" + name + "]");
+      table_ = n->as_table();
+    }
+  }
+  void allow(std::initializer_list<const char*> keys) {
+    for (const char* k : keys) allowed_.insert(k);
+    if (!table_) return;
+    for (const auto& [key, node] : *table_) {
+      const std::string k(key.str());
+      if (!allowed_.count(k)) {
+        std::string list;
+        for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
+        throw InputError(name_ + "." + k, where(node) + ": unknown key; allowed in [" + name_ + "]: " + list);
+      }
+    }
+  }
+  void number(const char* key, double& out) const {
+    if (!table_) return;
+    if (const toml::node* n = table_->get(key)) {
+      if (!n->is_number()) throw InputError(name_ + "." + key, where(*n) + ": expected a number");
+      out = *n->value<double>();
+    }
+  }
+  void integer(const char* key, unsigned int& out) const {
+    if (!table_) return;
+    if (const toml::node* n = table_->get(key)) {
+      if (!n->is_integer() || *n->value<std::int64_t>() < 0)
+        throw InputError(name_ + "." + key, where(*n) + ": expected a non-negative integer");
+      out = static_cast<unsigned int>(*n->value<std::int64_t>());
+    }
+  }
+  void boolean(const char* key, bool& out) const {
+    if (!table_) return;
+    if (const toml::node* n = table_->get(key)) {
+      if (!n->is_boolean()) throw InputError(name_ + "." + key, where(*n) + ": expected true or false");
+      out = *n->value<bool>();
+    }
+  }
+  void text(const char* key, std::string& out) const {
+    if (!table_) return;
+    if (const toml::node* n = table_->get(key)) {
+      if (!n->is_string()) throw InputError(name_ + "." + key, where(*n) + ": expected a string");
+      out = *n->value<std::string>();
+    }
+  }
+  bool has(const char* key) const { return table_ && table_->get(key); }
+  std::string where_key(const char* key) const {
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    return n ? where(*n) : origin_;
+  }
+
+private:
+  std::string where(const toml::node& n) const { return origin_ + ":" + std::to_string(n.source().begin.line); }
+  std::string name_, origin_;
+  const toml::table* table_ = nullptr;
+  std::set<std::string> allowed_;
+};
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw InputError("scene", origin + ":" + std::to_string(e.source().begin.line) + ":" +
+                                  std::to_string(e.source().begin.column) + ": malformed TOML: " +
+                                  std::string(e.description()));
+  }
+  const std::set<std::string> tables{"geometry", "material", "loading", "shaking", "law", "numerics", "reference"};
+  for (const auto& [key, node] : root)
+    if (!tables.count(std::string(key.str())))
+      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
+                                                   ": unknown table; allowed: geometry, material, loading, shaking, "
+                                                   "law, numerics, reference");
+  Scene scene;
+  scene.path = origin;
+  auto& s = scene.layer;
+
+  TableReader geometry(root, "geometry", origin);
+  geometry.allow({"kind", "thickness", "angle_deg"});
+  geometry.text("kind", scene.kind);
+  if (scene.kind != "layer")
+    throw InputError("geometry.kind", geometry.where_key("kind") + ": got '" + scene.kind +
+                                          "'; allowed: layer (the 1D depth-resolved solver; strip and slope "
+                                          "cross-sections arrive with the 2D solver)");
+  if (!geometry.has("thickness")) throw InputError("geometry.thickness", origin + ": missing (the layer's thickness in m)");
+  geometry.number("thickness", s.thickness);
+  double angle_deg = 0.0;
+  geometry.number("angle_deg", angle_deg);
+  s.angle = angle_deg * M_PI / 180.0;
+
+  TableReader material(root, "material", origin);
+  material.allow({"d", "rho_s", "phi", "E", "e_n"});
+  material.number("d", s.material.d);
+  material.number("rho_s", s.material.rho_s);
+  material.number("phi", s.material.phi);
+  material.number("E", s.material.E);
+  material.number("e_n", s.material.e_n);
+
+  TableReader loading(root, "loading", origin);
+  loading.allow({"drive", "gravity", "sigma_top", "top_stress", "top_velocity"});
+  std::string drive = "gravity";
+  loading.text("drive", drive);
+  loading.number("gravity", s.gravity);
+  loading.number("sigma_top", s.sigma_top);
+  if (drive == "gravity") {
+    s.drive = LayerDrive::gravity;
+  } else if (drive == "top_stress") {
+    s.drive = LayerDrive::top_stress;
+    if (!loading.has("top_stress")) throw InputError("loading.top_stress", origin + ": drive = top_stress needs it (Pa)");
+    loading.number("top_stress", s.top_value);
+  } else if (drive == "top_velocity") {
+    s.drive = LayerDrive::top_velocity;
+    if (!loading.has("top_velocity"))
+      throw InputError("loading.top_velocity", origin + ": drive = top_velocity needs it (m/s)");
+    loading.number("top_velocity", s.top_value);
+  } else {
+    throw InputError("loading.drive", loading.where_key("drive") + ": got '" + drive +
+                                          "'; allowed: gravity, top_stress, top_velocity");
+  }
+
+  TableReader shaking(root, "shaking", origin);
+  shaking.allow({"A", "f", "start", "end", "attenuation_length"});
+  shaking.number("A", s.shaking.A);
+  shaking.number("f", s.shaking.f);
+  shaking.number("start", s.shaking.t_start);
+  shaking.number("end", s.shaking.t_end);
+  shaking.number("attenuation_length", s.shaking.attenuation_length);
+
+  TableReader law(root, "law", origin);
+  law.allow({"file"});
+  law.text("file", scene.law_file);
+  if (!scene.law_file.empty() && std::filesystem::path(scene.law_file).is_relative())
+    scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
+
+  TableReader numerics(root, "numerics", origin);
+  numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step", "regularisation",
+                  "lambda", "eta_max", "newton_tolerance", "max_newton_iterations"});
+  numerics.integer("degree", s.degree);
+  numerics.integer("cells", s.cells);
+  numerics.number("grading", s.grading);
+  numerics.boolean("steady", s.steady);
+  numerics.number("t_end", s.t_end);
+  numerics.number("output_every", s.output_every);
+  numerics.number("initial_step", s.initial_step);
+  std::string reg = "bercovier_engelman";
+  numerics.text("regularisation", reg);
+  s.regularisation.kind = Regularisation::kind_from_name(reg, "numerics.regularisation");
+  numerics.number("lambda", s.regularisation.lambda);
+  numerics.number("eta_max", s.regularisation.eta_max);
+  numerics.number("newton_tolerance", s.newton_tolerance);
+  numerics.integer("max_newton_iterations", s.max_newton_iterations);
+
+  TableReader reference(root, "reference", origin);
+  reference.allow({"solution"});
+  reference.text("solution", scene.reference);
+  if (scene.reference != "none" && scene.reference != "bagnold")
+    throw InputError("reference.solution", reference.where_key("solution") + ": got '" + scene.reference +
+                                               "'; allowed: none, bagnold");
+  if (scene.reference == "bagnold" &&
+      (s.drive != LayerDrive::gravity || s.sigma_top != 0.0 || !s.steady || s.shaking.present()))
+    throw InputError("reference.solution", origin +
+                                               ": the Bagnold profile is the steady, unshaken, gravity-driven layer "
+                                               "with a free surface (sigma_top = 0)");
+  s.validate();
+  return scene;
+}
+
+Scene read_scene_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("config", "cannot read scene file '" + path + "'");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_scene(buffer.str(), path);
+}
+
+rheology::VibrationLawParameters scene_law(const Scene& scene) {
+  if (scene.law_file.empty()) return rheology::VibrationLawParameters::paper_figures();
+  return rheology::read_law_file(scene.law_file);
+}
+
+std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1DResult& result,
+                                             const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> files;
+  auto put = [&](const std::string& name, const std::string& content) {
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    rheology::write_file_atomically(path, content);
+    files.push_back(path);
+  };
+  {
+    std::ostringstream o;
+    o.precision(10);
+    o << "t_s,z_m,u_m_per_s,gamma_dot_per_s,tau_Pa,p_Pa,mu,I,Gamma,A2_over_p,f_tilde,mu_s_over_mu_s0\n";
+    for (const auto& s : result.snapshots)
+      for (std::size_t k = 0; k < s.z.size(); ++k)
+        o << s.t << ',' << s.z[k] << ',' << s.u[k] << ',' << s.gamma_dot[k] << ',' << s.tau[k] << ',' << s.p[k]
+          << ',' << s.mu[k] << ',' << s.I[k] << ',' << s.Gamma[k] << ',' << s.A2_over_p[k] << ',' << s.f_tilde[k]
+          << ',' << s.mu_s_ratio[k] << '\n';
+    put("profiles.csv", o.str());
+  }
+  {
+    std::ostringstream o;
+    o.precision(10);
+    o << "t_s,slip_rate_m_per_s,slip_m,effective_friction,band_width_m,shaking\n";
+    for (const auto& r : result.history)
+      o << r.t << ',' << r.slip_rate << ',' << r.slip << ',' << r.effective_friction << ',' << r.band_width << ','
+        << (r.shaking ? 1 : 0) << '\n';
+    put("history.csv", o.str());
+  }
+  for (const auto& f : layer.write_vtu_series(dir)) files.push_back(f);
+  return files;
+}
+
+}  // namespace vibrheo::fem
