@@ -6,7 +6,9 @@
 // (the same rule as every run: MSER-5 steady state, moving-block bootstrap) and compares mu with the
 // reference (n2000-spc100 over its whole strain). Cost is particle-steps, and wall seconds at the engine's
 // throughput for that N from the scaling benchmark (or the run's own recorded rate). A setting passes when
-// |mu - mu_ref| < 1 % of mu_ref and is within 2 combined standard errors of the reference.
+// |mu - mu_ref| < 1 % of mu_ref, it is within 2 combined standard errors of the reference, and its own error
+// bar is at most 1.2 % of mu (so that "within 1 %" is a measurement, not luck: at strain 0.5 a 3 % error bar
+// lands within 1 % one time in four; the reference's own bar is 1.05 %).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -122,7 +124,8 @@ int main(int argc, char** argv) try {
     for (auto& r : rows) {
       r.rel = (r.mu - ref->mu) / ref->mu;
       const double combined = std::sqrt(r.err * r.err + ref->err * ref->err);
-      r.pass = &r != ref && std::abs(r.mu - ref->mu) < 0.01 * ref->mu && std::abs(r.mu - ref->mu) < 2.0 * combined;
+      r.pass = &r != ref && std::abs(r.mu - ref->mu) < 0.01 * ref->mu && std::abs(r.mu - ref->mu) < 2.0 * combined &&
+               r.err <= 0.012 * r.mu;
     }
   const Row* cheapest = nullptr;
   for (const auto& r : rows)
@@ -153,7 +156,7 @@ int main(int argc, char** argv) try {
                   r.window, r.mu, r.err, ref ? std::to_string(100.0 * r.rel).substr(0, 6).c_str() : "-",
                   r.particle_steps, r.wall_s, r.pass ? "yes" : "");
     if (cheapest)
-      std::printf("cheapest setting within 1 %% and 2 combined standard errors: %s over strain %.1f (%.0f s)\n",
+      std::printf("cheapest setting within 1 %%, 2 combined standard errors, own error bar <= 1.2 %%: %s over strain %.1f (%.0f s)\n",
                   cheapest->run.c_str(), cheapest->window, cheapest->wall_s);
   }
   return 0;
