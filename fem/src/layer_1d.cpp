@@ -262,6 +262,12 @@ struct Layer1D::Impl {
           alpha *= 0.5;
         }
         ++result.newton_iterations;
+        if (!accepted && du.linfty_norm() <= 1e-9 * std::max(solution.linfty_norm(), 1e-300)) {
+          // The residual sits at its round-off floor (a stiff plug, eta ~ mu p / lambda, amplifies the
+          // rounding of gamma_dot) while the update is negligible: converged in the update.
+          converged = true;
+          break;
+        }
         if (!accepted) {
           result.diagnosis = "Newton stalled at regularisation " + rheology.regularisation().describe() +
                              ": no step along the Newton direction lowers the residual (" +

@@ -114,3 +114,30 @@ TEST_CASE("bad scenes are refused with the key that is wrong", "[fem][layer1d]")
   scene.gravity = 0.0;
   CHECK_THROWS_WITH(fem::Layer1D(scene, paper_law()), Catch::Contains("loading.sigma_top"));
 }
+
+TEST_CASE("shaking that fades with height weakens a basal band that carries a plug", "[fem][layer1d]") {
+  // tan theta = 0.10 < mu_s: only where the attenuated shaking weakens the grains below 0.10 does the layer
+  // shear; above, the unweakened grains ride as a rigid plug on the band.
+  auto scene = incline(std::atan(0.10) * 180.0 / M_PI, 2, 32);
+  scene.grading = 1.0;
+  scene.regularisation.lambda = 1e-6;
+  scene.shaking.A = 1e-4;
+  scene.shaking.f = 500.0;
+  scene.shaking.attenuation_length = 0.005;  // the amplitude falls e-fold every 5 mm
+  fem::Layer1D layer(scene, paper_law());
+  const auto result = layer.run();
+  INFO(result.diagnosis);
+  REQUIRE(result.converged);
+  const auto& s = result.snapshots.back();
+  double g_base = 0.0, g_top = 0.0;
+  for (std::size_t k = 0; k < s.z.size(); ++k) {
+    if (s.z[k] < 0.005) g_base = std::max(g_base, s.gamma_dot[k]);
+    if (s.z[k] > 0.025) g_top = std::max(g_top, std::abs(s.gamma_dot[k]));
+    if (s.z[k] < 0.002) CHECK(s.mu_s_ratio[k] < 0.8);      // weakened at the base
+    if (s.z[k] > 0.03) CHECK(s.mu_s_ratio[k] > 0.99);      // not in the plug
+  }
+  CHECK(g_base > 1.0);                // a flowing band (1/s)
+  CHECK(g_top < 1e-3 * g_base);       // a plug above it
+  CHECK(layer.velocity(scene.thickness) > 0.5 * layer.velocity(0.012));  // the plug moves with the band's top
+  CHECK(result.history.back().band_width < 0.5 * scene.thickness);
+}
