@@ -293,7 +293,9 @@ struct Layer1D::Impl {
         1e-14 * scene.t_end, 5, 10, 0.0,
         // Absolute velocity tolerance: a millionth of the layer's velocity scale (the top velocity, or
         // sqrt(g h) for gravity and stress drives); a flow that stops decays towards 0, where only this counts.
-        1e-6 * std::max(scene.top_value, std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)), 1e-6);
+        1e-6 * std::max(scene.drive == LayerDrive::top_velocity ? scene.top_value : 0.0,
+                        std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)),
+        1e-6);
     SUNDIALS::IDA<VectorType> ida(data);
     Vector<double> residual_buffer;
     std::string failure;

@@ -243,7 +243,7 @@ TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][err
 TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there is a reference", "[cli][fem]") {
   static Sandbox box;
   const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
-  for (const std::string name : {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge"}) {
+  for (const std::string name : {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge", "fault-gouge-rate"}) {
     INFO(name);
     const auto out = box.dir / name;
     const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
@@ -263,6 +263,25 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
     CHECK(fs::exists(out / "history.csv"));
     CHECK(fs::exists(out / "solution.pvd"));
     if (name == "fault-gouge") {
+      // The pre-stressed gouge slips while shaken (cm/s) and locks after: back to the regularisation's creep.
+      std::istringstream h(slurp(out / "history.csv"));
+      std::string line;
+      std::getline(h, line);
+      double before = 0.0, during = 0.0, after = 0.0;
+      while (std::getline(h, line)) {
+        double t, rate, slip, friction, band;
+        int shaking;
+        REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%d", &t, &rate, &slip, &friction, &band, &shaking) == 6);
+        if (t < 0.09) before = std::max(before, rate);
+        if (shaking) during = std::max(during, rate);
+        if (t > 1.5) after = std::max(after, rate);
+      }
+      CHECK(during > 1e-2);
+      CHECK(before < 1e-2 * during);
+      CHECK(after < 1e-2 * during);
+      CHECK(j["slip"].get<double>() > 0.01);
+    }
+    if (name == "fault-gouge-rate") {
       // The shaken gouge's friction drops below the unshaken value and comes back.
       std::istringstream h(slurp(out / "history.csv"));
       std::string line;
