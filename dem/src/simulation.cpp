@@ -418,43 +418,16 @@ void Simulation::finish_forces_part(int t) {
   auto& p = particles_;
   const std::size_t T = parts_.size(), ts = static_cast<std::size_t>(t);
   const auto& mine = parts_[ts];
-  const bool rot = p.has_rotation();
   // Own particles [a, b): thread 0's sums are in place where its pairs reached, zero beyond; then the
   // buffers of the threads below whose pairs reach into this slab (only a boundary layer, in cell order).
   const std::size_t a = mine.row_begin, b = mine.row_end;
   if (direct_) {
     // The boundary rows' buffer, now that the thread below is done with this slab.
-    for (std::size_t i = a; i < mine.boundary_reach && mine.boundary_end > a; ++i) {
-      p.fx[i] += mine.fx[i];
-      p.fy[i] += mine.fy[i];
-      p.fz[i] += mine.fz[i];
-    }
-    if (rot)
-      for (std::size_t i = a; i < mine.boundary_reach && mine.boundary_end > a; ++i) {
-        p.tx[i] += mine.tx[i];
-        p.ty[i] += mine.ty[i];
-        p.tz[i] += mine.tz[i];
-      }
+    if (mine.boundary_end > a) add_buffer(mine, a, mine.boundary_reach);
   } else if (t > 0) {
-    const std::size_t z0 = std::clamp(parts_[0].reach, a, b);
-    for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + z0, v->begin() + b, 0.0);
-    if (rot)
-      for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + z0, v->begin() + b, 0.0);
-    for (std::size_t s = 1; s <= ts; ++s) {
-      const auto& src = parts_[s];
-      const std::size_t lo = std::max(a, src.row_begin), hi = std::min(b, src.reach);
-      for (std::size_t i = lo; i < hi; ++i) {
-        p.fx[i] += src.fx[i];
-        p.fy[i] += src.fy[i];
-        p.fz[i] += src.fz[i];
-      }
-      if (rot)
-        for (std::size_t i = lo; i < hi; ++i) {
-          p.tx[i] += src.tx[i];
-          p.ty[i] += src.ty[i];
-          p.tz[i] += src.tz[i];
-        }
-    }
+    zero_forces(std::clamp(parts_[0].reach, a, b), b);
+    for (std::size_t s = 1; s <= ts; ++s)
+      add_buffer(parts_[s], std::max(a, parts_[s].row_begin), std::min(b, parts_[s].reach));
   }
   // Body forces on own free particles (the drag sees the same velocities as the dashpots).
   const auto& g = options_.gravity;
@@ -470,31 +443,11 @@ void Simulation::finish_forces_part(int t) {
     if (wall_owner_[w] != t) continue;
     auto& wall = walls_[w];
     const std::size_t w0 = wall.first, w1 = wall.first + wall.count;
-    if (!direct_ && !parts_[0].touches_wall[w]) {
-      for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
-      if (rot)
-        for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
-    }
-    if (direct_ && !parts_[static_cast<std::size_t>(t)].touches_wall[w]) {
-      for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
-      if (rot)
-        for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + w0, v->begin() + w1, 0.0);
-    }
+    // Nobody wrote this wall's entries yet when the writer of the force arrays (thread 0 in buffer mode, the
+    // owner in direct mode, the first toucher) did not touch it.
+    if (!parts_[direct_ ? static_cast<std::size_t>(t) : 0].touches_wall[w]) zero_forces(w0, w1);
     for (std::size_t s = 1; s < T && !direct_; ++s)
-      if (parts_[s].touches_wall[w]) {
-        const auto& src = parts_[s];
-        for (std::size_t i = w0; i < w1; ++i) {
-          p.fx[i] += src.fx[i];
-          p.fy[i] += src.fy[i];
-          p.fz[i] += src.fz[i];
-        }
-        if (rot)
-          for (std::size_t i = w0; i < w1; ++i) {
-            p.tx[i] += src.tx[i];
-            p.ty[i] += src.ty[i];
-            p.tz[i] += src.tz[i];
-          }
-      }
+      if (parts_[s].touches_wall[w]) add_buffer(parts_[s], w0, w1);
     double Fx = 0.0, Fy = 0.0, Fz = 0.0;
     for (std::size_t i = w0; i < w1; ++i) {
       Fx += p.fx[i];
@@ -505,6 +458,29 @@ void Simulation::finish_forces_part(int t) {
     wall.Fy = Fy;
     wall.Fz = Fz;
   }
+}
+
+void Simulation::zero_forces(std::size_t first, std::size_t last) {
+  auto& p = particles_;
+  if (first >= last) return;
+  for (auto* v : {&p.fx, &p.fy, &p.fz}) std::fill(v->begin() + first, v->begin() + last, 0.0);
+  if (p.has_rotation())
+    for (auto* v : {&p.tx, &p.ty, &p.tz}) std::fill(v->begin() + first, v->begin() + last, 0.0);
+}
+
+void Simulation::add_buffer(const ThreadPart& src, std::size_t first, std::size_t last) {
+  auto& p = particles_;
+  for (std::size_t i = first; i < last; ++i) {
+    p.fx[i] += src.fx[i];
+    p.fy[i] += src.fy[i];
+    p.fz[i] += src.fz[i];
+  }
+  if (p.has_rotation())
+    for (std::size_t i = first; i < last; ++i) {
+      p.tx[i] += src.tx[i];
+      p.ty[i] += src.ty[i];
+      p.tz[i] += src.tz[i];
+    }
 }
 
 void Simulation::merge_stats() {

@@ -48,19 +48,6 @@ GranularRheology::GranularRheology(const rheology::VibrationLaw& law, GrainMater
   material_.validate();
 }
 
-double GranularRheology::mu_static(double p, double A, double f) const {
-  const auto& m = material_;
-  const double pe = std::max(p, pressure_floor_);
-  if (!(A > 0.0 && f > 0.0)) return law_.parameters().mu_s0;
-  rheology::VibrationState s;
-  s.Gamma = rheology::Gamma(A, f, m.rho_s, m.d, pe);
-  s.f_tilde = rheology::f_tilde(f, m.d, m.rho_s, m.E);
-  s.A_tilde = rheology::A_tilde(A, m.d);
-  s.p_tilde = rheology::p_tilde(pe, m.E);
-  s.e_n = m.e_n;
-  return law_.mu_s(s).value;
-}
-
 Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, double f) const {
   const auto& m = material_;
   Viscosity v;

@@ -89,6 +89,7 @@ struct Layer1D::Impl {
   std::map<types::global_dof_index, double> dirichlet;  // dof -> value (u(0) = 0; u(h) = U)
   SparseDirectUMFPACK direct;
   double pressure_scale = 1.0;
+  types::global_dof_index top_dof = 0;  // the dof at z = h
   std::vector<std::pair<double, Vector<double>>> stored;  // the solution at each output time
 
   Impl(const Layer1DScene& s, const rheology::VibrationLaw& law)
@@ -112,6 +113,9 @@ struct Layer1D::Impl {
     jacobian.reinit(sparsity);
     mass.reinit(sparsity);
     solution.reinit(dof_handler.n_dofs());
+    // The dof at z = h: the vertex dof of the right end of the top cell.
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      if (cell->at_boundary(1)) top_dof = cell->vertex_dof_index(1, 0);
     dirichlet.clear();
     VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<1>(), dirichlet);
     if (scene.drive == LayerDrive::top_velocity)
@@ -183,18 +187,10 @@ struct Layer1D::Impl {
           for (unsigned int j = 0; j < n; ++j) jacobian.add(idx[i], idx[j], cell_k(i, j));
       }
     }
-    if (scene.drive == LayerDrive::top_stress) residual(top_dof()) -= scene.top_value;
+    if (scene.drive == LayerDrive::top_stress) residual(top_dof) -= scene.top_value;
     for (double r : residual)
       if (!std::isfinite(r)) return false;
     return true;
-  }
-
-  types::global_dof_index top_dof() const {
-    // The dof at z = h: the vertex dof of the last cell's right end.
-    types::global_dof_index top = 0;
-    for (const auto& cell : dof_handler.active_cell_iterators())
-      if (cell->at_boundary(1)) top = cell->vertex_dof_index(1, 0);
-    return top;
   }
 
   // Dirichlet rows: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is unsymmetric).
@@ -354,13 +350,13 @@ struct Layer1D::Impl {
                  " s (too many steps or repeated Newton failures: the flow's start or stop is too stiff for "
                  "this regularisation; raise numerics.lambda or shorten numerics.output_every)";
       solution = y;
-      auto row = history_row(t);
+      result.snapshots.push_back(snapshot(t));
+      auto row = history_row(result.snapshots.back());
       slip += 0.5 * (row.slip_rate + last_rate) * (t - last_t);
       row.slip = slip;
       last_rate = row.slip_rate;
       last_t = t;
       result.history.push_back(row);
-      result.snapshots.push_back(snapshot(t));
       stored.emplace_back(t, y);
     };
     // The initial state: the steady state of the scene at t = 0 (a layer pre-stressed by its load, resting or
@@ -424,12 +420,12 @@ struct Layer1D::Impl {
     return s;
   }
 
-  LayerHistoryRow history_row(double t) const {
+  // The history row of the current solution, from its snapshot `s`.
+  LayerHistoryRow history_row(const LayerSnapshot& s) const {
     LayerHistoryRow row;
-    row.t = t;
-    row.shaking = scene.shaking.active(t);
-    row.slip_rate = solution(top_dof());
-    const auto s = snapshot(t);
+    row.t = s.t;
+    row.shaking = scene.shaking.active(s.t);
+    row.slip_rate = solution(top_dof);
     // Effective friction at the base: tau / sigma at the lowest quadrature point; band width: where the
     // shear rate exceeds 10 % of its maximum (the quadrature points' spacing resolves it).
     if (!s.z.empty()) row.effective_friction = s.tau.front() / std::max(s.p.front(), 1e-300);
@@ -483,7 +479,7 @@ Layer1DResult Layer1D::run() {
   if (s.steady) {
     result.converged = im.solve_steady(result);
     result.snapshots.push_back(im.snapshot(0.0));
-    result.history.push_back(im.history_row(0.0));
+    result.history.push_back(im.history_row(result.snapshots.back()));
     im.stored.emplace_back(0.0, im.solution);
   } else {
     result.converged = im.solve_transient(result);

@@ -240,6 +240,30 @@ TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][err
   expect_bad_input({"dem", "run", "--strain", "abc"}, "--strain", "not a number");
 }
 
+namespace {
+
+// The rows of a `vibrheo fem` history.csv.
+struct HistoryRow {
+  double t = 0.0, rate = 0.0, slip = 0.0, friction = 0.0, band = 0.0;
+  int shaking = 0;
+};
+
+std::vector<HistoryRow> read_history(const fs::path& path) {
+  std::istringstream h(slurp(path));
+  std::string line;
+  std::getline(h, line);  // header
+  std::vector<HistoryRow> rows;
+  while (std::getline(h, line)) {
+    HistoryRow r;
+    REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%d", &r.t, &r.rate, &r.slip, &r.friction, &r.band,
+                        &r.shaking) == 6);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace
+
 TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there is a reference", "[cli][fem]") {
   static Sandbox box;
   const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
@@ -264,17 +288,11 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
     CHECK(fs::exists(out / "solution.pvd"));
     if (name == "fault-gouge") {
       // The pre-stressed gouge slips while shaken (cm/s) and locks after: back to the regularisation's creep.
-      std::istringstream h(slurp(out / "history.csv"));
-      std::string line;
-      std::getline(h, line);
       double before = 0.0, during = 0.0, after = 0.0;
-      while (std::getline(h, line)) {
-        double t, rate, slip, friction, band;
-        int shaking;
-        REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%d", &t, &rate, &slip, &friction, &band, &shaking) == 6);
-        if (t < 0.09) before = std::max(before, rate);
-        if (shaking) during = std::max(during, rate);
-        if (t > 1.5) after = std::max(after, rate);
+      for (const auto& row : read_history(out / "history.csv")) {
+        if (row.t < 0.09) before = std::max(before, row.rate);
+        if (row.shaking) during = std::max(during, row.rate);
+        if (row.t > 1.5) after = std::max(after, row.rate);
       }
       CHECK(during > 1e-2);
       CHECK(before < 1e-2 * during);
@@ -283,17 +301,11 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
     }
     if (name == "fault-gouge-rate") {
       // The shaken gouge's friction drops below the unshaken value and comes back.
-      std::istringstream h(slurp(out / "history.csv"));
-      std::string line;
-      std::getline(h, line);
       double before = 0.0, during = 1.0, after = 0.0;
-      while (std::getline(h, line)) {
-        double t, rate, slip, friction, band;
-        int shaking;
-        REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%d", &t, &rate, &slip, &friction, &band, &shaking) == 6);
-        if (t < 0.09) before = friction;
-        if (shaking) during = std::min(during, friction);
-        after = friction;
+      for (const auto& row : read_history(out / "history.csv")) {
+        if (row.t < 0.09) before = row.friction;
+        if (row.shaking) during = std::min(during, row.friction);
+        after = row.friction;
       }
       CHECK(during < 0.8 * before);
       CHECK(after == Approx(before).epsilon(0.01));

@@ -161,6 +161,10 @@ private:
   /// Contact and body forces from the positions and the velocities in pos4_ and vel4_ (all threads).
   void compute_forces();
   void merge_stats();
+  /// Zeroes the particles' forces (and torques) of [first, last).
+  void zero_forces(std::size_t first, std::size_t last);
+  /// Adds thread buffer `src` to the particles' forces (and torques) over [first, last).
+  void add_buffer(const ThreadPart& src, std::size_t first, std::size_t last);
   void rebuild_list();
   /// Reorders the free particles in cell order (before a build).
   void sort_free_particles();

@@ -79,8 +79,6 @@ public:
   /// eta at shear rate |gamma_dot| and pressure p (floored at pressure_floor()), shaken with local
   /// amplitude A and frequency f (A = 0: no shaking terms).
   Viscosity viscosity(double gamma_dot, double p, double A, double f) const;
-  /// The friction coefficient alone (no regularisation), e.g. for yield tests.
-  double mu_static(double p, double A, double f) const;
   /// Pressures below this are taken as this (a free surface has p = 0 exactly, where I and Gamma diverge).
   double pressure_floor() const { return pressure_floor_; }
   void set_pressure_floor(double p) { pressure_floor_ = p; }
