@@ -23,6 +23,7 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(rheology)
 add_subdirectory(dem)
+add_subdirectory(calibration)
 add_subdirectory(fem)
 add_subdirectory(app)
 add_subdirectory(bench)

@@ -6,7 +6,9 @@ add_executable(vibrheo
   scenario_command.cpp
   law_command.cpp
   dem_command.cpp
-  fem_command.cpp)
+  fem_command.cpp
+  sweep_command.cpp
+  dataset_command.cpp)
 target_link_libraries(vibrheo PRIVATE
-  vibrheo::rheology vibrheo::dem vibrheo::fem CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
   vibrheo_warnings)

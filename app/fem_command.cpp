@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <functional>
 
 #include "commands.hpp"
 #include "vibrheo/fem/scene.hpp"
@@ -27,11 +28,12 @@ public:
   int run() override {
     const auto scene = fem::read_scene_file(config_);
     const rheology::VibrationLaw law(fem::scene_law(scene));
+    if (scene.two_dimensional()) return run_2d(scene, law);
     fem::Layer1D layer(scene.layer, law);
     const auto result = layer.run();
     std::optional<double> l2;
-    if (result.converged && scene.reference == "bagnold")
-      l2 = layer.relative_l2_error([&](double z) { return fem::bagnold_velocity(scene.layer, law, z); });
+    if (result.converged && scene.reference != "none")
+      l2 = layer.relative_l2_error(reference(scene, law));
     std::vector<std::string> files;
     if (!out_.empty()) files = fem::write_layer_outputs(layer, result, out_);
     const auto& last = result.history.empty() ? fem::LayerHistoryRow{} : result.history.back();
@@ -73,6 +75,81 @@ public:
   }
 
 private:
+  static std::function<double(double)> reference(const fem::Scene& scene, const rheology::VibrationLaw& law) {
+    if (scene.reference == "bagnold") return [&](double z) { return fem::bagnold_velocity(scene.layer, law, z); };
+    return [&](double z) { return fem::plane_shear_velocity(scene.layer, law, z); };
+  }
+
+  // The 2D solver: MPI for this process (one rank without mpirun), rank 0 prints.
+  int run_2d(const fem::Scene& scene, const rheology::VibrationLaw& law) {
+    const fem::MpiSession mpi;
+    const bool root = fem::MpiSession::rank() == 0;
+    fem::Flow2D flow(scene.flow, law);
+    if (scene.reference != "none") flow.set_reference(reference(scene, law));
+    const auto result = flow.run();
+    std::vector<std::string> files;
+    if (!out_.empty() && result.converged) files = flow.write_outputs(out_);
+    // The reported error is that of the returned solution (the resolution check's, when it ran).
+    const double l2 = result.cycles.empty() ? -1.0 : result.cycles.back().l2_error;
+    if (root && json_) {
+      nlohmann::ordered_json j;
+      j["converged"] = result.converged;
+      j["newton_iterations"] = result.newton_iterations;
+      j["picard_iterations"] = result.picard_iterations;
+      j["wall_s"] = result.wall_s;
+      if (l2 >= 0.0) j["l2_error"] = l2;
+      j["n_dofs"] = result.n_dofs;
+      j["n_cells"] = result.n_cells;
+      j["ranks"] = result.ranks;
+      j["surface_velocity"] = result.surface_velocity;
+      j["flux"] = result.flux;
+      j["max_speed"] = result.max_speed;
+      j["effective_friction"] = result.effective_friction;
+      j["ill_posed_fraction"] = result.ill_posed_fraction;
+      j["ill_posed_flowing_fraction"] = result.ill_posed_flowing_fraction;
+      j["resolution_estimate"] = result.resolution_estimate;
+      auto cycles = nlohmann::ordered_json::array();
+      for (const auto& c : result.cycles) {
+        nlohmann::ordered_json o;
+        o["cells"] = c.cells;
+        o["dofs"] = c.dofs;
+        o["picard_iterations"] = c.picard_iterations;
+        o["newton_iterations"] = c.newton_iterations;
+        if (c.l2_error >= 0.0) o["l2_error"] = c.l2_error;
+        if (c.check) o["resolution_check"] = true;
+        o["wall_s"] = c.wall_s;
+        cycles.push_back(o);
+      }
+      j["cycles"] = cycles;
+      j["active"] = result.active;
+      j["law"] = law.parameters().label;
+      if (!result.converged) j["diagnosis"] = result.diagnosis;
+      j["outputs"] = files;
+      fmt::print("{}\n", j.dump(2));
+    } else if (root) {
+      fmt::print("vibrheo fem: {} ({} cells, {} dofs, {} rank(s))\n", scene.path, result.n_cells, result.n_dofs,
+                 result.ranks);
+      for (const auto& line : result.active) fmt::print("  {}\n", line);
+      fmt::print("  law: {}\n", law.parameters().label);
+      for (const auto& c : result.cycles)
+        fmt::print("  {}: {} cells, {} dofs, {} Picard + {} Newton iterations{}, {:.2f} s\n",
+                   c.check ? "check" : "cycle", c.cells, c.dofs,
+                   c.picard_iterations, c.newton_iterations,
+                   c.l2_error >= 0.0 ? fmt::format(", relative L2 error {:.3e}", c.l2_error) : "", c.wall_s);
+      if (result.converged)
+        fmt::print("  surface velocity {:.6g} m/s, flux {:.6g} m^2/s, max speed {:.6g} m/s, base friction {:.4f}, "
+                   "ill-posed (flowing) {:.3g} % of the area\n",
+                   result.surface_velocity, result.flux, result.max_speed, result.effective_friction,
+                   100.0 * result.ill_posed_flowing_fraction);
+      for (const auto& f : files) fmt::print("  wrote {}\n", f);
+    }
+    if (!result.converged) {
+      if (root) fmt::print(stderr, "error: the FEM solve failed: {}\n", result.diagnosis);
+      return 3;
+    }
+    return 0;
+  }
+
   CLI::App* sub_ = nullptr;
   std::string config_, out_;
   bool json_ = false;

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   commands.push_back(vibrheo::app::make_law_command(app));
   commands.push_back(vibrheo::app::make_dem_command(app));
   commands.push_back(vibrheo::app::make_fem_command(app));
+  commands.push_back(vibrheo::app::make_sweep_command(app));
+  commands.push_back(vibrheo::app::make_dataset_command(app));
 
   try {
     app.parse(argc, argv);

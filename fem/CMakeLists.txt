@@ -1,5 +1,6 @@
 # vibrheo::fem: deal.II + SUNDIALS solvers that use a law of the rheology library to predict larger flows.
 add_library(vibrheo_fem
+  src/flow_2d.cpp
   src/granular_rheology.cpp
   src/layer_1d.cpp
   src/scene.cpp)

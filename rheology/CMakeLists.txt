@@ -10,7 +10,8 @@ add_library(vibrheo_rheology
   src/mu_of_i.cpp
   src/scenario.cpp
   src/smooth_functions.cpp
-  src/vibration_law.cpp)
+  src/vibration_law.cpp
+  src/well_posedness.cpp)
 add_library(vibrheo::rheology ALIAS vibrheo_rheology)
 target_include_directories(vibrheo_rheology PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

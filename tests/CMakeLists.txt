@@ -1,4 +1,5 @@
 add_subdirectory(rheology)
 add_subdirectory(dem)
+add_subdirectory(calibration)
 add_subdirectory(fem)
 add_subdirectory(app)

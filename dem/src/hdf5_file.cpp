@@ -262,6 +262,52 @@ std::string read_one_string(const Source& source) {
   return out;
 }
 
+/// Every string of a string source (fixed-length with any padding, or variable-length).
+std::vector<std::string> read_all_strings(const Source& source) {
+  const Handle type = source.type();
+  if (H5Tget_class(type.get()) != H5T_STRING) raise(source.where, "not a string " + source.kind());
+  const Handle space = source.space();
+  const std::size_t n = element_count(source, space.get());
+  const htri_t variable = H5Tis_variable_str(type.get());
+  const Handle memory(H5Tcopy(H5T_C_S1));
+  const H5T_cset_t cset = H5Tget_cset(type.get());
+  if (variable < 0 || !memory.valid() ||
+      H5Tset_cset(memory.get(), cset == H5T_CSET_ERROR ? H5T_CSET_ASCII : cset) < 0)
+    raise(source.where, "cannot read the string type");
+  std::vector<std::string> out;
+  if (n == 0) return out;
+  out.reserve(n);
+  if (variable > 0) {
+    std::vector<char*> texts(n, nullptr);
+    if (H5Tset_size(memory.get(), H5T_VARIABLE) < 0 || source.read(memory.get(), texts.data()) < 0)
+      raise(source.where, "cannot read " + source.kind());
+    try {
+      for (const char* t : texts) out.emplace_back(t != nullptr ? t : "");
+    } catch (...) {
+      for (char* t : texts) H5free_memory(t);
+      throw;
+    }
+    for (char* t : texts) H5free_memory(t);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  const H5T_str_t pad = H5Tget_strpad(type.get());
+  if (size == 0 || pad == H5T_STR_ERROR || H5Tset_size(memory.get(), size) < 0 ||
+      H5Tset_strpad(memory.get(), pad) < 0)
+    raise(source.where, "cannot read the string type");
+  std::vector<char> buffer(n * size, '\0');
+  if (source.read(memory.get(), buffer.data()) < 0) raise(source.where, "cannot read " + source.kind());
+  for (std::size_t k = 0; k < n; ++k) {
+    std::string s(buffer.data() + k * size, size);
+    if (pad == H5T_STR_SPACEPAD)
+      s.erase(s.find_last_not_of(' ') + 1);
+    else
+      s.erase(std::min(s.find('\0'), s.size()));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* names) {
   try {
     static_cast<std::vector<std::string>*>(names)->emplace_back(name);
@@ -479,6 +525,23 @@ void Group::write_string(const std::string& name, const std::string& value) {
   write_dataset(id_.get(), name, type.get(), type.get(), {}, value.c_str(), where);
 }
 
+void Group::write_strings(const std::string& name, const std::vector<std::string>& values) {
+  const QuietErrors quiet;
+  const std::string where = file_path_ + ": " + join(path_, name);
+  std::size_t width = 1;
+  for (const auto& v : values) {
+    require_no_nul(v, where);
+    width = std::max(width, v.size());
+  }
+  const Handle type = string_type(width);
+  if (!type.valid()) raise(where, "cannot set up the string type");
+  std::vector<char> buffer(values.size() * width, '\0');
+  for (std::size_t k = 0; k < values.size(); ++k)
+    std::copy(values[k].begin(), values[k].end(), buffer.begin() + static_cast<std::ptrdiff_t>(k * width));
+  const hsize_t dims[1] = {values.size()};
+  write_dataset(id_.get(), name, type.get(), type.get(), dims, buffer.data(), where);
+}
+
 void Group::write_scalar(const std::string& name, double value) {
   const QuietErrors quiet;
   write_dataset(id_.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &value,
@@ -522,6 +585,12 @@ std::string Group::read_string(const std::string& name) const {
   const QuietErrors quiet;
   const Dataset d = dataset(name);
   return read_one_string({d.native_handle(), false, file_path_ + ": " + d.path()});
+}
+
+std::vector<std::string> Group::read_strings(const std::string& name) const {
+  const QuietErrors quiet;
+  const Dataset d = dataset(name);
+  return read_all_strings({d.native_handle(), false, file_path_ + ": " + d.path()});
 }
 
 double Group::read_scalar_double(const std::string& name) const {

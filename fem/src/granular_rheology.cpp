@@ -33,19 +33,63 @@ void GroundMotion::validate(const std::string& prefix) const {
 RegularisationKind Regularisation::kind_from_name(const std::string& name, const std::string& key) {
   if (name == "bercovier_engelman") return RegularisationKind::bercovier_engelman;
   if (name == "viscosity_cap") return RegularisationKind::viscosity_cap;
-  throw InputError(key, "got '" + name + "'; allowed: bercovier_engelman, viscosity_cap");
+  if (name == "barker_gray") return RegularisationKind::barker_gray;
+  throw InputError(key, "got '" + name + "'; allowed: bercovier_engelman, viscosity_cap, barker_gray");
 }
 
 std::string Regularisation::describe() const {
   if (kind == RegularisationKind::bercovier_engelman)
     return "Bercovier-Engelman, lambda = " + rheology::format_short(lambda) + " 1/s";
+  if (kind == RegularisationKind::barker_gray)
+    return "Barker-Gray partial regularisation (alpha = " + rheology::format_short(alpha) +
+           ") with Bercovier-Engelman lambda = " + rheology::format_short(lambda) + " 1/s";
   return "viscosity cap, eta_max = " + rheology::format_short(eta_max) + " Pa s";
+}
+
+void Regularisation::validate(const std::string& prefix) const {
+  if (kind != RegularisationKind::viscosity_cap) rheology::require_positive(prefix + "lambda", lambda, "1/s");
+  if (kind == RegularisationKind::viscosity_cap) rheology::require_positive(prefix + "eta_max", eta_max, "Pa s");
+  if (kind == RegularisationKind::barker_gray) rheology::require_in_interval(prefix + "alpha", alpha, 0.0, false, 2.0, false);
 }
 
 GranularRheology::GranularRheology(const rheology::VibrationLaw& law, GrainMaterial material,
                                    Regularisation regularisation)
-    : law_(law), material_(material), regularisation_(regularisation) {
+    : law_(law), material_(material) {
   material_.validate();
+  set_regularisation(regularisation);
+}
+
+void GranularRheology::set_regularisation(const Regularisation& r) {
+  r.validate();
+  regularisation_ = r;
+  unshaken_branch_.reset();
+  branch_log_I1_.clear();
+  if (r.kind != RegularisationKind::barker_gray) return;
+  const double mu_s0 = law_.parameters().mu_s0;
+  unshaken_branch_ = rheology::barker_gray_branch(mu_s0, law_.rate_law(), r.alpha);
+  const int n = 512;
+  for (int k = 0; k <= n; ++k) {
+    const auto b = rheology::barker_gray_branch(mu_s0 * k / n, law_.rate_law(), r.alpha);
+    branch_log_I1_.push_back(b ? std::log(b->I_1N) : std::nan(""));
+  }
+}
+
+std::optional<rheology::BarkerGrayBranch> GranularRheology::branch_for(double mu_s, bool shaken) const {
+  if (!shaken || branch_log_I1_.size() < 2) return unshaken_branch_;
+  const double mu_s0 = law_.parameters().mu_s0;
+  const auto n = branch_log_I1_.size() - 1;
+  const double x = std::clamp(mu_s / mu_s0, 0.0, 1.0) * static_cast<double>(n);
+  const auto k = std::min<std::size_t>(static_cast<std::size_t>(x), n - 1);
+  const double a = branch_log_I1_[k], b = branch_log_I1_[k + 1];
+  if (std::isnan(a) || std::isnan(b)) return rheology::barker_gray_branch(mu_s, law_.rate_law(), regularisation_.alpha);
+  const double t = (mu_s / mu_s0) * static_cast<double>(n) - static_cast<double>(k);
+  rheology::BarkerGrayBranch branch;
+  branch.alpha = regularisation_.alpha;
+  branch.I_1N = std::exp(a + t * (b - a));
+  // Continuous at the (interpolated) join whatever its accuracy: mu_1N is the law's own value there.
+  branch.mu_1N = mu_s + law_.rate_law().mu(branch.I_1N) - law_.rate_law().mu_s();
+  branch.A_minus = branch.I_1N * std::exp(branch.alpha / (branch.mu_1N * branch.mu_1N));
+  return branch;
 }
 
 Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, double f) const {
@@ -56,7 +100,8 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
   const bool floored = p < pressure_floor_;
   // The shear rate that enters I and the viscosity's denominator, and its derivative by |gamma_dot|.
   double g_reg = g, dg_reg = 1.0;
-  if (regularisation_.kind == RegularisationKind::bercovier_engelman) {
+  const bool be_rate = regularisation_.kind != RegularisationKind::viscosity_cap;
+  if (be_rate) {
     const double lam = regularisation_.lambda;
     g_reg = std::sqrt(g * g + lam * lam);
     dg_reg = g / g_reg;
@@ -66,7 +111,10 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
   const double dI_dg = m.d * std::sqrt(m.rho_s / pe) * dg_reg;
   const double dI_dp = floored ? 0.0 : -0.5 * I / pe;
   double mu = 0.0, dmu_dI = 0.0, dmu_dp_direct = 0.0;
-  if (A > 0.0 && f > 0.0) {
+  double mu_s_local = law_.parameters().mu_s0;
+  const auto& rate = law_.rate_law();
+  const bool shaken = A > 0.0 && f > 0.0;
+  if (shaken) {
     rheology::VibrationState s;
     s.Gamma = rheology::Gamma(A, f, m.rho_s, m.d, pe);
     s.f_tilde = rheology::f_tilde(f, m.d, m.rho_s, m.E);
@@ -83,11 +131,35 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
     v.f_tilde = s.f_tilde;
     v.p_tilde = s.p_tilde;
     v.mu_s_ratio = law_.weakening(s).value;
+    mu_s_local = law_.parameters().mu_s0 * v.mu_s_ratio;
   } else {
-    const auto& rate = law_.rate_law();
     mu = rate.mu(I);
     dmu_dI = rate.dmu_dI(I);
     v.p_tilde = rheology::p_tilde(pe, m.E);
+  }
+  if (regularisation_.kind == RegularisationKind::barker_gray) {
+    // Below the local curve's lower well-posed bound, the Barker-Gray branch. Its constant follows mu_s,
+    // which moves with p under shaking: d mu/d mu_s by a central difference of two branch constructions.
+    auto branch_at = [&](double ms) { return branch_for(ms, shaken); };
+    const auto branch = branch_at(mu_s_local);
+    if (branch && I < branch->I_1N) {
+      v.regularised_branch = true;
+      const double mu_b = branch->mu(I);
+      double dmu_dmu_s = 0.0;
+      if (shaken && dmu_dp_direct != 0.0) {
+        const double h = 1e-6 * std::max(mu_s_local, 1e-3);
+        const auto up = branch_at(mu_s_local + h), down = branch_at(mu_s_local - h);
+        if (up && down && I < up->I_1N && I < down->I_1N) dmu_dmu_s = (up->mu(I) - down->mu(I)) / (2.0 * h);
+      }
+      mu = mu_b;
+      dmu_dI = branch->dmu_dI(I);
+      // dmu_dp_direct was d mu_s / d p (the rate part does not depend on p at fixed I).
+      dmu_dp_direct *= dmu_dmu_s;
+    }
+  }
+  {
+    const double n = (mu > 0.0 && std::isfinite(dmu_dI)) ? I * dmu_dI / mu : 0.0;
+    v.well_posedness = rheology::well_posedness_indicator(mu, n);
   }
   // At I = 0 exactly (a cap without flow) a power law's slope is infinite; it is not needed there.
   const double slope = std::isfinite(dmu_dI) ? dmu_dI : 0.0;
@@ -95,7 +167,7 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
   v.mu = mu;
   v.d_mu_d_gamma_dot = slope * dI_dg;
   v.d_mu_d_p = slope * dI_dp + dmu_dp_direct;
-  if (regularisation_.kind == RegularisationKind::bercovier_engelman) {
+  if (be_rate) {
     // eta = mu p / g_reg.
     v.eta = mu * pe / g_reg;
     v.d_eta_d_gamma_dot = v.d_mu_d_gamma_dot * pe / g_reg - v.eta / g_reg * dg_reg;

@@ -54,15 +54,44 @@ void Layer1DScene::validate() const {
     rheology::require_positive("numerics.t_end", t_end, "s");
     rheology::require_positive("numerics.output_every", output_every, "s");
   }
-  if (regularisation.kind == RegularisationKind::bercovier_engelman)
-    rheology::require_positive("numerics.lambda", regularisation.lambda, "1/s");
-  else
-    rheology::require_positive("numerics.eta_max", regularisation.eta_max, "Pa s");
+  regularisation.validate();
   rheology::require_in_interval("numerics.newton_tolerance", newton_tolerance, 0.0, false, 1e-2, true);
 }
 
 double Layer1DScene::pressure(double z) const {
   return sigma_top + material.phi * material.rho_s * gravity * std::cos(angle) * (thickness - z);
+}
+
+double plane_shear_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
+  const auto& m = s.material;
+  const double tau = s.top_value, rho_b = m.phi * m.rho_s;
+  const auto& rate = law.rate_law();
+  auto gamma_dot = [&](double zz) {
+    const double p = s.sigma_top + rho_b * s.gravity * (s.thickness - zz);
+    if (!(p > 0.0)) return 0.0;
+    const double I = rate.I_of_mu(tau / p);
+    return I * std::sqrt(p / m.rho_s) / m.d;
+  };
+  // The yield height z_c (p(z_c) = tau / mu_s): a plug below, and gamma_dot rises from 0 above it.
+  const double mu_s = rate.mu_s();
+  double z_c = 0.0;
+  if (mu_s > 0.0 && s.gravity > 0.0)
+    z_c = std::clamp(s.thickness - (tau / mu_s - s.sigma_top) / (rho_b * s.gravity), 0.0, s.thickness);
+  else if (mu_s > 0.0 && tau <= mu_s * s.sigma_top)
+    z_c = s.thickness;
+  if (z <= z_c) return 0.0;
+  // Five-point Gauss-Legendre on 400 panels of [z_c, z].
+  static constexpr double x5[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640, 0.9061798459386640};
+  static constexpr double w5[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665, 0.2369268850561891,
+                                   0.2369268850561891};
+  const int panels = 400;
+  const double hp = (z - z_c) / panels;
+  double u = 0.0;
+  for (int k = 0; k < panels; ++k) {
+    const double mid = z_c + (k + 0.5) * hp;
+    for (int q = 0; q < 5; ++q) u += 0.5 * hp * w5[q] * gamma_dot(mid + 0.5 * hp * x5[q]);
+  }
+  return u;
 }
 
 double bagnold_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
@@ -211,7 +240,7 @@ struct Layer1D::Impl {
     const auto& m = scene.material;
     const double rate_scale = std::sqrt(pressure_scale / m.rho_s) / m.d * 1e-2;
     std::vector<double> stages;
-    if (scene.regularisation.kind == RegularisationKind::bercovier_engelman) {
+    if (scene.regularisation.kind != RegularisationKind::viscosity_cap) {
       for (double l = std::max(scene.regularisation.lambda, rate_scale); l > scene.regularisation.lambda * 1.0001;
            l /= 10.0)
         stages.push_back(l);
@@ -224,7 +253,7 @@ struct Layer1D::Impl {
     const double tolerance = scene.newton_tolerance * pressure_scale;
     for (const double stage : stages) {
       Regularisation r = scene.regularisation;
-      if (r.kind == RegularisationKind::bercovier_engelman) r.lambda = stage;
+      if (r.kind != RegularisationKind::viscosity_cap) r.lambda = stage;
       rheology.set_regularisation(r);
       bool converged = false;
       for (unsigned int it = 0; it < scene.max_newton_iterations; ++it) {

@@ -103,19 +103,50 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   Scene scene;
   scene.path = origin;
   auto& s = scene.layer;
+  auto& f = scene.flow;
 
   TableReader geometry(root, "geometry", origin);
-  geometry.allow({"kind", "thickness", "angle_deg"});
   geometry.text("kind", scene.kind);
-  if (scene.kind != "layer")
+  const bool layer = scene.kind == "layer";
+  if (scene.kind == "layer") {
+    geometry.allow({"kind", "thickness", "angle_deg"});
+  } else if (scene.kind == "strip") {
+    geometry.allow({"kind", "thickness", "length", "angle_deg"});
+    f.geometry = Flow2DGeometry::strip;
+  } else if (scene.kind == "slope") {
+    geometry.allow({"kind", "height", "base_width", "crest_width"});
+    f.geometry = Flow2DGeometry::slope;
+  } else if (scene.kind == "mesh") {
+    geometry.allow({"kind", "file"});
+    f.geometry = Flow2DGeometry::mesh_file;
+  } else {
     throw InputError("geometry.kind", geometry.where_key("kind") + ": got '" + scene.kind +
-                                          "'; allowed: layer (the 1D depth-resolved solver; strip and slope "
-                                          "cross-sections arrive with the 2D solver)");
-  if (!geometry.has("thickness")) throw InputError("geometry.thickness", origin + ": missing (the layer's thickness in m)");
-  geometry.number("thickness", s.thickness);
-  double angle_deg = 0.0;
-  geometry.number("angle_deg", angle_deg);
-  s.angle = angle_deg * M_PI / 180.0;
+                                          "'; allowed: layer (1D depth-resolved), strip (2D periodic strip), slope "
+                                          "(2D slope cross-section), mesh (2D, a Gmsh file)");
+  }
+  if (layer || scene.kind == "strip") {
+    if (!geometry.has("thickness")) throw InputError("geometry.thickness", origin + ": missing (the layer's thickness in m)");
+    geometry.number("thickness", s.thickness);
+    double angle_deg = 0.0;
+    geometry.number("angle_deg", angle_deg);
+    s.angle = angle_deg * M_PI / 180.0;
+    f.thickness = s.thickness;
+    f.angle = s.angle;
+    geometry.number("length", f.length);
+  }
+  if (scene.kind == "slope") {
+    for (const char* key : {"height", "base_width", "crest_width"})
+      if (!geometry.has(key)) throw InputError(std::string("geometry.") + key, origin + ": missing (m)");
+    geometry.number("height", f.height);
+    geometry.number("base_width", f.base_width);
+    geometry.number("crest_width", f.crest_width);
+  }
+  if (scene.kind == "mesh") {
+    if (!geometry.has("file")) throw InputError("geometry.file", origin + ": missing (a Gmsh .msh file)");
+    geometry.text("file", f.mesh_file);
+    if (std::filesystem::path(f.mesh_file).is_relative())
+      f.mesh_file = (std::filesystem::path(origin).parent_path() / f.mesh_file).string();
+  }
 
   TableReader material(root, "material", origin);
   material.allow({"d", "rho_s", "phi", "E", "e_n"});
@@ -137,15 +168,21 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     s.drive = LayerDrive::top_stress;
     if (!loading.has("top_stress")) throw InputError("loading.top_stress", origin + ": drive = top_stress needs it (Pa)");
     loading.number("top_stress", s.top_value);
-  } else if (drive == "top_velocity") {
+  } else if (drive == "top_velocity" && layer) {
     s.drive = LayerDrive::top_velocity;
     if (!loading.has("top_velocity"))
       throw InputError("loading.top_velocity", origin + ": drive = top_velocity needs it (m/s)");
     loading.number("top_velocity", s.top_value);
   } else {
-    throw InputError("loading.drive", loading.where_key("drive") + ": got '" + drive +
-                                          "'; allowed: gravity, top_stress, top_velocity");
+    throw InputError("loading.drive", loading.where_key("drive") + ": got '" + drive + "'; allowed: gravity, top_stress" +
+                                          (layer ? ", top_velocity" : " (top_velocity is a 1D layer drive)"));
   }
+  if (!layer && s.drive == LayerDrive::top_stress && scene.kind != "strip")
+    throw InputError("loading.drive", loading.where_key("drive") + ": top_stress drives the strip's top; a slope is "
+                                                                   "driven by gravity");
+  f.gravity = s.gravity;
+  f.sigma_top = s.sigma_top;
+  f.top_shear = s.drive == LayerDrive::top_stress ? s.top_value : 0.0;
 
   TableReader shaking(root, "shaking", origin);
   shaking.allow({"A", "f", "start", "end", "attenuation_length"});
@@ -162,12 +199,20 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
 
   TableReader numerics(root, "numerics", origin);
-  numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step", "regularisation",
-                  "lambda", "eta_max", "newton_tolerance", "max_newton_iterations"});
+  if (layer)
+    numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step",
+                    "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations"});
+  else
+    numerics.allow({"degree", "cells_x", "cells_y", "grading", "steady", "refinement_cycles", "refine_fraction",
+                    "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations",
+                    "max_picard_iterations", "picard_switch", "resolution_check"});
   numerics.integer("degree", s.degree);
   numerics.integer("cells", s.cells);
   numerics.number("grading", s.grading);
   numerics.boolean("steady", s.steady);
+  if (!layer && !s.steady)
+    throw InputError("numerics.steady", numerics.where_key("steady") + ": the 2D solver is steady; time-dependent "
+                                                                       "scenes run in 1D (kind = \"layer\")");
   numerics.number("t_end", s.t_end);
   numerics.number("output_every", s.output_every);
   numerics.number("initial_step", s.initial_step);
@@ -176,21 +221,49 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   s.regularisation.kind = Regularisation::kind_from_name(reg, "numerics.regularisation");
   numerics.number("lambda", s.regularisation.lambda);
   numerics.number("eta_max", s.regularisation.eta_max);
+  numerics.number("alpha", s.regularisation.alpha);
   numerics.number("newton_tolerance", s.newton_tolerance);
   numerics.integer("max_newton_iterations", s.max_newton_iterations);
+  if (!layer) {
+    f.degree = numerics.has("degree") ? s.degree : 2;
+    numerics.integer("cells_x", f.cells_x);
+    numerics.integer("cells_y", f.cells_y);
+    f.grading = s.grading;
+    numerics.integer("refinement_cycles", f.refinement_cycles);
+    numerics.number("refine_fraction", f.refine_fraction);
+    f.regularisation = s.regularisation;
+    f.newton_tolerance = numerics.has("newton_tolerance") ? s.newton_tolerance : f.newton_tolerance;
+    f.max_newton_iterations = s.max_newton_iterations;
+    numerics.integer("max_picard_iterations", f.max_picard_iterations);
+    numerics.number("picard_switch", f.picard_switch);
+    numerics.boolean("resolution_check", f.resolution_check);
+    f.material = s.material;
+    f.shaking = s.shaking;
+  }
 
   TableReader reference(root, "reference", origin);
   reference.allow({"solution"});
   reference.text("solution", scene.reference);
-  if (scene.reference != "none" && scene.reference != "bagnold")
+  if (scene.reference != "none" && scene.reference != "bagnold" && scene.reference != "plane_shear")
     throw InputError("reference.solution", reference.where_key("solution") + ": got '" + scene.reference +
-                                               "'; allowed: none, bagnold");
+                                               "'; allowed: none, bagnold, plane_shear");
+  if (!layer && scene.kind != "strip" && scene.reference != "none")
+    throw InputError("reference.solution", reference.where_key("solution") +
+                                               ": the analytic references are for the layer and the strip");
   if (scene.reference == "bagnold" &&
       (s.drive != LayerDrive::gravity || s.sigma_top != 0.0 || !s.steady || s.shaking.present()))
     throw InputError("reference.solution", origin +
                                                ": the Bagnold profile is the steady, unshaken, gravity-driven layer "
                                                "with a free surface (sigma_top = 0)");
-  s.validate();
+  if (scene.reference == "plane_shear" &&
+      (s.drive != LayerDrive::top_stress || s.angle != 0.0 || !s.steady || s.shaking.present()))
+    throw InputError("reference.solution", origin +
+                                               ": the plane-shear reference is the steady, unshaken, level (angle 0) "
+                                               "layer driven by a top stress");
+  if (layer)
+    s.validate();
+  else
+    f.validate();
   return scene;
 }
 

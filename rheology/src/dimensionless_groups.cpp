@@ -38,7 +38,13 @@ double f_tilde_from_groups(double Gamma, double A_tilde, double p_tilde) {
   return std::sqrt(Gamma * p_tilde / A_tilde);
 }
 
+double Gamma_from_groups(double f_tilde, double A_tilde, double p_tilde) {
+  return f_tilde * f_tilde * A_tilde / p_tilde;
+}
+
 double A2_over_p(double A_tilde, double p_tilde) { return A_tilde * A_tilde / p_tilde; }
+
+double A_tilde_from_A2_over_p(double A2_over_p, double p_tilde) { return std::sqrt(A2_over_p * p_tilde); }
 
 double melosh_ratio(double A_tilde, double Gamma, double p_tilde) {
   return std::sqrt(A_tilde * Gamma / p_tilde);

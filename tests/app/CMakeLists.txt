@@ -6,3 +6,10 @@ target_compile_definitions(vibrheo_cli_tests PRIVATE
   VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(vibrheo_cli_tests vibrheo)
 catch_discover_tests(vibrheo_cli_tests TEST_PREFIX "cli: ")
+
+# The calibration commands (sweep, dataset build) through the executable.
+add_executable(vibrheo_cli_sweep_tests test_cli_sweep.cpp)
+target_link_libraries(vibrheo_cli_sweep_tests PRIVATE Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+target_compile_definitions(vibrheo_cli_sweep_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
+add_dependencies(vibrheo_cli_sweep_tests vibrheo)
+catch_discover_tests(vibrheo_cli_sweep_tests TEST_PREFIX "cli: ")

@@ -309,6 +309,45 @@ TEST_CASE("strings are fixed-length UTF-8 and round-trip", "[hdf5]") {
              Catch::Contains("no such dataset"));
 }
 
+TEST_CASE("string columns round-trip, fixed- and variable-length", "[hdf5]") {
+  TempDir tmp;
+  const std::string path = tmp.file("columns.h5");
+  const std::vector<std::string> names{"en0.5_p0.001", "", "a longer name \xC2\xB5", "x"};
+  {
+    h5::File file = h5::File::create(path);
+    h5::Group root = file.root();
+    root.write_strings("names", names);
+    root.write_strings("none", {});
+    CHECK_THROWS_AS(root.write_strings("nul", {"ok", std::string("a\0b", 3)}), h5::Error);
+    // A variable-length column, as h5py writes a list of str.
+    const hid_t vtype = H5Tcopy(H5T_C_S1);
+    H5Tset_size(vtype, H5T_VARIABLE);
+    const hsize_t dims[1] = {2};
+    const hid_t space = H5Screate_simple(1, dims, nullptr);
+    const char* texts[2] = {"first", "second one"};
+    const hid_t d = H5Dcreate2(root.native_handle(), "vlen", vtype, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Dwrite(d, vtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, texts) >= 0);
+    H5Dclose(d);
+    H5Sclose(space);
+    H5Tclose(vtype);
+  }
+  h5::File file = h5::File::open_read(path);
+  h5::Group root = file.root();
+  CHECK(root.read_strings("names") == names);
+  CHECK(root.shape("names") == std::vector<std::size_t>{4});
+  CHECK(root.read_strings("none").empty());
+  CHECK(root.read_strings("vlen") == std::vector<std::string>{"first", "second one"});
+  CHECK_FALSE(root.has("nul"));
+  const hid_t type = H5Dget_type(root.dataset("names").native_handle());
+  CHECK(H5Tget_size(type) == names[2].size());  // the longest string
+  CHECK(H5Tget_cset(type) == H5T_CSET_UTF8);
+  H5Tclose(type);
+  CHECK_THAT(error_message([&] { root.read_strings("nope"); }), Catch::Contains("no such dataset"));
+  h5::File numbers = h5::File::create(tmp.file("numbers.h5"));
+  numbers.root().write_scalar("x", 1.0);
+  CHECK_THAT(error_message([&] { numbers.root().read_strings("x"); }), Catch::Contains("not a string"));
+}
+
 TEST_CASE("attributes on groups and datasets", "[hdf5]") {
   TempDir tmp;
   const std::string path = tmp.file("attributes.h5");

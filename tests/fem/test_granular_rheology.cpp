@@ -75,3 +75,43 @@ TEST_CASE("bad material and shaking inputs name their key", "[fem][rheology]") {
   CHECK_THROWS_WITH(fem::Regularisation::kind_from_name("papanastasiou", "numerics.regularisation"),
                     Catch::Contains("numerics.regularisation") && Catch::Contains("bercovier_engelman"));
 }
+
+TEST_CASE("Barker-Gray partial regularisation: well posed below I_1N, derivatives exact, shaken or not",
+          "[fem][rheology]") {
+  fem::Regularisation bg;
+  bg.kind = fem::RegularisationKind::barker_gray;
+  bg.lambda = 1e-8;
+  fem::Regularisation be = bg;
+  be.kind = fem::RegularisationKind::bercovier_engelman;
+  const fem::GranularRheology r(paper_law(), fem::GrainMaterial{}, bg), plain(paper_law(), fem::GrainMaterial{}, be);
+  // (gamma_dot, p, A, f): creeping points (I ~ 1e-7 - 1e-9, below the join), unshaken and moderately
+  // weakened (mu_s/mu_s0 ~ 0.8), and one fast point above the join. (A strongly weakened curve, mu_s ->
+  // 0, is well posed down to I ~ 1e-14 and needs no branch.)
+  const double cases[][4] = {{1e-4, 800.0, 0.0, 0.0}, {1e-6, 300.0, 0.0, 0.0}, {1e-4, 200.0, 1e-4, 100.0},
+                             {1e-5, 200.0, 1e-5, 300.0}, {5.0, 800.0, 0.0, 0.0}};
+  for (const auto& c : cases) {
+    INFO("gamma_dot " << c[0] << ", p " << c[1] << ", A " << c[2]);
+    const auto v = r.viscosity(c[0], c[1], c[2], c[3]);
+    const auto w = plain.viscosity(c[0], c[1], c[2], c[3]);
+    const bool slow = c[0] < 1.0;
+    CHECK(v.regularised_branch == slow);
+    if (c[2] > 0.0) CHECK(v.mu_s_ratio < 0.9);
+    if (slow) {
+      CHECK(v.well_posedness < 0.0);  // the branch is well posed ...
+      CHECK(w.well_posedness > 0.0);  // ... where the plain law is not
+      CHECK(v.mu < w.mu);             // and creeps below the yield value
+    } else {
+      CHECK(v.mu == Approx(w.mu).epsilon(1e-14));  // above the join the law is untouched
+    }
+    const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
+    const double deta_dg = (r.viscosity(c[0] + hg, c[1], c[2], c[3]).eta - r.viscosity(c[0] - hg, c[1], c[2], c[3]).eta) / (2 * hg);
+    const double dmu_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).mu - r.viscosity(c[0], c[1] - hp, c[2], c[3]).mu) / (2 * hp);
+    const double deta_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).eta - r.viscosity(c[0], c[1] - hp, c[2], c[3]).eta) / (2 * hp);
+    CHECK(v.d_eta_d_gamma_dot == Approx(deta_dg).epsilon(1e-5));
+    CHECK(v.d_mu_d_p == Approx(dmu_dp).epsilon(1e-4).margin(1e-12));
+    CHECK(v.d_eta_d_p == Approx(deta_dp).epsilon(1e-4));
+  }
+  fem::Regularisation bad = bg;
+  bad.alpha = 2.5;
+  CHECK_THROWS_AS(fem::GranularRheology(paper_law(), fem::GrainMaterial{}, bad), rheology::InputError);
+}

@@ -3,6 +3,7 @@ add_executable(vibrheo_rheology_tests
   test_mu_of_i.cpp
   test_vibration_law.cpp
   test_law_file.cpp
-  test_scenario.cpp)
+  test_scenario.cpp
+  test_well_posedness.cpp)
 target_link_libraries(vibrheo_rheology_tests PRIVATE vibrheo::rheology Catch2::Catch2WithMain vibrheo_warnings)
 catch_discover_tests(vibrheo_rheology_tests TEST_PREFIX "rheology: ")

@@ -48,6 +48,11 @@ TEST_CASE("inverse formulas round-trip", "[groups]") {
   CHECK(Gamma(A, frequency_from_Gamma(37.0, A, rho, d, p), rho, d, p) == Approx(37.0).epsilon(1e-14));
   CHECK(inertial_number(shear_rate_from_inertial_number(1e-3, d, rho, p), d, rho, p) ==
         Approx(1e-3).epsilon(1e-14));
+  // The design inverses of the sweeps: A_tilde from A_tilde^2/p_tilde, Gamma from f_tilde.
+  CHECK(A2_over_p(A_tilde_from_A2_over_p(250.0, 3e-4), 3e-4) == Approx(250.0).epsilon(1e-14));
+  CHECK(A_tilde_from_A2_over_p(1e2, 1e-4) == Approx(0.1).epsilon(1e-14));
+  CHECK(f_tilde_from_groups(Gamma_from_groups(0.7, 0.05, 1e-3), 0.05, 1e-3) == Approx(0.7).epsilon(1e-14));
+  CHECK(Gamma_from_groups(1.0, 0.1, 1e-3) == Approx(100.0).epsilon(1e-14));  // f_tilde = 1 at Gamma = A_tilde/p_tilde
   // I = gamma_dot d sqrt(rho/p) by hand.
   CHECK(inertial_number(2.0, d, rho, p) == Approx(2.0 * d * std::sqrt(rho / p)));
 }

@@ -138,6 +138,9 @@ public:
                     std::size_t cols);
   /// A scalar string dataset (no NUL characters allowed).
   void write_string(const std::string& name, const std::string& value);
+  /// A 1D dataset of strings (fixed length: the longest one; shorter ones NUL-padded), e.g. a table's
+  /// text column; h5py reads it as an array of bytes.
+  void write_strings(const std::string& name, const std::vector<std::string>& values);
   void write_scalar(const std::string& name, double value);
   void write_scalar(const std::string& name, std::int64_t value);
   template <std::integral T>
@@ -155,6 +158,8 @@ public:
   std::vector<std::size_t> shape(const std::string& name) const;
   /// A string dataset holding one string (fixed- or variable-length).
   std::string read_string(const std::string& name) const;
+  /// All strings of a string dataset of any shape (fixed- or variable-length), in row-major order.
+  std::vector<std::string> read_strings(const std::string& name) const;
   /// A dataset holding exactly one number.
   double read_scalar_double(const std::string& name) const;
   std::int64_t read_scalar_int(const std::string& name) const;

@@ -11,14 +11,22 @@
 /// singularity (eta -> infinity as gamma_dot -> 0) is regularised by one of:
 ///  - Bercovier-Engelman: |gamma_dot| -> sqrt(gamma_dot^2 + lambda^2) in eta and in I (smooth, and a creep
 ///    rate of order lambda below yield);
-///  - a viscosity cap: eta -> eta eta_max / (eta + eta_max) (a smooth harmonic cap at eta_max).
+///  - a viscosity cap: eta -> eta eta_max / (eta + eta_max) (a smooth harmonic cap at eta_max);
+///  - Barker-Gray (2017) partial regularisation: below the lower root I_1N of the well-posedness indicator
+///    (rheology/well_posedness.hpp) mu(I) becomes sqrt(alpha / ln(A_minus / I)), which is well posed and
+///    creeps instead of yielding; the Bercovier-Engelman lambda is applied on top (mu/|gamma_dot| still
+///    diverges as |gamma_dot| -> 0, only more slowly). With shaking the branch follows the local weakened
+///    mu_s, and d eta/d p carries its dependence on mu_s.
 /// Where the scene has no shaking (A = 0 or f = 0, or outside the shaking window), the vibration terms are
 /// not evaluated at all: mu = mu_0(I), the unvibrated rate law.
 
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "vibrheo/rheology/vibration_law.hpp"
+#include "vibrheo/rheology/well_posedness.hpp"
 
 namespace vibrheo::fem {
 
@@ -48,15 +56,18 @@ struct GroundMotion {
   void validate(const std::string& prefix = "shaking.") const;
 };
 
-enum class RegularisationKind { bercovier_engelman, viscosity_cap };
+enum class RegularisationKind { bercovier_engelman, viscosity_cap, barker_gray };
 
 struct Regularisation {
   RegularisationKind kind = RegularisationKind::bercovier_engelman;
   double lambda = 1e-6;    ///< Bercovier-Engelman shear-rate scale [1/s]
   double eta_max = 1e9;    ///< viscosity cap [Pa s]
-  /// "bercovier_engelman" or "viscosity_cap"; InputError otherwise.
+  double alpha = 1.9;      ///< Barker-Gray branch constant, in (0, 2)
+  /// "bercovier_engelman", "viscosity_cap" or "barker_gray"; InputError otherwise.
   static RegularisationKind kind_from_name(const std::string& name, const std::string& key);
   std::string describe() const;
+  /// Throws InputError naming prefix + "lambda" / "eta_max" / "alpha" for a value out of range.
+  void validate(const std::string& prefix = "numerics.") const;
 };
 
 /// eta and its derivatives at one point, with what went into it.
@@ -68,6 +79,9 @@ struct Viscosity {
   double I = 0.0;
   double Gamma = 0.0, A_tilde = 0.0, f_tilde = 0.0, p_tilde = 0.0;
   double mu_s_ratio = 1.0;  ///< mu_s / mu_s0 (1 where no shaking)
+  /// Barker et al.'s indicator C(I) of the local curve mu_s + r(I) at this I: ill posed where >= 0.
+  double well_posedness = 0.0;
+  bool regularised_branch = false;  ///< mu came from the Barker-Gray branch
   /// d tau / d gamma_dot for simple shear tau = eta gamma_dot: eta + |gamma_dot| d eta / d|gamma_dot|.
   double tangent = 0.0;
 };
@@ -85,13 +99,18 @@ public:
 
   const GrainMaterial& material() const { return material_; }
   const Regularisation& regularisation() const { return regularisation_; }
-  void set_regularisation(const Regularisation& r) { regularisation_ = r; }
+  void set_regularisation(const Regularisation& r);
   const rheology::VibrationLaw& law() const { return law_; }
 
 private:
   const rheology::VibrationLaw& law_;
   GrainMaterial material_;
   Regularisation regularisation_;
+  std::optional<rheology::BarkerGrayBranch> unshaken_branch_;  ///< the branch at mu_s0 (Barker-Gray only)
+  /// ln I_1N on a uniform grid of mu_s in [0, mu_s0] (NaN where the curve needs no branch): a weakened
+  /// point's branch interpolates it instead of root-finding at every quadrature point.
+  std::vector<double> branch_log_I1_;
+  std::optional<rheology::BarkerGrayBranch> branch_for(double mu_s, bool shaken) const;
   double pressure_floor_ = 1e-9;
 };
 

@@ -38,7 +38,6 @@ struct Layer1DScene {
   bool steady = true;      ///< steady Newton solve; otherwise time integration (IDA) to t_end
   double t_end = 1.0;
   double output_every = 0.1;  ///< [s] between profile outputs (transient)
-  double max_step = 0.0;      ///< [s], 0 = IDA's choice
   double initial_step = 0.0;  ///< [s], 0 = t_end / 1000
   Regularisation regularisation;
   double newton_tolerance = 1e-10;  ///< relative residual
@@ -118,5 +117,11 @@ double Layer1D::relative_l2_error(F&& u_exact) const {
 /// (sigma_top = 0, gravity drive): u(z) = (2/3)(I_theta/d) sqrt(phi g cos theta) [h^(3/2) - (h - z)^(3/2)],
 /// with mu_0(I_theta) = tan theta for the unvibrated law; 0 when tan theta <= mu_s.
 double bagnold_velocity(const Layer1DScene& scene, const rheology::VibrationLaw& law, double z);
+
+/// Steady plane shear with gravity (angle 0, a top stress tau over a base at rest, unshaken): tau is uniform,
+/// p(z) = sigma_top + phi rho_s g (h - z), the layer flows where tau / p > mu_s and is a plug below;
+/// u(z) = int_0^z gamma_dot, gamma_dot = I(tau / p) sqrt(p / rho_s) / d, by composite Gauss quadrature (a 1D
+/// reference for any rate law; for the JFP law it matches the closed form of docs/fem.md).
+double plane_shear_velocity(const Layer1DScene& scene, const rheology::VibrationLaw& law, double z);
 
 }  // namespace vibrheo::fem

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "vibrheo/fem/flow_2d.hpp"
 #include "vibrheo/fem/layer_1d.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 
@@ -14,10 +15,12 @@ namespace vibrheo::fem {
 
 struct Scene {
   std::string path;
-  std::string kind = "layer";        ///< geometry.kind (the 1D layer; the 2D kinds come with the 2D solver)
-  Layer1DScene layer;
+  std::string kind = "layer";        ///< geometry.kind: layer (1D), strip, slope, mesh (2D)
+  Layer1DScene layer;                ///< the scene's numbers (for every kind: material, loading, shaking)
+  Flow2DScene flow;                  ///< the 2D solver's scene (strip, slope, mesh)
   std::string law_file;              ///< law.file ("" = the built-in default)
-  std::string reference = "none";    ///< reference.solution: "none" | "bagnold"
+  std::string reference = "none";    ///< reference.solution: "none" | "bagnold" | "plane_shear"
+  bool two_dimensional() const { return kind != "layer"; }
 };
 
 /// Reads and validates a scene file.

@@ -31,8 +31,13 @@ double f_tilde(double f, double d, double rho, double E);
 /// (derived from the definitions; the paper prints sqrt(Gamma / (A_tilde p_tilde)),
 /// which does not follow from them).  Requires A_tilde > 0.
 double f_tilde_from_groups(double Gamma, double A_tilde, double p_tilde);
+/// The inverse of f_tilde_from_groups: Gamma = f_tilde^2 A_tilde / p_tilde (the Gamma at which a
+/// vibration of amplitude A_tilde has frequency ratio f_tilde).
+double Gamma_from_groups(double f_tilde, double A_tilde, double p_tilde);
 /// The amplitude criterion's control parameter A_tilde^2 / p_tilde.
 double A2_over_p(double A_tilde, double p_tilde);
+/// The inverse of A2_over_p: A_tilde = (A2_over_p p_tilde)^(1/2).
+double A_tilde_from_A2_over_p(double A2_over_p, double p_tilde);
 /// Melosh's acoustic-fluidisation ratio s/p = (A_tilde Gamma / p_tilde)^(1/2).
 double melosh_ratio(double A_tilde, double Gamma, double p_tilde);
 

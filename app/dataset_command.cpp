@@ -1,0 +1,58 @@
+// `vibrheo dataset build`: a sweep's run records gathered into one HDF5 table (calibration/).
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "vibrheo/calibration/dataset.hpp"
+
+namespace vibrheo::app {
+namespace {
+
+class DatasetCommand final : public Command {
+public:
+  explicit DatasetCommand(CLI::App& app) {
+    auto* dataset = app.add_subcommand("dataset", "Calibration datasets made from sweeps");
+    dataset->require_subcommand(1);
+    build_ = dataset->add_subcommand("build", "Gather DIR/runs/*.h5 into one table, one row per run (docs/calibration.md)");
+    build_->add_option("dir", dir_, "Sweep folder (or a folder of run records)")->required();
+    build_->add_option("--out", out_, "Dataset file (HDF5), written atomically")->required();
+    build_->add_option("--series-points", series_points_,
+                       "Points of each run's decimated F_tau/F_p series (0: none)")
+        ->check(CLI::Range(0, 100000));
+    build_->add_flag("--json", json_, "Print the result as one JSON object");
+  }
+
+  bool selected() const override { return build_->parsed(); }
+
+  int run() override {
+    calibration::DatasetOptions options;
+    options.series_points = series_points_;
+    options.warn = [](const std::string& message) { fmt::print(stderr, "warning: {}\n", message); };
+    const auto r = calibration::build_dataset(dir_, out_, options);  // throws when nothing could be read
+    if (json_) {
+      nlohmann::ordered_json j;
+      j["rows"] = r.rows;
+      j["refused"] = r.refused;
+      j["output"] = r.output;
+      fmt::print("{}\n", j.dump(2));
+    } else {
+      fmt::print("vibrheo dataset build: {} rows from {}{} -> {}\n", r.rows, dir_,
+                 r.refused ? fmt::format(" ({} records refused, see the warnings)", r.refused) : "", r.output);
+    }
+    return 0;
+  }
+
+private:
+  CLI::App* build_ = nullptr;
+  std::string dir_, out_;
+  std::size_t series_points_ = 200;
+  bool json_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_dataset_command(CLI::App& app) { return std::make_unique<DatasetCommand>(app); }
+
+}  // namespace vibrheo::app

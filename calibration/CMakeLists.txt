@@ -1,0 +1,16 @@
+# vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware) and the dataset they make.
+add_library(vibrheo_calibration
+  src/dataset.cpp
+  src/record_info.cpp
+  src/sweep_design.cpp
+  src/sweep_runner.cpp)
+add_library(vibrheo::calibration ALIAS vibrheo_calibration)
+target_include_directories(vibrheo_calibration PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_features(vibrheo_calibration PUBLIC cxx_std_20)
+find_package(Threads REQUIRED)
+target_link_libraries(vibrheo_calibration
+  PUBLIC vibrheo::dem vibrheo::rheology
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads
+          $<BUILD_INTERFACE:vibrheo_warnings>)

@@ -1,0 +1,74 @@
+#pragma once
+/// \file dataset.hpp
+/// The calibration dataset: one row per shear-cell run, gathered from a sweep's run records into one
+/// HDF5 file (docs/calibration.md):
+///
+///   /                 attributes format = "vibrheo-dataset-1", creator, code_version, source, n_rows, units
+///   /table/COLUMN     one 1D dataset per column, n_rows long, with a `unit` attribute where there is one
+///   /series/NAME/{strain, mu}   F_tau/F_p against strain, block-averaged to a few hundred points
+///
+/// Units d = rho = p = 1, as in the run records.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vibrheo::calibration {
+
+/// One run.
+struct DatasetRow {
+  std::string name;             ///< the run's name (its record file without .h5)
+  std::string record;           ///< the record's file name
+  std::string labels;           ///< the sweep's design blocks that asked for it, comma-separated ("" if unknown)
+  std::string code_version;     ///< of the code that ran it
+  std::string vibration_input;  ///< "Gamma", "f_tilde" or "none": which group the run was given
+  // Inputs and groups.
+  double I_target = 0.0, p_tilde = 0.0, e_n = 0.0, A_tilde = 0.0;
+  double Gamma = 0.0, f_tilde = 0.0, A2_over_p = 0.0;  ///< 0 without vibration
+  double mu_g = 0.0, L = 0.0, strain = 0.0, steps_per_collision = 0.0;
+  std::int64_t n_particles = 0, seed = 0;
+  // Results.
+  double mu = 0.0, mu_stderr = 0.0;
+  double I = 0.0;               ///< measured: v d sqrt(rho/p) / <H>
+  double H_mean = 0.0, coordination = 0.0, F_normal_over_F_p = 0.0, steady_start_strain = 0.0;
+  bool steady_state_reached = false;
+  // Cost.
+  std::int64_t steps = 0;       ///< shear steps
+  std::int64_t particles_total = 0;   ///< flow and wall particles
+  double particle_steps = 0.0;  ///< steps x particles_total
+  double wall_s = 0.0, preparation_wall_s = 0.0;
+  // The decimated time series (empty when the dataset was built without it).
+  std::vector<double> series_strain, series_mu;
+};
+
+struct Dataset {
+  std::string source;           ///< the folder it was built from
+  std::string code_version;     ///< of the code that built it
+  std::vector<DatasetRow> rows; ///< sorted by name
+};
+
+struct DatasetOptions {
+  std::size_t series_points = 200;  ///< points per decimated series (0: no series)
+  /// Called for each record refused (its file and why), and for other notes.
+  std::function<void(const std::string&)> warn;
+};
+
+struct DatasetReport {
+  std::size_t rows = 0;         ///< records read
+  std::size_t refused = 0;      ///< corrupt or unreadable records skipped
+  std::string output;
+};
+
+/// Gathers DIR/runs/*.h5 (or DIR/*.h5 when DIR has no runs/ folder) into `out`, written atomically; labels
+/// come from DIR/sweep.json when there is one. A record that cannot be read is reported through
+/// options.warn, naming the file, and skipped. Throws std::runtime_error when no record could be read
+/// (nothing is written then).
+DatasetReport build_dataset(const std::string& dir, const std::string& out, const DatasetOptions& options = {});
+
+/// Reads a dataset written by build_dataset; throws dem::h5::Error or std::runtime_error (naming the
+/// file and the column) for a file that is not one.
+Dataset read_dataset(const std::string& path);
+
+}  // namespace vibrheo::calibration

@@ -1,0 +1,64 @@
+#include "vibrheo/rheology/well_posedness.hpp"
+
+#include <cmath>
+
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::rheology {
+
+double well_posedness_indicator(double mu, double n) {
+  const double m = 1.0 - 0.5 * n;
+  return 4.0 * n * n - 4.0 * n + mu * mu * m * m;
+}
+
+double well_posedness_indicator(double mu_s, const MuOfILaw& rate_law, double I) {
+  const double mu = mu_s + rate_law.mu(I) - rate_law.mu_s();
+  const double slope = rate_law.dmu_dI(I);
+  const double n = (mu > 0.0 && std::isfinite(slope)) ? I * slope / mu : 0.0;
+  return well_posedness_indicator(mu, n);
+}
+
+double BarkerGrayBranch::mu(double I) const {
+  if (I <= 0.0) return 0.0;
+  return std::sqrt(alpha / std::log(A_minus / I));
+}
+
+double BarkerGrayBranch::dmu_dI(double I) const {
+  if (I <= 0.0) return 0.0;
+  const double L = std::log(A_minus / I);
+  return mu(I) / (2.0 * I * L);
+}
+
+std::optional<BarkerGrayBranch> barker_gray_branch(double mu_s, const MuOfILaw& rate_law, double alpha) {
+  require_in_interval("alpha", alpha, 0.0, false, 2.0, false);
+  // C(I) > 0 as I -> 0 (n -> 0, C -> mu_s^2). Scan log10 I upwards for the first sign change, then bisect
+  // in log I to round-off: the branch's continuity constant depends on I_1N exponentially.
+  auto C = [&](double log_I) { return well_posedness_indicator(mu_s, rate_law, std::exp(log_I)); };
+  const double lo_end = std::log(1e-14), hi_end = std::log(10.0);
+  const int scan = 160;
+  double a = lo_end;
+  if (!(C(a) > 0.0)) return std::nullopt;  // mu_s = 0 and a well-posed start: nothing to regularise
+  std::optional<double> b;
+  for (int k = 1; k <= scan; ++k) {
+    const double x = lo_end + (hi_end - lo_end) * k / scan;
+    if (C(x) < 0.0) {
+      b = x;
+      break;
+    }
+    a = x;
+  }
+  if (!b) return std::nullopt;
+  double lo = a, hi = *b;
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(lo)); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (C(mid) > 0.0 ? lo : hi) = mid;
+  }
+  BarkerGrayBranch branch;
+  branch.alpha = alpha;
+  branch.I_1N = std::exp(0.5 * (lo + hi));
+  branch.mu_1N = mu_s + rate_law.mu(branch.I_1N) - rate_law.mu_s();
+  branch.A_minus = branch.I_1N * std::exp(alpha / (branch.mu_1N * branch.mu_1N));
+  return branch;
+}
+
+}  // namespace vibrheo::rheology

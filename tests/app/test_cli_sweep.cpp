@@ -1,0 +1,197 @@
+// `vibrheo sweep` and `vibrheo dataset build` as a user runs them: outputs, exit codes, messages.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int rc = -1;
+  std::string out, err;
+};
+
+struct Sandbox {
+  fs::path dir;
+  Sandbox() {
+    static int count = 0;
+    dir = fs::temp_directory_path() / ("vibrheo-cli-sweep-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Sandbox() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  std::string write(const std::string& name, const std::string& content) const {
+    std::ofstream(dir / name) << content;
+    return (dir / name).string();
+  }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+};
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'')
+      q += "'\\''";
+    else
+      q += c;
+  }
+  q += '\'';
+  return q;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs vibrheo with stderr to a file (not a terminal) and stdout captured.
+Result vibrheo(const Sandbox& box, const std::vector<std::string>& args) {
+  std::string cmd = quoted(VIBRHEO_EXE);
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += quoted(a);
+  }
+  const std::string err = box.path("stderr.txt");
+  cmd += " 2>";
+  cmd += quoted(err);
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[4096];
+  std::size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err);
+  return r;
+}
+
+const std::string tiny_cell = R"([sweep]
+name = "cli"
+checkpoint_every = 0.05
+
+[cell]
+n_particles = 100
+L = 4
+I = 1e-2
+strain = 0.1
+steps_per_collision = 25
+)";
+
+}  // namespace
+
+TEST_CASE("sweep --dry-run prints the expanded design and its cost and runs nothing", "[cli][sweep]") {
+  Sandbox box;
+  const auto file = box.write("s.toml", tiny_cell + R"(
+[[grid]]
+label = "scan"
+A2_over_p = 10
+Gamma = [30, 300]
+f_tilde = 0.5
+Gamma_window = [30, 300]
+)");
+  const auto r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("out"), "--dry-run"});
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  CHECK_THAT(r.out, Catch::Contains("total: 3 runs") && Catch::Contains("core-hours") &&
+                        Catch::Contains("en0.5_p0.001_I0.01_A0.1_G30_s1_") &&
+                        Catch::Contains("crossing f_tilde = 1: 1"));
+  CHECK_FALSE(fs::exists(box.path("out")));
+  const auto j = vibrheo(box, {"sweep", "--config", file, "--dry-run", "--json"});
+  REQUIRE(j.rc == 0);
+  const auto o = nlohmann::json::parse(j.out);
+  CHECK(o.at("runs") == 3);
+  CHECK(o.at("core_hours").get<double>() > 0.0);
+  CHECK(o.at("design").size() == 3);
+  CHECK(o.at("design")[2].at("f_tilde") == 0.5);
+}
+
+TEST_CASE("sweep: bad sweep files and options get one message naming the key and exit code 2", "[cli][sweep][errors]") {
+  Sandbox box;
+  const auto bad = box.write("bad.toml", tiny_cell + "\n[[grid]]\nen = [0.5]\n");
+  auto r = vibrheo(box, {"sweep", "--config", bad, "--out", box.path("out")});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::StartsWith("error: grid[0].en: ") && Catch::Contains("bad.toml:13") &&
+                        Catch::Contains("unknown key"));
+  CHECK_FALSE(fs::exists(box.path("out")));
+  const auto range = box.write("range.toml", tiny_cell + "\n[[grid]]\ne_n = 2\n");
+  r = vibrheo(box, {"sweep", "--config", range, "--out", box.path("out")});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("grid[0].e_n") && Catch::Contains("allowed: (0, 1]"));
+  const auto good = box.write("good.toml", tiny_cell);
+  r = vibrheo(box, {"sweep", "--config", good, "--out", box.path("out"), "--workers", "0"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("workers") && Catch::Contains("[1, 4096]"));
+  r = vibrheo(box, {"sweep", "--config", good});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("out"));
+}
+
+TEST_CASE("sweep and dataset build end to end: quiet off a terminal and failures exit 1 after the others",
+          "[cli][sweep][dataset]") {
+  Sandbox box;
+  const auto file = box.write("s.toml", tiny_cell + R"(
+[[grid]]
+label = "plain"
+seed = [1, 2]
+
+[[list]]
+label = "soft"
+p_tilde = 1e-2
+cell = { max_overlap = 0.01 }
+)");
+  const auto out = box.path("out");
+  auto r = vibrheo(box, {"sweep", "--config", file, "--out", out, "--workers", "2", "--json"});
+  INFO(r.err);
+  CHECK(r.rc == 1);  // the soft run blew up twice
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("share").at("ran") == 2);
+  CHECK(j.at("share").at("failed_now") == 1);
+  CHECK(j.at("sweep").at("done") == 2);
+  CHECK(j.at("sweep").at("failed") == 1);
+  // Not a terminal: no progress line, only the two warnings of the failed run.
+  CHECK(r.err.find('\r') == std::string::npos);
+  CHECK_THAT(r.err, Catch::Contains("warning: run en0.5_p0.01_") && Catch::Contains("failed twice"));
+  CHECK(fs::exists(fs::path(out) / "sweep.json"));
+
+  // Again: nothing new to run, the failure still counts.
+  r = vibrheo(box, {"sweep", "--config", file, "--out", out});
+  CHECK(r.rc == 1);
+  CHECK_THAT(r.out, Catch::Contains("0 ran") && Catch::Contains("3 skipped") && Catch::Contains("2 done, 1 failed"));
+
+  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d.h5"), "--json"});
+  CHECK(r.rc == 0);
+  CHECK(nlohmann::json::parse(r.out).at("rows") == 2);
+  CHECK(r.err.empty());
+
+  // A corrupt record: a warning naming it, the others kept.
+  std::vector<fs::path> records;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "runs"))
+    if (e.path().extension() == ".h5") records.push_back(e.path());
+  REQUIRE(records.size() == 2);
+  fs::resize_file(records[0], 100);
+  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d2.h5")});
+  CHECK(r.rc == 0);
+  CHECK_THAT(r.out, Catch::Contains("1 rows") && Catch::Contains("1 records refused"));
+  CHECK_THAT(r.err, Catch::StartsWith("warning: refused ") && Catch::Contains(records[0].string()));
+  // Nothing readable: exit 1, no file.
+  fs::resize_file(records[1], 100);
+  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d3.h5")});
+  CHECK(r.rc == 1);
+  CHECK_THAT(r.err, Catch::Contains("no readable run record"));
+  CHECK_FALSE(fs::exists(box.path("d3.h5")));
+}
