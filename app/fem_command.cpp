@@ -49,6 +49,8 @@ public:
       j["slip"] = last.slip;
       j["effective_friction"] = last.effective_friction;
       j["band_width"] = last.band_width;
+      if (scene.layer.steady && scene.layer.resolution_check) j["resolution_estimate"] = result.resolution_estimate;
+      j["ill_posed_flowing_fraction"] = result.ill_posed_flowing_fraction;
       j["active"] = result.active;
       j["law"] = law.parameters().label;
       if (!result.converged) j["diagnosis"] = result.diagnosis;

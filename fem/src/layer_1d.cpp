@@ -53,6 +53,17 @@ void Layer1DScene::validate() const {
   if (!steady) {
     rheology::require_positive("numerics.t_end", t_end, "s");
     rheology::require_positive("numerics.output_every", output_every, "s");
+    // IDA chooses its own steps and, in a layer at rest, takes long ones: a shaking window shorter than two
+    // output intervals could be stepped over entirely (the output times are where IDA must stop).
+    if (shaking.present() && shaking.t_start < t_end) {
+      const double window = std::min(shaking.t_end, t_end) - std::max(shaking.t_start, 0.0);
+      if (window > 0.0 && output_every > 0.5 * window)
+        throw rheology::InputError("numerics.output_every",
+                                   "got " + rheology::format_short(output_every) + " s, far too coarse for the " +
+                                       rheology::format_short(window) + " s shaking window (the time integration could "
+                                       "step over it); allowed: at most half the window, " +
+                                       rheology::format_short(0.5 * window) + " s");
+    }
   }
   regularisation.validate();
   rheology::require_in_interval("numerics.newton_tolerance", newton_tolerance, 0.0, false, 1e-2, true);
@@ -423,7 +434,7 @@ struct Layer1D::Impl {
     LayerSnapshot s;
     s.t = t;
     const QGauss<1> quadrature(scene.degree + 1);
-    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points);
+    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
     std::vector<double> val(quadrature.size());
     std::vector<Tensor<1, 1>> grad(quadrature.size());
     for (const auto& cell : dof_handler.active_cell_iterators()) {
@@ -444,6 +455,8 @@ struct Layer1D::Impl {
         s.A2_over_p.push_back(v.p_tilde > 0.0 ? v.A_tilde * v.A_tilde / v.p_tilde : 0.0);
         s.f_tilde.push_back(v.f_tilde);
         s.mu_s_ratio.push_back(v.mu_s_ratio);
+        s.well_posedness.push_back(v.well_posedness);
+        s.weight.push_back(fv.JxW(q));
       }
     }
     return s;
@@ -523,6 +536,52 @@ Layer1DResult Layer1D::run() {
       result.active.push_back("warning: the shear band (" + rheology::format_short(band) +
                               " m) is narrower than two cells (" + rheology::format_short(2.0 * h_max) +
                               " m): the mesh is too coarse to resolve it; raise numerics.cells");
+  }
+  // Well-posedness (Barker et al. 2015): the flowing part of the layer where C(I) >= 0.
+  for (const auto& snap : result.snapshots) {
+    double ill = 0.0;
+    for (std::size_t k = 0; k < snap.z.size(); ++k)
+      if (snap.I[k] > 1e-6 && snap.well_posedness[k] >= 0.0) ill += snap.weight[k];
+    result.ill_posed_flowing_fraction = std::max(result.ill_posed_flowing_fraction, ill / s.thickness);
+  }
+  if (result.ill_posed_flowing_fraction > 0.0)
+    result.active.push_back("warning: the flowing layer lies in Barker et al.'s ill-posed range over " +
+                            rheology::format_short(100.0 * result.ill_posed_flowing_fraction) +
+                            " % of its thickness (C(I) >= 0; as a 2D flow it may not converge under refinement); "
+                            "consider regularisation = \"barker_gray\"");
+  // Resolution check of a steady solve: the same scene with twice the cells.
+  if (result.converged && s.steady && s.resolution_check) {
+    Layer1DScene fine_scene = s;
+    fine_scene.cells = 2 * s.cells;
+    fine_scene.resolution_check = false;
+    Layer1D fine(fine_scene, im.rheology.law());
+    const auto fine_result = fine.run();
+    if (fine_result.converged) {
+      std::vector<double> z, w;
+      error_quadrature(z, w);
+      const auto uh = values_at(z);
+      std::vector<double> uf(z.size());
+      for (std::size_t q = 0; q < z.size(); ++q) uf[q] = fine.velocity(z[q]);
+      double e2 = 0.0, n2 = 0.0;
+      for (std::size_t q = 0; q < z.size(); ++q) {
+        e2 += w[q] * (uh[q] - uf[q]) * (uh[q] - uf[q]);
+        n2 += w[q] * uf[q] * uf[q];
+      }
+      result.resolution_estimate = n2 > 0.0 ? std::sqrt(e2 / n2) : 0.0;
+      const std::string change = rheology::format_short(100.0 * result.resolution_estimate) + " %";
+      if (result.resolution_estimate > 0.1) {
+        result.converged = false;
+        result.diagnosis = "mesh far too coarse: the velocity changes by " + change +
+                           " with twice the cells; raise numerics.cells";
+      } else {
+        result.active.push_back("resolution check: the velocity changes by " + change + " with twice the cells");
+        if (result.resolution_estimate > 0.01)
+          result.active.push_back("warning: the mesh resolves the velocity only to ~" + change + "; raise numerics.cells");
+      }
+    } else {
+      result.active.push_back("resolution check: not available (the solve with twice the cells failed: " +
+                              fine_result.diagnosis + ")");
+    }
   }
   for (double v : im.solution)
     if (!std::isfinite(v)) {

@@ -201,7 +201,8 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   TableReader numerics(root, "numerics", origin);
   if (layer)
     numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step",
-                    "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations"});
+                    "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations",
+                    "resolution_check"});
   else
     numerics.allow({"degree", "cells_x", "cells_y", "grading", "steady", "refinement_cycles", "refine_fraction",
                     "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations",
@@ -224,6 +225,7 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   numerics.number("alpha", s.regularisation.alpha);
   numerics.number("newton_tolerance", s.newton_tolerance);
   numerics.integer("max_newton_iterations", s.max_newton_iterations);
+  numerics.boolean("resolution_check", s.resolution_check);
   if (!layer) {
     f.degree = numerics.has("degree") ? s.degree : 2;
     numerics.integer("cells_x", f.cells_x);
@@ -236,7 +238,7 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     f.max_newton_iterations = s.max_newton_iterations;
     numerics.integer("max_picard_iterations", f.max_picard_iterations);
     numerics.number("picard_switch", f.picard_switch);
-    numerics.boolean("resolution_check", f.resolution_check);
+    f.resolution_check = s.resolution_check;
     f.material = s.material;
     f.shaking = s.shaking;
   }
@@ -292,12 +294,12 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
   {
     std::ostringstream o;
     o.precision(10);
-    o << "t_s,z_m,u_m_per_s,gamma_dot_per_s,tau_Pa,p_Pa,mu,I,Gamma,A2_over_p,f_tilde,mu_s_over_mu_s0\n";
+    o << "t_s,z_m,u_m_per_s,gamma_dot_per_s,tau_Pa,p_Pa,mu,I,Gamma,A2_over_p,f_tilde,mu_s_over_mu_s0,well_posedness_C\n";
     for (const auto& s : result.snapshots)
       for (std::size_t k = 0; k < s.z.size(); ++k)
         o << s.t << ',' << s.z[k] << ',' << s.u[k] << ',' << s.gamma_dot[k] << ',' << s.tau[k] << ',' << s.p[k]
           << ',' << s.mu[k] << ',' << s.I[k] << ',' << s.Gamma[k] << ',' << s.A2_over_p[k] << ',' << s.f_tilde[k]
-          << ',' << s.mu_s_ratio[k] << '\n';
+          << ',' << s.mu_s_ratio[k] << ',' << s.well_posedness[k] << '\n';
     put("profiles.csv", o.str());
   }
   {

@@ -313,6 +313,56 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
   }
 }
 
+TEST_CASE("fem: every shipped 2D scene runs and reports its error against the reference where it has one",
+          "[cli][fem]") {
+  static Sandbox box;
+  const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
+  for (const std::string name : {"bagnold-2d", "plane-shear-2d", "slope-2d"}) {
+    INFO(name);
+    const auto out = box.dir / name;
+    const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
+    INFO("stderr: " << r.err.substr(0, 2000));
+    REQUIRE(r.rc == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["converged"] == true);
+    CHECK(j["ranks"] == 1);
+    CHECK(j["wall_s"].get<double>() < 60.0);
+    CHECK(j["resolution_estimate"].get<double>() < 0.01);
+    CHECK(fs::exists(out / "solution_00.pvtu"));
+    if (name == "slope-2d") {
+      CHECK(!j.contains("l2_error"));
+      CHECK(j["max_speed"].get<double>() > 1e-2);          // the shaken slope flows ...
+      CHECK(j["ill_posed_flowing_fraction"] == 0.0);       // ... well posed under Barker-Gray
+      CHECK(j["cycles"].size() == 4);                      // 2 adaptive cycles + the check
+    } else {
+      REQUIRE(j.contains("l2_error"));
+      CHECK(j["l2_error"].get<double>() < 1e-4);
+      CHECK(fs::exists(out / "profile.csv"));
+    }
+  }
+}
+
+TEST_CASE("fem: bad 2D scene files are refused with the key", "[cli][fem][errors]") {
+  static Sandbox box;
+  const std::string strip = "[geometry]\nkind = \"strip\"\nthickness = 0.05\nlength = 0.02\nangle_deg = 10\n";
+  expect_bad_input({"fem", "--config", box.write("steady.toml", strip + "[numerics]\nsteady = false\n").string()},
+                   "numerics.steady", "the 2D solver is steady");
+  expect_bad_input({"fem", "--config", box.write("cells.toml", strip + "[numerics]\ncells = 10\n").string()},
+                   "numerics.cells", "allowed in [numerics]");
+  expect_bad_input({"fem", "--config", box.write("deg.toml", strip + "[numerics]\ndegree = 1\n").string()},
+                   "numerics.degree", "Taylor-Hood");
+  expect_bad_input({"fem", "--config", box.write("vel.toml", strip + "[loading]\ndrive = \"top_velocity\"\n").string()},
+                   "loading.drive", "1D layer drive");
+  expect_bad_input(
+      {"fem", "--config",
+       box.write("crest.toml", "[geometry]\nkind = \"slope\"\nheight = 0.1\nbase_width = 0.2\ncrest_width = 0.3\n").string()},
+      "geometry.crest_width", "");
+  expect_bad_input({"fem", "--config", box.write("mesh.toml", "[geometry]\nkind = \"mesh\"\nfile = \"none.msh\"\n").string()},
+                   "geometry.file", "cannot read");
+  expect_bad_input({"fem", "--config", box.write("alpha.toml", strip + "[numerics]\nregularisation = \"barker_gray\"\nalpha = 3\n").string()},
+                   "numerics.alpha", "");
+}
+
 TEST_CASE("fem: bad scene files are refused with the key and its line", "[cli][fem][errors]") {
   static Sandbox box;
   const std::string ok = "[geometry]\nthickness = 0.05\nangle_deg = 10\n";

@@ -141,3 +141,80 @@ TEST_CASE("shaking that fades with height weakens a basal band that carries a pl
   CHECK(layer.velocity(scene.thickness) > 0.5 * layer.velocity(0.012));  // the plug moves with the band's top
   CHECK(result.history.back().band_width < 0.5 * scene.thickness);
 }
+
+TEST_CASE("plane-shear reference: the quadrature matches the JFP closed form, and the 1D layer converges to it",
+          "[fem][layer1d]") {
+  auto parameters = rheology::VibrationLawParameters::paper_figures();
+  parameters.mu_s0 = 0.383;  // Jop et al.'s glass beads
+  parameters.rate = rheology::RatePart{"jfp", 0.0, 1.0, 0.643, 0.279};
+  const rheology::VibrationLaw jfp(parameters);
+  fem::Layer1DScene s;
+  s.thickness = 0.05;
+  s.sigma_top = 1000.0;
+  s.drive = fem::LayerDrive::top_stress;
+  s.top_value = 0.383 * 1400.0;  // yields where p < 1400 Pa: the top ~19 mm flow over a plug
+  s.regularisation.lambda = 1e-7;
+  s.degree = 2;
+  const auto& m = s.material;
+  const double tau = s.top_value, mu_s = 0.383, mu_2 = 0.643, I_0 = 0.279, dmu = mu_2 - mu_s;
+  const double rho_b = m.phi * m.rho_s;
+  auto F = [&](double p) {
+    return -(2.0 * mu_s / (3.0 * mu_2)) * std::pow(p, 1.5) + (2.0 * tau * dmu / (mu_2 * mu_2)) * std::sqrt(p) +
+           (std::pow(tau, 1.5) * dmu / std::pow(mu_2, 2.5)) *
+               std::log((std::sqrt(mu_2 * p) - std::sqrt(tau)) / (std::sqrt(mu_2 * p) + std::sqrt(tau)));
+  };
+  const double p_c = tau / mu_s;
+  for (const double z : {0.04, 0.045, 0.05}) {
+    const double closed = I_0 / (m.d * std::sqrt(m.rho_s) * rho_b * s.gravity) * (F(p_c) - F(s.pressure(z)));
+    CHECK(fem::plane_shear_velocity(s, jfp, z) == Approx(closed).epsilon(1e-8));
+  }
+  CHECK(fem::plane_shear_velocity(s, jfp, 0.02) == 0.0);  // in the plug
+  std::vector<double> errors;
+  for (const unsigned cells : {8u, 16u, 32u}) {
+    s.cells = cells;
+    fem::Layer1D layer(s, jfp);
+    const auto result = layer.run();
+    INFO(cells << " cells: " << result.diagnosis);
+    REQUIRE(result.converged);
+    errors.push_back(layer.relative_l2_error([&](double z) { return fem::plane_shear_velocity(s, jfp, z); }));
+  }
+  INFO("errors " << errors[0] << ", " << errors[1] << ", " << errors[2]);
+  // With JFP, gamma_dot rises linearly from the yield height, so u'' jumps there (u in H^(5/2 - eps)): Q2
+  // converges at 5/2 in L2 once the mesh resolves the layer, not 3 (the power law's u ~ (z - z_c)^3 is
+  // smoother: the 2D plane-shear test sees 3).
+  for (std::size_t k = 1; k < errors.size(); ++k) CHECK(std::log2(errors[k - 1] / errors[k]) > 2.0);
+  CHECK(errors.back() < 3e-4);
+}
+
+TEST_CASE("a mesh or a time step far too coarse is refused with a diagnosis, not answered with garbage",
+          "[fem][layer1d]") {
+  fem::Layer1DScene s;
+  s.thickness = 0.05;
+  s.sigma_top = 1000.0;
+  s.drive = fem::LayerDrive::top_stress;
+  s.top_value = 168.0;
+  s.degree = 1;
+  s.cells = 1;
+  s.regularisation.lambda = 1e-7;
+  fem::Layer1D coarse(s, paper_law());
+  const auto bad = coarse.run();
+  CHECK_FALSE(bad.converged);
+  CHECK(bad.diagnosis.find("mesh far too coarse") != std::string::npos);
+  CHECK(bad.resolution_estimate > 0.1);
+  s.degree = 2;
+  s.cells = 32;
+  fem::Layer1D fine(s, paper_law());
+  const auto good = fine.run();
+  REQUIRE(good.converged);
+  CHECK(good.resolution_estimate < 1e-3);
+  // A transient whose output interval is longer than half its shaking window could step over the shaking.
+  auto shaken = incline(6.0, 2, 16);
+  shaken.steady = false;
+  shaken.t_end = 1.0;
+  shaken.output_every = 0.5;
+  shaken.shaking.A = 1e-4;
+  shaken.shaking.f = 300.0;
+  shaken.shaking.t_start = 0.2;
+  shaken.shaking.t_end = 0.4;
+  CHECK_THROWS_WITH(fem::Layer1D(shaken, paper_law()), Catch::Contains("numerics.output_every"));
+}

@@ -42,6 +42,9 @@ struct Layer1DScene {
   Regularisation regularisation;
   double newton_tolerance = 1e-10;  ///< relative residual
   unsigned int max_newton_iterations = 50;
+  /// Steady: solve once more with twice the cells; the change estimates the error (over 10 % the run fails
+  /// as "mesh far too coarse", over 1 % it warns). The coarser solution is the one returned.
+  bool resolution_check = true;
   /// Throws rheology::InputError naming the scene key.
   void validate() const;
   /// p(z).
@@ -52,6 +55,8 @@ struct Layer1DScene {
 struct LayerSnapshot {
   double t = 0.0;
   std::vector<double> z, u, gamma_dot, tau, p, mu, I, Gamma, A2_over_p, f_tilde, mu_s_ratio;
+  std::vector<double> well_posedness;  ///< Barker et al.'s C(I) (ill posed where >= 0)
+  std::vector<double> weight;          ///< quadrature weight of each point [m]
 };
 
 struct LayerHistoryRow {
@@ -73,6 +78,9 @@ struct Layer1DResult {
   std::vector<LayerHistoryRow> history;
   std::vector<std::string> active;   ///< what was switched on and why
   std::size_t n_dofs = 0;
+  double resolution_estimate = 0.0;  ///< steady: ||u_h - u_(h/2)|| / ||u_(h/2)|| (0 without the check)
+  /// Largest (over output times) fraction of the layer that flows (I > 1e-6) where C(I) >= 0.
+  double ill_posed_flowing_fraction = 0.0;
 };
 
 class Layer1D {
