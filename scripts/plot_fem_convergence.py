@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Error against cost of the 1D Bagnold layer: relative L2 error against degrees of freedom and wall time.
+"""Error against cost of the steady Bagnold chute, in 1D and as the 2D strip: relative L2 error against degrees
+of freedom and against the wall time of the solve.
 
     python3 scripts/plot_fem_convergence.py FEM_BAGNOLD.json OUT.png
 
@@ -17,21 +18,29 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main(path, out):
     with open(path) as f:
         rows = json.load(f)["rows"]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for grading in sorted({r["grading"] for r in rows}, reverse=True):
-        for degree in sorted({r["degree"] for r in rows}):
-            sel = [r for r in rows if r["grading"] == grading and r["degree"] == degree and r["l2_error"]]
-            style = "-o" if grading > 1 else "--s"
-            label = "Q%d, %s" % (degree, "graded" if grading > 1 else "uniform")
-            a.loglog([r["dofs"] for r in sel], [r["l2_error"] for r in sel], style, ms=4, label=label)
-            b.loglog([r["wall_s"] for r in sel], [r["l2_error"] for r in sel], style, ms=4, label=label)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.6))
+    colours = {1: "tab:blue", 2: "tab:orange", 3: "tab:green"}
+    for solver in ("1D", "2D"):
+        for grading in (2.0, 1.0):
+            for degree in (1, 2, 3):
+                sel = [r for r in rows if r.get("solver", "1D") == solver and r["grading"] == grading
+                       and r["degree"] == degree and r["l2_error"]]
+                if not sel:
+                    continue
+                marker = "o" if solver == "1D" else "^"
+                line = "-" if grading > 1 else ":"
+                label = "%s Q%d %s" % (solver, degree, "graded" if grading > 1 else "uniform")
+                kw = dict(color=colours[degree], marker=marker, linestyle=line, ms=4, label=label,
+                          alpha=1.0 if solver == "1D" else 0.75)
+                a.loglog([r["dofs"] for r in sel], [r["l2_error"] for r in sel], **kw)
+                b.loglog([r["wall_s"] for r in sel], [r["l2_error"] for r in sel], **kw)
     a.set_xlabel("degrees of freedom")
     b.set_xlabel("wall time of the solve [s] (one core)")
     for ax in (a, b):
         ax.set_ylabel("relative L2 error of u")
         ax.grid(True, which="both", alpha=0.3)
-    a.legend(fontsize=8)
-    fig.suptitle("Steady Bagnold layer (1D): error against resolution and cost")
+    a.legend(fontsize=7, ncol=2)
+    fig.suptitle("Steady Bagnold chute, 1D layer and 2D periodic strip: error against resolution and cost")
     fig.tight_layout()
     fig.savefig(out, dpi=130)
 
