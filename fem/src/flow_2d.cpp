@@ -147,8 +147,7 @@ private:
   void evaluate(Flow2DResult& result) const;
 
   double local_amplitude(const Point<dim>& x) const {
-    if (!scene.shaking.active(0.0)) return 0.0;
-    return scene.shaking.amplitude(std::max(0.0, x[1] - y_min));
+    return scene.shaking.amplitude_at(0.0, std::max(0.0, x[1] - y_min));
   }
 
   const Flow2DScene& scene;
@@ -316,7 +315,7 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
       if (op == Operator::stokes) {
         v.eta = eta_0;
       } else {
-        v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.f);
+        v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
         if (!std::isfinite(v.eta) || !std::isfinite(v.d_eta_d_gamma_dot) || !std::isfinite(v.d_eta_d_p)) finite = false;
       }
       const double JxW = fe_values.JxW(q);
@@ -588,7 +587,7 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
     for (unsigned int q = 0; q < quadrature.size(); ++q) {
       const double JxW = fe_values.JxW(q);
       const double g = std::sqrt(2.0 * (D[q] * D[q]));
-      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.f);
+      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
       area += JxW;
       if (v.well_posedness >= 0.0) {
         ill += JxW;
@@ -615,7 +614,7 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
         }
         // The force the flow exerts on the base: -sigma n with sigma = -p 1 + 2 eta D (n the outward normal).
         const double g = std::sqrt(2.0 * (Df[q] * Df[q]));
-        const auto v = rheology.viscosity(g, pf[q], local_amplitude(face_values.quadrature_point(q)), scene.shaking.f);
+        const auto v = rheology.viscosity(g, pf[q], local_amplitude(face_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
         const SymmetricTensor<2, dim> sigma = -pf[q] * unit_symmetric_tensor<dim>() + 2.0 * v.eta * Df[q];
         base_force -= sigma * face_values.normal_vector(q) * JxW;
       }
@@ -649,8 +648,8 @@ Flow2DResult SteadyGranularFlow<dim>::run() {
                                              : "Gmsh mesh " + s.mesh_file) +
       ", MUMPS direct solves on " + std::to_string(result.ranks) + " MPI rank(s)");
   result.active.push_back(s.shaking.active(0.0)
-                              ? "shaking: on (A = " + rheology::format_short(s.shaking.A) + " m, f = " +
-                                    rheology::format_short(s.shaking.f) + " Hz from the base" +
+                              ? "shaking: on (A = " + rheology::format_short(s.shaking.amplitude_at(0.0, 0.0)) +
+                                    " m, f = " + rheology::format_short(s.shaking.frequency_at(0.0)) + " Hz from the base" +
                                     (s.shaking.attenuation_length > 0.0 ? ", attenuated" : "") +
                                     "): the vibration-weakened law, d mu/d p in the Jacobian"
                               : "shaking: off (no A and f, or not on at t = 0): the unvibrated mu(I) law only");
@@ -746,7 +745,7 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
     const auto k = cell->active_cell_index();
     for (unsigned int q = 0; q < quadrature.size(); ++q) {
       const double g = std::sqrt(2.0 * (D[q] * D[q]));
-      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.f);
+      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
       const double w = 1.0 / quadrature.size();
       I(k) += static_cast<float>(w * v.I);
       mu(k) += static_cast<float>(w * v.mu);

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -18,9 +21,54 @@ void GrainMaterial::validate(const std::string& prefix) const {
   rheology::require_restitution(prefix + "e_n", e_n);
 }
 
-double GroundMotion::amplitude(double distance) const {
-  if (attenuation_length <= 0.0) return A;
-  return A * std::exp(-std::max(0.0, distance) / attenuation_length);
+namespace {
+// Piecewise-linear interpolation of a record column at t (0 outside the record).
+double interpolate(const std::vector<double>& t, const std::vector<double>& y, double at) {
+  if (t.empty() || at < t.front() || at > t.back()) return 0.0;
+  const auto it = std::upper_bound(t.begin(), t.end(), at);
+  if (it == t.end()) return y.back();
+  const auto k = static_cast<std::size_t>(it - t.begin());
+  if (k == 0) return y.front();
+  const double w = (at - t[k - 1]) / (t[k] - t[k - 1]);
+  return y[k - 1] + w * (y[k] - y[k - 1]);
+}
+}  // namespace
+
+bool GroundMotion::present() const {
+  if (has_record()) {
+    for (std::size_t k = 0; k < record_t.size(); ++k)
+      if (record_A[k] > 0.0 && record_f[k] > 0.0) return true;
+    return false;
+  }
+  return A > 0.0 && f > 0.0;
+}
+
+bool GroundMotion::active(double t) const {
+  if (has_record()) return interpolate(record_t, record_A, t) > 0.0 && interpolate(record_t, record_f, t) > 0.0;
+  return present() && t >= t_start && t < t_end;
+}
+
+double GroundMotion::amplitude_at(double t, double distance) const {
+  if (!active(t)) return 0.0;
+  const double a = has_record() ? interpolate(record_t, record_A, t) : A;
+  if (attenuation_length <= 0.0) return a;
+  return a * std::exp(-std::max(0.0, distance) / attenuation_length);
+}
+
+double GroundMotion::frequency_at(double t) const { return has_record() ? interpolate(record_t, record_f, t) : f; }
+
+double GroundMotion::first_on() const {
+  if (!has_record()) return t_start;
+  for (std::size_t k = 0; k < record_t.size(); ++k)
+    if (record_A[k] > 0.0 && record_f[k] > 0.0) return k > 0 ? record_t[k - 1] : record_t[k];
+  return record_t.back();
+}
+
+double GroundMotion::last_on() const {
+  if (!has_record()) return t_end;
+  for (std::size_t k = record_t.size(); k-- > 0;)
+    if (record_A[k] > 0.0 && record_f[k] > 0.0) return k + 1 < record_t.size() ? record_t[k + 1] : record_t[k];
+  return record_t.front();
 }
 
 void GroundMotion::validate(const std::string& prefix) const {
@@ -28,6 +76,51 @@ void GroundMotion::validate(const std::string& prefix) const {
   rheology::require_non_negative(prefix + "f", f, "Hz");
   rheology::require_non_negative(prefix + "attenuation_length", attenuation_length, "m");
   if (!(t_end > t_start)) throw InputError(prefix + "end", "must be after " + prefix + "start");
+  if (has_record() && (record_A.size() != record_t.size() || record_f.size() != record_t.size()))
+    throw InputError(prefix + "file", "the record's columns differ in length");
+}
+
+void read_ground_motion_record(const std::string& path, const std::string& key, GroundMotion& motion) {
+  std::ifstream in(path);
+  if (!in) throw InputError(key, "cannot read the ground-motion record '" + path + "'");
+  std::string line;
+  std::size_t number = 0;
+  auto where = [&] { return path + ":" + std::to_string(number); };
+  bool header = false;
+  motion.record_t.clear();
+  motion.record_A.clear();
+  motion.record_f.clear();
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      if (line != "t_s,A_m,f_Hz")
+        throw InputError(key, where() + ": expected the header t_s,A_m,f_Hz, got '" + line + "'");
+      header = true;
+      continue;
+    }
+    std::stringstream row(line);
+    std::string cell;
+    std::vector<double> values;
+    while (std::getline(row, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || *end != '\0' || !std::isfinite(v))
+        throw InputError(key, where() + ": '" + cell + "' is not a finite number");
+      values.push_back(v);
+    }
+    if (values.size() != 3) throw InputError(key, where() + ": expected 3 columns (t_s, A_m, f_Hz), got " + std::to_string(values.size()));
+    if (!motion.record_t.empty() && !(values[0] > motion.record_t.back()))
+      throw InputError(key, where() + ": time " + rheology::format_short(values[0]) + " s is not after the previous row's " +
+                                rheology::format_short(motion.record_t.back()) + " s (times must increase)");
+    if (values[1] < 0.0 || values[2] < 0.0)
+      throw InputError(key, where() + ": the amplitude and the frequency must be >= 0");
+    motion.record_t.push_back(values[0]);
+    motion.record_A.push_back(values[1]);
+    motion.record_f.push_back(values[2]);
+  }
+  if (motion.record_t.size() < 2) throw InputError(key, path + ": a record needs at least two rows");
 }
 
 RegularisationKind Regularisation::kind_from_name(const std::string& name, const std::string& key) {

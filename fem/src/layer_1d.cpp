@@ -55,8 +55,8 @@ void Layer1DScene::validate() const {
     rheology::require_positive("numerics.output_every", output_every, "s");
     // IDA chooses its own steps and, in a layer at rest, takes long ones: a shaking window shorter than two
     // output intervals could be stepped over entirely (the output times are where IDA must stop).
-    if (shaking.present() && shaking.t_start < t_end) {
-      const double window = std::min(shaking.t_end, t_end) - std::max(shaking.t_start, 0.0);
+    if (shaking.present() && shaking.first_on() < t_end) {
+      const double window = std::min(shaking.last_on(), t_end) - std::max(shaking.first_on(), 0.0);
       if (window > 0.0 && output_every > 0.5 * window)
         throw rheology::InputError("numerics.output_every",
                                    "got " + rheology::format_short(output_every) + " s, far too coarse for the " +
@@ -184,7 +184,7 @@ struct Layer1D::Impl {
   }
 
   double local_amplitude(double t, double z) const {
-    return scene.shaking.active(t) ? scene.shaking.amplitude(z) : 0.0;
+    return scene.shaking.amplitude_at(t, z);
   }
 
   // R(u) = int tau(u_z) N_i' dz - int phi rho_s g sin(theta) N_i dz - tau_top N_i(h): the stationary part of
@@ -202,7 +202,7 @@ struct Layer1D::Impl {
     residual.reinit(dof_handler.n_dofs());
     if (tangent) jacobian = 0.0;
     const double body = scene.material.phi * scene.material.rho_s * scene.gravity * std::sin(scene.angle);
-    const double f = scene.shaking.f;
+    const double f = scene.shaking.frequency_at(t);
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       fv.reinit(cell);
       fv.get_function_gradients(u, grad);
@@ -443,7 +443,7 @@ struct Layer1D::Impl {
       fv.get_function_gradients(solution, grad);
       for (unsigned int q = 0; q < quadrature.size(); ++q) {
         const double z = fv.quadrature_point(q)[0], p = scene.pressure(z), A = local_amplitude(t, z);
-        const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.f);
+        const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.frequency_at(t));
         s.z.push_back(z);
         s.u.push_back(val[q]);
         s.gamma_dot.push_back(grad[q][0]);
@@ -508,8 +508,13 @@ Layer1DResult Layer1D::run() {
                            : s.drive == LayerDrive::top_stress ? "top shear stress"
                                                                 : "top velocity"));
   result.active.push_back(s.shaking.present()
-                              ? "vibration: on (A = " + rheology::format_short(s.shaking.A) + " m, f = " +
-                                    rheology::format_short(s.shaking.f) + " Hz" +
+                              ? "vibration: on (" +
+                                    (s.shaking.has_record()
+                                         ? "a record of " + std::to_string(s.shaking.record_t.size()) + " rows, " +
+                                               rheology::format_short(s.shaking.first_on()) + " - " +
+                                               rheology::format_short(s.shaking.last_on()) + " s"
+                                         : "A = " + rheology::format_short(s.shaking.A) + " m, f = " +
+                                               rheology::format_short(s.shaking.f) + " Hz") +
                                     (s.shaking.attenuation_length > 0.0
                                          ? ", attenuated over " + rheology::format_short(s.shaking.attenuation_length) + " m"
                                          : "") +

@@ -185,12 +185,22 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   f.top_shear = s.drive == LayerDrive::top_stress ? s.top_value : 0.0;
 
   TableReader shaking(root, "shaking", origin);
-  shaking.allow({"A", "f", "start", "end", "attenuation_length"});
+  shaking.allow({"A", "f", "start", "end", "attenuation_length", "file"});
   shaking.number("A", s.shaking.A);
   shaking.number("f", s.shaking.f);
   shaking.number("start", s.shaking.t_start);
   shaking.number("end", s.shaking.t_end);
   shaking.number("attenuation_length", s.shaking.attenuation_length);
+  if (shaking.has("file")) {
+    for (const char* key : {"A", "f", "start", "end"})
+      if (shaking.has(key))
+        throw InputError(std::string("shaking.") + key, shaking.where_key(key) +
+                                                          ": give either a record (shaking.file) or A, f, start, end");
+    std::string file;
+    shaking.text("file", file);
+    if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(origin).parent_path() / file).string();
+    read_ground_motion_record(file, "shaking.file", s.shaking);
+  }
 
   TableReader law(root, "law", origin);
   law.allow({"file"});

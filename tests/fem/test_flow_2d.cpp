@@ -238,3 +238,30 @@ TEST_CASE("2D scene validation names the key", "[fem][flow2d]") {
   s.mesh_file = "/nonexistent.msh";
   CHECK_THROWS_WITH(fem::Flow2D(s, paper_law()), Catch::Contains("geometry.file"));
 }
+
+TEST_CASE("2D Gmsh mesh: the slope read from a .msh file gives the generated slope's answer", "[fem][flow2d]") {
+  fem::Flow2DScene s;
+  s.geometry = fem::Flow2DGeometry::slope;
+  s.height = 0.1;
+  s.base_width = 1.2;
+  s.crest_width = 0.2;
+  s.cells_x = 2;
+  s.cells_y = 1;
+  s.regularisation.lambda = 1e-5;
+  s.resolution_check = false;
+  s.refinement_cycles = 0;
+  s.shaking.A = 1e-4;  // shaken, so that it flows
+  s.shaking.f = 300.0;
+  fem::Flow2D generated(s, paper_law());
+  const auto a = generated.run();
+  REQUIRE(a.converged);
+  s.geometry = fem::Flow2DGeometry::mesh_file;
+  s.mesh_file = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/meshes/slope-trapezoid.msh";  // the same 2 cells
+  fem::Flow2D read(s, paper_law());
+  const auto b = read.run();
+  REQUIRE(b.converged);
+  CHECK(b.n_cells == a.n_cells);
+  CHECK(b.max_speed == Approx(a.max_speed).epsilon(1e-8));
+  CHECK(b.surface_velocity == Approx(a.surface_velocity).epsilon(1e-8));
+  CHECK(a.max_speed > 1e-3);
+}

@@ -2,7 +2,11 @@
 // that flows while shaken and stops after, and bad scenes.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <vector>
+
+#include <unistd.h>
 
 #include "vibrheo/fem/layer_1d.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -25,6 +29,14 @@ fem::Layer1DScene incline(double angle_deg, unsigned degree, unsigned cells) {
   s.grading = 2.0;
   s.regularisation.lambda = 1e-7;
   return s;
+}
+
+using fs_path = std::filesystem::path;
+
+fs_path temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 }  // namespace
@@ -217,4 +229,50 @@ TEST_CASE("a mesh or a time step far too coarse is refused with a diagnosis, not
   shaken.shaking.t_start = 0.2;
   shaken.shaking.t_end = 0.4;
   CHECK_THROWS_WITH(fem::Layer1D(shaken, paper_law()), Catch::Contains("numerics.output_every"));
+}
+
+TEST_CASE("a ground-motion record drives the layer as the equivalent sinusoid does", "[fem][layer1d][transient]") {
+  auto scene = incline(std::atan(0.10) * 180.0 / M_PI, 2, 16);
+  scene.regularisation.lambda = 1e-4;
+  scene.steady = false;
+  scene.t_end = 0.6;
+  scene.output_every = 0.005;
+  auto sinusoid = scene;
+  sinusoid.shaking.A = 1e-4;
+  sinusoid.shaking.f = 500.0;
+  sinusoid.shaking.t_start = 0.05;
+  sinusoid.shaking.t_end = 0.25;
+  // The same window as a record with sharp (1e-6 s) edges.
+  const fs_path dir = temp_dir("vibrheo-record");
+  const std::string file = (dir / "motion.csv").string();
+  {
+    std::ofstream out(file);
+    out << "t_s,A_m,f_Hz\n# quiet, then 0.1 mm at 500 Hz for 0.2 s\n0,0,500\n0.049999,0,500\n0.050001,1e-4,500\n"
+           "0.249999,1e-4,500\n0.250001,0,500\n1,0,500\n";
+  }
+  fem::read_ground_motion_record(file, "shaking.file", scene.shaking);
+  REQUIRE(scene.shaking.record_t.size() == 6);
+  CHECK(scene.shaking.frequency_at(0.1) == 500.0);
+  CHECK(scene.shaking.amplitude_at(0.1, 0.0) == Approx(1e-4));
+  CHECK(scene.shaking.amplitude_at(0.3, 0.0) == 0.0);
+  CHECK(scene.shaking.amplitude_at(2.0, 0.0) == 0.0);  // no shaking beyond the record
+  fem::Layer1D a(sinusoid, paper_law()), b(scene, paper_law());
+  const auto ra = a.run(), rb = b.run();
+  REQUIRE(ra.converged);
+  REQUIRE(rb.converged);
+  CHECK(ra.history.back().slip > 1e-3);
+  CHECK(rb.history.back().slip == Approx(ra.history.back().slip).epsilon(0.02));
+  // Bad records name the file and the line.
+  auto bad = [&](const std::string& name, const std::string& text, const std::string& what) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << text;
+    fem::GroundMotion m;
+    CHECK_THROWS_WITH(fem::read_ground_motion_record(path, "shaking.file", m),
+                      Catch::Contains("shaking.file") && Catch::Contains(what));
+  };
+  bad("order.csv", "t_s,A_m,f_Hz\n0,0,1\n0.2,1e-4,1\n0.1,0,1\n", "order.csv:4: time 0.1 s is not after");
+  bad("nan.csv", "t_s,A_m,f_Hz\n0,0,1\n0.2,nan,1\n", "nan.csv:3");
+  bad("columns.csv", "t_s,A_m,f_Hz\n0,0\n", "columns.csv:2: expected 3 columns");
+  bad("header.csv", "time,acc\n0,0,1\n", "header.csv:1: expected the header");
+  bad("short.csv", "t_s,A_m,f_Hz\n0,0,1\n", "at least two rows");
 }

@@ -41,20 +41,34 @@ struct GrainMaterial {
   void validate(const std::string& prefix = "material.") const;
 };
 
-/// Ground motion: a sinusoid of amplitude A and frequency f, on between t_start and t_end, given at the
-/// scene's source boundary and attenuated as exp(-distance / attenuation_length) (0: no attenuation).
+/// Ground motion at the scene's source boundary, attenuated as exp(-distance / attenuation_length) (0: no
+/// attenuation): either a sinusoid of amplitude A and frequency f, on between t_start and t_end, or a record
+/// of the amplitude and dominant frequency over time (piecewise linear between its rows, no shaking outside
+/// them; `shaking.file`, a CSV t_s,A_m,f_Hz).
 struct GroundMotion {
   double A = 0.0;   ///< displacement amplitude [m]
   double f = 0.0;   ///< frequency [Hz]
   double t_start = 0.0;
   double t_end = std::numeric_limits<double>::infinity();
   double attenuation_length = 0.0;  ///< [m], 0 = none
-  bool present() const { return A > 0.0 && f > 0.0; }
-  bool active(double t) const { return present() && t >= t_start && t < t_end; }
-  /// Local amplitude at `distance` from the source.
-  double amplitude(double distance) const;
+  std::vector<double> record_t, record_A, record_f;  ///< the record (empty: the sinusoid)
+  bool has_record() const { return !record_t.empty(); }
+  bool present() const;
+  /// Shaking at time t (a record: its amplitude and frequency there are both > 0).
+  bool active(double t) const;
+  /// Local amplitude at `distance` from the source, at time t (0 where the shaking is off).
+  double amplitude_at(double t, double distance) const;
+  /// Frequency at time t.
+  double frequency_at(double t) const;
+  /// The first and last times with shaking (the record's, or [t_start, t_end]).
+  double first_on() const;
+  double last_on() const;
   void validate(const std::string& prefix = "shaking.") const;
 };
+
+/// Reads a ground-motion record (CSV with the header t_s,A_m,f_Hz; t strictly increasing, A and f finite and
+/// >= 0) into `motion`; throws InputError naming `key`, the file and the line of the first bad row.
+void read_ground_motion_record(const std::string& path, const std::string& key, GroundMotion& motion);
 
 enum class RegularisationKind { bercovier_engelman, viscosity_cap, barker_gray };
 
