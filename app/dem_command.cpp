@@ -22,13 +22,6 @@ namespace {
 
 using rheology::InputError;
 
-std::string duration_text(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 120) return fmt::format("{:.0f}s", s);
-  if (s < 7200) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
-
 class DemRunCommand final : public Command {
 public:
   explicit DemRunCommand(CLI::App& app) {

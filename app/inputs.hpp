@@ -16,6 +16,9 @@ class Option;
 
 namespace vibrheo::app {
 
+/// A duration for progress lines: "42s", "3m07s", "2h05m" ("?" when unknown).
+std::string duration_text(double seconds);
+
 /// Where a value came from, for the report.
 enum class Origin { flag, config, embedded_default };
 const char* to_string(Origin o);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "inputs.hpp"
 #include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/calibration/sweep_runner.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -18,13 +19,6 @@ namespace vibrheo::app {
 namespace {
 
 using rheology::InputError;
-
-std::string duration_text(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  if (s < 120) return fmt::format("{:.0f}s", s);
-  if (s < 7200) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
 
 class SweepCommand final : public Command {
 public:

@@ -1,6 +1,8 @@
 # vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware) and the dataset they make.
 add_library(vibrheo_calibration
   src/dataset.cpp
+  src/fit.cpp
+  src/least_squares.cpp
   src/record_info.cpp
   src/sweep_design.cpp
   src/sweep_runner.cpp)
@@ -10,7 +12,8 @@ target_include_directories(vibrheo_calibration PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_compile_features(vibrheo_calibration PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
+find_package(NLopt REQUIRED)
 target_link_libraries(vibrheo_calibration
   PUBLIC vibrheo::dem vibrheo::rheology
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE NLopt::nlopt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads
           $<BUILD_INTERFACE:vibrheo_warnings>)

@@ -225,6 +225,20 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
   return report;
 }
 
+void write_dataset(const std::string& path, const Dataset& dataset) {
+  const bool with_series = std::any_of(dataset.rows.begin(), dataset.rows.end(),
+                                       [](const DatasetRow& r) { return !r.series_strain.empty(); });
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  std::error_code ec;
+  try {
+    write_file(tmp, dataset, with_series);
+    fs::rename(tmp, path);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
 Dataset read_dataset(const std::string& path) {
   const auto file = h5::File::open_read(path);
   const auto root = file.root();

@@ -1,6 +1,7 @@
 #include "vibrheo/rheology/law_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@ constexpr const char* format_name = "vibrheo-law";
 constexpr int format_version = 1;
 
 json range_json(const Range& r) { return json::array({r.lo, r.hi}); }
+json optional_range_json(const std::optional<Range>& r) { return r ? range_json(*r) : json(nullptr); }
 
 // A strict view of one JSON object: every access names the full key path, and
 // finish() rejects keys nobody asked for.
@@ -52,6 +54,19 @@ public:
     return {v[0].get<double>(), v[1].get<double>()};
   }
   StrictObject object(const std::string& key) { return StrictObject(member(key), name(key)); }
+  bool boolean(const std::string& key) {
+    const json& v = member(key);
+    if (!v.is_boolean()) throw InputError(name(key), "expected true or false, got " + v.dump());
+    return v.get<bool>();
+  }
+  std::optional<double> optional_number(const std::string& key) {
+    if (member(key).is_null()) return std::nullopt;
+    return number(key);
+  }
+  std::optional<Range> optional_range(const std::string& key) {
+    if (member(key).is_null()) return std::nullopt;
+    return range(key);
+  }
 
   void finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it)
@@ -107,6 +122,19 @@ std::string to_law_json(const VibrationLawParameters& P) {
                    {"A_tilde", range_json(e.A_tilde)}, {"p_tilde", range_json(e.p_tilde)},
                    {"en", range_json(e.e_n)},          {"A2_over_p", range_json(e.A2_over_p)},
                    {"I", range_json(e.I)}};
+  if (P.calibration) {
+    const auto& c = *P.calibration;
+    json pars = json::array();
+    for (const auto& u : c.parameters)
+      pars.push_back({{"name", u.name},
+                      {"value", u.value ? json(*u.value) : json(nullptr)},
+                      {"ci95", optional_range_json(u.ci95)},
+                      {"bootstrap95", optional_range_json(u.bootstrap95)},
+                      {"identifiable", u.identifiable},
+                      {"at_bound", u.at_bound}});
+    j["calibration"] = {{"dataset", c.dataset}, {"dataset_hash", c.dataset_hash}, {"n_runs", c.n_runs},
+                        {"method", c.method},   {"parameters", pars},            {"notes", c.notes}};
+  }
   // max_digits10 round trip: nlohmann prints doubles with 17 significant digits where needed.
   return j.dump(2) + "\n";
 }
@@ -174,6 +202,43 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
       P.envelope.A2_over_p = e.range("A2_over_p");
       P.envelope.I = e.range("I");
       e.finish();
+    }
+    if (root.has("calibration")) {
+      StrictObject c = root.object("calibration");
+      CalibrationRecord rec;
+      rec.dataset = c.string("dataset");
+      rec.dataset_hash = c.string("dataset_hash");
+      const double n_runs = c.number("n_runs");
+      if (!(n_runs >= 0.0) || n_runs != std::floor(n_runs))
+        throw InputError("calibration.n_runs", "expected a whole number >= 0");
+      rec.n_runs = static_cast<long long>(n_runs);
+      rec.method = c.string("method");
+      const json& list = c.member("parameters");
+      if (!list.is_array()) throw InputError("calibration.parameters", "expected a list of parameter objects");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        StrictObject u(list[i], "calibration.parameters[" + std::to_string(i) + "]");
+        ParameterUncertainty pu;
+        pu.name = u.string("name");
+        pu.value = u.optional_number("value");
+        pu.ci95 = u.optional_range("ci95");
+        pu.bootstrap95 = u.optional_range("bootstrap95");
+        pu.identifiable = u.boolean("identifiable");
+        pu.at_bound = u.boolean("at_bound");
+        if (!pu.identifiable && (pu.value || pu.ci95))
+          throw InputError(u.name("value"), "a parameter that is not identifiable has null value and ci95");
+        if (pu.ci95 && !(pu.ci95->lo <= pu.ci95->hi))
+          throw InputError(u.name("ci95"), "expected low <= high");
+        u.finish();
+        rec.parameters.push_back(std::move(pu));
+      }
+      const json& notes = c.member("notes");
+      if (!notes.is_array()) throw InputError("calibration.notes", "expected a list of strings");
+      for (const auto& note : notes) {
+        if (!note.is_string()) throw InputError("calibration.notes", "expected a list of strings");
+        rec.notes.push_back(note.get<std::string>());
+      }
+      c.finish();
+      P.calibration = std::move(rec);
     }
     root.finish();
     P.validate();

@@ -67,6 +67,10 @@ struct DatasetReport {
 /// (nothing is written then).
 DatasetReport build_dataset(const std::string& dir, const std::string& out, const DatasetOptions& options = {});
 
+/// Writes a dataset (e.g. a synthetic one) in build_dataset's format, atomically; series are written when
+/// any row has one.
+void write_dataset(const std::string& path, const Dataset& dataset);
+
 /// Reads a dataset written by build_dataset; throws dem::h5::Error or std::runtime_error (naming the
 /// file and the column) for a file that is not one.
 Dataset read_dataset(const std::string& path);

@@ -63,6 +63,27 @@ struct RatePart {
   double mu_2 = 0.0, I_0 = 1.0;  ///< JFP law
 };
 
+/// One calibrated parameter's uncertainty (the law file's "calibration.parameters").  A parameter the
+/// data could not determine has identifiable = false and no value or interval.
+struct ParameterUncertainty {
+  std::string name;              ///< the law-file key, e.g. "amplitude.by_en[0].beta"
+  std::optional<double> value;   ///< the fitted value (absent when not identifiable)
+  std::optional<Range> ci95;     ///< linearised 95 % interval (absent when not available)
+  std::optional<Range> bootstrap95;  ///< bootstrap percentile interval, when one was made
+  bool identifiable = true;
+  bool at_bound = false;         ///< the fit ended on a bound of the parameter
+};
+
+/// Where a calibrated law comes from (the law file's optional "calibration" object).
+struct CalibrationRecord {
+  std::string dataset;           ///< the dataset file's name
+  std::string dataset_hash;      ///< e.g. "fnv1a64:0123456789abcdef"
+  long long n_runs = 0;          ///< rows of the dataset used
+  std::string method;            ///< how the values were fitted
+  std::vector<ParameterUncertainty> parameters;
+  std::vector<std::string> notes;
+};
+
 /// Every parameter of the law, in one place: read from and written to the law file.
 struct VibrationLawParameters {
   std::string label;             ///< e.g. "paper figures"
@@ -77,6 +98,7 @@ struct VibrationLawParameters {
   RatePart rate;
   ValidityEnvelope envelope;
   double weakened_below = 0.5;   ///< verdict: weakened when mu_s/mu_s0 < this
+  std::optional<CalibrationRecord> calibration;  ///< present in calibrated law files
 
   /// The built-in default, labelled "paper figures" (docs/theory.md says where each number is read).
   static VibrationLawParameters paper_figures();
