@@ -1,5 +1,7 @@
 #include "bench_common.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -69,19 +71,24 @@ std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config,
   return cell;
 }
 
-Args::Args(int argc, char** argv) {
-  for (int k = 1; k < argc; ++k) {
-    std::string a = argv[k];
-    if (a.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + a + "'");
-    a = a.substr(2);
-    if (k + 1 < argc && std::string(argv[k + 1]).rfind("--", 0) != 0)
-      values_[a] = argv[++k];
-    else
-      values_[a] = "";
+Args::Args(int argc, char** argv, const std::string& description, const std::vector<std::string>& options,
+           const std::vector<std::string>& flags) {
+  CLI::App app(description);
+  for (const auto& name : options) app.add_option("--" + name, values_[name]);
+  for (const auto& name : flags) app.add_flag("--" + name, flags_[name]);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
   }
+  // Options not given keep an empty value: drop them, so that the defaults apply.
+  for (auto it = values_.begin(); it != values_.end();) it = it->second.empty() ? values_.erase(it) : std::next(it);
 }
 
-bool Args::flag(const std::string& name) const { return values_.count(name) > 0; }
+bool Args::flag(const std::string& name) const {
+  const auto it = flags_.find(name);
+  return it != flags_.end() && it->second;
+}
 
 std::string Args::text(const std::string& name, const std::string& fallback) const {
   const auto it = values_.find(name);
@@ -92,8 +99,14 @@ double Args::number(const std::string& name, double fallback) const {
   const auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   std::size_t used = 0;
-  const double v = std::stod(it->second, &used);
-  if (used != it->second.size()) throw std::invalid_argument("--" + name + ": not a number: '" + it->second + "'");
+  double v = 0.0;
+  try {
+    v = std::stod(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != it->second.size())
+    throw std::invalid_argument("--" + name + ": not a number: '" + it->second + "'");
   return v;
 }
 
@@ -106,18 +119,6 @@ std::vector<double> Args::numbers(const std::string& name, const std::vector<dou
   while (std::getline(ss, item, ',')) out.push_back(std::stod(item));
   if (out.empty()) throw std::invalid_argument("--" + name + ": empty list");
   return out;
-}
-
-void Args::check(const std::vector<std::string>& known) const {
-  for (const auto& [k, v] : values_) {
-    bool ok = false;
-    for (const auto& n : known) ok = ok || n == k;
-    if (!ok) {
-      std::string list;
-      for (const auto& n : known) list += " --" + n;
-      throw std::invalid_argument("unknown option --" + k + "; known:" + list);
-    }
-  }
 }
 
 dem::ShearCellConfig standard_cell(bool vibrated, std::size_t n_particles, double L) {

@@ -25,19 +25,23 @@ std::string cpu_name();
 std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config, const std::string& cache_dir,
                                              double warm_strain, bool verbose, int threads = 1);
 
-/// `--name value` and `--flag` arguments.
+/// A benchmark's `--name value` options and `--flag`s, parsed by CLI11 (unknown options, a missing value
+/// and --help are handled there; the process exits with CLI11's message and code). Values are read with
+/// their defaults where the benchmark uses them.
 class Args {
 public:
-  Args(int argc, char** argv);
+  Args(int argc, char** argv, const std::string& description, const std::vector<std::string>& options,
+       const std::vector<std::string>& flags = {"json"});
   bool flag(const std::string& name) const;
   std::string text(const std::string& name, const std::string& fallback) const;
+  /// Throws std::invalid_argument naming --name for a value that is not a number.
   double number(const std::string& name, double fallback) const;
+  /// A comma-separated list of numbers.
   std::vector<double> numbers(const std::string& name, const std::vector<double>& fallback) const;
-  /// Throws std::invalid_argument for an argument not in `known`.
-  void check(const std::vector<std::string>& known) const;
 
 private:
   std::map<std::string, std::string> values_;
+  std::map<std::string, bool> flags_;
 };
 
 /// The standard cell of the performance issue: about 2000 flow grains, L = 10 d, frictionless, linear,

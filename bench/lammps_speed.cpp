@@ -139,8 +139,8 @@ CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work
 }  // namespace
 
 int main(int argc, char** argv) try {
-  bench::Args args(argc, argv);
-  args.check({"json", "n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work"});
+  bench::Args args(argc, argv, "vibrheo against LAMMPS on the same shear cell, interleaved (docs/performance.md)",
+                   {"n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work"});
   if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
     std::fprintf(stderr,
                  "LAMMPS (lmp) not found. This benchmark compares against Debian's LAMMPS: install it with\n"

@@ -61,8 +61,8 @@ Timing time_cell(dem::ShearCell& cell, double skin, std::int64_t steps, std::ato
 }  // namespace
 
 int main(int argc, char** argv) try {
-  bench::Args args(argc, argv);
-  args.check({"json", "n", "steps-per-n", "skin", "concurrent", "rounds", "cache"});
+  bench::Args args(argc, argv, "Cost per particle-step from 500 to 20000 grains, and concurrent runs (docs/performance.md)",
+                   {"n", "steps-per-n", "skin", "rounds", "cache"}, {"json", "concurrent"});
   const int rounds = std::max(1, static_cast<int>(args.number("rounds", 1)));
   const bool json = args.flag("json");
   const double nd = args.number("n", 2000);

@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "bench_common.hpp"
+
+#include <CLI/CLI.hpp>
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
 
@@ -55,22 +57,13 @@ std::map<std::size_t, double> read_scaling(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DIR [--json] [--scaling FILE]\n", argv[0]);
-    return 2;
-  }
-  const std::string dir = argv[1];
+  CLI::App app("Speed against error: mu and its error bar against cost from the study's run records");
+  std::string dir, scaling_path = "bench/results/scaling.json";
   bool json = false;
-  std::string scaling_path = "bench/results/scaling.json";
-  for (int k = 2; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--json")
-      json = true;
-    else if (a == "--scaling" && k + 1 < argc)
-      scaling_path = argv[++k];
-    else
-      throw std::invalid_argument("unknown option " + a);
-  }
+  app.add_option("DIR", dir, "Folder of the study's run records (*.h5)")->required();
+  app.add_flag("--json", json, "Print one JSON object");
+  app.add_option("--scaling", scaling_path, "bench/scaling --json output: the one-core rate per N");
+  CLI11_PARSE(app, argc, argv);
   const auto rates = read_scaling(scaling_path);
   std::vector<fs::path> records;
   for (const auto& e : fs::directory_iterator(dir))

@@ -41,8 +41,8 @@ std::vector<double> forces_by_id(dem::Simulation& sim, int threads) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  bench::Args args(argc, argv);
-  args.check({"json", "n", "steps-per-n", "rounds", "skin", "cache"});
+  bench::Args args(argc, argv, "Threads inside one run against one thread, per N (docs/performance.md)",
+                   {"n", "steps-per-n", "rounds", "skin", "cache"});
   const bool json = args.flag("json");
   const double nd = args.number("n", 2000);
   const auto n = static_cast<std::size_t>(nd);
