@@ -8,7 +8,8 @@ add_executable(vibrheo
   dem_command.cpp
   fem_command.cpp
   sweep_command.cpp
-  dataset_command.cpp)
+  dataset_command.cpp
+  fit_command.cpp)
 target_link_libraries(vibrheo PRIVATE
   vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
   vibrheo_warnings)

@@ -13,3 +13,11 @@ target_link_libraries(vibrheo_cli_sweep_tests PRIVATE Catch2::Catch2WithMain nlo
 target_compile_definitions(vibrheo_cli_sweep_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
 add_dependencies(vibrheo_cli_sweep_tests vibrheo)
 catch_discover_tests(vibrheo_cli_sweep_tests TEST_PREFIX "cli: ")
+
+# `vibrheo fit` through the executable, on a synthetic dataset written with the calibration library.
+add_executable(vibrheo_cli_fit_tests test_cli_fit.cpp)
+target_link_libraries(vibrheo_cli_fit_tests PRIVATE
+  vibrheo::calibration vibrheo::rheology Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+target_compile_definitions(vibrheo_cli_fit_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
+add_dependencies(vibrheo_cli_fit_tests vibrheo)
+catch_discover_tests(vibrheo_cli_fit_tests TEST_PREFIX "cli: ")

@@ -1,0 +1,189 @@
+// `vibrheo fit DATASET.h5 --out law.json [--json]`: the calibrated law from a DEM dataset (calibration/fit.hpp).
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "vibrheo/calibration/dataset.hpp"
+#include "vibrheo/calibration/fit.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
+
+namespace vibrheo::app {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json optional_pair(const std::optional<double>& lo, const std::optional<double>& hi, bool log10_value) {
+  if (!lo || !hi) return nullptr;
+  return log10_value ? json::array({std::pow(10.0, *lo), std::pow(10.0, *hi)}) : json::array({*lo, *hi});
+}
+
+json estimate_json(const calibration::ParameterEstimate& e) {
+  if (!e.identifiable) return {{"identifiable", false}};
+  return {{"value", e.value}, {"ci95", optional_pair(e.ci_lo, e.ci_hi, false)}, {"at_bound", e.at_bound}};
+}
+
+json fit_json(const calibration::LeastSquaresResult& f) {
+  json pars = json::object();
+  for (const auto& e : f.parameters) pars[e.name] = estimate_json(e);
+  return {{"parameters", pars}, {"rss", f.rss}, {"n", f.n}, {"aic", f.aic}, {"algorithm", f.algorithm}};
+}
+
+class FitCommand final : public Command {
+public:
+  explicit FitCommand(CLI::App& app) {
+    cmd_ = app.add_subcommand("fit", "Calibrate the vibration-weakening law from a DEM dataset (docs/calibration.md)");
+    cmd_->add_option("dataset", dataset_, "Dataset file (HDF5) made by 'vibrheo dataset build'")->required();
+    cmd_->add_option("--out", out_, "Law file to write (JSON, the rheology library's format), atomically")->required();
+    cmd_->add_option("--bootstrap", bootstrap_, "Bootstrap resamples of the runs (0: none)")->check(CLI::Range(0, 100000));
+    cmd_->add_option("--seed", seed_, "Seed of the bootstrap");
+    cmd_->add_flag("--no-joint", no_joint_, "Skip the joint fit of the whole law (the staged values are written)");
+    cmd_->add_flag("--json", json_, "Print the result as one JSON object");
+  }
+
+  bool selected() const override { return cmd_->parsed(); }
+
+  int run() override {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(dataset_, ec))
+      throw rheology::InputError("dataset", "no such file: " + dataset_);
+    calibration::Dataset d;
+    std::string hash;
+    try {
+      d = calibration::read_dataset(dataset_);
+      hash = calibration::file_hash(dataset_);
+    } catch (const std::exception& e) {
+      throw rheology::InputError("dataset", "cannot read '" + dataset_ + "' as a vibrheo dataset: " + e.what());
+    }
+    if (d.rows.empty()) throw rheology::InputError("dataset", "'" + dataset_ + "' has no rows");
+    calibration::CalibrationOptions o;
+    o.joint = !no_joint_;
+    o.bootstrap = bootstrap_;
+    o.seed = seed_;
+    calibration::Calibration c;
+    try {
+      c = calibration::calibrate(d, o);
+    } catch (const std::runtime_error& e) {
+      throw rheology::InputError("dataset", std::string(e.what()) + " (" + dataset_ + ")");
+    }
+    c.law.calibration->dataset = std::filesystem::path(dataset_).filename().string();
+    c.law.calibration->dataset_hash = hash;
+    c.law.source = "vibrheo fit of " + dataset_ + " (" + hash + ")";
+    rheology::write_law_file(out_, c.law);
+
+    if (json_) {
+      fmt::print("{}\n", result_json(c).dump(2));
+    } else {
+      fmt::print("vibrheo fit: {} runs, mu_s0 = {:.4g} (mu(I): {}), {} -> {}\n", c.n_runs, c.law.mu_s0,
+                 c.mu_of_I.better.empty() ? "not fitted" : c.mu_of_I.better,
+                 c.joint.used ? "joint fit" : "staged fits", out_);
+      for (const auto& a : c.law.anchors)
+        fmt::print("  e_n = {:.3g}: beta = {:.4g}, A2_over_p_half(p_ref) = {:.4g}\n", a.e_n, a.beta, a.A2_over_p_half);
+      for (const auto& n : c.notes) fmt::print("  note: {}\n", n);
+    }
+    return 0;
+  }
+
+private:
+  json result_json(const calibration::Calibration& c) const {
+    const auto& P = c.law;
+    const bool joint = c.joint.used;
+    json j;
+    j["dataset"] = dataset_;
+    j["dataset_hash"] = P.calibration->dataset_hash;
+    j["n_runs"] = c.n_runs;
+    j["law_file"] = out_;
+    j["values_from"] = joint ? "joint" : "staged";
+    j["mu_s0"] = P.mu_s0;
+    for (const auto& u : P.calibration->parameters)
+      if (u.name == "mu_s0") j["mu_s0_ci"] = u.ci95 ? json::array({u.ci95->lo, u.ci95->hi}) : json(nullptr);
+    j["p_tilde_ref"] = P.p_tilde_ref;
+    json by_en = json::array();
+    for (std::size_t i = 0; i < P.anchors.size(); ++i) {
+      const auto& a = P.anchors[i];
+      json e;
+      e["en"] = a.e_n;
+      e["beta"] = a.beta;
+      e["beta_ci"] = nullptr;
+      e["C"] = a.A2_over_p_half * std::pow(P.p_tilde_ref, 1.0 - a.beta);
+      e["C_ci"] = nullptr;
+      e["A2_over_p_half"] = a.A2_over_p_half;
+      e["A2_over_p_half_ci"] = nullptr;
+      const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+      for (const auto& u : P.calibration->parameters) {
+        if (u.name == key + ".beta" && u.ci95) e["beta_ci"] = json::array({u.ci95->lo, u.ci95->hi});
+        if (u.name == key + ".A2_over_p_half" && u.ci95) e["A2_over_p_half_ci"] = json::array({u.ci95->lo, u.ci95->hi});
+      }
+      if (!joint)  // the staged fit (c) gives C's interval directly
+        for (const auto& r : c.by_en)
+          if (std::abs(r.e_n - a.e_n) < 1e-9) {
+            e["C_ci"] = optional_pair(r.log10_C_lo, r.log10_C_hi, true);
+            e["n_pressures"] = r.n_pressures;
+          }
+      by_en.push_back(e);
+    }
+    j["by_en"] = by_en;
+    j["gates"] = {{"Gamma_on", P.Gamma_on}, {"Gamma_full", P.Gamma_full},
+                  {"f_tilde_full", P.f_tilde_full}, {"f_tilde_off", P.f_tilde_off}};
+    json mu_i;
+    mu_i["n"] = c.mu_of_I.n;
+    mu_i["better"] = c.mu_of_I.better;
+    if (c.mu_of_I.power) mu_i["power"] = fit_json(*c.mu_of_I.power);
+    if (c.mu_of_I.jfp) mu_i["jfp"] = fit_json(*c.mu_of_I.jfp);
+    j["mu_of_I"] = mu_i;
+    json staged = json::array();
+    for (const auto& r : c.by_en)
+      staged.push_back({{"en", r.e_n},
+                        {"n_pressures", r.n_pressures},
+                        {"identifiable", r.identifiable},
+                        {"beta", r.identifiable ? json(r.beta) : json(nullptr)},
+                        {"beta_ci", optional_pair(r.beta_lo, r.beta_hi, false)},
+                        {"C", r.identifiable ? json(std::pow(10.0, r.log10_C)) : json(nullptr)},
+                        {"C_ci", optional_pair(r.log10_C_lo, r.log10_C_hi, true)},
+                        {"A2_over_p_half", r.identifiable ? json(std::pow(10.0, r.log10_h)) : json(nullptr)},
+                        {"A2_over_p_half_ci", optional_pair(r.log10_h_lo, r.log10_h_hi, true)}});
+    j["staged_by_en"] = staged;
+    json sig = json::array();
+    for (const auto& s : c.sigmoids) {
+      const auto& e = s.fit.parameters[0];
+      sig.push_back({{"p_tilde", s.p_tilde},
+                     {"en", s.e_n},
+                     {"n_scans", s.n},
+                     {"identifiable", s.identifiable},
+                     {"A_star_squared", s.identifiable ? json(std::pow(10.0, e.value)) : json(nullptr)},
+                     {"A_star_squared_ci", s.identifiable ? optional_pair(e.ci_lo, e.ci_hi, true) : json(nullptr)}});
+    }
+    j["sigmoids"] = sig;
+    if (c.joint.fit) {
+      j["joint"] = fit_json(*c.joint.fit);
+      j["joint"]["used"] = c.joint.used;
+      j["joint"]["why_not"] = c.joint.why_not;
+      j["joint"]["global_checked"] = c.joint.fit->global_checked;
+      j["joint"]["global_found_lower"] = c.joint.fit->global_found_lower;
+      j["joint"]["global_rss"] = c.joint.fit->global_rss;
+    }
+    json boot = json::array();
+    for (const auto& b : c.bootstrap) boot.push_back({{"name", b.name}, {"n", b.n}, {"ci95", {b.lo, b.hi}}});
+    j["bootstrap"] = boot;
+    j["skipped_scans"] = c.skipped_scans;
+    j["notes"] = c.notes;
+    return j;
+  }
+
+  CLI::App* cmd_ = nullptr;
+  std::string dataset_, out_;
+  std::size_t bootstrap_ = 0;
+  std::uint64_t seed_ = 1;
+  bool no_joint_ = false;
+  bool json_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_fit_command(CLI::App& app) { return std::make_unique<FitCommand>(app); }
+
+}  // namespace vibrheo::app

@@ -1,0 +1,119 @@
+#pragma once
+/// \file fit.hpp
+/// The calibration of the vibration-weakening law from a DEM dataset (docs/calibration.md, "Fits"):
+///
+///  (a) mu(I) of the unvibrated runs: power law (mu_s, b, a) and JFP (mu_s, mu_2, I_0); the lower AIC wins
+///      and its mu_s is mu_s0;
+///  (b) per (p_tilde, e_n): mu_min of each Gamma scan (lowest mu, less the rate part, with Gamma in the
+///      window and f_tilde below the cut) against A_tilde^2, fitted with the paper's sigmoid
+///      mu_min = mu_s0/2 {1 - tanh[log10 (A_tilde^2/A*^2)]}: log10 A*^2;
+///  (c) per e_n: log10 A*^2 = log10 C + beta log10 p_tilde (weights from (b)): C, beta, and
+///      A2_over_p_half = C p_ref^(beta - 1);
+///  (d) a joint fit of the whole law to every run from the staged estimates (LN_BOBYQA), with a global
+///      check (GN_DIRECT_L); its values go in the law when it converged and determined every parameter.
+/// Weights are 1/mu_stderr of each run.  Intervals: least_squares.hpp.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vibrheo/calibration/dataset.hpp"
+#include "vibrheo/calibration/least_squares.hpp"
+#include "vibrheo/rheology/vibration_law.hpp"
+
+namespace vibrheo::calibration {
+
+struct CalibrationOptions {
+  double Gamma_window_lo = 30.0;   ///< the paper's Gamma window for mu_min
+  double Gamma_window_hi = 300.0;
+  double f_tilde_max = 1.0;        ///< mu_min only from points with f_tilde below this
+  double p_tilde_ref = 1e-3;       ///< where A2_over_p_half is given
+  double min_stderr = 1e-4;        ///< floor on a run's mu_stderr (weights)
+  bool joint = true;               ///< run stage (d)
+  bool global_check = true;        ///< GN_DIRECT_L in stage (d)
+  int global_max_evaluations = 2000;
+  std::size_t bootstrap = 0;       ///< resamples of the runs for percentile intervals (0: none)
+  std::uint64_t seed = 1;          ///< of the bootstrap
+  std::function<void(const std::string&)> note;  ///< skipped scans and other notes
+};
+
+/// Stage (a).
+struct MuOfIFit {
+  std::size_t n = 0;
+  std::optional<LeastSquaresResult> power, jfp;  ///< absent with fewer than 4 unvibrated runs
+  std::string better;                            ///< "power", "jfp" or "" (not fitted)
+};
+
+/// mu_min of one Gamma scan (fixed p_tilde, e_n, A_tilde).
+struct ScanMinimum {
+  double p_tilde = 0.0, e_n = 0.0, A_tilde = 0.0, Gamma = 0.0, f_tilde = 0.0;
+  double mu_min = 0.0, stderr_ = 0.0;  ///< less the rate part at the run's I
+};
+
+/// Stage (b) for one (p_tilde, e_n).
+struct SigmoidFit {
+  double p_tilde = 0.0, e_n = 0.0;
+  std::size_t n = 0;
+  LeastSquaresResult fit;       ///< parameter "log10_A2_star"
+  bool identifiable = false;    ///< the fit's flag and the half point inside the data's A_tilde^2 range
+};
+
+/// Stage (c) for one e_n.
+struct RestitutionFit {
+  double e_n = 0.0;
+  std::size_t n_pressures = 0;
+  std::optional<LeastSquaresResult> fit;   ///< parameters "log10_C", "beta"; absent below 2 pressures
+  bool identifiable = false;
+  double beta = 0.0, log10_C = 0.0, log10_h = 0.0;  ///< h = A2_over_p_half at p_ref
+  std::optional<double> beta_lo, beta_hi, log10_C_lo, log10_C_hi, log10_h_lo, log10_h_hi;
+};
+
+/// Stage (d).
+struct JointFit {
+  std::optional<LeastSquaresResult> fit;
+  bool used = false;   ///< its values are the law's
+  std::string why_not; ///< when not used
+};
+
+/// Bootstrap percentiles (2.5 %, 97.5 %) of the staged estimates.
+struct BootstrapInterval {
+  std::string name;
+  std::size_t n = 0;   ///< resamples where it was identifiable
+  double lo = 0.0, hi = 0.0;
+};
+
+struct Calibration {
+  std::size_t n_runs = 0;
+  double mu_s0 = 0.0;
+  MuOfIFit mu_of_I;
+  std::vector<ScanMinimum> minima;
+  std::vector<std::string> skipped_scans;  ///< scans without a point in the window
+  std::vector<SigmoidFit> sigmoids;
+  std::vector<RestitutionFit> by_en;
+  JointFit joint;
+  std::vector<BootstrapInterval> bootstrap;
+  rheology::VibrationLawParameters law;    ///< the calibrated law, with law.calibration filled
+  std::vector<std::string> notes;
+};
+
+/// Stage (a) alone: fits both mu(I) forms to the rows (I, mu, mu_stderr).
+MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4);
+
+/// Stage (b) alone: fits log10 A*^2 to scan minima of one (p_tilde, e_n).
+SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0);
+
+/// Stage (c) alone: fits log10 C and beta to the identifiable sigmoid fits of one e_n.
+RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoids, double p_tilde_ref);
+
+/// The whole pipeline.  Throws std::runtime_error when the dataset has no unvibrated run (mu_s0) or no
+/// identifiable amplitude fit.
+Calibration calibrate(const Dataset& dataset, const CalibrationOptions& options = {});
+
+/// FNV-1a (64 bit) of a file's bytes, as "fnv1a64:" and 16 hex digits; throws std::runtime_error
+/// naming the file when it cannot be read.
+std::string file_hash(const std::string& path);
+
+}  // namespace vibrheo::calibration

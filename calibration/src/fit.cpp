@@ -1,0 +1,586 @@
+#include "vibrheo/calibration/fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <tuple>
+
+namespace vibrheo::calibration {
+
+namespace {
+
+using rheology::ParameterUncertainty;
+using rheology::Range;
+
+bool is_unvibrated(const DatasetRow& r) {
+  return r.vibration_input == "none" || (r.Gamma <= 0.0 && r.A_tilde <= 0.0);
+}
+double inertial_number(const DatasetRow& r) { return r.I > 0.0 ? r.I : r.I_target; }
+double weight_sigma(const DatasetRow& r, double floor) { return std::max(r.mu_stderr, floor); }
+
+std::string number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// The value of c . x over a fit's parameters and its 95 % interval (Student-t, n - p dof).
+struct Combination {
+  double value = 0.0;
+  std::optional<double> lo, hi;
+};
+Combination combine(const LeastSquaresResult& f, const std::vector<std::pair<std::size_t, double>>& c,
+                    double offset = 0.0) {
+  Combination out;
+  out.value = offset;
+  double var = 0.0;
+  bool ok = f.n > f.p;
+  for (const auto& [i, ci] : c) {
+    out.value += ci * f.parameters[i].value;
+    ok = ok && f.parameters[i].identifiable;
+    for (const auto& [k, ck] : c) var += ci * ck * f.covariance[i][k];
+  }
+  if (ok) {
+    const double half = student_t_quantile(0.975, static_cast<double>(f.n - f.p)) * std::sqrt(std::max(var, 0.0));
+    out.lo = out.value - half;
+    out.hi = out.value + half;
+  }
+  return out;
+}
+
+struct Staged {
+  double mu_s0 = 0.0;
+  rheology::RatePart rate;
+  MuOfIFit mu_of_I;
+  std::vector<ScanMinimum> minima;
+  std::vector<std::string> skipped;
+  std::vector<SigmoidFit> sigmoids;
+  std::vector<RestitutionFit> by_en;
+  std::vector<std::string> notes;
+};
+
+// The rate part mu_0(I) - mu_s0 of the chosen mu(I) form.
+double rate_value(const Staged& s, double I) {
+  if (s.rate.form == "power") return s.rate.b * std::pow(std::max(I, 0.0), s.rate.a);
+  return (s.rate.mu_2 - s.mu_s0) * I / (s.rate.I_0 + I);
+}
+
+Staged run_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions& o) {
+  Staged s;
+  std::vector<DatasetRow> unvibrated;
+  for (const auto& r : rows)
+    if (is_unvibrated(r)) unvibrated.push_back(r);
+  if (unvibrated.empty()) throw std::runtime_error("fit: the dataset has no unvibrated run (vibration_input = \"none\"): mu_s0 needs one");
+  s.mu_of_I = fit_mu_of_I(unvibrated, o.min_stderr);
+  if (s.mu_of_I.better == "power") {
+    const auto& f = *s.mu_of_I.power;
+    s.mu_s0 = f.value("mu_s");
+    s.rate = {"power", f.value("b"), f.value("a"), 0.0, 1.0};
+  } else if (s.mu_of_I.better == "jfp") {
+    const auto& f = *s.mu_of_I.jfp;
+    s.mu_s0 = f.value("mu_s");
+    s.rate = {"jfp", 0.0, 1.0, f.value("mu_2"), std::pow(10.0, f.value("log10_I_0"))};
+  } else {
+    double sw = 0.0, swy = 0.0;
+    for (const auto& r : unvibrated) {
+      const double w = 1.0 / std::pow(weight_sigma(r, o.min_stderr), 2);
+      sw += w;
+      swy += w * r.mu;
+    }
+    s.mu_s0 = swy / sw;
+    s.rate = {"power", 0.0, 1.0, 0.0, 1.0};
+    s.notes.push_back("fewer than 4 unvibrated runs: mu_s0 is their weighted mean mu, the rate part is zero");
+  }
+
+  // (b) mu_min per Gamma scan, then the sigmoid per (p_tilde, e_n).
+  using Key = std::tuple<long long, long long, long long>;
+  auto key_of = [](double p, double en, double A) {
+    return Key{std::llround(std::log10(p) * 1e5), std::llround(en * 1e5), std::llround(std::log10(A) * 1e5)};
+  };
+  std::map<Key, std::vector<const DatasetRow*>> scans;
+  for (const auto& r : rows)
+    if (!is_unvibrated(r) && r.A_tilde > 0.0 && r.p_tilde > 0.0) scans[key_of(r.p_tilde, r.e_n, r.A_tilde)].push_back(&r);
+  for (const auto& [key, members] : scans) {
+    const DatasetRow* best = nullptr;
+    double best_mu = 0.0;
+    for (const auto* r : members) {
+      if (!(r->Gamma >= o.Gamma_window_lo && r->Gamma <= o.Gamma_window_hi && r->f_tilde < o.f_tilde_max)) continue;
+      const double m = r->mu - rate_value(s, inertial_number(*r));
+      if (!best || m < best_mu) {
+        best = r;
+        best_mu = m;
+      }
+    }
+    const auto* r0 = members.front();
+    if (!best) {
+      s.skipped.push_back("p_tilde = " + number_text(r0->p_tilde) + ", e_n = " + number_text(r0->e_n) +
+                          ", A_tilde = " + number_text(r0->A_tilde) + ": no run with Gamma in [" +
+                          number_text(o.Gamma_window_lo) + ", " + number_text(o.Gamma_window_hi) +
+                          "] and f_tilde < " + number_text(o.f_tilde_max) + " (" +
+                          std::to_string(members.size()) + " runs); skipped");
+      continue;
+    }
+    s.minima.push_back({best->p_tilde, best->e_n, best->A_tilde, best->Gamma, best->f_tilde, best_mu,
+                        weight_sigma(*best, o.min_stderr)});
+  }
+  std::map<std::pair<long long, long long>, std::vector<ScanMinimum>> groups;
+  for (const auto& m : s.minima)
+    groups[{std::llround(std::log10(m.p_tilde) * 1e5), std::llround(m.e_n * 1e5)}].push_back(m);
+  std::map<long long, std::vector<SigmoidFit>> per_en;
+  for (const auto& [key, minima] : groups) {
+    if (minima.size() < 2) {
+      s.notes.push_back("p_tilde = " + number_text(minima[0].p_tilde) + ", e_n = " + number_text(minima[0].e_n) +
+                        ": one scan only, no sigmoid fit");
+      continue;
+    }
+    SigmoidFit f = fit_sigmoid(minima, s.mu_s0);
+    if (!f.identifiable)
+      s.notes.push_back("p_tilde = " + number_text(f.p_tilde) + ", e_n = " + number_text(f.e_n) +
+                        ": A_tilde* not identifiable (the scans do not reach the sigmoid's transition)");
+    per_en[key.second].push_back(f);
+    s.sigmoids.push_back(std::move(f));
+  }
+  for (const auto& [key, fits] : per_en) {
+    RestitutionFit r = fit_restitution(fits.front().e_n, fits, o.p_tilde_ref);
+    if (!r.identifiable)
+      s.notes.push_back("e_n = " + number_text(r.e_n) + ": C and beta not identifiable (" +
+                        std::to_string(r.n_pressures) + " pressures with an identifiable A_tilde*)");
+    s.by_en.push_back(std::move(r));
+  }
+  return s;
+}
+
+// Stage (d): the parameter vector of the whole law and its mapping to VibrationLawParameters.
+struct JointLayout {
+  std::vector<FitParameter> parameters;
+  std::string form;
+  std::vector<double> e_n;
+  rheology::VibrationLawParameters base;
+
+  rheology::VibrationLawParameters law(std::span<const double> x) const {
+    auto P = base;
+    std::size_t k = 0;
+    P.mu_s0 = x[k++];
+    if (form == "power") {
+      P.rate = {"power", x[k], x[k + 1], 0.0, 1.0};
+    } else {
+      P.rate = {"jfp", 0.0, 1.0, P.mu_s0 + x[k], std::pow(10.0, x[k + 1])};
+    }
+    k += 2;
+    P.Gamma_on = std::pow(10.0, x[k]);
+    P.Gamma_full = std::pow(10.0, x[k] + x[k + 1]);
+    P.f_tilde_full = std::pow(10.0, x[k + 2]);
+    P.f_tilde_off = std::pow(10.0, x[k + 2] + x[k + 3]);
+    k += 4;
+    P.anchors.clear();
+    for (double en : e_n) {
+      P.anchors.push_back({en, x[k], std::pow(10.0, x[k + 1])});
+      k += 2;
+    }
+    return P;
+  }
+};
+
+}  // namespace
+
+MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr) {
+  MuOfIFit out;
+  out.n = rows.size();
+  if (rows.size() < 4) return out;
+  std::vector<double> I, mu, sigma;
+  double mu_lo = rows.front().mu, mu_hi = rows.front().mu;
+  for (const auto& r : rows) {
+    I.push_back(inertial_number(r));
+    mu.push_back(r.mu);
+    sigma.push_back(weight_sigma(r, min_stderr));
+    mu_lo = std::min(mu_lo, r.mu);
+    mu_hi = std::max(mu_hi, r.mu);
+  }
+  LeastSquaresProblem power;
+  power.parameters = {{"mu_s", std::clamp(mu_lo, 0.0, 2.0), 0.0, 2.0}, {"b", 0.5, 0.0, 20.0}, {"a", 0.5, 0.05, 3.0}};
+  power.n_residuals = rows.size();
+  power.residuals = [&](std::span<const double> x, std::span<double> r) {
+    for (std::size_t i = 0; i < I.size(); ++i) r[i] = (mu[i] - (x[0] + x[1] * std::pow(I[i], x[2]))) / sigma[i];
+  };
+  out.power = least_squares(power);
+  LeastSquaresProblem jfp;
+  jfp.parameters = {{"mu_s", std::clamp(mu_lo, 0.0, 2.0), 0.0, 2.0},
+                    {"mu_2", std::clamp(mu_hi + 0.1, 0.0, 3.0), 0.0, 3.0},
+                    {"log10_I_0", -1.0, -6.0, 1.0}};
+  jfp.n_residuals = rows.size();
+  jfp.residuals = [&](std::span<const double> x, std::span<double> r) {
+    const double I0 = std::pow(10.0, x[2]);
+    for (std::size_t i = 0; i < I.size(); ++i) r[i] = (mu[i] - (x[0] + (x[1] - x[0]) * I[i] / (I0 + I[i]))) / sigma[i];
+  };
+  out.jfp = least_squares(jfp);
+  const bool jfp_usable = out.jfp->value("mu_2") >= out.jfp->value("mu_s");
+  out.better = (jfp_usable && out.jfp->aic < out.power->aic) ? "jfp" : "power";
+  return out;
+}
+
+SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0) {
+  if (minima.empty()) throw std::invalid_argument("fit_sigmoid: no scan minima");
+  SigmoidFit out;
+  out.p_tilde = minima.front().p_tilde;
+  out.e_n = minima.front().e_n;
+  out.n = minima.size();
+  std::vector<double> x, y, sigma;
+  for (const auto& m : minima) {
+    x.push_back(std::log10(m.A_tilde * m.A_tilde));
+    y.push_back(m.mu_min);
+    sigma.push_back(m.stderr_);
+  }
+  const double xlo = *std::min_element(x.begin(), x.end()), xhi = *std::max_element(x.begin(), x.end());
+  // Start: where mu_min crosses mu_s0/2 on the A_tilde-ordered points, else the middle.
+  double start = 0.5 * (xlo + xhi);
+  std::vector<std::size_t> order(x.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  for (std::size_t k = 0; k + 1 < order.size(); ++k) {
+    const double ya = y[order[k]] - 0.5 * mu_s0, yb = y[order[k + 1]] - 0.5 * mu_s0;
+    if (ya >= 0.0 && yb < 0.0) {
+      start = x[order[k]] + (x[order[k + 1]] - x[order[k]]) * ya / (ya - yb);
+      break;
+    }
+  }
+  LeastSquaresProblem problem;
+  problem.parameters = {{"log10_A2_star", start, xlo - 3.0, xhi + 3.0}};
+  problem.n_residuals = x.size();
+  problem.residuals = [&](std::span<const double> q, std::span<double> r) {
+    for (std::size_t i = 0; i < x.size(); ++i)
+      r[i] = (y[i] - 0.5 * mu_s0 * (1.0 - std::tanh(x[i] - q[0]))) / sigma[i];
+  };
+  out.fit = least_squares(problem);
+  const auto& e = out.fit.parameters[0];
+  out.identifiable = e.identifiable && !e.at_bound && e.value >= xlo - 0.5 && e.value <= xhi + 0.5;
+  if (!out.identifiable) {
+    out.fit.parameters[0].identifiable = false;
+    out.fit.parameters[0].ci_lo.reset();
+    out.fit.parameters[0].ci_hi.reset();
+  }
+  return out;
+}
+
+RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoids, double p_tilde_ref) {
+  RestitutionFit out;
+  out.e_n = e_n;
+  std::vector<double> x, y, sigma;
+  for (const auto& s : sigmoids) {
+    if (!s.identifiable || !s.fit.parameters[0].ci_lo) continue;
+    x.push_back(std::log10(s.p_tilde));
+    y.push_back(s.fit.parameters[0].value);
+    sigma.push_back(std::max(s.fit.parameters[0].standard_error, 1e-6));
+  }
+  out.n_pressures = x.size();
+  if (x.size() < 2) return out;
+  // Start from the weighted linear regression (exact for this linear model; BOBYQA polishes and bounds).
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double w = 1.0 / (sigma[i] * sigma[i]);
+    sw += w;
+    sx += w * x[i];
+    sy += w * y[i];
+    sxx += w * x[i] * x[i];
+    sxy += w * x[i] * y[i];
+  }
+  const double det = sw * sxx - sx * sx;
+  const double beta0 = det > 0 ? (sw * sxy - sx * sy) / det : 1.0;
+  const double c0 = det > 0 ? (sy - beta0 * sx) / sw : 0.0;
+  LeastSquaresProblem problem;
+  problem.parameters = {{"log10_C", std::clamp(c0, -12.0, 12.0), -12.0, 12.0},
+                        {"beta", std::clamp(beta0, 0.01, 5.0), 0.01, 5.0}};
+  problem.n_residuals = x.size();
+  problem.residuals = [&](std::span<const double> q, std::span<double> r) {
+    for (std::size_t i = 0; i < x.size(); ++i) r[i] = (y[i] - (q[0] + q[1] * x[i])) / sigma[i];
+  };
+  out.fit = least_squares(problem);
+  const auto& f = *out.fit;
+  out.identifiable = f.parameters[0].identifiable && f.parameters[1].identifiable;
+  out.log10_C = f.parameters[0].value;
+  out.beta = f.parameters[1].value;
+  out.beta_lo = f.parameters[1].ci_lo;
+  out.beta_hi = f.parameters[1].ci_hi;
+  out.log10_C_lo = f.parameters[0].ci_lo;
+  out.log10_C_hi = f.parameters[0].ci_hi;
+  const double lp = std::log10(p_tilde_ref);
+  const auto h = combine(f, {{0, 1.0}, {1, lp}}, -lp);  // log10 h = log10 C + (beta - 1) log10 p_ref
+  out.log10_h = h.value;
+  out.log10_h_lo = h.lo;
+  out.log10_h_hi = h.hi;
+  return out;
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "' to hash it");
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  char buf[65536];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ULL;
+    }
+  }
+  char out[40];
+  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
+  Calibration c;
+  c.n_runs = dataset.rows.size();
+  Staged s = run_staged(dataset.rows, o);
+  c.mu_s0 = s.mu_s0;
+  c.mu_of_I = s.mu_of_I;
+  c.minima = s.minima;
+  c.skipped_scans = s.skipped;
+  c.sigmoids = s.sigmoids;
+  c.by_en = s.by_en;
+  c.notes = s.notes;
+  for (const auto& m : s.skipped) c.notes.push_back(m);
+  std::vector<const RestitutionFit*> good;
+  for (const auto& r : c.by_en)
+    if (r.identifiable) good.push_back(&r);
+  if (good.empty())
+    throw std::runtime_error("fit: no e_n has an identifiable (A_tilde*)^2 = C p_tilde^beta (needs two or more "
+                             "pressures whose Gamma scans cross the sigmoid's transition)");
+
+  // The staged law.
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  P.label = "calibrated";
+  P.source = "vibrheo fit of the DEM dataset " + dataset.source;
+  P.mu_s0 = s.mu_s0;
+  P.rate = s.rate;
+  P.p_tilde_ref = o.p_tilde_ref;
+  P.anchors.clear();
+  for (const auto* r : good) P.anchors.push_back({r->e_n, std::clamp(r->beta, 1e-3, 5.0), std::pow(10.0, r->log10_h)});
+  // The envelope: the ranges the data covered.
+  {
+    auto grow = [](Range& r, double v, bool& first) {
+      if (first) r = {v, v};
+      r.lo = std::min(r.lo, v);
+      r.hi = std::max(r.hi, v);
+      first = false;
+    };
+    bool fG = true, ff = true, fA = true, fp = true, fe = true, fa = true, fI = true;
+    auto& e = P.envelope;
+    for (const auto& r : dataset.rows) {
+      grow(e.p_tilde, r.p_tilde, fp);
+      grow(e.e_n, r.e_n, fe);
+      if (inertial_number(r) > 0.0) grow(e.I, inertial_number(r), fI);
+      if (is_unvibrated(r)) continue;
+      grow(e.Gamma, r.Gamma, fG);
+      grow(e.f_tilde, r.f_tilde, ff);
+      grow(e.A_tilde, r.A_tilde, fA);
+      grow(e.A2_over_p, r.A2_over_p > 0.0 ? r.A2_over_p : r.A_tilde * r.A_tilde / r.p_tilde, fa);
+    }
+  }
+
+  // Uncertainties of the staged law.
+  std::vector<ParameterUncertainty> unc;
+  auto add = [&](const std::string& name, const ParameterEstimate& e, bool log10_param) {
+    ParameterUncertainty u;
+    u.name = name;
+    u.identifiable = e.identifiable;
+    u.at_bound = e.at_bound;
+    auto map = [&](double v) { return log10_param ? std::pow(10.0, v) : v; };
+    if (e.identifiable) {
+      u.value = map(e.value);
+      if (e.ci_lo) u.ci95 = Range{map(*e.ci_lo), map(*e.ci_hi)};
+    }
+    unc.push_back(u);
+  };
+  if (s.mu_of_I.better == "power") {
+    add("mu_s0", s.mu_of_I.power->at("mu_s"), false);
+    add("rate.b", s.mu_of_I.power->at("b"), false);
+    add("rate.a", s.mu_of_I.power->at("a"), false);
+  } else if (s.mu_of_I.better == "jfp") {
+    add("mu_s0", s.mu_of_I.jfp->at("mu_s"), false);
+    add("rate.mu_2", s.mu_of_I.jfp->at("mu_2"), false);
+    add("rate.I_0", s.mu_of_I.jfp->at("log10_I_0"), true);
+  } else {
+    ParameterEstimate e;
+    e.value = s.mu_s0;
+    add("mu_s0", e, false);
+  }
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    const auto* r = good[i];
+    const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+    ParameterEstimate b;
+    b.value = r->beta;
+    b.ci_lo = r->beta_lo;
+    b.ci_hi = r->beta_hi;
+    b.at_bound = r->fit->parameters[1].at_bound;
+    add(key + ".beta", b, false);
+    ParameterEstimate h;
+    h.value = r->log10_h;
+    h.ci_lo = r->log10_h_lo;
+    h.ci_hi = r->log10_h_hi;
+    add(key + ".A2_over_p_half", h, true);
+  }
+  for (const char* g : {"gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full", "gates.f_tilde_off"}) {
+    ParameterUncertainty u;
+    u.name = g;
+    u.identifiable = false;  // the staged fits do not determine the gates; stage (d) may
+    unc.push_back(u);
+  }
+  std::string method = "staged: mu(I) (" + (s.mu_of_I.better.empty() ? std::string("not fitted") : s.mu_of_I.better) +
+                       "), sigmoid per (p_tilde, e_n), C p_tilde^beta per e_n; linearised 95 % intervals";
+
+  // (d) The joint fit of the whole law.
+  if (o.joint) {
+    JointLayout L;
+    L.base = P;
+    L.form = P.rate.form;
+    const double lg_on = std::log10(P.Gamma_on), lg_w = std::log10(P.Gamma_full / P.Gamma_on);
+    const double lf_full = std::log10(P.f_tilde_full), lf_w = std::log10(P.f_tilde_off / P.f_tilde_full);
+    L.parameters.push_back({"mu_s0", P.mu_s0, 1e-3, 2.0});
+    if (L.form == "power") {
+      L.parameters.push_back({"rate.b", std::clamp(P.rate.b, 0.0, 20.0), 0.0, 20.0});
+      L.parameters.push_back({"rate.a", std::clamp(P.rate.a, 0.05, 3.0), 0.05, 3.0});
+    } else {
+      L.parameters.push_back({"rate.mu_2_minus_mu_s0", std::clamp(P.rate.mu_2 - P.mu_s0, 0.0, 3.0), 0.0, 3.0});
+      L.parameters.push_back({"rate.log10_I_0", std::clamp(std::log10(P.rate.I_0), -6.0, 1.0), -6.0, 1.0});
+    }
+    L.parameters.push_back({"gates.log10_Gamma_on", lg_on, -3.0, 3.0});
+    L.parameters.push_back({"gates.log10_Gamma_full_over_on", lg_w, 0.05, 4.0});
+    L.parameters.push_back({"gates.log10_f_tilde_full", lf_full, -3.0, 1.0});
+    L.parameters.push_back({"gates.log10_f_tilde_off_over_full", lf_w, 0.05, 3.0});
+    for (std::size_t i = 0; i < P.anchors.size(); ++i) {
+      L.e_n.push_back(P.anchors[i].e_n);
+      const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+      L.parameters.push_back({key + ".beta", P.anchors[i].beta, 0.01, 5.0});
+      L.parameters.push_back({key + ".log10_A2_over_p_half", std::log10(P.anchors[i].A2_over_p_half), -6.0, 8.0});
+    }
+    const auto& rows = dataset.rows;
+    LeastSquaresProblem problem;
+    problem.parameters = L.parameters;
+    problem.n_residuals = rows.size();
+    problem.residuals = [&](std::span<const double> x, std::span<double> r) {
+      try {
+        const rheology::VibrationLaw law(L.law(x));
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+          const auto& row = rows[i];
+          rheology::VibrationState st{row.Gamma, row.f_tilde, row.A_tilde, row.p_tilde, row.e_n};
+          r[i] = (row.mu - law.mu(inertial_number(row), st).value) / weight_sigma(row, o.min_stderr);
+        }
+      } catch (const std::exception&) {
+        for (auto& v : r) v = 1e6;
+      }
+    };
+    LeastSquaresOptions lso;
+    lso.global_check = o.global_check;
+    lso.global_max_evaluations = o.global_max_evaluations;
+    lso.max_evaluations = 20000;
+    c.joint.fit = least_squares(problem, lso);
+    const auto& jf = *c.joint.fit;
+    std::vector<std::string> weak;
+    for (const auto& e : jf.parameters)
+      if (!e.identifiable) weak.push_back(e.name);
+    if (jf.global_found_lower) c.notes.push_back("joint fit: GN_DIRECT_L, polished by LN_BOBYQA, found a lower minimum than LN_BOBYQA from the staged start and replaced it");
+    if (!weak.empty()) {
+      std::string list;
+      for (const auto& w : weak) list += (list.empty() ? "" : ", ") + w;
+      c.joint.why_not = "the joint fit does not determine " + list;
+      c.notes.push_back("joint fit not used: " + c.joint.why_not + "; the staged values and the paper's gates are kept");
+    } else {
+      c.joint.used = true;
+      std::vector<double> x;
+      for (const auto& e : jf.parameters) x.push_back(e.value);
+      P = L.law(x);
+      unc.clear();
+      const std::size_t off = 0;
+      add("mu_s0", jf.parameters[off], false);
+      if (L.form == "power") {
+        add("rate.b", jf.parameters[1], false);
+        add("rate.a", jf.parameters[2], false);
+      } else {
+        auto m2 = combine(jf, {{0, 1.0}, {1, 1.0}});
+        ParameterEstimate e;
+        e.value = m2.value;
+        e.ci_lo = m2.lo;
+        e.ci_hi = m2.hi;
+        add("rate.mu_2", e, false);
+        add("rate.I_0", jf.parameters[2], true);
+      }
+      add("gates.Gamma_on", jf.parameters[3], true);
+      {
+        auto g = combine(jf, {{3, 1.0}, {4, 1.0}});
+        ParameterEstimate e;
+        e.value = g.value;
+        e.ci_lo = g.lo;
+        e.ci_hi = g.hi;
+        add("gates.Gamma_full", e, true);
+      }
+      add("gates.f_tilde_full", jf.parameters[5], true);
+      {
+        auto g = combine(jf, {{5, 1.0}, {6, 1.0}});
+        ParameterEstimate e;
+        e.value = g.value;
+        e.ci_lo = g.lo;
+        e.ci_hi = g.hi;
+        add("gates.f_tilde_off", e, true);
+      }
+      for (std::size_t i = 0; i < L.e_n.size(); ++i) {
+        const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+        add(key + ".beta", jf.parameters[7 + 2 * i], false);
+        add(key + ".A2_over_p_half", jf.parameters[8 + 2 * i], true);
+      }
+      method = "joint LN_BOBYQA fit of the whole law from the staged estimates" +
+               std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") + "; linearised 95 % intervals";
+    }
+  }
+
+  // Bootstrap over runs: the staged pipeline on resampled rows.
+  if (o.bootstrap > 0) {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_int_distribution<std::size_t> pick(0, dataset.rows.size() - 1);
+    std::map<std::string, std::vector<double>> samples;
+    for (std::size_t b = 0; b < o.bootstrap; ++b) {
+      std::vector<DatasetRow> rows;
+      rows.reserve(dataset.rows.size());
+      for (std::size_t i = 0; i < dataset.rows.size(); ++i) rows.push_back(dataset.rows[pick(rng)]);
+      try {
+        const Staged sb = run_staged(rows, o);
+        samples["mu_s0"].push_back(sb.mu_s0);
+        for (const auto& r : sb.by_en) {
+          if (!r.identifiable) continue;
+          for (std::size_t i = 0; i < good.size(); ++i)
+            if (std::abs(good[i]->e_n - r.e_n) < 1e-9) {
+              const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+              samples[key + ".beta"].push_back(r.beta);
+              samples[key + ".A2_over_p_half"].push_back(std::pow(10.0, r.log10_h));
+            }
+        }
+      } catch (const std::exception&) {
+        // a resample without the runs a stage needs: it counts as not identifiable
+      }
+    }
+    for (auto& [name, v] : samples) {
+      std::sort(v.begin(), v.end());
+      auto q = [&](double p) { return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5))]; };
+      BootstrapInterval bi{name, v.size(), q(0.025), q(0.975)};
+      c.bootstrap.push_back(bi);
+      for (auto& u : unc)
+        if (u.name == name && u.identifiable && v.size() >= 10) u.bootstrap95 = Range{bi.lo, bi.hi};
+    }
+  }
+
+  rheology::CalibrationRecord rec;
+  rec.dataset = dataset.source;
+  rec.n_runs = static_cast<long long>(dataset.rows.size());
+  rec.method = method;
+  rec.parameters = std::move(unc);
+  rec.notes = c.notes;
+  P.calibration = std::move(rec);
+  P.validate();
+  c.law = std::move(P);
+  return c;
+}
+
+}  // namespace vibrheo::calibration
