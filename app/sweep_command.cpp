@@ -30,6 +30,8 @@ public:
     sub_->add_option("--workers", workers_, "Runs at a time in this process (default: its CPUs)");
     sub_->add_flag("--dry-run", dry_run_, "Print the expanded design and its cost estimate; run nothing");
     sub_->add_flag("--retry-failed", retry_failed_, "Run again the runs recorded as failed (NAME.failed.json)");
+    sub_->add_flag("--design-order", design_order_,
+                   "Run in the sweep file's order (default: the longest runs first, so that the workers end together)");
     sub_->add_flag("--json", json_, "Print the result as one JSON object");
   }
 
@@ -47,6 +49,7 @@ public:
     options.workers = workers_.value_or(0);
     options.share = calibration::detect_mpi_share();
     options.retry_failed = retry_failed_;
+    options.design_order = design_order_;
     const bool terminal = ::isatty(2) != 0;
     if (terminal) options.progress = [](const calibration::SweepProgress& p) { print_progress(p); };
     options.warn = [terminal](const std::string& message) {
@@ -202,7 +205,7 @@ private:
   CLI::App* sub_ = nullptr;
   std::string config_, out_;
   std::optional<int> workers_;
-  bool dry_run_ = false, retry_failed_ = false, json_ = false;
+  bool dry_run_ = false, retry_failed_ = false, design_order_ = false, json_ = false;
 };
 
 }  // namespace

@@ -328,11 +328,12 @@ public:
       status_ = scan_status(design_, options_.out_dir);
     }
     write_json();
-    // Longest first (the pool ends together), then in design order.
+    // Longest first (the pool ends together), then in design order; or the design's order alone.
     order_ = mine_;
-    std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
-      return weight(design_.runs[a].config) > weight(design_.runs[b].config);
-    });
+    if (!options_.design_order)
+      std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+        return weight(design_.runs[a].config) > weight(design_.runs[b].config);
+      });
     for (auto i : mine_) {
       const auto state = status_.runs[i].state;
       if (state == RunState::done) ++done_before_;

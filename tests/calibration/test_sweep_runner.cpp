@@ -377,3 +377,25 @@ TEST_CASE("MPI ranks take disjoint shares and a run locked by another process is
   CHECK(r3.ran == 1);
   CHECK(r3.status.done == 4);
 }
+
+TEST_CASE("one worker runs the longest runs first by default and the sweep file's order on request",
+          "[calibration][sweep]") {
+  // The cheap run (I = 4e-2: a quarter of the steps) is listed first.
+  const auto design = cal::parse_sweep(tiny(0.1, "[[list]]\nlabel = \"cheap\"\nI = 4e-2\n\n[[list]]\nlabel = \"long\"\nI = 1e-2\n"),
+                                       "order.toml");
+  REQUIRE(design.runs.size() == 2);
+  const auto& cheap = design.runs[0].name;
+  const auto& longer = design.runs[1].name;
+  for (const bool design_order : {false, true}) {
+    TempDir tmp;
+    Collected c;
+    auto options = c.options(tmp.sub("sweep"), 1);
+    options.design_order = design_order;
+    REQUIRE(cal::run_sweep(design, options).ran == 2);
+    const fs::path runs = fs::path(tmp.sub("sweep")) / "runs";
+    const auto t_cheap = fs::last_write_time(runs / (cheap + ".h5"));
+    const auto t_long = fs::last_write_time(runs / (longer + ".h5"));
+    INFO("design order " << design_order);
+    CHECK((design_order ? t_cheap < t_long : t_long < t_cheap));
+  }
+}

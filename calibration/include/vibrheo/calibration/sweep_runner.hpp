@@ -79,6 +79,9 @@ struct SweepOptions {
   int workers = 0;                    ///< 0: available_cpus()
   MpiShare share;
   bool retry_failed = false;          ///< run failed runs again (each again with one retry)
+  /// false: the longest runs first (a pool that ends together); true: the sweep file's order (a sweep that
+  /// spans several sessions then completes its first blocks, e.g. the unvibrated reference runs, first).
+  bool design_order = false;
   /// Called from a monitor thread every progress_interval_s seconds (and once at the end).
   std::function<void(const SweepProgress&)> progress;
   double progress_interval_s = 1.0;
