@@ -494,38 +494,28 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       for (const auto& e : jf.parameters) x.push_back(e.value);
       P = L.law(x);
       unc.clear();
-      const std::size_t off = 0;
-      add("mu_s0", jf.parameters[off], false);
+      // A law parameter that is the sum of two fitted ones (mu_2 = mu_s0 + dmu, the upper gate ends = lower
+      // end + width), with the interval of the sum.
+      auto add_sum = [&](const std::string& key, std::size_t i, std::size_t j, bool log10_param) {
+        const auto sum = combine(jf, {{i, 1.0}, {j, 1.0}});
+        ParameterEstimate e;
+        e.value = sum.value;
+        e.ci_lo = sum.lo;
+        e.ci_hi = sum.hi;
+        add(key, e, log10_param);
+      };
+      add("mu_s0", jf.parameters[0], false);
       if (L.form == "power") {
         add("rate.b", jf.parameters[1], false);
         add("rate.a", jf.parameters[2], false);
       } else {
-        auto m2 = combine(jf, {{0, 1.0}, {1, 1.0}});
-        ParameterEstimate e;
-        e.value = m2.value;
-        e.ci_lo = m2.lo;
-        e.ci_hi = m2.hi;
-        add("rate.mu_2", e, false);
+        add_sum("rate.mu_2", 0, 1, false);
         add("rate.I_0", jf.parameters[2], true);
       }
       add("gates.Gamma_on", jf.parameters[3], true);
-      {
-        auto g = combine(jf, {{3, 1.0}, {4, 1.0}});
-        ParameterEstimate e;
-        e.value = g.value;
-        e.ci_lo = g.lo;
-        e.ci_hi = g.hi;
-        add("gates.Gamma_full", e, true);
-      }
+      add_sum("gates.Gamma_full", 3, 4, true);
       add("gates.f_tilde_full", jf.parameters[5], true);
-      {
-        auto g = combine(jf, {{5, 1.0}, {6, 1.0}});
-        ParameterEstimate e;
-        e.value = g.value;
-        e.ci_lo = g.lo;
-        e.ci_hi = g.hi;
-        add("gates.f_tilde_off", e, true);
-      }
+      add_sum("gates.f_tilde_off", 5, 6, true);
       for (std::size_t i = 0; i < L.e_n.size(); ++i) {
         const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
         add(key + ".beta", jf.parameters[7 + 2 * i], false);
