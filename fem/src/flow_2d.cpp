@@ -298,7 +298,7 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
   std::vector<Tensor<1, dim>> phi(n);
   const double rho_b = scene.bulk_density();
   const double eta_0 = law.parameters().mu_s0 * scene.pressure_scale() /
-                       (std::sqrt(scene.pressure_scale() / scene.material.rho_s) / scene.material.d * 1e-2);
+                       continuation_start_rate(scene.material, scene.pressure_scale());
   Tensor<1, dim> top_traction;
   top_traction[0] = scene.geometry == Flow2DGeometry::strip ? scene.top_shear : 0.0;
   bool finite = true;
@@ -388,18 +388,10 @@ void SteadyGranularFlow<dim>::solve_linear() {
 // below picard_switch, then Newton with a backtracking line search on the residual norm.
 template <int dim>
 bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& result) {
-  const auto& m = scene.material;
-  const double rate_scale = std::sqrt(scene.pressure_scale() / m.rho_s) / m.d * 1e-2;
-  std::vector<Regularisation> stages;
-  if (scene.regularisation.kind != RegularisationKind::viscosity_cap) {
-    for (double l = first_cycle ? std::max(scene.regularisation.lambda, rate_scale) : scene.regularisation.lambda;
-         l > scene.regularisation.lambda * 1.0001; l /= 10.0) {
-      Regularisation r = scene.regularisation;
-      r.lambda = l;
-      stages.push_back(r);
-    }
-  }
-  stages.push_back(scene.regularisation);
+  // Later cycles start from the transferred solution at the target regularisation.
+  const auto stages = first_cycle ? scene.regularisation.continuation(
+                                        continuation_start_rate(scene.material, scene.pressure_scale()))
+                                  : std::vector<Regularisation>{scene.regularisation};
 
   // The load: -R at rest (u = 0, p = 0) is the body force and the tractions.
   {

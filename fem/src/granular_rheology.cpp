@@ -145,6 +145,21 @@ void Regularisation::validate(const std::string& prefix) const {
   if (kind == RegularisationKind::barker_gray) rheology::require_in_interval(prefix + "alpha", alpha, 0.0, false, 2.0, false);
 }
 
+std::vector<Regularisation> Regularisation::continuation(double start_rate) const {
+  std::vector<Regularisation> stages;
+  if (kind != RegularisationKind::viscosity_cap)
+    for (double l = std::max(lambda, start_rate); l > lambda * 1.0001; l /= 10.0) {
+      stages.push_back(*this);
+      stages.back().lambda = l;
+    }
+  stages.push_back(*this);
+  return stages;
+}
+
+double continuation_start_rate(const GrainMaterial& material, double pressure) {
+  return 1e-2 * std::sqrt(pressure / material.rho_s) / material.d;
+}
+
 GranularRheology::GranularRheology(const rheology::VibrationLaw& law, GrainMaterial material,
                                    Regularisation regularisation)
     : law_(law), material_(material) {

@@ -248,24 +248,13 @@ struct Layer1D::Impl {
   // lambda starts at a fraction of the flow's rate scale and falls tenfold per stage to its target, each
   // stage starting from the last (the unregularised yield problem has no good start of its own).
   bool solve_steady(Layer1DResult& result) {
-    const auto& m = scene.material;
-    const double rate_scale = std::sqrt(pressure_scale / m.rho_s) / m.d * 1e-2;
-    std::vector<double> stages;
-    if (scene.regularisation.kind != RegularisationKind::viscosity_cap) {
-      for (double l = std::max(scene.regularisation.lambda, rate_scale); l > scene.regularisation.lambda * 1.0001;
-           l /= 10.0)
-        stages.push_back(l);
-      stages.push_back(scene.regularisation.lambda);
-    } else {
-      stages.push_back(scene.regularisation.eta_max);
-    }
+    const auto stages =
+        scene.regularisation.continuation(continuation_start_rate(scene.material, pressure_scale));
     for (const auto& [i, g] : dirichlet) solution(i) = g;
     Vector<double> residual, trial, trial_residual, du(dof_handler.n_dofs());
     const double tolerance = scene.newton_tolerance * pressure_scale;
-    for (const double stage : stages) {
-      Regularisation r = scene.regularisation;
-      if (r.kind != RegularisationKind::viscosity_cap) r.lambda = stage;
-      rheology.set_regularisation(r);
+    for (const auto& stage : stages) {
+      rheology.set_regularisation(stage);
       bool converged = false;
       for (unsigned int it = 0; it < scene.max_newton_iterations; ++it) {
         if (!assemble(0.0, solution, residual, true)) {

@@ -55,6 +55,20 @@ fem::Layer1DScene as_layer(const fem::Flow2DScene& f) {
   return s;
 }
 
+// A 10 cm slope cross-section with a 20 cm crest: the face's angle follows from base_width.
+fem::Flow2DScene slope(double base_width, unsigned cells_x = 8, unsigned cells_y = 4) {
+  fem::Flow2DScene s;
+  s.geometry = fem::Flow2DGeometry::slope;
+  s.height = 0.1;
+  s.base_width = base_width;
+  s.crest_width = 0.2;
+  s.cells_x = cells_x;
+  s.cells_y = cells_y;
+  s.regularisation.lambda = 1e-5;
+  s.resolution_check = false;
+  return s;
+}
+
 double rate(double coarse, double fine) { return std::log2(coarse / fine); }
 
 }  // namespace
@@ -115,15 +129,7 @@ TEST_CASE("2D strip: plane shear under a wall leaves a plug below the flowing la
 
 TEST_CASE("2D slope: flows when its face is steeper than the yield angle, not (no creep of order one) below",
           "[fem][flow2d]") {
-  fem::Flow2DScene s;
-  s.geometry = fem::Flow2DGeometry::slope;
-  s.height = 0.1;
-  s.crest_width = 0.2;
-  s.cells_x = 8;
-  s.cells_y = 4;
-  s.regularisation.lambda = 1e-5;
-  s.resolution_check = false;
-  s.base_width = 0.6;  // face 14 degrees: above atan(mu_s0 = 0.12) = 6.8 degrees
+  auto s = slope(0.6);  // face 14 degrees: above atan(mu_s0 = 0.12) = 6.8 degrees
   fem::Flow2D steep(s, paper_law());
   const auto flowing = steep.run();
   REQUIRE(flowing.converged);
@@ -200,15 +206,7 @@ TEST_CASE("2D strip shaken: weakened flow on a sub-yield incline, the same as th
 
 TEST_CASE("2D well-posedness: the slope's slow margins are ill posed, and Barker-Gray regularisation removes them",
           "[fem][flow2d]") {
-  fem::Flow2DScene s;
-  s.geometry = fem::Flow2DGeometry::slope;
-  s.height = 0.1;
-  s.base_width = 0.6;
-  s.crest_width = 0.2;
-  s.cells_x = 8;
-  s.cells_y = 4;
-  s.regularisation.lambda = 1e-5;
-  s.resolution_check = false;
+  auto s = slope(0.6);
   fem::Flow2D plain(s, paper_law());
   const auto a = plain.run();
   REQUIRE(a.converged);
@@ -240,16 +238,7 @@ TEST_CASE("2D scene validation names the key", "[fem][flow2d]") {
 }
 
 TEST_CASE("2D Gmsh mesh: the slope read from a .msh file gives the generated slope's answer", "[fem][flow2d]") {
-  fem::Flow2DScene s;
-  s.geometry = fem::Flow2DGeometry::slope;
-  s.height = 0.1;
-  s.base_width = 1.2;
-  s.crest_width = 0.2;
-  s.cells_x = 2;
-  s.cells_y = 1;
-  s.regularisation.lambda = 1e-5;
-  s.resolution_check = false;
-  s.refinement_cycles = 0;
+  auto s = slope(1.2, 2, 1);
   s.shaking.A = 1e-4;  // shaken, so that it flows
   s.shaking.f = 300.0;
   fem::Flow2D generated(s, paper_law());

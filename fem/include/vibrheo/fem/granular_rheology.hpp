@@ -82,7 +82,14 @@ struct Regularisation {
   std::string describe() const;
   /// Throws InputError naming prefix + "lambda" / "eta_max" / "alpha" for a value out of range.
   void validate(const std::string& prefix = "numerics.") const;
+  /// The continuation of a steady solve toward this regularisation: lambda from `start_rate` (if larger)
+  /// down tenfold per stage to its own value (the unregularised yield problem has no good start of its
+  /// own); a viscosity cap is one stage.
+  std::vector<Regularisation> continuation(double start_rate) const;
 };
+
+/// The shear rate a steady solve's continuation starts from: 1e-2 sqrt(p / rho_s) / d at pressure p.
+double continuation_start_rate(const GrainMaterial& material, double pressure);
 
 /// eta and its derivatives at one point, with what went into it.
 struct Viscosity {
