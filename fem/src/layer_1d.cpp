@@ -67,6 +67,32 @@ void Layer1DScene::validate() const {
   }
   regularisation.validate();
   rheology::require_in_interval("numerics.newton_tolerance", newton_tolerance, 0.0, false, 1e-2, true);
+  if (base_acceleration_t.size() != base_acceleration.size())
+    throw rheology::InputError("loading.base_acceleration", "got " + std::to_string(base_acceleration_t.size()) +
+                                                                " times and " + std::to_string(base_acceleration.size()) +
+                                                                " accelerations; they must pair up");
+  if (!base_acceleration_t.empty()) {
+    if (steady)
+      throw rheology::InputError("loading.base_acceleration",
+                                 "an accelerating base needs a transient run (numerics.steady = false)");
+    for (std::size_t i = 0; i < base_acceleration_t.size(); ++i) {
+      if (!std::isfinite(base_acceleration_t[i]) || !std::isfinite(base_acceleration[i]))
+        throw rheology::InputError("loading.base_acceleration", "sample " + std::to_string(i + 1) + " is not finite");
+      if (i > 0 && !(base_acceleration_t[i] > base_acceleration_t[i - 1]))
+        throw rheology::InputError("loading.base_acceleration", "time of sample " + std::to_string(i + 1) +
+                                                                    " does not increase; allowed: strictly increasing times");
+    }
+  }
+}
+
+double Layer1DScene::base_acceleration_at(double t) const {
+  const auto& ts = base_acceleration_t;
+  if (ts.empty() || t < ts.front() || t > ts.back()) return 0.0;
+  const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+  if (it == ts.end()) return base_acceleration.back();
+  const std::size_t i = static_cast<std::size_t>(it - ts.begin());  // ts[i-1] <= t < ts[i]
+  const double w = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
+  return (1.0 - w) * base_acceleration[i - 1] + w * base_acceleration[i];
 }
 
 double Layer1DScene::pressure(double z) const {
@@ -187,7 +213,7 @@ struct Layer1D::Impl {
     return scene.shaking.amplitude_at(t, z);
   }
 
-  // R(u) = int tau(u_z) N_i' dz - int phi rho_s g sin(theta) N_i dz - tau_top N_i(h): the stationary part of
+  // R(u) = int tau(u_z) N_i' dz - int phi rho_s [g sin(theta) + a_b(t)] N_i dz - tau_top N_i(h): the stationary part of
   // the residual (the inertia term M du/dt is added by the time integrator). With `tangent`, also
   // K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
   // in 1D). Returns false on a non-finite value.
@@ -201,7 +227,9 @@ struct Layer1D::Impl {
     std::vector<Tensor<1, 1>> grad(quadrature.size());
     residual.reinit(dof_handler.n_dofs());
     if (tangent) jacobian = 0.0;
-    const double body = scene.material.phi * scene.material.rho_s * scene.gravity * std::sin(scene.angle);
+    // The body force per volume: gravity's downslope part and the base's inertial forcing (in the base's frame).
+    const double body =
+        scene.material.phi * scene.material.rho_s * (scene.gravity * std::sin(scene.angle) + scene.base_acceleration_at(t));
     const double f = scene.shaking.frequency_at(t);
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       fv.reinit(cell);
@@ -509,6 +537,14 @@ Layer1DResult Layer1D::run() {
                                          : "") +
                                     "): the weakening law is evaluated where the shaking is on"
                               : "vibration: off (no shaking in the scene): the unvibrated mu(I) law alone");
+  if (!s.base_acceleration_t.empty()) {
+    double a_max = 0.0;
+    for (double a : s.base_acceleration) a_max = std::max(a_max, std::abs(a));
+    result.active.push_back("inertial forcing: an accelerating base (" + std::to_string(s.base_acceleration_t.size()) +
+                            " samples, peak " + rheology::format_short(a_max) + " m/s^2), a body force in the base's frame");
+  } else {
+    result.active.push_back("inertial forcing: off (the base does not accelerate in this scene)");
+  }
   result.active.push_back("regularisation: " + s.regularisation.describe());
   result.active.push_back(s.steady ? "time: steady state (Newton with line search, continued in the regularisation)"
                                    : "time: SUNDIALS IDA (variable order BDF) to t = " + rheology::format_short(s.t_end) + " s");

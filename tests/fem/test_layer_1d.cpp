@@ -276,3 +276,69 @@ TEST_CASE("a ground-motion record drives the layer as the equivalent sinusoid do
   bad("header.csv", "time,acc\n0,0,1\n", "header.csv:1: expected the header");
   bad("short.csv", "t_s,A_m,f_Hz\n0,0,1\n", "at least two rows");
 }
+
+// An accelerating base (the inertial forcing of a seismic slope) against Newmark's rigid sliding block. With
+// tan theta = 0.10 below mu_s the layer rests; a slope-parallel pulse a_p above the critical acceleration
+// a_c = (mu_s cos theta - sin theta) g for a time T makes it slide. Newmark's block, sliding one way, gains the
+// relative velocity (a_p - a_c) T during the pulse and loses it at a_c after: D = (a_p - a_c) T^2 a_p / (2 a_c).
+// The continuum layer yields where tau/p exceeds mu(I): with mu = mu_s exactly, du/dt = a_b - a_c at every
+// height and the top moves as the block over a thin basal shear band; the rate part of mu(I) resists (the
+// flow tends to the Bagnold velocity of the excess stress ratio), so its slip is less than Newmark's and tends
+// to it as the rate part vanishes. A pulse below a_c gives no more than the regularisation's creep.
+TEST_CASE("an accelerating base makes the layer slide as Newmark's block less its rate strengthening",
+          "[fem][layer1d][transient]") {
+  const double tan_theta = 0.10;
+  const double theta = std::atan(tan_theta);
+  const double mu_s = paper_law().parameters().mu_s0;
+  const double g = 9.81;
+  const double a_c = (mu_s * std::cos(theta) - std::sin(theta)) * g;
+  REQUIRE(a_c > 0.0);
+  const double T = 0.2, t_on = 0.05;
+  auto slide = [&](double a_p, const rheology::VibrationLaw& law) {
+    auto scene = incline(theta * 180.0 / M_PI, 2, 16);
+    scene.regularisation.lambda = 1e-4;
+    scene.steady = false;
+    scene.t_end = 1.0;
+    scene.output_every = 0.002;
+    // A rectangular pulse, its edges 1 ms wide.
+    scene.base_acceleration_t = {0.0, t_on, t_on + 1e-3, t_on + T, t_on + T + 1e-3, scene.t_end};
+    scene.base_acceleration = {0.0, 0.0, a_p, a_p, 0.0, 0.0};
+    fem::Layer1D layer(scene, law);
+    const auto result = layer.run();
+    INFO(result.diagnosis);
+    REQUIRE(result.converged);
+    bool mentioned = false;
+    for (const auto& a : result.active) mentioned = mentioned || a.find("inertial forcing: an accelerating base") != std::string::npos;
+    CHECK(mentioned);
+    CHECK(std::abs(result.history.back().slip_rate) < 1e-3);  // it stops again
+    return result.history.back().slip;
+  };
+  const double a_p = 2.0 * a_c;
+  const double newmark = (a_p - a_c) * T * T * a_p / (2.0 * a_c);
+  // The paper's rate part (mu_s + 0.5 I^0.5) and one a hundred times weaker.
+  auto weak_rate = rheology::VibrationLawParameters::paper_figures();
+  weak_rate.rate.b *= 0.01;
+  const rheology::VibrationLaw weak_law(weak_rate);
+  const double strong = slide(a_p, paper_law());
+  const double weak = slide(a_p, weak_law);
+  INFO("Newmark " << newmark << " m, layer " << strong << " m (paper rate part), " << weak << " m (1 % of it)");
+  CHECK(strong < 0.8 * weak);
+  CHECK(weak == Approx(newmark).epsilon(0.02));  // 0.5 % here: the regularisation and the pulse's edges
+  // Below the critical acceleration: only the creep of the regularisation.
+  const double below = slide(0.8 * a_c, paper_law());
+  CHECK(std::abs(below) < 1e-2 * newmark);
+}
+
+TEST_CASE("a base acceleration record out of order or in a steady run is refused by name", "[fem][layer1d]") {
+  auto scene = incline(5.0, 2, 8);
+  scene.steady = false;
+  scene.base_acceleration_t = {0.0, 0.2, 0.1};
+  scene.base_acceleration = {0.0, 1.0, 0.0};
+  CHECK_THROWS_WITH(scene.validate(), Catch::Contains("loading.base_acceleration") && Catch::Contains("increasing"));
+  scene.base_acceleration_t = {0.0, 0.1, 0.2};
+  scene.steady = true;
+  CHECK_THROWS_WITH(scene.validate(), Catch::Contains("transient"));
+  scene.steady = false;
+  scene.base_acceleration = {0.0, 1.0};
+  CHECK_THROWS_WITH(scene.validate(), Catch::Contains("pair up"));
+}

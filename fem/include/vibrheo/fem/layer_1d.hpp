@@ -7,8 +7,12 @@
 /// z runs from the base (z = 0) to the top (z = h). With overburden p(z) = sigma_top + phi rho_s g cos(theta)
 /// (h - z) and the downslope velocity u(z, t):
 ///
-///   phi rho_s du/dt = d tau/dz + phi rho_s g sin(theta),   tau = eta(|du/dz|, p) du/dz,
+///   phi rho_s du/dt = d tau/dz + phi rho_s [g sin(theta) + a_b(t)],   tau = eta(|du/dz|, p) du/dz,
 ///   u(0) = 0;  at z = h: tau = 0 (gravity), tau = tau_top (stress) or u = U (velocity).
+///
+/// u is the velocity relative to the base; a_b(t) (optional, transient runs only) is the inertial forcing of a
+/// base that accelerates: the slope-parallel ground acceleration taken positive where it drives the layer
+/// downslope (the sign convention of Newmark's sliding block, so that both see the same record).
 
 #include <cmath>
 #include <memory>
@@ -31,6 +35,9 @@ struct Layer1DScene {
   double top_value = 0.0;  ///< tau_top [Pa] or U [m/s]
   GrainMaterial material;
   GroundMotion shaking;    ///< source at the base (z = 0), distance = z
+  /// The base's inertial forcing a_b(t) [m/s^2] at times base_acceleration_t [s] (strictly increasing),
+  /// linear between samples, 0 outside; empty = none. Transient runs only.
+  std::vector<double> base_acceleration_t, base_acceleration;
   // numerics
   unsigned int degree = 2;
   unsigned int cells = 32;
@@ -49,6 +56,8 @@ struct Layer1DScene {
   void validate() const;
   /// p(z).
   double pressure(double z) const;
+  /// a_b(t): the record interpolated linearly, 0 outside it or without one.
+  double base_acceleration_at(double t) const;
 };
 
 /// One output time of the transient (or the steady state).
