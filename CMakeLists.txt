@@ -25,6 +25,7 @@ add_subdirectory(rheology)
 add_subdirectory(dem)
 add_subdirectory(calibration)
 add_subdirectory(fem)
+add_subdirectory(scenario)
 add_subdirectory(app)
 add_subdirectory(bench)
 

@@ -9,7 +9,10 @@ add_executable(vibrheo
   fem_command.cpp
   sweep_command.cpp
   dataset_command.cpp
-  fit_command.cpp)
+  fit_command.cpp
+  run_command.cpp)
 target_link_libraries(vibrheo PRIVATE
-  vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem vibrheo::scenario CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
   vibrheo_warnings)
+# `vibrheo run` finds scripts/plot_scenario.py in the source tree it was built from, or installed.
+target_compile_definitions(vibrheo PRIVATE VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

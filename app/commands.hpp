@@ -26,5 +26,6 @@ std::unique_ptr<Command> make_fem_command(CLI::App& app);
 std::unique_ptr<Command> make_sweep_command(CLI::App& app);
 std::unique_ptr<Command> make_dataset_command(CLI::App& app);
 std::unique_ptr<Command> make_fit_command(CLI::App& app);
+std::unique_ptr<Command> make_run_command(CLI::App& app);
 
 }  // namespace vibrheo::app

@@ -3,7 +3,8 @@ add_library(vibrheo_fem
   src/flow_2d.cpp
   src/granular_rheology.cpp
   src/layer_1d.cpp
-  src/scene.cpp)
+  src/scene.cpp
+  src/toml_table_reader.cpp)
 add_library(vibrheo::fem ALIAS vibrheo_fem)
 target_include_directories(vibrheo_fem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -15,5 +16,5 @@ target_include_directories(vibrheo_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(vibrheo_fem PRIVATE ${DEAL_II_USER_DEFINITIONS} $<$<CONFIG:Release>:NDEBUG>)
 target_compile_features(vibrheo_fem PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_fem
-  PUBLIC vibrheo::rheology
-  PRIVATE ${DEAL_II_LIBRARIES_RELEASE} tomlplusplus::tomlplusplus $<BUILD_INTERFACE:vibrheo_warnings>)
+  PUBLIC vibrheo::rheology tomlplusplus::tomlplusplus
+  PRIVATE ${DEAL_II_LIBRARIES_RELEASE} $<BUILD_INTERFACE:vibrheo_warnings>)

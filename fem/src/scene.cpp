@@ -1,4 +1,5 @@
 #include "vibrheo/fem/scene.hpp"
+#include "vibrheo/fem/toml_table_reader.hpp"
 
 #include <toml++/toml.h>
 
@@ -17,83 +18,10 @@ namespace vibrheo::fem {
 
 using rheology::InputError;
 
-namespace {
-
-// Reads a table's keys, refusing unknown ones, each value checked for its type.
-class TableReader {
-public:
-  TableReader(const toml::table& root, const std::string& name, const std::string& origin)
-      : name_(name), origin_(origin) {
-    if (const toml::node* n = root.get(name)) {
-      if (!n->is_table()) throw InputError(name, where(*n) + ": expected a table [" + name + "]");
-      table_ = n->as_table();
-    }
-  }
-  void allow(std::initializer_list<const char*> keys) {
-    for (const char* k : keys) allowed_.insert(k);
-    if (!table_) return;
-    for (const auto& [key, node] : *table_) {
-      const std::string k(key.str());
-      if (!allowed_.count(k)) {
-        std::string list;
-        for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
-        throw InputError(name_ + "." + k, where(node) + ": unknown key; allowed in [" + name_ + "]: " + list);
-      }
-    }
-  }
-  void number(const char* key, double& out) const {
-    if (!table_) return;
-    if (const toml::node* n = table_->get(key)) {
-      if (!n->is_number()) throw InputError(name_ + "." + key, where(*n) + ": expected a number");
-      out = *n->value<double>();
-    }
-  }
-  void integer(const char* key, unsigned int& out) const {
-    if (!table_) return;
-    if (const toml::node* n = table_->get(key)) {
-      if (!n->is_integer() || *n->value<std::int64_t>() < 0)
-        throw InputError(name_ + "." + key, where(*n) + ": expected a non-negative integer");
-      out = static_cast<unsigned int>(*n->value<std::int64_t>());
-    }
-  }
-  void boolean(const char* key, bool& out) const {
-    if (!table_) return;
-    if (const toml::node* n = table_->get(key)) {
-      if (!n->is_boolean()) throw InputError(name_ + "." + key, where(*n) + ": expected true or false");
-      out = *n->value<bool>();
-    }
-  }
-  void text(const char* key, std::string& out) const {
-    if (!table_) return;
-    if (const toml::node* n = table_->get(key)) {
-      if (!n->is_string()) throw InputError(name_ + "." + key, where(*n) + ": expected a string");
-      out = *n->value<std::string>();
-    }
-  }
-  bool has(const char* key) const { return table_ && table_->get(key); }
-  std::string where_key(const char* key) const {
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    return n ? where(*n) : origin_;
-  }
-
-private:
-  std::string where(const toml::node& n) const { return origin_ + ":" + std::to_string(n.source().begin.line); }
-  std::string name_, origin_;
-  const toml::table* table_ = nullptr;
-  std::set<std::string> allowed_;
-};
-
-}  // namespace
+using TableReader = TomlTableReader;
 
 Scene parse_scene(const std::string& text, const std::string& origin) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    throw InputError("scene", origin + ":" + std::to_string(e.source().begin.line) + ":" +
-                                  std::to_string(e.source().begin.column) + ": malformed TOML: " +
-                                  std::string(e.description()));
-  }
+  const toml::table root = parse_toml(text, origin, "scene");
   const std::set<std::string> tables{"geometry", "material", "loading", "shaking", "law", "numerics", "reference"};
   for (const auto& [key, node] : root)
     if (!tables.count(std::string(key.str())))

@@ -261,4 +261,34 @@ void write_law_file(const std::string& path, const VibrationLawParameters& param
   write_file_atomically(path, to_law_json(parameters));
 }
 
+void set_law_parameter(VibrationLawParameters& P, const std::string& key, double value) {
+  if (key == "mu_s0") P.mu_s0 = value;
+  else if (key == "rate.b") P.rate.b = value;
+  else if (key == "rate.a") P.rate.a = value;
+  else if (key == "rate.mu_2") P.rate.mu_2 = value;
+  else if (key == "rate.I_0") P.rate.I_0 = value;
+  else if (key == "gates.Gamma_on") P.Gamma_on = value;
+  else if (key == "gates.Gamma_full") P.Gamma_full = value;
+  else if (key == "gates.f_tilde_full") P.f_tilde_full = value;
+  else if (key == "gates.f_tilde_off") P.f_tilde_off = value;
+  else {
+    const std::string prefix = "amplitude.by_en[";
+    const auto close = key.find("].");
+    if (key.rfind(prefix, 0) != 0 || close == std::string::npos)
+      throw InputError(key, "not a parameter of the law file");
+    std::size_t i = 0;
+    try {
+      i = std::stoul(key.substr(prefix.size(), close - prefix.size()));
+    } catch (const std::exception&) {
+      throw InputError(key, "not a parameter of the law file");
+    }
+    if (i >= P.anchors.size())
+      throw InputError(key, "the law has " + std::to_string(P.anchors.size()) + " restitution anchors");
+    const std::string field = key.substr(close + 2);
+    if (field == "beta") P.anchors[i].beta = value;
+    else if (field == "A2_over_p_half") P.anchors[i].A2_over_p_half = value;
+    else throw InputError(key, "not a parameter of the law file");
+  }
+}
+
 }  // namespace vibrheo::rheology

@@ -21,3 +21,13 @@ target_link_libraries(vibrheo_cli_fit_tests PRIVATE
 target_compile_definitions(vibrheo_cli_fit_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
 add_dependencies(vibrheo_cli_fit_tests vibrheo)
 catch_discover_tests(vibrheo_cli_fit_tests TEST_PREFIX "cli: ")
+
+# The main job: `vibrheo run` on its embedded default and on every shipped scene (examples/scenarios/).
+add_test(NAME "cli: vibrheo run on the embedded default writes the report and plots"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_scene.sh $<TARGET_FILE:vibrheo> default ${CMAKE_CURRENT_BINARY_DIR}/run-default)
+file(GLOB vibrheo_scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/scenarios/*.toml)
+foreach(scene ${vibrheo_scenes})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME "cli: vibrheo run examples/scenarios/${name}.toml"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_scene.sh $<TARGET_FILE:vibrheo> ${scene} ${CMAKE_CURRENT_BINARY_DIR}/run-${name})
+endforeach()

@@ -19,6 +19,11 @@ std::string to_law_json(const VibrationLawParameters& parameters);
 VibrationLawParameters parse_law_json(const std::string& text, const std::string& origin = "law file");
 /// Reads and validates a law file.
 VibrationLawParameters read_law_file(const std::string& path);
+/// Sets the parameter named by its law-file key (the names of "calibration.parameters": "mu_s0",
+/// "rate.b", "rate.a", "rate.mu_2", "rate.I_0", "gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full",
+/// "gates.f_tilde_off", "amplitude.by_en[i].beta", "amplitude.by_en[i].A2_over_p_half"); throws InputError
+/// naming the key when there is no such parameter. Does not validate the result.
+void set_law_parameter(VibrationLawParameters& parameters, const std::string& key, double value);
 /// Writes a law file atomically (a temporary file in the same folder, then rename).
 void write_law_file(const std::string& path, const VibrationLawParameters& parameters);
 

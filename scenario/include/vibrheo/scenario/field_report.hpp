@@ -1,0 +1,30 @@
+#pragma once
+/// \file field_report.hpp
+/// The main job's outputs for a field scenario (docs/scenarios.md "Outputs"): summary.json, the data behind
+/// the plots (column.csv, fem.csv, newmark.csv for a slope, motion.csv), and report.md, each written
+/// atomically. The PNGs are drawn from these files by scripts/plot_scenario.py.
+
+#include <string>
+#include <vector>
+
+#include "vibrheo/scenario/field_scenario.hpp"
+
+namespace vibrheo::scenario {
+
+/// Writes summary.json and the CSV files into `dir` (created if needed); returns their paths.
+std::vector<std::string> write_field_data(const FieldResult& result, const std::string& dir);
+
+/// The summary as JSON text (what summary.json holds).
+std::string field_summary_json(const FieldResult& result);
+
+/// The report (Markdown): inputs, groups, verdicts, what was active and why, the law and its envelope, the
+/// uncertainty, the FEM response (and Newmark/Jibson for a slope), the figures in `figures` (file names
+/// relative to the report) and `plot_note` (why figures are missing, when they are).
+std::string field_report_markdown(const FieldResult& result, const std::vector<std::string>& figures,
+                                  const std::string& plot_note = "");
+
+/// Writes DIR/report.md; returns its path.
+std::string write_field_report(const FieldResult& result, const std::string& dir, const std::vector<std::string>& figures,
+                               const std::string& plot_note = "");
+
+}  // namespace vibrheo::scenario

@@ -1,0 +1,222 @@
+#include "vibrheo/scenario/acceleration_record.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::scenario {
+
+using rheology::InputError;
+
+double AccelerationRecord::duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
+
+double AccelerationRecord::time_step() const {
+  return t.size() < 2 ? 0.0 : duration() / static_cast<double>(t.size() - 1);
+}
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string::npos) return "";
+  const auto last = s.find_last_not_of(" \t");
+  return s.substr(first, last - first + 1);
+}
+
+// Splits at every comma, keeping empty fields (so "1,2," has three fields, the last one empty).
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t begin = 0;
+  while (true) {
+    const auto comma = line.find(',', begin);
+    fields.push_back(trim(line.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin)));
+    if (comma == std::string::npos) return fields;
+    begin = comma + 1;
+  }
+}
+
+// The scale that turns the header's acceleration unit into m/s^2; 0 for a header that is not accepted.
+double header_scale(const std::string& line) {
+  const auto fields = split_fields(line);
+  if (fields.size() != 2) return 0.0;
+  if (fields[0] == "t_s" && fields[1] == "a_m_s2") return 1.0;
+  if (fields[0] == "t" && fields[1] == "a") return 1.0;
+  if (fields[0] == "t_s" && fields[1] == "a_g") return standard_gravity;
+  return 0.0;
+}
+
+// Parses a whole field as a double; the message says why not (empty, not a number, not finite).
+bool parse_number(const std::string& field, double& value, std::string& why) {
+  if (field.empty()) {
+    why = "an empty field is not a number";
+    return false;
+  }
+  const char* begin = field.data();
+  const char* end = begin + field.size();
+  if (*begin == '+') ++begin;  // from_chars refuses a leading '+', which a CSV writer may emit
+  const auto result = std::from_chars(begin, end, value);
+  if (result.ec != std::errc{} || result.ptr != end) {
+    why = "'" + field + "' is not a number";
+    return false;
+  }
+  if (!std::isfinite(value)) {
+    why = "'" + field + "' is not a finite number";
+    return false;
+  }
+  return true;
+}
+
+// Index of the first step that leaves the uniform grid by more than `tolerance` of the mean step, or n.
+std::size_t first_off_grid_step(const std::vector<double>& t, double tolerance) {
+  const double mean = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  for (std::size_t k = 1; k < t.size(); ++k)
+    if (std::abs((t[k] - t[k - 1]) - mean) > tolerance * mean) return k;
+  return t.size();
+}
+
+std::string too_few_samples(std::size_t n) {
+  return "got " + std::to_string(n) + " samples; a record needs at least " + std::to_string(minimum_record_samples);
+}
+
+}  // namespace
+
+void AccelerationRecord::validate(const std::string& key, bool require_uniform, double sampling_tolerance) const {
+  if (t.size() != a.size())
+    throw InputError(key, "the record has " + std::to_string(t.size()) + " times and " + std::to_string(a.size()) +
+                              " accelerations; they must pair up");
+  if (t.size() < minimum_record_samples) throw InputError(key, too_few_samples(t.size()));
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (!std::isfinite(t[k]) || !std::isfinite(a[k]))
+      throw InputError(key, "sample " + std::to_string(k + 1) + " is not finite");
+    if (k > 0 && !(t[k] > t[k - 1]))
+      throw InputError(key, "the time of sample " + std::to_string(k + 1) + " (" + rheology::format_number(t[k]) +
+                                " s) is not after the previous one; times must increase strictly");
+  }
+  if (require_uniform) {
+    const std::size_t k = first_off_grid_step(t, sampling_tolerance);
+    if (k < t.size())
+      throw InputError(key, "the step before sample " + std::to_string(k + 1) + " is " +
+                                rheology::format_short(t[k] - t[k - 1]) + " s, the mean step " +
+                                rheology::format_short(time_step()) + " s; allowed: uniform sampling within " +
+                                rheology::format_short(100.0 * sampling_tolerance) + " %");
+  }
+}
+
+AccelerationRecord read_acceleration_record(const std::string& path, const std::string& key,
+                                            const RecordReadOptions& options) {
+  rheology::require_in_interval(key + " (sampling tolerance)", options.sampling_tolerance, 0.0, true, 0.5, false);
+  std::ifstream in(path);
+  if (!in) throw InputError(key, "cannot read the acceleration record '" + path + "'");
+  AccelerationRecord record;
+  std::vector<std::size_t> line_of;  // the file line of each sample, for messages after the reading
+  std::string line;
+  std::size_t number = 0;
+  auto where = [&](std::size_t n) { return path + ":" + std::to_string(n) + ": "; };
+  double scale = 0.0;  // 0 until the header has been read
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string content = trim(line);
+    if (content.empty() || content[0] == '#') continue;
+    if (scale == 0.0) {
+      scale = header_scale(content);
+      if (scale == 0.0)
+        throw InputError(key, where(number) + "expected the header t_s,a_m_s2 (or t,a or t_s,a_g), got '" + content + "'");
+      continue;
+    }
+    const auto fields = split_fields(content);
+    if (fields.size() != 2)
+      throw InputError(key, where(number) + "expected 2 columns (t_s, a_m_s2), got " + std::to_string(fields.size()));
+    double values[2];
+    for (int c = 0; c < 2; ++c) {
+      std::string why;
+      if (!parse_number(fields[c], values[c], why))
+        throw InputError(key, where(number) + (c == 0 ? "time: " : "acceleration: ") + why);
+    }
+    if (!record.t.empty() && !(values[0] > record.t.back()))
+      throw InputError(key, where(number) + "time " + rheology::format_number(values[0]) +
+                                " s is not after the previous row's " + rheology::format_number(record.t.back()) +
+                                " s (times must increase strictly)");
+    record.t.push_back(values[0]);
+    record.a.push_back(values[1] * scale);
+    line_of.push_back(number);
+  }
+  if (scale == 0.0) throw InputError(key, path + ": no header t_s,a_m_s2 and no data");
+  if (record.size() < minimum_record_samples) throw InputError(key, path + ": " + too_few_samples(record.size()));
+  const std::size_t k = first_off_grid_step(record.t, options.sampling_tolerance);
+  if (k < record.size()) {
+    if (!options.resample_non_uniform)
+      throw InputError(key, where(line_of[k]) + "the step from the previous row is " +
+                                rheology::format_short(record.t[k] - record.t[k - 1]) + " s, the record's mean step " +
+                                rheology::format_short(record.time_step()) + " s; allowed: uniform sampling within " +
+                                rheology::format_short(100.0 * options.sampling_tolerance) +
+                                " % (resample the record, or ask for resampling)");
+    std::vector<double> steps(record.size() - 1);
+    for (std::size_t i = 1; i < record.size(); ++i) steps[i - 1] = record.t[i] - record.t[i - 1];
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+    record = resample_uniformly(record.t, record.a, steps[steps.size() / 2]);
+    if (record.size() < minimum_record_samples) throw InputError(key, path + " (resampled): " + too_few_samples(record.size()));
+  }
+  return record;
+}
+
+void write_acceleration_record(const std::string& path, const AccelerationRecord& record,
+                               const std::vector<std::string>& comment_lines) {
+  std::ostringstream out;
+  for (const auto& c : comment_lines) out << "# " << c << '\n';
+  out << "t_s,a_m_s2\n";
+  // (+ 0.0 turns a negative zero into 0, which reads back the same and looks it.)
+  for (std::size_t k = 0; k < record.size(); ++k)
+    out << rheology::format_number(record.t[k] + 0.0) << ',' << rheology::format_number(record.a[k] + 0.0) << '\n';
+  rheology::write_file_atomically(path, out.str());
+}
+
+AccelerationRecord resample_uniformly(const std::vector<double>& t, const std::vector<double>& a, double dt) {
+  rheology::require_positive("resampling step", dt, "s");
+  AccelerationRecord out;
+  if (t.empty()) return out;
+  const auto n = static_cast<std::size_t>(std::floor((t.back() - t.front()) / dt * (1.0 + 1e-12))) + 1;
+  out.t.resize(n);
+  out.a.resize(n);
+  std::size_t j = 0;  // t[j] <= time < t[j + 1]
+  for (std::size_t k = 0; k < n; ++k) {
+    const double time = t.front() + static_cast<double>(k) * dt;
+    while (j + 2 < t.size() && t[j + 1] <= time) ++j;
+    const double w = t.size() < 2 ? 0.0 : std::clamp((time - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
+    out.t[k] = time;
+    out.a[k] = t.size() < 2 ? a[0] : (1.0 - w) * a[j] + w * a[j + 1];
+  }
+  return out;
+}
+
+double peak_ground_acceleration(const AccelerationRecord& record) {
+  double peak = 0.0;
+  for (double a : record.a) peak = std::max(peak, std::abs(a));
+  return peak;
+}
+
+GroundKinematics integrate_record(const AccelerationRecord& record) {
+  GroundKinematics k;
+  const std::size_t n = record.size();
+  k.velocity.assign(n, 0.0);
+  k.displacement.assign(n, 0.0);
+  // With a(t) linear between samples, over a step h:
+  //   v_{k+1} = v_k + h (a_k + a_{k+1}) / 2,   u_{k+1} = u_k + h v_k + h^2 (2 a_k + a_{k+1}) / 6,
+  // both exact (the same interpolation as the Newmark block's, so the two agree on what the record means).
+  for (std::size_t i = 1; i < n; ++i) {
+    const double h = record.t[i] - record.t[i - 1];
+    const double a0 = record.a[i - 1], a1 = record.a[i];
+    k.velocity[i] = k.velocity[i - 1] + 0.5 * h * (a0 + a1);
+    k.displacement[i] = k.displacement[i - 1] + h * k.velocity[i - 1] + h * h * (2.0 * a0 + a1) / 6.0;
+    k.peak_velocity = std::max(k.peak_velocity, std::abs(k.velocity[i]));
+    k.peak_displacement = std::max(k.peak_displacement, std::abs(k.displacement[i]));
+  }
+  return k;
+}
+
+}  // namespace vibrheo::scenario

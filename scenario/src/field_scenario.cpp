@@ -1,0 +1,648 @@
+#include "vibrheo/scenario/field_scenario.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "vibrheo/fem/toml_table_reader.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/scenario/synthetic_record.hpp"
+
+namespace vibrheo::scenario {
+
+using rheology::InputError;
+
+// ---------------------------------------------------------------------------------------------------------
+// The scene file.
+
+void FieldScene::validate() const {
+  rheology::require_positive("material.d", d, "m");
+  rheology::require_positive("material.E", E, "Pa");
+  rheology::require_positive("material.rho_s", rho_s, "kg/m^3");
+  rheology::require_in_interval("material.porosity", porosity, 0.0, true, 1.0, false);
+  rheology::require_restitution("material.e_n", e_n);
+  rheology::require_positive("site.depth_min", depth_min, "m");
+  rheology::require_in_interval("site.depth_max", depth_max, depth_min, false, 1e5, true);
+  if (depth_points < 2 || depth_points > 100000)
+    throw InputError("site.depth_points", "got " + std::to_string(depth_points) + "; allowed: 2 - 100000");
+  if (pore_pressure != "dry" && pore_pressure != "hydrostatic" && pore_pressure != "ratio")
+    throw InputError("site.pore_pressure", "got '" + pore_pressure + "'; allowed: \"dry\", \"hydrostatic\", \"ratio\"");
+  if (pore_pressure == "hydrostatic") rheology::require_non_negative("site.water_table", water_table, "m");
+  if (pore_pressure == "ratio") rheology::require_in_interval("site.pore_pressure_ratio", pore_pressure_ratio, 0.0, true, 1.0, false);
+  rheology::require_positive("site.rho_w", rho_w, "kg/m^3");
+  rheology::require_positive("site.g", g, "m/s^2");
+  if (has_record()) {
+    if (A > 0.0 || a_peak > 0.0 || f > 0.0)
+      throw InputError("motion.record", "give either a record or a sinusoid (A or a_peak, and f), not both");
+    if (method != "window" && method != "band")
+      throw InputError("motion.method", "got '" + method + "'; allowed: \"window\", \"band\"");
+    rheology::require_positive("motion.window", window, "s");
+  } else {
+    if ((A > 0.0) == (a_peak > 0.0))
+      throw InputError("motion.A", "give the sinusoid's displacement amplitude A [m] or its peak acceleration a_peak "
+                                   "[m/s^2] (exactly one, > 0), or a record file");
+    rheology::require_positive("motion.f", f, "Hz");
+    rheology::require_non_negative("motion.start", start, "s");
+    rheology::require_positive("motion.duration", duration, "s");
+  }
+  if (kind == FieldKind::shallow_fault) {
+    rheology::require_positive("gouge.depth", gouge_depth, "m");
+    rheology::require_positive("gouge.thickness", gouge_thickness, "m");
+    rheology::require_in_interval("gouge.prestress", prestress, 0.0, true, 1.0, false);
+  } else {
+    rheology::require_in_interval("slope.angle_deg", slope_angle_deg, 0.0, false, 60.0, false);
+    rheology::require_positive("slope.depth", slope_depth, "m");
+    if (pore_pressure != "dry")
+      throw InputError("site.pore_pressure", "the seismic slope is dry in this version (its 1D layer has no pore "
+                                             "pressure); allowed: \"dry\"");
+  }
+  if (fem_degree < 1 || fem_degree > 4)
+    throw InputError("fem.degree", "got " + std::to_string(fem_degree) + "; allowed: 1 - 4");
+  if (fem_cells < 2 || fem_cells > 2000)
+    throw InputError("fem.cells", "got " + std::to_string(fem_cells) + "; allowed: 2 - 2000");
+  rheology::require_positive("fem.lambda", fem_lambda, "1/s");
+  rheology::require_non_negative("fem.after", fem_after, "s");
+  rheology::require_positive("fem.output_every", fem_output_every, "s");
+  if (law_mu_s0) rheology::require_in_interval("law.mu_s0", *law_mu_s0, 0.0, false, 2.0, true);
+  if (samples > 100000) throw InputError("uncertainty.samples", "got " + std::to_string(samples) + "; allowed: 0 - 100000");
+}
+
+FieldScene parse_field_scene(const std::string& text, const std::string& origin) {
+  const toml::table root = fem::parse_toml(text, origin, "scene");
+  const std::set<std::string> tables{"scenario", "material", "site", "motion", "gouge", "slope", "fem", "law", "uncertainty"};
+  for (const auto& [key, node] : root)
+    if (!tables.count(std::string(key.str())))
+      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
+                                                   ": unknown table; allowed: scenario, material, site, motion, gouge, "
+                                                   "slope, fem, law, uncertainty");
+  FieldScene s;
+  s.path = origin;
+  fem::TomlTableReader sc(root, "scenario", origin);
+  sc.allow({"kind", "name"});
+  std::string kind = "shallow_fault";
+  sc.text("kind", kind);
+  if (kind == "shallow_fault") s.kind = FieldKind::shallow_fault;
+  else if (kind == "seismic_slope") s.kind = FieldKind::seismic_slope;
+  else
+    throw InputError("scenario.kind", sc.where_key("kind") + ": got '" + kind +
+                                          "'; allowed: \"shallow_fault\", \"seismic_slope\"");
+  sc.text("name", s.name);
+
+  fem::TomlTableReader m(root, "material", origin);
+  m.allow({"d", "E", "rho_s", "porosity", "e_n"});
+  m.number("d", s.d);
+  m.number("E", s.E);
+  m.number("rho_s", s.rho_s);
+  m.number("porosity", s.porosity);
+  m.number("e_n", s.e_n);
+
+  fem::TomlTableReader site(root, "site", origin);
+  site.allow({"depth_min", "depth_max", "depth_points", "pore_pressure", "water_table", "pore_pressure_ratio", "rho_w", "g"});
+  site.number("depth_min", s.depth_min);
+  site.number("depth_max", s.depth_max);
+  site.integer("depth_points", s.depth_points);
+  site.text("pore_pressure", s.pore_pressure);
+  site.number("water_table", s.water_table);
+  site.number("pore_pressure_ratio", s.pore_pressure_ratio);
+  site.number("rho_w", s.rho_w);
+  site.number("g", s.g);
+
+  fem::TomlTableReader mo(root, "motion", origin);
+  mo.allow({"A", "a_peak", "f", "start", "duration", "record", "method", "window"});
+  mo.number("A", s.A);
+  mo.number("a_peak", s.a_peak);
+  mo.number("f", s.f);
+  mo.number("start", s.start);
+  mo.number("duration", s.duration);
+  mo.text("record", s.record);
+  mo.text("method", s.method);
+  mo.number("window", s.window);
+  if (s.has_record()) {
+    std::filesystem::path p(s.record);
+    if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
+    s.record_resolved = p.string();
+  }
+
+  fem::TomlTableReader go(root, "gouge", origin);
+  go.allow({"depth", "thickness", "prestress"});
+  go.number("depth", s.gouge_depth);
+  go.number("thickness", s.gouge_thickness);
+  go.number("prestress", s.prestress);
+  fem::TomlTableReader sl(root, "slope", origin);
+  sl.allow({"angle_deg", "depth"});
+  sl.number("angle_deg", s.slope_angle_deg);
+  sl.number("depth", s.slope_depth);
+  if (s.kind == FieldKind::shallow_fault && sl.present())
+    throw InputError("slope", origin + ": a [slope] table in a shallow_fault scene (scenario.kind)");
+  if (s.kind == FieldKind::seismic_slope && go.present())
+    throw InputError("gouge", origin + ": a [gouge] table in a seismic_slope scene (scenario.kind)");
+
+  fem::TomlTableReader fe(root, "fem", origin);
+  fe.allow({"cells", "degree", "lambda", "after", "output_every"});
+  fe.integer("cells", s.fem_cells);
+  fe.integer("degree", s.fem_degree);
+  fe.number("lambda", s.fem_lambda);
+  fe.number("after", s.fem_after);
+  fe.number("output_every", s.fem_output_every);
+
+  fem::TomlTableReader law(root, "law", origin);
+  law.allow({"file", "mu_s0"});
+  law.text("file", s.law_file);
+  if (!s.law_file.empty()) {
+    std::filesystem::path p(s.law_file);
+    if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
+    s.law_file = p.string();
+  }
+  if (law.has("mu_s0")) {
+    double v = 0.0;
+    law.number("mu_s0", v);
+    s.law_mu_s0 = v;
+  }
+  fem::TomlTableReader un(root, "uncertainty", origin);
+  un.allow({"samples", "seed"});
+  un.integer("samples", s.samples);
+  unsigned int seed = 1;
+  un.integer("seed", seed);
+  s.seed = seed;
+  s.validate();
+  return s;
+}
+
+FieldScene read_field_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("scene", "cannot read the scene file '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_field_scene(ss.str(), path);
+}
+
+FieldScene default_field_scene() { return parse_field_scene(default_field_scene_text(), "(embedded default)"); }
+
+// ---------------------------------------------------------------------------------------------------------
+// The ground motion.
+
+GroundMotionInput prepare_ground_motion(const FieldScene& s) {
+  GroundMotionInput g;
+  if (!s.has_record()) {
+    // A sinusoid: a_peak = A (2 pi f)^2; sampled at 40 points per cycle with short (half-cycle) ramps so that
+    // Newmark and the FEM see the same motion the depth column does.
+    const double w = 2.0 * M_PI * s.f;
+    const double A = s.A > 0.0 ? s.A : displacement_amplitude(s.a_peak, s.f);
+    const double a = A * w * w;
+    SineBurst b;
+    b.pga = a;
+    b.frequency = s.f;
+    b.duration = s.duration;
+    b.taper = std::min(0.5 / s.f, 0.5 * s.duration);
+    b.lead = s.start;
+    b.tail = 0.0;
+    b.time_step = 1.0 / (40.0 * s.f);
+    g.acceleration = make_sine_burst(b);
+    g.pga = peak_ground_acceleration(g.acceleration);
+    g.states.push_back({"sinusoid", s.start, s.start + s.duration, a, A, s.f});
+    g.series.t = {s.start, s.start + s.duration};
+    g.series.A = {A, A};
+    g.series.f = {s.f, s.f};
+    g.description = "sinusoid A = " + rheology::format_short(A) + " m, f = " + rheology::format_short(s.f) +
+                    " Hz (a_peak = " + rheology::format_short(a) + " m/s^2) from t = " + rheology::format_short(s.start) +
+                    " s for " + rheology::format_short(s.duration) + " s";
+    return g;
+  }
+  g.acceleration = read_acceleration_record(s.record_resolved, "motion.record");
+  g.pga = peak_ground_acceleration(g.acceleration);
+  if (s.method == "window") {
+    WindowOptions wo;
+    wo.length = s.window;
+    const auto windows = estimate_per_window(g.acceleration, wo, "motion.record");
+    for (std::size_t i = 0; i < windows.size(); ++i) {
+      const auto& w = windows[i];
+      if (w.f <= 0.0) continue;  // a silent window
+      g.states.push_back({"window " + std::to_string(i + 1) + " (" + rheology::format_short(w.t_start) + " - " +
+                              rheology::format_short(w.t_end) + " s)",
+                          w.t_start, w.t_end, w.a_peak, w.A, w.f});
+    }
+    g.series = shaking_series(windows);
+    g.description = "record " + s.record + " (" + std::to_string(g.acceleration.size()) + " samples, " +
+                    rheology::format_short(g.acceleration.duration()) + " s, PGA " + rheology::format_short(g.pga) +
+                    " m/s^2) in " + std::to_string(windows.size()) + " windows of ~" + rheology::format_short(s.window) +
+                    " s: per window a_peak, the Fourier peak f and A = a_peak / (2 pi f)^2";
+  } else {
+    const auto bands = split_into_octave_bands(g.acceleration, BandOptions{}, "motion.record");
+    double best = -1.0;
+    for (const auto& b : bands) {
+      g.states.push_back({"band " + rheology::format_short(b.f_centre) + " Hz", g.acceleration.t.front(),
+                          g.acceleration.t.back(), b.a_peak, b.A, b.f_centre});
+      // The FEM takes one (A, f) at a time: the band with the largest Gamma (the largest peak acceleration)
+      // drives its weakening.
+      if (b.a_peak > best) {
+        best = b.a_peak;
+        g.series = band_shaking_series(b, s.window);
+      }
+    }
+    g.description = "record " + s.record + " (" + std::to_string(g.acceleration.size()) + " samples, PGA " +
+                    rheology::format_short(g.pga) + " m/s^2) in " + std::to_string(bands.size()) +
+                    " octave bands: per band its peak acceleration at its centre frequency";
+  }
+  if (g.states.empty()) throw InputError("motion.record", s.record_resolved + ": the record is silent (a = 0 throughout)");
+  return g;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The column.
+
+double effective_stress(const FieldScene& s, double z) {
+  // Vertical total stress of a dry (above the water table) or saturated (below it) packing of porosity n:
+  // rho_dry = (1 - n) rho_s, rho_sat = rho_dry + n rho_w; pore pressure hydrostatic below the water table,
+  // or u = r_u sigma_v (a ratio, Bishop's r_u).
+  const double rho_dry = (1.0 - s.porosity) * s.rho_s;
+  if (s.pore_pressure == "dry") return rho_dry * s.g * z;
+  if (s.pore_pressure == "ratio") return (1.0 - s.pore_pressure_ratio) * rho_dry * s.g * z;
+  const double zw = s.water_table;
+  if (z <= zw) return rho_dry * s.g * z;
+  const double rho_sat = rho_dry + s.porosity * s.rho_w;
+  const double sigma_v = rho_dry * s.g * zw + rho_sat * s.g * (z - zw);
+  return sigma_v - s.rho_w * s.g * (z - zw);
+}
+
+namespace {
+
+std::vector<double> column_depths(const FieldScene& s) {
+  std::vector<double> z(s.depth_points);
+  const double l0 = std::log10(s.depth_min), l1 = std::log10(s.depth_max);
+  for (unsigned int i = 0; i < s.depth_points; ++i)
+    z[i] = std::pow(10.0, l0 + (l1 - l0) * static_cast<double>(i) / static_cast<double>(s.depth_points - 1));
+  return z;
+}
+
+rheology::PhysicalInputs inputs_at(const FieldScene& s, const ShakingState& st, double sigma) {
+  rheology::PhysicalInputs in;
+  in.A = st.A;
+  in.f = st.f;
+  in.d = s.d;
+  in.rho = s.rho_s;
+  in.E = s.E;
+  in.p = sigma;
+  in.e_n = s.e_n;
+  return in;
+}
+
+// Intervals [top, bottom] of consecutive depths where `flag(i)` holds; each bounded by the grid points.
+template <typename F>
+DepthIntervals intervals_of(const std::vector<double>& z, F&& flag) {
+  DepthIntervals out;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (!flag(i)) continue;
+    if (i > 0 && flag(i - 1)) out.back().second = z[i];
+    else out.emplace_back(z[i], z[i]);
+  }
+  return out;
+}
+
+// The lowest mu_s/mu_s0 over the states at one depth, and which state gives it.
+std::pair<double, std::size_t> weakest(const FieldScene& s, const GroundMotionInput& g, double sigma,
+                                       const rheology::VibrationLaw& law) {
+  double w = 2.0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < g.states.size(); ++i) {
+    const auto groups = rheology::DimensionlessGroups::from(inputs_at(s, g.states[i], sigma));
+    const double wi = law.weakening(rheology::VibrationState::from(groups)).value;
+    if (wi < w) {
+      w = wi;
+      k = i;
+    }
+  }
+  return {w, k};
+}
+
+// A copy of the law with one calibrated parameter drawn from its 95 % interval: normal with sigma = width /
+// 3.92, in log space for a positive parameter (its interval is then asymmetric, as fitted), independent of
+// the others (the law file keeps no covariances: docs/scenarios.md says what this leaves out).
+struct Draw {
+  std::string name;
+  double value = 0.0, lo = 0.0, hi = 0.0;
+  bool log = false;
+};
+
+std::vector<Draw> drawable_parameters(const rheology::VibrationLawParameters& P) {
+  std::vector<Draw> out;
+  if (!P.calibration) return out;
+  for (const auto& u : P.calibration->parameters) {
+    if (!u.identifiable || !u.value || !u.ci95) continue;
+    if (!(u.ci95->hi > u.ci95->lo)) continue;
+    Draw d{u.name, *u.value, u.ci95->lo, u.ci95->hi, u.ci95->lo > 0.0 && *u.value > 0.0};
+    out.push_back(d);
+  }
+  return out;
+}
+
+}  // namespace
+
+FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  scene.validate();
+  FieldResult r;
+  r.scene = scene;
+  // The law.
+  if (scene.law_file.empty()) {
+    r.law = rheology::VibrationLawParameters::paper_figures();
+    r.law_origin = "the library's default (\"" + r.law.label + "\")";
+  } else {
+    r.law = rheology::read_law_file(scene.law_file);
+    r.law_origin = scene.law_file + " (\"" + r.law.label + "\")";
+  }
+  if (scene.law_mu_s0) {
+    r.active.push_back("law: mu_s0 = " + rheology::format_short(*scene.law_mu_s0) + " from the scene (law.mu_s0) instead of " +
+                       rheology::format_short(r.law.mu_s0) + "; the law's weakening ratios mu_s/mu_s0 are kept");
+    if (r.law.rate.form == "jfp") r.law.rate.mu_2 += *scene.law_mu_s0 - r.law.mu_s0;  // keeps mu_2 - mu_s0
+    r.law.mu_s0 = *scene.law_mu_s0;
+  }
+  const rheology::VibrationLaw law(r.law);
+
+  say("ground motion");
+  r.motion = prepare_ground_motion(scene);
+  r.active.push_back("ground motion: " + r.motion.description + "; " + std::to_string(r.motion.states.size()) +
+                     " shaking state(s); a depth weakens when it weakens in at least one");
+
+  // The column: groups and verdicts at every depth, in every state.
+  say("depth column");
+  const auto z = column_depths(scene);
+  for (double zi : z) {
+    ColumnRow row;
+    row.z = zi;
+    row.sigma_eff = effective_stress(scene, zi);
+    if (!(row.sigma_eff > 0.0)) {
+      r.warnings.push_back("depth " + rheology::format_short(zi) + " m: no effective stress (sigma' <= 0); skipped");
+      continue;
+    }
+    for (std::size_t k = 0; k < r.motion.states.size(); ++k) {
+      const auto pt = rheology::evaluate_scenario(inputs_at(scene, r.motion.states[k], row.sigma_eff), law);
+      row.dijksman = row.dijksman || pt.verdicts.dijksman;
+      row.melosh = row.melosh || pt.verdicts.melosh;
+      row.vibrheo = row.vibrheo || pt.verdicts.vibrheo;
+      if (k == 0 || pt.weakening.value < row.point.weakening.value) {
+        row.point = pt;
+        row.controlling_state = k;
+      }
+    }
+    r.column.push_back(std::move(row));
+  }
+  // The validity envelope: the law says which groups of each depth lie outside it (ScenarioPoint's notes);
+  // the report gives, per group, how many depths and the column's span.
+  {
+    std::map<std::string, std::size_t> outside;
+    for (const auto& row : r.column)
+      for (const auto& note : row.point.envelope_notes) ++outside[note.substr(0, note.find(" = "))];
+    using G = rheology::DimensionlessGroups;
+    const std::map<std::string, std::pair<double (*)(const G&), const rheology::Range*>> groups{
+        {"Gamma", {[](const G& g) { return g.Gamma; }, &r.law.envelope.Gamma}},
+        {"f_tilde", {[](const G& g) { return g.f_tilde; }, &r.law.envelope.f_tilde}},
+        {"A_tilde", {[](const G& g) { return g.A_tilde; }, &r.law.envelope.A_tilde}},
+        {"p_tilde", {[](const G& g) { return g.p_tilde; }, &r.law.envelope.p_tilde}},
+        {"A_tilde^2/p_tilde", {[](const G& g) { return g.A2_over_p; }, &r.law.envelope.A2_over_p}},
+        {"e_n", {[](const G& g) { return g.e_n; }, &r.law.envelope.e_n}}};
+    for (const auto& [name, count] : outside) {
+      std::string span;
+      if (const auto it = groups.find(name); it != groups.end()) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& row : r.column) {
+          const double v = it->second.first(row.point.groups);
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        span = ": the column spans " + rheology::format_short(lo) + " - " + rheology::format_short(hi) +
+               ", the law's envelope is [" + rheology::format_short(it->second.second->lo) + ", " +
+               rheology::format_short(it->second.second->hi) + "]";
+      }
+      r.envelope_notes.push_back(name + span + "; outside at " + std::to_string(count) + " of " +
+                                 std::to_string(r.column.size()) + " depths");
+    }
+  }
+  std::vector<double> zs;
+  for (const auto& row : r.column) zs.push_back(row.z);
+  r.dijksman = intervals_of(zs, [&](std::size_t i) { return r.column[i].dijksman; });
+  r.melosh = intervals_of(zs, [&](std::size_t i) { return r.column[i].melosh; });
+  r.vibrheo = intervals_of(zs, [&](std::size_t i) { return r.column[i].vibrheo; });
+  r.active.push_back("column: " + std::to_string(r.column.size()) + " depths, log-spaced " +
+                     rheology::format_short(scene.depth_min) + " - " + rheology::format_short(scene.depth_max) +
+                     " m; sigma' from a packing of porosity " + rheology::format_short(scene.porosity) + ", pore pressure " +
+                     scene.pore_pressure +
+                     (scene.pore_pressure == "hydrostatic" ? " below " + rheology::format_short(scene.water_table) + " m"
+                      : scene.pore_pressure == "ratio"     ? " (r_u = " + rheology::format_short(scene.pore_pressure_ratio) + ")"
+                                                           : std::string()));
+
+  // The law's uncertainty carried to the weakened depth range.
+  say("uncertainty");
+  const auto draws = drawable_parameters(r.law);
+  if (draws.empty() || scene.samples == 0) {
+    r.uncertainty.note = r.law.calibration ? "the law's calibration record gives no interval to draw from"
+                                           : "the law has no calibration record (no parameter intervals): the ranges "
+                                             "below are the nominal law's only";
+    for (auto& row : r.column) row.weakened_probability = row.vibrheo ? 1.0 : 0.0;
+  } else {
+    std::mt19937_64 rng(scene.seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::vector<double> tops, bottoms;
+    std::vector<unsigned int> count(r.column.size(), 0);
+    unsigned int weakened = 0, valid = 0;
+    for (const auto& d : draws) r.uncertainty.parameters.push_back(d.name);
+    for (unsigned int n = 0; n < scene.samples; ++n) {
+      auto P = r.law;
+      for (const auto& d : draws) {
+        const double x = normal(rng);
+        const double v = d.log ? std::exp(std::log(d.value) + x * (std::log(d.hi) - std::log(d.lo)) / 3.92)
+                               : d.value + x * (d.hi - d.lo) / 3.92;
+        rheology::set_law_parameter(P, d.name, v);
+      }
+      std::optional<rheology::VibrationLaw> drawn;
+      try {
+        drawn.emplace(P);
+      } catch (const InputError&) {
+        continue;  // a draw outside the parameters' allowed ranges
+      }
+      ++valid;
+      std::optional<double> top, bottom;
+      for (std::size_t i = 0; i < r.column.size(); ++i) {
+        const auto [w, k] = weakest(scene, r.motion, r.column[i].sigma_eff, *drawn);
+        (void)k;
+        if (drawn->is_weakened(w)) {
+          ++count[i];
+          if (!top) top = r.column[i].z;
+          bottom = r.column[i].z;
+        }
+      }
+      if (top) {
+        ++weakened;
+        tops.push_back(*top);
+        bottoms.push_back(*bottom);
+      }
+    }
+    r.uncertainty.samples = valid;
+    for (std::size_t i = 0; i < r.column.size(); ++i)
+      r.column[i].weakened_probability = valid ? static_cast<double>(count[i]) / valid : 0.0;
+    r.uncertainty.weakened_fraction = valid ? static_cast<double>(weakened) / valid : 0.0;
+    auto q = [](std::vector<double> v, double p) {
+      std::sort(v.begin(), v.end());
+      return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5))];
+    };
+    if (!tops.empty()) {
+      r.uncertainty.top_lo = q(tops, 0.025);
+      r.uncertainty.top_hi = q(tops, 0.975);
+      r.uncertainty.bottom_lo = q(bottoms, 0.025);
+      r.uncertainty.bottom_hi = q(bottoms, 0.975);
+    }
+    r.uncertainty.note = std::to_string(valid) + " draws of " + std::to_string(draws.size()) +
+                         " calibrated parameters, each from its 95 % interval, independently";
+  }
+
+  // The 1D FEM response.
+  say("fem");
+  fem::Layer1DScene L;
+  L.material.d = scene.d;
+  L.material.rho_s = scene.rho_s;
+  L.material.phi = 1.0 - scene.porosity;
+  L.material.E = scene.E;
+  L.material.e_n = scene.e_n;
+  L.degree = scene.fem_degree;
+  L.cells = scene.fem_cells;
+  L.steady = false;
+  L.regularisation.lambda = scene.fem_lambda;
+  L.output_every = scene.fem_output_every;
+  L.gravity = scene.g;
+  const double t_motion_end = r.motion.acceleration.t.back();
+  L.t_end = t_motion_end + scene.fem_after;
+  fill_ground_motion(r.motion.series, L.shaking);
+  double sigma_layer = 0.0;
+  if (scene.kind == FieldKind::shallow_fault) {
+    // A gouge layer at depth z_g under sigma' (the overburden's effective stress on the fault, taken as its
+    // normal stress), loaded by a shear stress prestress x mu_s0 sigma' (near failure), shaken from below.
+    sigma_layer = effective_stress(scene, scene.gouge_depth);
+    L.thickness = scene.gouge_thickness;
+    L.angle = 0.0;
+    L.sigma_top = sigma_layer;
+    L.drive = fem::LayerDrive::top_stress;
+    L.top_value = scene.prestress * r.law.mu_s0 * sigma_layer;
+    r.fem.setup = "a " + rheology::format_short(scene.gouge_thickness) + " m gouge layer at " +
+                  rheology::format_short(scene.gouge_depth) + " m depth, sigma' = " + rheology::format_short(sigma_layer) +
+                  " Pa, pre-stressed at tau = " + rheology::format_short(scene.prestress) + " mu_s0 sigma' = " +
+                  rheology::format_short(L.top_value) + " Pa, shaken by the motion until t = " +
+                  rheology::format_short(t_motion_end) + " s, followed " + rheology::format_short(scene.fem_after) + " s after";
+  } else {
+    // An infinite dry slope: the sliding layer, `slope_depth` deep measured vertically (h = z cos theta normal
+    // to the slope), under gravity and the record as the base's slope-parallel inertial forcing.
+    const double theta = scene.slope_angle_deg * M_PI / 180.0;
+    L.thickness = scene.slope_depth * std::cos(theta);
+    L.angle = theta;
+    L.sigma_top = 0.0;
+    L.drive = fem::LayerDrive::gravity;
+    L.base_acceleration_t = r.motion.acceleration.t;
+    L.base_acceleration = r.motion.acceleration.a;
+    sigma_layer = L.pressure(0.0);
+    SlopeComparison c;
+    InfiniteSlope slope;
+    slope.angle = theta;
+    slope.depth = scene.slope_depth;
+    slope.density = (1.0 - scene.porosity) * scene.rho_s;
+    slope.friction_coefficient = r.law.mu_s0;
+    c.factor_of_safety = factor_of_safety(slope, scene.g);
+    if (!(c.factor_of_safety > 1.0))
+      throw InputError("slope.angle_deg", "the slope fails without shaking: FS = mu_s0 / tan(theta) = " +
+                                              rheology::format_short(c.factor_of_safety) +
+                                              " <= 1 (mu_s0 = " + rheology::format_short(r.law.mu_s0) +
+                                              "); allowed: theta < atan(mu_s0) = " +
+                                              rheology::format_short(std::atan(r.law.mu_s0) * 180.0 / M_PI) + " deg");
+    c.critical_acceleration = critical_acceleration(c.factor_of_safety, theta, scene.g);
+    c.a_max = r.motion.pga;
+    // Both polarities of the record (which way is downslope is rarely known): the larger is the estimate.
+    c.newmark = newmark_displacement(r.motion.acceleration, c.critical_acceleration, Polarity::as_recorded, "motion.record");
+    c.newmark_reversed = newmark_displacement(r.motion.acceleration, c.critical_acceleration, Polarity::reversed, "motion.record");
+    if (c.critical_acceleration < c.a_max) c.jibson = jibson2007_displacement(c.critical_acceleration, c.a_max, 2.0);
+    r.slope = c;
+    r.fem.setup = "an infinite dry slope at " + rheology::format_short(scene.slope_angle_deg) + " deg, sliding layer " +
+                  rheology::format_short(scene.slope_depth) + " m deep (FS = " + rheology::format_short(c.factor_of_safety) +
+                  ", a_c = " + rheology::format_short(c.critical_acceleration) + " m/s^2), the record as its base's "
+                  "slope-parallel acceleration";
+  }
+  // The regularisation's creep floor: the same layer under its static load alone (no shaking, no base
+  // acceleration), solved steady; a regularised yield law creeps there at a rate set by lambda, and that rate
+  // over the run is the slip a locked layer shows. Slip of that size is no slip.
+  {
+    auto still = L;
+    still.steady = true;
+    still.shaking = fem::GroundMotion{};
+    still.base_acceleration_t.clear();
+    still.base_acceleration.clear();
+    still.resolution_check = false;
+    fem::Layer1D rest(still, law);
+    const auto res = rest.run();
+    if (res.converged && !res.history.empty())
+      r.fem.creep_floor = std::abs(res.history.back().slip_rate) * L.t_end;
+    else
+      r.warnings.push_back("the creep floor (the layer at rest, steady) was not found: " + res.diagnosis);
+  }
+  {
+    fem::Layer1D layer(L, law);
+    const auto res = layer.run();
+    r.fem.ran = true;
+    r.fem.converged = res.converged;
+    r.fem.diagnosis = res.diagnosis;
+    r.fem.active = res.active;
+    r.fem.wall_s = res.wall_s;
+    double slip_at_end = 0.0;
+    for (const auto& h : res.history) {
+      r.fem.t.push_back(h.t);
+      r.fem.slip.push_back(h.slip);
+      r.fem.slip_rate.push_back(h.slip_rate);
+      r.fem.friction.push_back(h.effective_friction);
+      if (h.t <= t_motion_end + 1e-12) slip_at_end = h.slip;
+    }
+    for (const auto& snap : res.snapshots) {
+      double m = 1.0, weakened = 0.0, total = 0.0;
+      for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q) {
+        m = std::min(m, snap.mu_s_ratio[q]);
+        total += snap.weight[q];
+        if (law.is_weakened(snap.mu_s_ratio[q])) weakened += snap.weight[q];
+      }
+      r.fem.mu_s_ratio_min.push_back(m);
+      if (!snap.mu_s_ratio.empty()) r.fem.base_mu_s_ratio_min = std::min(r.fem.base_mu_s_ratio_min, snap.mu_s_ratio.front());
+      if (total > 0.0) r.fem.weakened_fraction_max = std::max(r.fem.weakened_fraction_max, weakened / total);
+    }
+    r.fem.final_slip = res.history.empty() ? 0.0 : res.history.back().slip;
+    r.fem.slip_during = slip_at_end;
+    r.fem.slip_after = r.fem.final_slip - slip_at_end;
+    if (!res.converged)
+      r.warnings.push_back("the 1D FEM did not finish: " + res.diagnosis);
+  }
+  if (r.slope) {
+    auto& c = *r.slope;
+    const double D_n = c.newmark.final_displacement, D_f = r.fem.final_slip;
+    std::string why;
+    if (r.fem.base_mu_s_ratio_min < 0.999)
+      why = "the shaking weakens the layer at its base (mu_s/mu_s0 down to " + rheology::format_short(r.fem.base_mu_s_ratio_min) +
+            "): its critical acceleration drops while it is shaken, which Newmark's fixed a_c cannot see";
+    else
+      why = "the law sees no weakening where the layer slides (mu_s/mu_s0 = 1 at its base" +
+            (r.fem.weakened_fraction_max > 0.0
+                 ? "; only the top " + rheology::format_short(100.0 * r.fem.weakened_fraction_max) + " % of the layer, where p -> 0, is weakened"
+                 : std::string()) +
+            "), so the layer yields when Newmark's block does; what differs is the rate part of mu(I), which resists "
+            "fast sliding (the block's friction is rate independent), and the regularisation's creep (" +
+            rheology::format_short(r.fem.creep_floor) + " m over the run)";
+    c.departure = "FEM " + rheology::format_short(D_f) + " m against Newmark " + rheology::format_short(D_n) + " m (" +
+                  (D_n > 0.0 ? rheology::format_short(D_f / D_n) + "x" : std::string("Newmark does not slide")) + "): " + why;
+  }
+  r.active.push_back("fem: 1D depth-resolved layer (laterally uniform), " + r.fem.setup);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace vibrheo::scenario

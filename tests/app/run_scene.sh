@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# `vibrheo run SCENE` end to end: exit 0, the report with every section, summary.json, the CSV data and, when
+# Debian's python3-matplotlib is there, the four PNGs. Usage: run_scene.sh VIBRHEO SCENE|default OUT
+set -euo pipefail
+exe=$1 scene=$2 out=$3
+rm -rf "$out"
+if [ "$scene" = default ]; then "$exe" run --out "$out" --quiet; else "$exe" run "$scene" --out "$out" --quiet; fi
+for f in report.md summary.json column.csv fem.csv motion.csv phase.csv; do
+  [ -s "$out/$f" ] || { echo "missing $out/$f" >&2; exit 1; }
+done
+for s in "## Inputs" "## Dimensionless groups" "## Verdicts" "## Uncertainty" "## Law and validity envelope" \
+         "## FEM response" "## What was active and why" "## Figures"; do
+  grep -q "^$s" "$out/report.md" || { echo "report.md lacks '$s'" >&2; exit 1; }
+done
+if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  for f in depth-profile.png verdicts.png slip-history.png phase-diagram.png; do
+    [ -s "$out/$f" ] || { echo "missing $out/$f" >&2; exit 1; }
+    grep -q "($f)" "$out/report.md" || { echo "report.md does not show $f" >&2; exit 1; }
+  done
+fi
+echo "ok: $scene"

@@ -1,0 +1,259 @@
+// The field scenarios end to end: the column's stresses and verdicts against the rheology library at each
+// depth, the paper's field example (Melosh says fluidised, the law says not), the law's uncertainty carried
+// to the weakened depth range, the seismic slope against Newmark, the report's sections, and bad scenes.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/scenario/field_report.hpp"
+#include "vibrheo/scenario/field_scenario.hpp"
+
+using namespace vibrheo;
+using scenario::FieldScene;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
+  const auto p = (std::filesystem::path(dir) / name).string();
+  std::ofstream(p) << text;
+  return p;
+}
+
+// A small shallow-fault scene: coarse grains near the surface under a strong 50 Hz, 5 g sinusoid (the near
+// field of an impact), so that the top centimetre weakens under the law. Under gravity Gamma = a rho_s d /
+// sigma' = (a/g) d / [(1 - n) z]: a layer deeper than a few grains is weakened only where a >> g.
+const char* kShallowScene = R"(
+[scenario]
+kind = "shallow_fault"
+[material]
+d = 2e-3
+E = 70e9
+rho_s = 2650.0
+porosity = 0.4
+e_n = 0.5
+[site]
+depth_min = 1e-5
+depth_max = 1.0
+depth_points = 41
+[motion]
+a_peak = 50.0
+f = 50.0
+start = 0.2
+duration = 1.0
+[gouge]
+depth = 1e-4
+thickness = 2e-3
+prestress = 0.9
+[fem]
+lambda = 1e-2
+after = 0.5
+[uncertainty]
+samples = 100
+)";
+
+}  // namespace
+
+TEST_CASE("effective stress follows the overburden and the water table", "[scenario][field]") {
+  auto s = scenario::parse_field_scene(kShallowScene, "test");
+  const double g = s.g, rho_dry = 0.6 * 2650.0;
+  CHECK(scenario::effective_stress(s, 3.0) == Approx(rho_dry * g * 3.0));
+  s.pore_pressure = "hydrostatic";
+  s.water_table = 1.0;
+  // Below the water table the buoyant weight: sigma' = rho_dry g z_w + (1 - n)(rho_s - rho_w) g (z - z_w).
+  CHECK(scenario::effective_stress(s, 3.0) == Approx(rho_dry * g * 1.0 + 0.6 * (2650.0 - 1000.0) * g * 2.0));
+  CHECK(scenario::effective_stress(s, 0.5) == Approx(rho_dry * g * 0.5));
+  s.pore_pressure = "ratio";
+  s.pore_pressure_ratio = 0.4;
+  CHECK(scenario::effective_stress(s, 3.0) == Approx(0.6 * rho_dry * g * 3.0));
+}
+
+TEST_CASE("the paper's field example: Melosh fluidises the whole column and the law nowhere", "[scenario][field]") {
+  const auto scene = scenario::default_field_scene();
+  const auto r = scenario::run_field_scenario(scene);
+  REQUIRE(r.column.size() == scene.depth_points);
+  // Around 10 m the paper quotes Gamma ~ 4e-6 and a Melosh ratio ~ 3 at 0.25 MPa; here sigma' = 0.156 MPa.
+  const auto& row = *std::min_element(r.column.begin(), r.column.end(),
+                                      [](const auto& a, const auto& b) { return std::abs(a.z - 10.0) < std::abs(b.z - 10.0); });
+  CHECK(row.point.groups.Gamma == Approx(1.05 / row.sigma_eff).epsilon(0.02));
+  CHECK(row.point.groups.melosh_ratio > 1.0);
+  REQUIRE(r.melosh.size() == 1);
+  CHECK(r.melosh.front().first == Approx(scene.depth_min));
+  CHECK(r.melosh.front().second == Approx(scene.depth_max));
+  CHECK(r.vibrheo.empty());
+  CHECK(r.dijksman.empty());
+  // The gouge at 10 m is not weakened: it slips no more than the regularisation's creep.
+  REQUIRE(r.fem.converged);
+  CHECK(r.fem.final_slip < 2.0 * r.fem.creep_floor);
+  CHECK(r.fem.base_mu_s_ratio_min == Approx(1.0));
+  CHECK_FALSE(r.envelope_notes.empty());  // p_tilde ~ 1e-10 is far outside the calibrated envelope
+}
+
+TEST_CASE("every depth's verdicts are the rheology library's for its weakest shaking state", "[scenario][field]") {
+  const auto scene = scenario::parse_field_scene(kShallowScene, "test");
+  const auto r = scenario::run_field_scenario(scene);
+  const rheology::VibrationLaw law(r.law);
+  REQUIRE(r.motion.states.size() == 1);
+  bool any = false, none = false;
+  for (const auto& row : r.column) {
+    rheology::PhysicalInputs in;
+    in.A = r.motion.states[0].A;
+    in.f = r.motion.states[0].f;
+    in.d = scene.d;
+    in.rho = scene.rho_s;
+    in.E = scene.E;
+    in.p = row.sigma_eff;
+    in.e_n = scene.e_n;
+    const auto pt = rheology::evaluate_scenario(in, law);
+    CHECK(row.vibrheo == pt.verdicts.vibrheo);
+    CHECK(row.melosh == pt.verdicts.melosh);
+    CHECK(row.dijksman == pt.verdicts.dijksman);
+    any = any || row.vibrheo;
+    none = none || !row.vibrheo;
+  }
+  CHECK(any);   // the shallowest depths weaken
+  CHECK(none);  // the deep ones do not
+  // Weakening is shallow: one interval from the top.
+  REQUIRE(r.vibrheo.size() == 1);
+  CHECK(r.vibrheo.front().first == Approx(scene.depth_min));
+  // The gouge sits inside the weakened range: it slips while shaken, far above its creep floor, and stops.
+  REQUIRE(r.fem.converged);
+  CHECK(r.fem.base_mu_s_ratio_min < 0.5);
+  CHECK(r.fem.slip_during > 10.0 * r.fem.creep_floor);
+  CHECK(r.fem.slip_after < 0.1 * r.fem.slip_during);
+}
+
+TEST_CASE("the law's calibrated intervals spread the weakened depth range around the nominal one", "[scenario][field]") {
+  const auto dir = temp_dir("vibrheo-field-unc");
+  // A law with a calibration record: beta and A2_over_p_half of each anchor with 95 % intervals.
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  rheology::CalibrationRecord rec;
+  rec.method = "test";
+  for (std::size_t i = 0; i < P.anchors.size(); ++i) {
+    const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+    rheology::ParameterUncertainty h;
+    h.name = key + ".A2_over_p_half";
+    h.value = P.anchors[i].A2_over_p_half;
+    h.ci95 = rheology::Range{P.anchors[i].A2_over_p_half / 10.0, P.anchors[i].A2_over_p_half * 10.0};
+    rec.parameters.push_back(h);
+  }
+  rheology::ParameterUncertainty g;
+  g.name = "gates.Gamma_on";
+  g.value = P.Gamma_on;
+  g.ci95 = rheology::Range{P.Gamma_on / 3.0, P.Gamma_on * 3.0};
+  rec.parameters.push_back(g);
+  P.calibration = rec;
+  const auto law_path = (std::filesystem::path(dir) / "law.json").string();
+  rheology::write_law_file(law_path, P);
+  auto scene = scenario::parse_field_scene(kShallowScene, "test");
+  scene.law_file = law_path;
+  const auto r = scenario::run_field_scenario(scene);
+  const auto& u = r.uncertainty;
+  REQUIRE(u.samples > 50);
+  CHECK(u.parameters.size() == P.anchors.size() + 1);
+  REQUIRE(u.bottom_lo);
+  REQUIRE(!r.vibrheo.empty());
+  const double nominal_bottom = r.vibrheo.front().second;
+  CHECK(*u.bottom_lo <= nominal_bottom);
+  CHECK(*u.bottom_hi >= nominal_bottom);
+  CHECK(*u.bottom_hi > *u.bottom_lo);  // the intervals matter here
+  // The probability of weakening falls with depth from 1 at the top.
+  CHECK(r.column.front().weakened_probability > 0.9);
+  CHECK(r.column.back().weakened_probability < 0.1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a seismic slope slides as Newmark's block does when the law sees no weakening", "[scenario][field]") {
+  const auto dir = temp_dir("vibrheo-field-slope");
+  write_text(dir, "slope.toml", R"(
+[scenario]
+kind = "seismic_slope"
+[material]
+d = 1e-3
+[site]
+depth_max = 2.0
+depth_points = 11
+[motion]
+a_peak = 2.0
+f = 2.0
+start = 0.2
+duration = 2.0
+[slope]
+angle_deg = 26.0
+depth = 2.0
+[law]
+mu_s0 = 0.6
+[fem]
+lambda = 1e-4
+after = 1.0
+)");
+  const auto scene = scenario::read_field_scene((std::filesystem::path(dir) / "slope.toml").string());
+  const auto r = scenario::run_field_scenario(scene);
+  REQUIRE(r.slope);
+  const auto& c = *r.slope;
+  CHECK(c.factor_of_safety == Approx(0.6 / std::tan(26.0 * M_PI / 180.0)));
+  CHECK(c.critical_acceleration == Approx((c.factor_of_safety - 1.0) * scene.g * std::sin(26.0 * M_PI / 180.0)));
+  REQUIRE(r.fem.converged);
+  REQUIRE(c.newmark.final_displacement > 0.0);
+  // No weakening where the layer slides (Gamma ~ 1e-4 at its base): the layer slides when the block does, a
+  // little less for the rate part of mu(I), a little more for the creep.
+  CHECK(r.fem.base_mu_s_ratio_min == Approx(1.0));
+  CHECK(r.fem.final_slip == Approx(c.newmark.final_displacement).epsilon(0.15));
+  REQUIRE(c.jibson);
+  CHECK(c.jibson->lower < c.newmark.final_displacement);
+  CHECK(c.jibson->upper > c.newmark.final_displacement);
+  CHECK(c.departure.find("rate part") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the report has every section and the data files are written", "[scenario][field]") {
+  const auto dir = temp_dir("vibrheo-field-report");
+  const auto scene = scenario::parse_field_scene(kShallowScene, "test");
+  const auto r = scenario::run_field_scenario(scene);
+  const auto files = scenario::write_field_data(r, dir);
+  for (const char* f : {"summary.json", "column.csv", "fem.csv", "motion.csv", "phase.csv"})
+    CHECK(std::filesystem::exists(std::filesystem::path(dir) / f));
+  const auto md = scenario::field_report_markdown(r, {"depth-profile.png"});
+  for (const char* section : {"## Inputs", "## Dimensionless groups down the column", "## Verdicts", "## Uncertainty",
+                              "## Law and validity envelope", "## FEM response", "## What was active and why",
+                              "## Figures", "Dijksman", "Melosh", "vibrheo", "![depth-profile.png]"})
+    CHECK(md.find(section) != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("bad scene files are refused with the key and the line", "[scenario][field]") {
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[material]\nd = 1e-3\ncolour = 3\n", "s.toml"),
+                    Catch::Contains("material.colour") && Catch::Contains("s.toml:3"));
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[motion]\nA = 1e-3\nf = 10\nrecord = \"r.csv\"\n", "s.toml"),
+                    Catch::Contains("motion.record") && Catch::Contains("not both"));
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[material]\ne_n = 1.5\n[motion]\nA = 1e-3\nf = 10\n", "s.toml"),
+                    Catch::Contains("material.e_n"));
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[scenario]\nkind = \"volcano\"\n", "s.toml"),
+                    Catch::Contains("scenario.kind") && Catch::Contains("shallow_fault"));
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[motion]\nA = 1e-3\nf = 10\n[slope]\nangle_deg = 5\n", "s.toml"),
+                    Catch::Contains("slope") && Catch::Contains("shallow_fault"));
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[motion\nA = 1\n", "s.toml"), Catch::Contains("malformed TOML"));
+  // A record with a NaN is refused by the record reader, naming its line.
+  const auto dir = temp_dir("vibrheo-field-bad");
+  write_text(dir, "r.csv", "t_s,a_m_s2\n0,0\n0.01,1\n0.02,nan\n");
+  const auto scene_path = write_text(dir, "s.toml", "[motion]\nrecord = \"r.csv\"\n");
+  const auto scene = scenario::read_field_scene(scene_path);
+  CHECK_THROWS_WITH(scenario::run_field_scenario(scene), Catch::Contains("r.csv:4"));
+  // A slope steeper than the law's friction fails without shaking: refused with the allowed angle.
+  const auto steep = scenario::parse_field_scene(
+      "[scenario]\nkind = \"seismic_slope\"\n[motion]\na_peak = 1\nf = 2\n[slope]\nangle_deg = 10\n", "s.toml");
+  CHECK_THROWS_WITH(scenario::run_field_scenario(steep), Catch::Contains("slope.angle_deg") && Catch::Contains("FS"));
+  std::filesystem::remove_all(dir);
+}
