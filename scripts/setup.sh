@@ -39,7 +39,9 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON >/dev
 cmake --build "$build" --parallel "$jobs"
 
 if [ "$mode" = run ]; then
-  exec "$build/app/vibrheo" scenario
+  # The main job on its embedded default scene (the paper's field example as a shallow-fault column):
+  # report.md, summary.json, CSV data and PNG plots in ./vibrheo-report/ (VIBRHEO_OUT to change it).
+  exec "$build/app/vibrheo" run --out "${VIBRHEO_OUT:-vibrheo-report}"
 else
   exec ctest --test-dir "$build" --output-on-failure --parallel "$jobs"
 fi
