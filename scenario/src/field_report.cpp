@@ -75,6 +75,7 @@ std::string field_summary_json(const FieldResult& r) {
   fem["slip_after_motion"] = r.fem.slip_after;
   fem["wall_s"] = r.fem.wall_s;
   fem["creep_floor"] = r.fem.creep_floor;
+  fem["final_slip_95"] = r.fem.slip_95 ? json::array({r.fem.slip_95->first, r.fem.slip_95->second}) : json(nullptr);
   fem["base_mu_s_ratio_min"] = r.fem.base_mu_s_ratio_min;
   fem["weakened_fraction_max"] = r.fem.weakened_fraction_max;
   fem["active"] = r.fem.active;
@@ -253,6 +254,11 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
       << " m, in all " << format_short(r.fem.final_slip) << " m (" << fmt::format("{:.1f}", r.fem.wall_s) << " s of solve).\n";
   else
     m << "**The FEM solve did not finish:** " << r.fem.diagnosis << "\n";
+  if (r.fem.slip_95)
+    m << "\n**Final slip between " << format_short(r.fem.slip_95->first) << " and " << format_short(r.fem.slip_95->second)
+      << " m (95 %)**: " << r.fem.slip_95_note << ".\n";
+  else
+    m << "\nNo interval on the slip: the law has no calibrated parameter intervals to draw from.\n";
   m << "\nThe regularisation's creep floor at this static load is about " << format_short(r.fem.creep_floor)
     << " m over the run (the top velocity of the same layer under its static load alone, solved steady, times the "
        "run's duration): slip of that size is no slip.";

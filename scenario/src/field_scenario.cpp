@@ -443,6 +443,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   // The law's uncertainty carried to the weakened depth range.
   say("uncertainty");
   const auto draws = drawable_parameters(r.law);
+  std::vector<rheology::VibrationLawParameters> drawn_laws;  // the valid draws, for the FEM's interval
   if (draws.empty() || scene.samples == 0) {
     r.uncertainty.note = r.law.calibration ? "the law's calibration record gives no interval to draw from"
                                            : "the law has no calibration record (no parameter intervals): the ranges "
@@ -470,6 +471,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
         continue;  // a draw outside the parameters' allowed ranges
       }
       ++valid;
+      drawn_laws.push_back(P);
       std::optional<double> top, bottom;
       for (std::size_t i = 0; i < r.column.size(); ++i) {
         const auto [w, k] = weakest(scene, r.motion, r.column[i].sigma_eff, *drawn);
@@ -621,6 +623,37 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     r.fem.slip_after = r.fem.final_slip - slip_at_end;
     if (!res.converged)
       r.warnings.push_back("the 1D FEM did not finish: " + res.diagnosis);
+  }
+  // The law's uncertainty carried to the FEM: the draws ranked by the static friction they give at the layer's
+  // base in its weakest shaking state (mu_s0 w, the quantity the slip depends on most); the FEM runs again
+  // with the 2.5 % and 97.5 % draws, whose slips bound the nominal one's 95 % range.
+  if (!drawn_laws.empty() && r.fem.converged) {
+    const double p_base = L.pressure(0.0);
+    std::vector<std::pair<double, std::size_t>> ranked;
+    for (std::size_t i = 0; i < drawn_laws.size(); ++i) {
+      const rheology::VibrationLaw dl(drawn_laws[i]);
+      ranked.emplace_back(drawn_laws[i].mu_s0 * weakest(scene, r.motion, p_base, dl).first, i);
+    }
+    std::sort(ranked.begin(), ranked.end());
+    const auto pick = [&](double q) {
+      return ranked[static_cast<std::size_t>(std::floor(q * static_cast<double>(ranked.size() - 1) + 0.5))];
+    };
+    std::vector<double> slips;
+    for (const double q : {0.025, 0.975}) {
+      const auto [friction, index] = pick(q);
+      const rheology::VibrationLaw dl(drawn_laws[index]);
+      fem::Layer1D layer(L, dl);
+      const auto res = layer.run();
+      if (res.converged && !res.history.empty()) slips.push_back(res.history.back().slip);
+      else r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
+                                rheology::format_short(friction) + ") did not finish: " + res.diagnosis);
+    }
+    if (slips.size() == 2) {
+      r.fem.slip_95 = std::make_pair(std::min(slips[0], slips[1]), std::max(slips[0], slips[1]));
+      r.fem.slip_95_note = "the FEM with the 2.5 % and 97.5 % draws of " + std::to_string(drawn_laws.size()) +
+                           ", ranked by the static friction at the layer's base (" +
+                           rheology::format_short(pick(0.025).first) + " - " + rheology::format_short(pick(0.975).first) + ")";
+    }
   }
   if (r.slope) {
     auto& c = *r.slope;

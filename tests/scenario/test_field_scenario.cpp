@@ -172,6 +172,10 @@ TEST_CASE("the law's calibrated intervals spread the weakened depth range around
   // The probability of weakening falls with depth from 1 at the top.
   CHECK(r.column.front().weakened_probability > 0.9);
   CHECK(r.column.back().weakened_probability < 0.1);
+  // And to the FEM slip: the 2.5 % and 97.5 % draws bracket the nominal law's slip.
+  REQUIRE(r.fem.slip_95);
+  CHECK(r.fem.slip_95->first <= r.fem.final_slip * 1.001);
+  CHECK(r.fem.slip_95->second >= r.fem.final_slip * 0.999);
   std::filesystem::remove_all(dir);
 }
 

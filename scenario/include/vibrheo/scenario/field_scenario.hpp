@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vibrheo/fem/layer_1d.hpp"
@@ -127,6 +128,9 @@ struct FemResponse {
   double creep_floor = 0.0;                   ///< the regularisation's creep over the run under the static load alone [m]
   double base_mu_s_ratio_min = 1.0;           ///< lowest mu_s/mu_s0 at the layer's base over the run
   double weakened_fraction_max = 0.0;         ///< largest fraction of the layer weakened at one time
+  /// The final slip's 95 % range under the law's uncertainty (absent for a law without intervals) [m].
+  std::optional<std::pair<double, double>> slip_95;
+  std::string slip_95_note;
   double wall_s = 0.0;
   std::string setup;                          ///< what was solved, in words
 };
