@@ -92,7 +92,7 @@ def verdicts(d, col, out):
     plt.close(fig)
 
 
-def slip_history(d, fem, motion, newmark, out):
+def slip_history(d, fem, motion, newmark, newmark_reversed, out):
     fig, (axa, axs) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1, 2]})
     axa.plot(motion["t_s"], motion["a_m_s2"], "0.3", lw=0.6)
     axa.set_ylabel("a(t) [m/s^2]")
@@ -102,7 +102,9 @@ def slip_history(d, fem, motion, newmark, out):
     if fem:
         axs.plot(fem["t_s"], fem["slip_m"], "C0-", label="vibrheo 1D FEM")
     if newmark:
-        axs.plot(newmark["t_s"], newmark["displacement_m"], "C1--", label="Newmark rigid block")
+        axs.plot(newmark["t_s"], newmark["displacement_m"], "C1--", label="Newmark rigid block (record as given)")
+    if newmark_reversed:
+        axs.plot(newmark_reversed["t_s"], newmark_reversed["displacement_m"], "C1:", label="Newmark (record reversed)")
     if "slope" in d and d["slope"].get("jibson_2sigma"):
         lo, hi = d["slope"]["jibson_2sigma"]
         t1 = motion["t_s"][-1]
@@ -169,13 +171,15 @@ def main():
             p_tilde = float(f.readline().split("p_tilde = ")[1].split(",")[0])
         nm_path = os.path.join(a.dir, "newmark.csv")
         newmark = read_csv(nm_path) if os.path.exists(nm_path) else {}
+        nr_path = os.path.join(a.dir, "newmark-reversed.csv")
+        newmark_reversed = read_csv(nr_path) if os.path.exists(nr_path) else {}
     except (OSError, KeyError, ValueError, IndexError) as e:
         sys.exit(f"plot_scenario.py: {a.dir}: not a complete scenario output ({e})")
     written = []
     for name, fn in [
         ("depth-profile.png", lambda o: depth_profile(d, col, o)),
         ("verdicts.png", lambda o: verdicts(d, col, o)),
-        ("slip-history.png", lambda o: slip_history(d, fem, motion, newmark, o)),
+        ("slip-history.png", lambda o: slip_history(d, fem, motion, newmark, newmark_reversed, o)),
         ("phase-diagram.png", lambda o: phase_diagram(d, col, phase, p_tilde, o)),
     ]:
         path = os.path.join(a.dir, name)

@@ -167,12 +167,15 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
     put("phase.csv", c.str());
   }
   if (r.slope) {
-    std::ostringstream c;
-    c << "t_s,velocity_m_s,displacement_m\n";
-    const auto& n = r.slope->newmark;
-    for (std::size_t i = 0; i < n.t.size(); ++i)
-      c << csv_number(n.t[i]) << ',' << csv_number(n.velocity[i]) << ',' << csv_number(n.displacement[i]) << '\n';
-    put("newmark.csv", c.str());
+    auto newmark_csv = [&](const NewmarkResult& n) {
+      std::ostringstream c;
+      c << "t_s,velocity_m_s,displacement_m\n";
+      for (std::size_t i = 0; i < n.t.size(); ++i)
+        c << csv_number(n.t[i]) << ',' << csv_number(n.velocity[i]) << ',' << csv_number(n.displacement[i]) << '\n';
+      return c.str();
+    };
+    put("newmark.csv", newmark_csv(r.slope->newmark));
+    put("newmark-reversed.csv", newmark_csv(r.slope->newmark_reversed));
   }
   return out;
 }
@@ -182,7 +185,7 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   const auto& s = r.scene;
   std::ostringstream m;
   m << "# vibrheo scenario report: " << (s.name.empty() ? kind_name(s.kind) : s.name) << "\n\n";
-  m << "Scene `" << s.path << "` (" << kind_name(s.kind) << "), run in " << fmt::format("{:.1f}", r.wall_s) << " s.\n\n";
+  m << "Scene " << (s.path.front() == '(' ? s.path : "`" + s.path + "`") << " (" << kind_name(s.kind) << "), run in " << fmt::format("{:.1f}", r.wall_s) << " s.\n\n";
 
   m << "## Inputs\n\n| quantity | value |\n|---|---|\n";
   m << "| grain diameter d | " << format_short(s.d) << " m |\n| grain modulus E | " << format_short(s.E) << " Pa |\n";
@@ -207,7 +210,7 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
       << format_short(st.a_peak) << " | " << format_short(st.A) << " | " << format_short(st.f) << " |\n";
 
   m << "\n## Dimensionless groups down the column\n\nAt the controlling state of each depth (the one with the lowest "
-       "mu_s/mu_s0); every tenth depth shown, all in `column.csv`.\n\n"
+       "mu_s/mu_s0, or the largest Gamma where none weakens); about ten depths shown, all in `column.csv`.\n\n"
        "| z [m] | sigma' [Pa] | Gamma | A_tilde^2/p_tilde | f_tilde | Melosh ratio | mu_s/mu_s0 | Dijksman | Melosh | vibrheo |\n"
        "|---|---|---|---|---|---|---|---|---|---|\n";
   const std::size_t stride = std::max<std::size_t>(1, r.column.size() / 10);
@@ -290,7 +293,8 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   if (figures.empty()) m << "No figures: " << (plot_note.empty() ? "not drawn" : plot_note) << ".\n";
   for (const auto& f : figures) m << "![" << f << "](" << f << ")\n\n";
   if (!figures.empty() && !plot_note.empty()) m << plot_note << "\n";
-  m << "\nData: `summary.json`, `column.csv`, `fem.csv`, `motion.csv`" << (r.slope ? ", `newmark.csv`" : "") << ".\n";
+  m << "\nData: `summary.json`, `column.csv`, `fem.csv`, `motion.csv`, `phase.csv`"
+    << (r.slope ? ", `newmark.csv`, `newmark-reversed.csv`" : "") << ".\n";
   return m.str();
 }
 

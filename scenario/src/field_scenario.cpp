@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -193,9 +194,8 @@ GroundMotionInput prepare_ground_motion(const FieldScene& s) {
   if (!s.has_record()) {
     // A sinusoid: a_peak = A (2 pi f)^2; sampled at 40 points per cycle with short (half-cycle) ramps so that
     // Newmark and the FEM see the same motion the depth column does.
-    const double w = 2.0 * M_PI * s.f;
     const double A = s.A > 0.0 ? s.A : displacement_amplitude(s.a_peak, s.f);
-    const double a = A * w * w;
+    const double a = peak_acceleration(A, s.f);
     SineBurst b;
     b.pga = a;
     b.frequency = s.f;
@@ -389,7 +389,10 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       row.dijksman = row.dijksman || pt.verdicts.dijksman;
       row.melosh = row.melosh || pt.verdicts.melosh;
       row.vibrheo = row.vibrheo || pt.verdicts.vibrheo;
-      if (k == 0 || pt.weakening.value < row.point.weakening.value) {
+      // The controlling state: the lowest mu_s/mu_s0; where none weakens (all 1), the largest Gamma, the
+      // state closest to weakening, so that the column's groups show the strongest shaking.
+      if (k == 0 || pt.weakening.value < row.point.weakening.value ||
+          (pt.weakening.value == row.point.weakening.value && pt.groups.Gamma > row.point.groups.Gamma)) {
         row.point = pt;
         row.controlling_state = k;
       }
@@ -596,7 +599,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     const auto res = layer.run();
     r.fem.ran = true;
     r.fem.converged = res.converged;
-    r.fem.diagnosis = res.diagnosis;
+    // The solver's advice names its own scene keys (numerics.*); a field scene has them under [fem].
+    r.fem.diagnosis = std::regex_replace(res.diagnosis, std::regex("numerics\\."), "fem.");
     r.fem.active = res.active;
     r.fem.wall_s = res.wall_s;
     double slip_at_end = 0.0;

@@ -20,6 +20,11 @@ double displacement_amplitude(double a_peak, double f) {
   return a_peak / (omega * omega);
 }
 
+double peak_acceleration(double A, double f) {
+  const double w = 2.0 * M_PI * f;
+  return A * w * w;
+}
+
 double dominant_frequency(const std::vector<double>& a, double dt, double f_min, double f_max) {
   const std::size_t n = a.size();
   if (n < 4 || !(dt > 0.0) || !(f_max > f_min)) return 0.0;

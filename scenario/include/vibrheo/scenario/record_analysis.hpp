@@ -23,6 +23,8 @@ namespace vibrheo::scenario {
 /// The displacement amplitude of a harmonic motion of peak acceleration a_peak [m/s^2] at f [Hz]:
 /// A = a_peak / (2 pi f)^2 [m] (0 for f = 0).
 double displacement_amplitude(double a_peak, double f);
+/// Its inverse: the peak acceleration a_peak = A (2 pi f)^2 [m/s^2] of a harmonic motion of amplitude A [m].
+double peak_acceleration(double A, double f);
 
 /// The dominant frequency of the samples `a` (step dt) between f_min and f_max [Hz]: the frequency that
 /// maximises the Fourier amplitude |sum_n w_n (a_n - mean a) exp(-2 pi i f n dt)| with a Hann window w_n,
