@@ -18,8 +18,22 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(CTest)
+include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
+
+# Static libraries by default (the build's own executables and benchmarks); -DBUILD_SHARED_LIBS=ON builds
+# shared ones, the lighter choice for installing vibrheo for other projects (docs/user-guide.md).
+option(BUILD_SHARED_LIBS "Build the vibrheo libraries as shared libraries" OFF)
+# Installed binaries find the installed shared libraries next to them ($ORIGIN), and the dependencies
+# outside the system's default folders where they were found at link time.
+if(NOT DEFINED CMAKE_INSTALL_RPATH)
+  file(RELATIVE_PATH vibrheo_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  set(CMAKE_INSTALL_RPATH "$ORIGIN" "$ORIGIN/${vibrheo_bin_to_lib}")
+endif()
+if(NOT DEFINED CMAKE_INSTALL_RPATH_USE_LINK_PATH)
+  set(CMAKE_INSTALL_RPATH_USE_LINK_PATH TRUE)
+endif()
 
 add_subdirectory(rheology)
 add_subdirectory(dem)
@@ -28,6 +42,9 @@ add_subdirectory(fem)
 add_subdirectory(scenario)
 add_subdirectory(app)
 add_subdirectory(bench)
+
+# `cmake --install`: libraries, headers, the command, its scripts and examples, the CMake package.
+include(cmake/Install.cmake)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -16,3 +16,5 @@ target_link_libraries(vibrheo PRIVATE
   vibrheo_warnings)
 # `vibrheo run` finds scripts/plot_scenario.py in the source tree it was built from, or installed.
 target_compile_definitions(vibrheo PRIVATE VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The installed copy: ${CMAKE_INSTALL_PREFIX}/share/vibrheo/scripts (cmake/Install.cmake installs it there).
+target_compile_definitions(vibrheo PRIVATE VIBRHEO_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/vibrheo")

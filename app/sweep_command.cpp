@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "inputs.hpp"
+#include "vibrheo/calibration/adaptive.hpp"
 #include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/calibration/sweep_runner.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -33,6 +34,15 @@ public:
     sub_->add_flag("--design-order", design_order_,
                    "Run in the sweep file's order (default: the longest runs first, so that the workers end together)");
     sub_->add_flag("--json", json_, "Print the result as one JSON object");
+    sub_->add_flag("--adaptive", adaptive_,
+                   "Adaptive sampling: a coarse start, then each round the runs that most narrow the law's "
+                   "parameters, refitting after every round, until --budget runs are done (DIR/adaptive.json)");
+    sub_->add_option("--budget", budget_, "With --adaptive: runs of the design done in all (the coarse start included)");
+    sub_->add_option("--coarse-levels", coarse_levels_,
+                     "With --adaptive: amplitude levels per Gamma-scan family in the coarse start (default 3)");
+    sub_->add_option("--replay", replay_,
+                     "With --adaptive: take each chosen run's record from this completed sweep folder instead of "
+                     "running the DEM (a run it lacks is an error)");
   }
 
   bool selected() const override { return sub_->parsed(); }
@@ -41,8 +51,21 @@ public:
     const auto design = calibration::read_sweep_file(config_);
     if (workers_ && (*workers_ < 1 || *workers_ > 4096))
       throw InputError("workers", "got " + std::to_string(*workers_) + "; allowed: an integer in [1, 4096]");
+    if (!adaptive_) {
+      if (budget_) throw InputError("budget", "given without --adaptive; allowed: with --adaptive only");
+      if (coarse_levels_) throw InputError("coarse-levels", "given without --adaptive; allowed: with --adaptive only");
+      if (replay_) throw InputError("replay", "given without --adaptive; allowed: with --adaptive only");
+    }
+    if (adaptive_) {
+      if (!budget_) throw InputError("budget", "missing; allowed: with --adaptive, an integer >= the coarse start's runs");
+      if (*budget_ < 1)
+        throw InputError("budget", "got " + std::to_string(*budget_) + "; allowed: an integer >= the coarse start's runs");
+      if (coarse_levels_ && (*coarse_levels_ < 2 || *coarse_levels_ > 1000))
+        throw InputError("coarse-levels", "got " + std::to_string(*coarse_levels_) + "; allowed: an integer in [2, 1000]");
+    }
     if (dry_run_) return dry_run(design);
     if (out_.empty()) throw InputError("out", "missing; allowed: a folder for the sweep (created if missing)");
+    if (adaptive_) return adaptive(design);
 
     calibration::SweepOptions options;
     options.out_dir = out_;
@@ -94,6 +117,114 @@ public:
   }
 
 private:
+  calibration::AdaptiveOptions adaptive_options(const calibration::SweepDesign& design, int workers) const {
+    calibration::AdaptiveOptions o;
+    o.budget = static_cast<std::size_t>(budget_.value_or(0));
+    o.batch = static_cast<std::size_t>(std::max(workers, 1));
+    o.coarse_levels = static_cast<std::size_t>(coarse_levels_.value_or(3));
+    o.sweep_file = design.origin;
+    if (!out_.empty()) o.log_path = (std::filesystem::path(out_) / "adaptive.json").string();
+    return o;
+  }
+
+  static nlohmann::ordered_json widths_json(const calibration::ParameterWidths& w) {
+    auto opt = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
+    nlohmann::ordered_json j;
+    j["mu_s0"] = opt(w.mu_s0);
+    auto& s = j["log10_A2_star"] = nlohmann::ordered_json::array();
+    for (const auto& g : w.sigmoids) s.push_back({{"p_tilde", g.p_tilde}, {"e_n", g.e_n}, {"width", opt(g.log10_A2_star)}});
+    auto& e = j["by_en"] = nlohmann::ordered_json::array();
+    for (const auto& r : w.by_en)
+      e.push_back({{"e_n", r.e_n}, {"beta", opt(r.beta)}, {"log10_A2_over_p_half", opt(r.log10_A2_over_p_half)}});
+    return j;
+  }
+
+  static std::string width_text(const std::optional<double>& w, const char* unit = "") {
+    return w ? fmt::format("{:.3g}{}", *w, unit) : "n.i.";
+  }
+
+  // `--adaptive`: the loop of calibration/adaptive.hpp on the DEM (or a replay) in DIR.
+  int adaptive(const calibration::SweepDesign& design) const {
+    calibration::SweepOptions options;
+    options.out_dir = out_;
+    options.workers = workers_.value_or(calibration::available_cpus());
+    options.share = calibration::detect_mpi_share();
+    if (options.share.size > 1)
+      throw InputError("adaptive", "started by mpirun (" + options.share.source + " = " +
+                                       std::to_string(options.share.size) + " ranks); allowed: one process (the "
+                                       "ranks do not communicate, so they cannot share the choice): use --workers");
+    options.retry_failed = retry_failed_;
+    options.design_order = design_order_;
+    const bool terminal = ::isatty(2) != 0;
+    if (terminal) options.progress = [](const calibration::SweepProgress& p) { print_progress(p); };
+    options.warn = [terminal](const std::string& message) {
+      fmt::print(stderr, "{}warning: {}\n", terminal ? "\r\x1b[K" : "", message);
+    };
+    auto o = adaptive_options(design, options.workers);
+    calibration::validate_adaptive(design, o);  // before DIR is made
+    if (terminal)
+      o.on_round = [&design](const calibration::AdaptiveRound& r) {
+        if (r.kind == "final") return;
+        std::string what;
+        for (std::size_t k = 0; k < r.runs.size() && k < 4; ++k)
+          what += fmt::format(" {}{}", design.runs[r.runs[k]].name,
+                              k < r.criterion.size() ? fmt::format(" ({:.3g})", r.criterion[k]) : "");
+        if (r.runs.size() > 4) what += " ...";
+        fmt::print(stderr, "\r\x1b[Kround {} ({}, {} done): {} runs:{}\n", r.round, r.kind, r.done_before,
+                   r.runs.size(), what);
+      };
+    calibration::SweepFolderSource source(design, options, replay_.value_or(""));
+    const auto r = calibration::run_adaptive(design, source, o);
+    if (terminal) fmt::print(stderr, "\n");
+    const auto st = calibration::scan_status(design, out_);
+    const auto& widths = r.rounds.back().widths;
+    const std::string stop = r.budget_reached ? "budget reached" : "candidates exhausted";
+    if (json_) {
+      nlohmann::ordered_json j;
+      j["sweep_file"] = config_;
+      j["out"] = out_;
+      j["adaptive"] = {{"budget", o.budget},
+                       {"batch", o.batch},
+                       {"coarse_levels", o.coarse_levels},
+                       {"replay", replay_ ? nlohmann::ordered_json(*replay_) : nlohmann::ordered_json(nullptr)},
+                       {"rounds", r.rounds.size() - 1},
+                       {"rounds_this_session", r.rounds_this_session},
+                       {"ran", source.ran()},
+                       {"failed_now", source.failed_now()},
+                       {"busy", source.busy()},
+                       {"done", r.done},
+                       {"failed", r.failed},
+                       {"budget_reached", r.budget_reached},
+                       {"exhausted", r.exhausted},
+                       {"log", o.log_path},
+                       {"notes", r.notes}};
+      j["widths"] = widths_json(widths);
+      j["sweep"] = {{"runs", st.runs.size()},          {"done", st.done},
+                    {"failed", st.failed},             {"pending", st.pending},
+                    {"core_seconds", st.core_seconds}, {"particle_steps", st.particle_steps}};
+      j["status_file"] = (std::filesystem::path(out_) / "sweep.json").string();
+      fmt::print("{}\n", j.dump(2));
+    } else {
+      fmt::print("vibrheo sweep --adaptive: {} -> {} (budget {}, {} per round{})\n", config_, out_, o.budget, o.batch,
+                 replay_ ? ", replayed from " + *replay_ : "");
+      fmt::print("  {} rounds ({} this session, {} runs {}); the design's {} runs: {} done, {} failed; {}\n",
+                 r.rounds.size() - 1, r.rounds_this_session, source.ran(), replay_ ? "replayed" : "run",
+                 design.runs.size(), r.done, r.failed, stop);
+      fmt::print("  95 % interval widths: mu_s0 {}\n", width_text(widths.mu_s0));
+      for (const auto& g : widths.sigmoids)
+        fmt::print("    e_n {:g}, p_tilde {:g}: log10 A*^2 {}\n", g.e_n, g.p_tilde,
+                   width_text(g.log10_A2_star, " decades"));
+      for (const auto& e : widths.by_en)
+        fmt::print("    e_n {:g}: beta {}, log10 A2_over_p_half {}\n", e.e_n, width_text(e.beta),
+                   width_text(e.log10_A2_over_p_half, " decades"));
+      fmt::print("  (n.i.: not identifiable, or no interval yet)\n");
+      for (const auto& n : r.notes) fmt::print("  note: {}\n", n);
+      fmt::print("  log: {}; status: {}/sweep.json\n", o.log_path, out_);
+      if (!r.chosen_failed.empty()) fmt::print("  failed runs: see {}/runs/*.failed.json\n", out_);
+    }
+    return r.chosen_failed.empty() ? 0 : 1;
+  }
+
   static void print_progress(const calibration::SweepProgress& p) {
     std::string strains;
     std::size_t shown = 0;
@@ -135,6 +266,14 @@ private:
       j["left_out"] = d.left_out.size();
       j["scans"] = d.scans.size();
       j["scans_crossing_f_tilde_1"] = crossing;
+      if (adaptive_) {
+        const auto coarse = calibration::coarse_start(d, adaptive_options(d, workers));
+        auto& a = j["adaptive"];
+        a["budget"] = *budget_;
+        a["coarse_start"] = coarse.size();
+        auto& names = a["coarse_runs"] = nlohmann::ordered_json::array();
+        for (auto i : coarse) names.push_back(d.runs[i].name);
+      }
       auto& list = j["scans_without_f_tilde_below_1_in_window"] = nlohmann::ordered_json::array();
       for (const auto* s : no_f_below_1)
         list.push_back({{"block", d.blocks[s->block].label},
@@ -199,13 +338,25 @@ private:
                duration_text(cost.core_seconds / std::max(workers, 1)), workers);
     if (status)
       fmt::print("  in {}: {} done, {} failed, {} pending\n", out_, status->done, status->failed, status->pending);
+    if (adaptive_) {
+      const auto coarse = calibration::coarse_start(d, adaptive_options(d, workers));
+      std::size_t unvibrated = 0;
+      for (auto i : coarse) unvibrated += !(d.runs[i].config.A_tilde > 0.0);
+      fmt::print("  adaptive: coarse start of {} runs ({} unvibrated, {} Gamma-scan points), then rounds of {} up to "
+                 "the budget of {} runs\n",
+                 coarse.size(), unvibrated, coarse.size() - unvibrated, std::max(workers, 1), *budget_);
+      if (static_cast<std::size_t>(*budget_) < coarse.size())
+        fmt::print("  adaptive: the budget is below the coarse start: the sweep would refuse it\n");
+    }
     return 0;
   }
 
   CLI::App* sub_ = nullptr;
   std::string config_, out_;
   std::optional<int> workers_;
-  bool dry_run_ = false, retry_failed_ = false, design_order_ = false, json_ = false;
+  std::optional<long long> budget_, coarse_levels_;
+  std::optional<std::string> replay_;
+  bool dry_run_ = false, retry_failed_ = false, design_order_ = false, json_ = false, adaptive_ = false;
 };
 
 }  // namespace

@@ -17,3 +17,7 @@ target_link_libraries(vibrheo_bench_speed_vs_error PRIVATE vibrheo_bench_common 
 
 add_executable(vibrheo_bench_threads threads.cpp)
 target_link_libraries(vibrheo_bench_threads PRIVATE vibrheo_bench_common vibrheo_warnings)
+
+add_executable(vibrheo_bench_adaptive_sampling adaptive_sampling.cpp)
+target_link_libraries(vibrheo_bench_adaptive_sampling PRIVATE
+  vibrheo::calibration CLI11::CLI11 nlohmann_json::nlohmann_json vibrheo_warnings)

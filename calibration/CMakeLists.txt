@@ -1,5 +1,6 @@
-# vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware) and the dataset they make.
+# vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware, adaptive) and the dataset they make.
 add_library(vibrheo_calibration
+  src/adaptive.cpp
   src/dataset.cpp
   src/fit.cpp
   src/least_squares.cpp

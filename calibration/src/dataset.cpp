@@ -46,7 +46,10 @@ std::map<std::string, std::string> labels_from_sweep(const fs::path& dir, const 
   return labels;
 }
 
-DatasetRow row_from_record(const fs::path& path, std::size_t series_points) {
+}  // namespace
+
+DatasetRow read_run_row(const std::string& record, std::size_t series_points) {
+  const fs::path path(record);
   const auto info = detail::read_record_info(path.string());
   const auto& r = info.record;
   const auto& c = r.config;
@@ -84,6 +87,8 @@ DatasetRow row_from_record(const fs::path& path, std::size_t series_points) {
   if (series_points > 0) detail::read_decimated_series(path.string(), series_points, row.series_strain, row.series_mu);
   return row;
 }
+
+namespace {
 
 // The columns, each once: name, unit, and how to get and set it (one list for the writer and the reader).
 struct DoubleColumn {
@@ -200,7 +205,7 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
   DatasetReport report;
   for (const auto& path : records) {
     try {
-      DatasetRow row = row_from_record(path, options.series_points);
+      DatasetRow row = read_run_row(path.string(), options.series_points);
       if (const auto it = labels.find(row.name); it != labels.end()) row.labels = it->second;
       d.rows.push_back(std::move(row));
     } catch (const std::exception& e) {

@@ -52,25 +52,16 @@ Combination combine(const LeastSquaresResult& f, const std::vector<std::pair<std
   return out;
 }
 
-struct Staged {
-  double mu_s0 = 0.0;
-  rheology::RatePart rate;
-  MuOfIFit mu_of_I;
-  std::vector<ScanMinimum> minima;
-  std::vector<std::string> skipped;
-  std::vector<SigmoidFit> sigmoids;
-  std::vector<RestitutionFit> by_en;
-  std::vector<std::string> notes;
-};
-
 // The rate part mu_0(I) - mu_s0 of the chosen mu(I) form.
-double rate_value(const Staged& s, double I) {
+double rate_value(const StagedFit& s, double I) {
   if (s.rate.form == "power") return s.rate.b * std::pow(std::max(I, 0.0), s.rate.a);
   return (s.rate.mu_2 - s.mu_s0) * I / (s.rate.I_0 + I);
 }
 
-Staged run_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions& o) {
-  Staged s;
+}  // namespace
+
+StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions& o) {
+  StagedFit s;
   std::vector<DatasetRow> unvibrated;
   for (const auto& r : rows)
     if (is_unvibrated(r)) unvibrated.push_back(r);
@@ -108,7 +99,7 @@ Staged run_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions&
     const DatasetRow* best = nullptr;
     double best_mu = 0.0;
     for (const auto* r : members) {
-      if (!(r->Gamma >= o.Gamma_window_lo && r->Gamma <= o.Gamma_window_hi && r->f_tilde < o.f_tilde_max)) continue;
+      if (!reads_scan_minimum(r->Gamma, r->f_tilde, o)) continue;
       const double m = r->mu - rate_value(s, inertial_number(*r));
       if (!best || m < best_mu) {
         best = r;
@@ -117,7 +108,7 @@ Staged run_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions&
     }
     const auto* r0 = members.front();
     if (!best) {
-      s.skipped.push_back("p_tilde = " + number_text(r0->p_tilde) + ", e_n = " + number_text(r0->e_n) +
+      s.skipped_scans.push_back("p_tilde = " + number_text(r0->p_tilde) + ", e_n = " + number_text(r0->e_n) +
                           ", A_tilde = " + number_text(r0->A_tilde) + ": no run with Gamma in [" +
                           number_text(o.Gamma_window_lo) + ", " + number_text(o.Gamma_window_hi) +
                           "] and f_tilde < " + number_text(o.f_tilde_max) + " (" +
@@ -154,6 +145,8 @@ Staged run_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions&
   return s;
 }
 
+namespace {
+
 // Stage (d): the parameter vector of the whole law and its mapping to VibrationLawParameters.
 struct JointLayout {
   std::vector<FitParameter> parameters;
@@ -186,6 +179,14 @@ struct JointLayout {
 };
 
 }  // namespace
+
+bool reads_scan_minimum(double Gamma, double f_tilde, const CalibrationOptions& o) {
+  return Gamma >= o.Gamma_window_lo && Gamma <= o.Gamma_window_hi && f_tilde < o.f_tilde_max;
+}
+
+double sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0) {
+  return 0.5 * mu_s0 * (1.0 - std::tanh(log10_A2 - log10_A2_star));
+}
 
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr) {
   MuOfIFit out;
@@ -248,15 +249,16 @@ SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0) {
     }
   }
   LeastSquaresProblem problem;
-  problem.parameters = {{"log10_A2_star", start, xlo - 3.0, xhi + 3.0}};
+  problem.parameters = {{"log10_A2_star", start, xlo - sigmoid_bound_margin, xhi + sigmoid_bound_margin}};
   problem.n_residuals = x.size();
   problem.residuals = [&](std::span<const double> q, std::span<double> r) {
     for (std::size_t i = 0; i < x.size(); ++i)
-      r[i] = (y[i] - 0.5 * mu_s0 * (1.0 - std::tanh(x[i] - q[0]))) / sigma[i];
+      r[i] = (y[i] - sigmoid_mu_min(x[i], q[0], mu_s0)) / sigma[i];
   };
   out.fit = least_squares(problem);
   const auto& e = out.fit.parameters[0];
-  out.identifiable = e.identifiable && !e.at_bound && e.value >= xlo - 0.5 && e.value <= xhi + 0.5;
+  out.identifiable = e.identifiable && !e.at_bound && e.value >= xlo - sigmoid_identifiable_margin &&
+                     e.value <= xhi + sigmoid_identifiable_margin;
   if (!out.identifiable) {
     out.fit.parameters[0].identifiable = false;
     out.fit.parameters[0].ci_lo.reset();
@@ -291,8 +293,11 @@ RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoi
   const double beta0 = det > 0 ? (sw * sxy - sx * sy) / det : 1.0;
   const double c0 = det > 0 ? (sy - beta0 * sx) / sw : 0.0;
   LeastSquaresProblem problem;
-  problem.parameters = {{"log10_C", std::clamp(c0, -12.0, 12.0), -12.0, 12.0},
-                        {"beta", std::clamp(beta0, 0.01, 5.0), 0.01, 5.0}};
+  problem.parameters = {
+      {"log10_C", std::clamp(c0, restitution_log10_C_min, restitution_log10_C_max), restitution_log10_C_min,
+       restitution_log10_C_max},
+      {"beta", std::clamp(beta0, restitution_beta_min, restitution_beta_max), restitution_beta_min,
+       restitution_beta_max}};
   problem.n_residuals = x.size();
   problem.residuals = [&](std::span<const double> q, std::span<double> r) {
     for (std::size_t i = 0; i < x.size(); ++i) r[i] = (y[i] - (q[0] + q[1] * x[i])) / sigma[i];
@@ -334,15 +339,15 @@ std::string file_hash(const std::string& path) {
 Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   Calibration c;
   c.n_runs = dataset.rows.size();
-  Staged s = run_staged(dataset.rows, o);
+  StagedFit s = fit_staged(dataset.rows, o);
   c.mu_s0 = s.mu_s0;
   c.mu_of_I = s.mu_of_I;
   c.minima = s.minima;
-  c.skipped_scans = s.skipped;
+  c.skipped_scans = s.skipped_scans;
   c.sigmoids = s.sigmoids;
   c.by_en = s.by_en;
   c.notes = s.notes;
-  for (const auto& m : s.skipped) c.notes.push_back(m);
+  for (const auto& m : s.skipped_scans) c.notes.push_back(m);
   std::vector<const RestitutionFit*> good;
   for (const auto& r : c.by_en)
     if (r.identifiable) good.push_back(&r);
@@ -536,7 +541,7 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       rows.reserve(dataset.rows.size());
       for (std::size_t i = 0; i < dataset.rows.size(); ++i) rows.push_back(dataset.rows[pick(rng)]);
       try {
-        const Staged sb = run_staged(rows, o);
+        const StagedFit sb = fit_staged(rows, o);
         samples["mu_s0"].push_back(sb.mu_s0);
         for (const auto& r : sb.by_en) {
           if (!r.identifiable) continue;

@@ -320,7 +320,13 @@ public:
   SweepResult run() {
     fs::create_directories(runs_dir_);
     const auto& share = options_.share;
-    for (std::size_t i = 0; i < design_.runs.size(); ++i)
+    std::vector<std::size_t> asked;
+    if (options_.runs) {
+      asked = *options_.runs;
+    } else {
+      for (std::size_t i = 0; i < design_.runs.size(); ++i) asked.push_back(i);
+    }
+    for (const auto i : asked)
       if (static_cast<int>(i % static_cast<std::size_t>(share.size)) == share.rank) mine_.push_back(i);
     result_.share_total = mine_.size();
     {
@@ -663,6 +669,11 @@ SweepResult run_sweep(const SweepDesign& design, const SweepOptions& options) {
   if (options.share.size < 1 || options.share.rank < 0 || options.share.rank >= options.share.size)
     throw rheology::InputError("rank", "got rank " + std::to_string(options.share.rank) + " of " +
                                            std::to_string(options.share.size) + "; allowed: 0 <= rank < size");
+  if (options.runs)
+    for (const auto i : *options.runs)
+      if (i >= design.runs.size())
+        throw rheology::InputError("runs", "got run index " + std::to_string(i) + "; allowed: below the design's " +
+                                               std::to_string(design.runs.size()) + " runs");
   Runner runner(design, options);
   return runner.run();
 }

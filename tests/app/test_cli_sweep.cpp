@@ -141,6 +141,69 @@ TEST_CASE("sweep: bad sweep files and options get one message naming the key and
   CHECK_THAT(r.err, Catch::Contains("out"));
 }
 
+TEST_CASE("sweep --adaptive: its options are checked and a replay repeats the sweep's choice", "[cli][sweep][adaptive]") {
+  Sandbox box;
+  const auto file = box.write("adaptive.toml", tiny_cell + R"(p_tilde = 1e-3
+
+[[grid]]
+label = "plain"
+A_tilde = 0
+I = [1e-2, 2e-2]
+
+[[grid]]
+label = "scan"
+A2_over_p = [3, 10, 30, 100]
+Gamma = 30
+)");
+  // The coarse start: the two unvibrated runs and three of the four amplitude levels.
+  auto r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive", "--budget", "4"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains(">= 5"));
+  CHECK_FALSE(fs::exists(box.path("a")));
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains("missing"));
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--budget", "6"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains("--adaptive"));
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--replay", box.path("x")});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::StartsWith("error: replay: "));
+  r = vibrheo(box, {"sweep", "--config", file, "--dry-run", "--adaptive", "--budget", "6", "--json"});
+  REQUIRE(r.rc == 0);
+  CHECK(nlohmann::json::parse(r.out).at("adaptive").at("coarse_start") == 5);
+
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive", "--budget", "6", "--workers", "1",
+                    "--json"});
+  REQUIRE(r.rc == 0);
+  const auto a = nlohmann::json::parse(r.out);
+  CHECK(a.at("adaptive").at("done") == 6);
+  CHECK(a.at("adaptive").at("ran") == 6);
+  CHECK(a.at("adaptive").at("budget_reached") == true);
+  CHECK(a.at("widths").contains("log10_A2_star"));
+  CHECK(r.err.empty());
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("b"), "--adaptive", "--budget", "6", "--replay",
+                    box.path("a"), "--json"});
+  REQUIRE(r.rc == 0);
+  CHECK(nlohmann::json::parse(r.out).at("adaptive").at("ran") == 6);
+  auto chosen = [](const std::string& log) {
+    std::vector<std::string> names;
+    const auto j = nlohmann::json::parse(slurp(log));
+    for (const auto& round : j.at("rounds"))
+      for (const auto& run : round.at("runs")) names.push_back(run.at("name"));
+    return names;
+  };
+  CHECK(chosen(box.path("a/adaptive.json")).size() == 6);
+  CHECK(chosen(box.path("b/adaptive.json")) == chosen(box.path("a/adaptive.json")));
+  // The replayed folder is an ordinary sweep folder.
+  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("b"), "--dry-run", "--json"});
+  REQUIRE(r.rc == 0);
+  std::size_t done = 0;
+  const auto status = nlohmann::json::parse(r.out);
+  for (const auto& run : status.at("design")) done += run.at("state") == "done";
+  CHECK(done == 6);
+}
+
 TEST_CASE("sweep and dataset build end to end: quiet off a terminal and failures exit 1 after the others",
           "[cli][sweep][dataset]") {
   Sandbox box;

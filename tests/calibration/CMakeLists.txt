@@ -1,7 +1,23 @@
 add_executable(vibrheo_calibration_tests
   test_sweep_design.cpp
   test_sweep_runner.cpp
-  test_fit.cpp)
+  test_fit.cpp
+  test_adaptive.cpp)
 target_link_libraries(vibrheo_calibration_tests PRIVATE
   vibrheo::calibration nlohmann_json::nlohmann_json Catch2::Catch2WithMain vibrheo_warnings)
 catch_discover_tests(vibrheo_calibration_tests TEST_PREFIX "calibration: ")
+
+# scripts/plot_calibration.py on synthetic datasets written in the dataset's layout, fitted by `vibrheo fit`
+# (Debian's python3 with python3-matplotlib and python3-h5py; skipped when they are missing).
+find_program(VIBRHEO_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(VIBRHEO_PYTHON3 NAMES python3)
+if(VIBRHEO_PYTHON3)
+  add_test(NAME "calibration: plot_calibration.py draws every figure"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plot_calibration_test.py
+                   --script ${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py
+                   --vibrheo $<TARGET_FILE:vibrheo>
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/plot_calibration)
+  set_tests_properties("calibration: plot_calibration.py draws every figure" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+else()
+  message(STATUS "python3 not found: the test of scripts/plot_calibration.py is not registered")
+endif()

@@ -67,6 +67,10 @@ struct DatasetReport {
 /// (nothing is written then).
 DatasetReport build_dataset(const std::string& dir, const std::string& out, const DatasetOptions& options = {});
 
+/// One run record (DIR/runs/NAME.h5) as a dataset row, as build_dataset reads each file (labels empty).
+/// Throws (naming the file) for a missing, corrupt or incomplete record. Not thread-safe (HDF5).
+DatasetRow read_run_row(const std::string& record, std::size_t series_points = 0);
+
 /// Writes a dataset (e.g. a synthetic one) in build_dataset's format, atomically; series are written when
 /// any row has one.
 void write_dataset(const std::string& path, const Dataset& dataset);

@@ -99,6 +99,34 @@ struct Calibration {
   std::vector<std::string> notes;
 };
 
+/// Stages (a) - (c), from which calibrate() builds the law.
+struct StagedFit {
+  double mu_s0 = 0.0;
+  rheology::RatePart rate;
+  MuOfIFit mu_of_I;
+  std::vector<ScanMinimum> minima;
+  std::vector<std::string> skipped_scans;  ///< scans without a point in the window
+  std::vector<SigmoidFit> sigmoids;        ///< per (p_tilde, e_n) with two or more scan minima
+  std::vector<RestitutionFit> by_en;       ///< per e_n with a sigmoid fit
+  std::vector<std::string> notes;
+};
+
+/// Whether a vibrated run's mu counts for its scan's mu_min (stage (b)): Gamma in the window and
+/// f_tilde below the cut.
+bool reads_scan_minimum(double Gamma, double f_tilde, const CalibrationOptions& options);
+
+/// Stage (b)'s bounds on log10 A*^2: the data's log10 A_tilde^2 range widened by this many decades each side.
+inline constexpr double sigmoid_bound_margin = 3.0;
+/// Stage (b) calls an A*^2 more than this many decades outside the data's log10 A_tilde^2 range not
+/// identifiable (a sigmoid whose points all sit on one plateau).
+inline constexpr double sigmoid_identifiable_margin = 0.5;
+/// Stage (c)'s bounds on beta and log10 C.
+inline constexpr double restitution_beta_min = 0.01, restitution_beta_max = 5.0;
+inline constexpr double restitution_log10_C_min = -12.0, restitution_log10_C_max = 12.0;
+
+/// Stage (b)'s model, the paper's sigmoid: mu_min = mu_s0/2 {1 - tanh[log10 A_tilde^2 - log10 A*^2]}.
+double sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0);
+
 /// Stage (a) alone: fits both mu(I) forms to the rows (I, mu, mu_stderr).
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4);
 
@@ -107,6 +135,11 @@ SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0);
 
 /// Stage (c) alone: fits log10 C and beta to the identifiable sigmoid fits of one e_n.
 RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoids, double p_tilde_ref);
+
+/// Stages (a) - (c) on the rows. Unlike calibrate() it does not need an identifiable amplitude law (the
+/// flags of the sigmoids and by_en say what the rows determine); throws std::runtime_error when the rows
+/// have no unvibrated run (mu_s0).
+StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions& options = {});
 
 /// The whole pipeline.  Throws std::runtime_error when the dataset has no unvibrated run (mu_s0) or no
 /// identifiable amplitude fit.

@@ -82,6 +82,9 @@ struct SweepOptions {
   /// false: the longest runs first (a pool that ends together); true: the sweep file's order (a sweep that
   /// spans several sessions then completes its first blocks, e.g. the unvibrated reference runs, first).
   bool design_order = false;
+  /// Only these runs of the design (indices into SweepDesign::runs), e.g. a round of adaptive sampling
+  /// (adaptive.hpp); unset: every run. The MPI share applies to them as to all runs.
+  std::optional<std::vector<std::size_t>> runs;
   /// Called from a monitor thread every progress_interval_s seconds (and once at the end).
   std::function<void(const SweepProgress&)> progress;
   double progress_interval_s = 1.0;
@@ -97,8 +100,9 @@ struct SweepResult {
   bool share_complete = false;
 };
 
-/// Runs this process's share of `design` into options.out_dir (created if missing), then rewrites
-/// DIR/sweep.json from the directory. A failed run does not stop the others.
+/// Runs this process's share of `design` (or of options.runs) into options.out_dir (created if missing),
+/// then rewrites DIR/sweep.json from the directory. A failed run does not stop the others. Throws
+/// rheology::InputError for bad options (an index in options.runs outside the design included).
 SweepResult run_sweep(const SweepDesign& design, const SweepOptions& options);
 
 }  // namespace vibrheo::calibration

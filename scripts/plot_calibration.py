@@ -1,0 +1,1031 @@
+#!/usr/bin/python3
+"""The calibration figures (the paper's Figs. 1b, 1c, 2 - 4) from a dataset written by `vibrheo dataset build`,
+with the fitted curves when the output of `vibrheo fit ... --json` is given:
+
+    scripts/plot_calibration.py DATASET.h5 [--fit FIT.json] [--law LAW.json] [--out-dir docs/figures]
+                                [--prefix calibration-] [--runs NAME ...] [--mu-s0 X | --mu-s0-by-group]
+
+  1-strain         F_tau/F_p against strain of representative runs (unvibrated, intermediate and lowest
+                   mu/mu_s0 among the vibrated), from /series
+  2-mu-of-I        mu(I) of the unvibrated runs, with the fitted power law and JFP curves
+  3-mu-vs-Gamma    mu_s/mu_s0 against Gamma and against f_tilde, one line per Gamma scan (fixed A_tilde),
+                   one row of panels per e_n
+  4-mu-min         mu_min of each Gamma scan against A_tilde^2 per (p_tilde, e_n), with the fit's sigmoids
+  5-A-star         (A_tilde*)^2 against p_tilde per e_n, with the power laws C p_tilde^beta
+  6-collapse       mu_min/mu_s0 against A_tilde^2/p_tilde, all (p_tilde, e_n), with the sigmoids
+  7-phase-diagram  the runs in (Gamma, A_tilde^2/p_tilde), coloured by mu_s/mu_s0, with Gamma = 1 (Dijksman),
+                   Melosh's (A_tilde Gamma/p_tilde)^(1/2) = 1 per p_tilde and the law's threshold
+
+mu_min is taken exactly as the fit's stage (b) takes it (calibration/src/fit.cpp): per scan (runs sharing
+p_tilde, e_n, A_tilde), the lowest mu - [mu_0(I) - mu_s0] among the runs with Gamma in [30, 300] and
+f_tilde < 1, with the rate part of the fit's better mu(I) form. mu_s0 is the fit's staged value (the one its
+sigmoids were fitted with); without --fit it is the weighted mean mu of the unvibrated runs at the lowest I
+and the rate part is taken as zero. The law drawn in figures 5 - 7 is --law's (a law file, e.g. the one
+`vibrheo fit --out` wrote, or `vibrheo law --out default.json`), else the fit's `by_en` and `gates`.
+Every figure is written even when its data are missing (it then says so, and so does stderr).
+Exit code 2: the dataset or the fit file cannot be read; 1: a figure failed.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import traceback
+
+import numpy as np
+
+try:
+    import h5py
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+    from matplotlib.colors import ListedColormap, LogNorm, Normalize  # noqa: E402
+    from matplotlib.lines import Line2D  # noqa: E402
+except ImportError as e:  # pragma: no cover
+    sys.exit(f"error: plot_calibration.py needs numpy, h5py and matplotlib ({e}); "
+             "on Debian: apt install python3-h5py python3-matplotlib")
+
+# The fit's stage (b) protocol (calibration::CalibrationOptions defaults).
+GAMMA_WINDOW = (30.0, 300.0)
+F_TILDE_MAX = 1.0
+MIN_STDERR = 1e-4
+P_TILDE_REF = 1e-3
+DATASET_FORMAT = "vibrheo-dataset-1"
+
+REQUIRED_COLUMNS = ("name", "vibration_input", "p_tilde", "e_n", "A_tilde", "Gamma", "f_tilde", "mu", "mu_stderr")
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+LINESTYLES = ("-", "--", ":", "-.")
+
+
+class InputError(Exception):
+    pass
+
+
+def note(msg):
+    print(f"plot_calibration: {msg}", file=sys.stderr)
+
+
+def llround(x):
+    """std::llround: to nearest, halves away from zero (the fit's grouping keys)."""
+    return int(math.floor(x + 0.5)) if x >= 0 else -int(math.floor(-x + 0.5))
+
+
+def fmt(x, digits=3):
+    return f"{x:.{digits}g}"
+
+
+def text_column(values):
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in values]
+
+
+# ---------------------------------------------------------------------------------------------- the dataset
+class Dataset:
+    """The table's columns as numpy arrays (one entry per run) and the decimated series."""
+
+    def __init__(self, path):
+        self.path = path
+        if not os.path.exists(path):
+            raise InputError(f"{path}: no such file")
+        if not os.path.isfile(path):
+            raise InputError(f"{path}: not a file")
+        try:
+            f = h5py.File(path, "r")
+        except OSError as e:
+            raise InputError(f"{path}: cannot read it as HDF5 ({str(e).splitlines()[0]})")
+        with f:
+            fmt_attr = f.attrs.get("format")
+            if isinstance(fmt_attr, bytes):
+                fmt_attr = fmt_attr.decode()
+            if fmt_attr != DATASET_FORMAT:
+                raise InputError(f"{path}: not a vibrheo dataset (no format = \"{DATASET_FORMAT}\" attribute)")
+            if "table" not in f:
+                raise InputError(f"{path}: no /table group")
+            t = f["table"]
+            missing = [c for c in REQUIRED_COLUMNS if c not in t]
+            if missing:
+                raise InputError(f"{path}: /table lacks the column(s) {', '.join(missing)}")
+            try:
+                n = len(t["mu"])
+                if n == 0:
+                    raise InputError(f"{path}: the dataset has no rows")
+                cols = {}
+                for c in t:
+                    if not isinstance(t[c], h5py.Dataset) or t[c].ndim != 1:
+                        continue
+                    v = t[c][:]
+                    if len(v) != n:
+                        raise InputError(f"{path}: /table/{c} has {len(v)} rows, /table/mu {n}")
+                    cols[c] = text_column(v) if v.dtype.kind in "SOU" else np.asarray(v, dtype=float)
+                for c in REQUIRED_COLUMNS:
+                    if not isinstance(t[c], h5py.Dataset) or c not in cols:
+                        raise InputError(f"{path}: /table/{c} is not a 1D dataset")
+                self.series = {}
+                if "series" in f:
+                    for name, g in f["series"].items():
+                        if isinstance(g, h5py.Group) and "strain" in g and "mu" in g:
+                            s, m = np.asarray(g["strain"][:], float), np.asarray(g["mu"][:], float)
+                            if len(s) == len(m) and len(s) > 0:
+                                self.series[name] = (s, m)
+            except (OSError, KeyError, ValueError, TypeError) as e:
+                raise InputError(f"{path}: cannot read the table ({e})")
+        for c in ("name", "vibration_input"):
+            if isinstance(cols[c], np.ndarray):
+                raise InputError(f"{path}: /table/{c} is not a string column")
+        for c in REQUIRED_COLUMNS[2:]:
+            if not isinstance(cols[c], np.ndarray):
+                raise InputError(f"{path}: /table/{c} is not a numeric column")
+        keep = np.ones(n, dtype=bool)
+        for c in REQUIRED_COLUMNS[2:]:
+            keep &= np.isfinite(cols[c])
+        if not keep.all():
+            bad = [cols["name"][i] for i in np.nonzero(~keep)[0]]
+            note(f"{path}: {len(bad)} row(s) with a non-finite value left out: {', '.join(bad[:5])}"
+                 + (" ..." if len(bad) > 5 else ""))
+        idx = np.nonzero(keep)[0]
+        if not len(idx):
+            raise InputError(f"{path}: no row has finite values")
+        self.n = len(idx)
+        self.name = [cols["name"][i] for i in idx]
+        self.vibration_input = [cols["vibration_input"][i] for i in idx]
+        for c in ("p_tilde", "e_n", "A_tilde", "Gamma", "f_tilde", "mu", "mu_stderr"):
+            setattr(self, c, cols[c][idx])
+        zeros = np.zeros(self.n)
+        self.I_target = cols["I_target"][idx] if isinstance(cols.get("I_target"), np.ndarray) else zeros
+        I_meas = cols["I"][idx] if isinstance(cols.get("I"), np.ndarray) else zeros
+        # The fit's inertial_number(): the measured I when there is one, else the target.
+        self.I = np.where(np.isfinite(I_meas) & (I_meas > 0), I_meas, self.I_target)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            X = self.A_tilde ** 2 / self.p_tilde
+        if isinstance(cols.get("A2_over_p"), np.ndarray):
+            given = cols["A2_over_p"][idx]
+            X = np.where(np.isfinite(given) & (given > 0), given, X)
+        self.A2_over_p = X
+        self.steady_start = (cols["steady_start_strain"][idx] if isinstance(cols.get("steady_start_strain"), np.ndarray)
+                             else np.full(self.n, np.nan))
+        # The fit's is_unvibrated().
+        self.unvibrated = np.array([v == "none" for v in self.vibration_input], dtype=bool) | (
+            (self.Gamma <= 0) & (self.A_tilde <= 0))
+        self.vibrated = ~self.unvibrated & (self.A_tilde > 0) & (self.p_tilde > 0)
+
+
+def scan_key(p, en, A):
+    return (llround(math.log10(p) * 1e5), llround(en * 1e5), llround(math.log10(A) * 1e5))
+
+
+def group_key(p, en):
+    return (llround(math.log10(p) * 1e5), llround(en * 1e5))
+
+
+# ------------------------------------------------------------------------------------------- the fit output
+class Fit:
+    """What the figures need from `vibrheo fit --json` (every key optional)."""
+
+    def __init__(self, path, data):
+        self.path = path
+        self.raw = {}
+        self.law = None
+        if path is None:
+            return
+        try:
+            with open(path) as f:
+                self.raw = json.load(f)
+        except OSError as e:
+            raise InputError(f"{path}: cannot read it ({e.strerror})")
+        except ValueError as e:
+            raise InputError(f"{path}: not JSON ({e})")
+        if not isinstance(self.raw, dict):
+            raise InputError(f"{path}: not the JSON object of `vibrheo fit --json`")
+        if self.raw.get("format") == "vibrheo-law":
+            note(f"{path} is a law file, not `vibrheo fit --json` output: using it as --law (no sigmoids, no mu(I) fits)")
+            self.law = Law.from_law_file(self.raw, path)
+            self.raw = {}
+            return
+        if "mu_s0" not in self.raw:
+            raise InputError(f"{path}: no mu_s0: not the output of `vibrheo fit --json`")
+        n_runs = self.raw.get("n_runs")
+        if isinstance(n_runs, int) and n_runs != data.n:
+            note(f"warning: {path} was fitted to {n_runs} runs, {data.path} has {data.n}: another dataset?")
+        try:
+            self.law = Law.from_fit_json(self.raw)
+        except (KeyError, TypeError, ValueError) as e:
+            note(f"{path}: no law in by_en/gates ({e})")
+
+    def __bool__(self):
+        return bool(self.raw)
+
+    def mu_of_I(self, form):
+        """The fitted parameters {name: value} of 'power' or 'jfp', or None."""
+        m = self.raw.get("mu_of_I") or {}
+        f = m.get(form)
+        if not isinstance(f, dict):
+            return None
+        pars = {}
+        for k, v in (f.get("parameters") or {}).items():
+            if isinstance(v, dict) and isinstance(v.get("value"), (int, float)):
+                pars[k] = float(v["value"])
+            else:
+                pars[k] = None
+        return pars
+
+    def better(self):
+        return (self.raw.get("mu_of_I") or {}).get("better") or ""
+
+    def sigmoids(self):
+        out = []
+        for s in self.raw.get("sigmoids") or []:
+            try:
+                p, en = float(s["p_tilde"]), float(s["en"])
+            except (KeyError, TypeError, ValueError):
+                continue
+            ok = bool(s.get("identifiable")) and isinstance(s.get("A_star_squared"), (int, float))
+            ci = s.get("A_star_squared_ci")
+            out.append({"p": p, "en": en, "n": s.get("n_scans"), "identifiable": ok,
+                        "A2": float(s["A_star_squared"]) if ok else None,
+                        "ci": (float(ci[0]), float(ci[1])) if ok and isinstance(ci, list) and len(ci) == 2 else None})
+        return out
+
+    def staged_by_en(self):
+        out = []
+        for s in self.raw.get("staged_by_en") or []:
+            if not s.get("identifiable") or not isinstance(s.get("beta"), (int, float)) or not isinstance(s.get("C"), (int, float)):
+                continue
+            out.append({"en": float(s["en"]), "beta": float(s["beta"]), "C": float(s["C"]),
+                        "beta_ci": s.get("beta_ci"), "h": s.get("A2_over_p_half")})
+        return out
+
+
+# ------------------------------------------------------------------------------------------------- the law
+def smooth_step(t):
+    t = np.clip(t, 0.0, 1.0)
+    return t ** 3 * (10.0 - 15.0 * t + 6.0 * t * t)
+
+
+def log_smooth_step(x, x0, x1):
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (np.log10(np.where(x > 0, x, 1.0)) - math.log10(x0)) / (math.log10(x1) - math.log10(x0))
+    return np.where(x > 0, smooth_step(t), 0.0)
+
+
+class MonotoneCubic:
+    """The law's interpolation in e_n (rheology/src/smooth_functions.cpp): Fritsch-Carlson slopes, linear
+    continuation with the end slopes."""
+
+    def __init__(self, x, y):
+        self.x, self.y = list(x), list(y)
+        n = len(x)
+        self.m = [0.0] * n
+        if n == 1:
+            return
+        sec = [(y[i + 1] - y[i]) / (x[i + 1] - x[i]) for i in range(n - 1)]
+        for i in range(1, n - 1):
+            s0, s1 = sec[i - 1], sec[i]
+            if s0 * s1 <= 0:
+                continue
+            h0, h1 = x[i] - x[i - 1], x[i + 1] - x[i]
+            w0, w1 = 2 * h1 + h0, h1 + 2 * h0
+            self.m[i] = (w0 + w1) / (w0 / s0 + w1 / s1)
+
+        def end_slope(h0, h1, s0, s1):
+            m = ((2 * h0 + h1) * s0 - h0 * s1) / (h0 + h1)
+            if m * s0 <= 0:
+                return 0.0
+            if s0 * s1 <= 0 and abs(m) > 3 * abs(s0):
+                m = 3 * s0
+            return m
+
+        if n == 2:
+            self.m = [sec[0], sec[0]]
+        else:
+            self.m[0] = end_slope(x[1] - x[0], x[2] - x[1], sec[0], sec[1])
+            self.m[-1] = end_slope(x[-1] - x[-2], x[-2] - x[-3], sec[-1], sec[-2])
+
+    def __call__(self, v):
+        x, y, m = self.x, self.y, self.m
+        if len(x) == 1:
+            return y[0]
+        if v <= x[0]:
+            return y[0] + m[0] * (v - x[0])
+        if v >= x[-1]:
+            return y[-1] + m[-1] * (v - x[-1])
+        i = max(k for k in range(len(x) - 1) if x[k] <= v)
+        h = x[i + 1] - x[i]
+        t = (v - x[i]) / h
+        return ((2 * t ** 3 - 3 * t ** 2 + 1) * y[i] + (t ** 3 - 2 * t ** 2 + t) * h * m[i]
+                + (-2 * t ** 3 + 3 * t ** 2) * y[i + 1] + (t ** 3 - t ** 2) * h * m[i + 1])
+
+
+class Law:
+    """w = mu_s/mu_s0 = 1 - G(Gamma) F(f_tilde) [1 - S(A_tilde, p_tilde, e_n)] (docs/theory.md)."""
+
+    def __init__(self, label, gates, p_ref, anchors, weakened_below=0.5):
+        self.label = label
+        self.Gamma_on, self.Gamma_full, self.f_full, self.f_off = gates
+        self.p_ref = p_ref
+        self.anchors = sorted(anchors)  # (en, beta, h)
+        self.weakened_below = weakened_below
+        en = [a[0] for a in self.anchors]
+        self.log_h = MonotoneCubic(en, [math.log10(a[2]) for a in self.anchors])
+        self.beta = MonotoneCubic(en, [a[1] for a in self.anchors])
+
+    @staticmethod
+    def from_fit_json(j):
+        g = j["gates"]
+        anchors = [(float(a["en"]), float(a["beta"]), float(a["A2_over_p_half"])) for a in j["by_en"]]
+        if not anchors:
+            raise ValueError("by_en is empty")
+        return Law(f"fit ({j.get('values_from', '?')})",
+                   (float(g["Gamma_on"]), float(g["Gamma_full"]), float(g["f_tilde_full"]), float(g["f_tilde_off"])),
+                   float(j.get("p_tilde_ref", P_TILDE_REF)), anchors)
+
+    @staticmethod
+    def from_law_file(j, path):
+        try:
+            g, a = j["gates"], j["amplitude"]
+            anchors = [(float(b["en"]), float(b["beta"]), float(b["A2_over_p_half"])) for b in a["by_en"]]
+            if not anchors:
+                raise ValueError("amplitude.by_en is empty")
+            return Law(f"law '{j.get('label', path)}'",
+                       (float(g["Gamma_on"]), float(g["Gamma_full"]), float(g["f_tilde_full"]), float(g["f_tilde_off"])),
+                       float(a["p_tilde_ref"]), anchors, float(j.get("weakened_below", 0.5)))
+        except (KeyError, TypeError, ValueError) as e:
+            raise InputError(f"{path}: not a vibrheo law file ({e})")
+
+    def A_star_squared(self, p, en):
+        lr = math.log10(self.p_ref)
+        return 10.0 ** (self.log_h(en) + lr + self.beta(en) * (np.log10(p) - lr))
+
+    def w(self, Gamma, f, A, p, en):
+        G = log_smooth_step(Gamma, self.Gamma_on, self.Gamma_full)
+        F = 1.0 - log_smooth_step(f, self.f_full, self.f_off)
+        S = 0.5 * (1.0 - np.tanh(np.log10(np.asarray(A, float) ** 2 / self.A_star_squared(p, en))))
+        return 1.0 - G * F * (1.0 - S)
+
+
+# ------------------------------------------------------------------------------------------- the analysis
+class Analysis:
+    """mu_s0, the rate part and the scan minima, as the fit's stages (a) and (b) take them."""
+
+    def __init__(self, data, fit, args):
+        self.data, self.fit = data, fit
+        self.rate = lambda I: np.zeros_like(np.asarray(I, dtype=float))
+        self.rate_text = "rate part 0"
+        d = data
+        un = np.nonzero(d.unvibrated)[0]
+        w = 1.0 / np.maximum(d.mu_stderr[un], MIN_STDERR) ** 2 if len(un) else None
+        self.mu_s0, self.mu_s0_text = None, ""
+        better = fit.better() if fit else ""
+        pars = fit.mu_of_I(better) if better else None
+        if fit and better and pars and all(v is not None for v in pars.values()):
+            self.mu_s0 = pars["mu_s"]
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit, {better})"
+            if better == "power":
+                b, a = pars["b"], pars["a"]
+                self.rate = lambda I: b * np.maximum(np.asarray(I, float), 0.0) ** a
+                self.rate_text = f"rate part {fmt(b)} I^{fmt(a)}"
+            else:
+                mu_s, mu_2, I0 = pars["mu_s"], pars["mu_2"], 10.0 ** pars["log10_I_0"]
+                self.rate = lambda I: (mu_2 - mu_s) * np.asarray(I, float) / (I0 + np.asarray(I, float))
+                self.rate_text = f"rate part ({fmt(mu_2 - mu_s)}) I/({fmt(I0)} + I)"
+        elif fit and better:
+            note(f"{fit.path}: the {better} mu(I) fit has a parameter without a value; rate part taken as 0")
+            self.mu_s0 = float(fit.raw["mu_s0"])
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit)"
+        elif fit and len(un):
+            # The fit's own fallback (fewer than 4 unvibrated runs): their weighted mean, no rate part.
+            self.mu_s0 = float(np.sum(w * d.mu[un]) / np.sum(w))
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (weighted mean, as the fit)"
+        elif fit:
+            self.mu_s0 = float(fit.raw["mu_s0"])
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit)"
+        elif len(un):
+            lowest = d.I_target[un].min() if np.any(d.I_target[un] > 0) else 0.0
+            sel = un[d.I_target[un] <= 1.5 * lowest] if lowest > 0 else un
+            ws = 1.0 / np.maximum(d.mu_stderr[sel], MIN_STDERR) ** 2
+            self.mu_s0 = float(np.sum(ws * d.mu[sel]) / np.sum(ws))
+            self.mu_s0_text = (f"mu_s0 = {fmt(self.mu_s0, 4)} (weighted mean of {len(sel)} unvibrated runs"
+                               f" at I = {fmt(lowest)})")
+            note(f"no --fit: {self.mu_s0_text}, rate part taken as 0")
+        if args.mu_s0 is not None:
+            self.mu_s0 = args.mu_s0
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (--mu-s0)"
+        if self.mu_s0 is None or not self.mu_s0 > 0:
+            note("no unvibrated run and no fit: mu_s0 unknown; the ratios mu/mu_s0 are not drawn (give --mu-s0)")
+            self.mu_s0 = None
+        # mu_s = mu less the rate part, for every run, and the unvibrated mu_s of each (p_tilde, e_n) at its lowest I.
+        self.mu_s = d.mu - self.rate(d.I)
+        groups = {}
+        for i in un:
+            if d.p_tilde[i] > 0:
+                groups.setdefault(group_key(d.p_tilde[i], d.e_n[i]), []).append(i)
+        ref_of = {}
+        for k, members in groups.items():
+            lowest = min(d.I_target[i] for i in members)
+            sel = [i for i in members if d.I_target[i] <= 1.5 * lowest] or members
+            ws = np.array([1.0 / max(d.mu_stderr[i], MIN_STDERR) ** 2 for i in sel])
+            ref_of[k] = float(np.sum(ws * self.mu_s[sel]) / np.sum(ws))
+        glob = self.mu_s0 if self.mu_s0 else np.nan
+        self.group_ref = np.full(d.n, glob)
+        missing = set()
+        for i in range(d.n):
+            if d.p_tilde[i] > 0:
+                k = group_key(d.p_tilde[i], d.e_n[i])
+                if k in ref_of:
+                    self.group_ref[i] = ref_of[k]
+                elif d.vibrated[i]:
+                    missing.add((d.p_tilde[i], d.e_n[i]))
+        self.by_group = bool(args.mu_s0_by_group)
+        self.ref = self.group_ref if self.by_group else np.full(d.n, glob)
+        if self.by_group and missing:
+            note("--mu-s0-by-group: no unvibrated run at " + ", ".join(
+                f"(p_tilde {fmt(p)}, e_n {fmt(e)})" for p, e in sorted(missing)) + ": the global mu_s0 is used")
+        # Figure 1 picks its runs by their weakening against their own (p_tilde, e_n), whatever the normalisation.
+        self.local_ratio = self.mu_s / self.group_ref
+        self.ratio = self.mu_s / self.ref
+        self._minima()
+
+    def _minima(self):
+        d = self.data
+        scans = {}
+        for i in np.nonzero(d.vibrated)[0]:
+            scans.setdefault(scan_key(d.p_tilde[i], d.e_n[i], d.A_tilde[i]), []).append(i)
+        self.scans = scans
+        self.minima, self.skipped = [], []
+        for key, members in scans.items():
+            best, best_mu = None, 0.0
+            for i in members:
+                if not (GAMMA_WINDOW[0] <= d.Gamma[i] <= GAMMA_WINDOW[1] and d.f_tilde[i] < F_TILDE_MAX):
+                    continue
+                m = self.mu_s[i]
+                if best is None or m < best_mu:
+                    best, best_mu = i, m
+            if best is None:
+                self.skipped.append(members[0])
+                continue
+            self.minima.append({"i": best, "p": d.p_tilde[best], "en": d.e_n[best], "A": d.A_tilde[best],
+                                "X": d.A2_over_p[best], "Gamma": d.Gamma[best], "f": d.f_tilde[best],
+                                "mu_min": best_mu, "se": max(d.mu_stderr[best], MIN_STDERR),
+                                "ref": self.ref[best]})
+        if self.skipped:
+            note(f"{len(self.skipped)} of {len(scans)} Gamma scans have no run with Gamma in "
+                 f"[{fmt(GAMMA_WINDOW[0])}, {fmt(GAMMA_WINDOW[1])}] and f_tilde < {fmt(F_TILDE_MAX)}: no mu_min")
+        # The window's ends are compared exactly, as the fit does: a run given Gamma = 30 whose recorded Gamma
+        # came out as 29.999999999999996 is outside it. Say so (the selection itself stays the fit's).
+        edge = [i for m in scans.values() for i in m if d.f_tilde[i] < F_TILDE_MAX and any(
+            0 < abs(d.Gamma[i] - g) <= 1e-9 * g and not (GAMMA_WINDOW[0] <= d.Gamma[i] <= GAMMA_WINDOW[1])
+            for g in GAMMA_WINDOW)]
+        if edge:
+            note(f"warning: {len(edge)} run(s) with f_tilde < {fmt(F_TILDE_MAX)} lie outside the Gamma window by "
+                 f"rounding only (e.g. {d.name[edge[0]]}: Gamma = {d.Gamma[edge[0]]!r}); the fit leaves them out "
+                 "of mu_min, and so do these figures")
+
+
+# --------------------------------------------------------------------------------------------- helpers
+TA, TP, TF, GAM = r"$\tilde{A}$", r"$\tilde{p}$", r"$\tilde{f}$", r"$\Gamma$"
+XL = r"$\tilde{A}^2/\tilde{p}$"
+MU0, RATIO, EN = r"$\mu_{s,0}$", r"$\mu_s/\mu_{s,0}$", r"$e_n$"
+ASTAR2 = r"$(\tilde{A}^*)^2$"
+WINDOW_TEXT = f"{GAM} in [{GAMMA_WINDOW[0]:g}, {GAMMA_WINDOW[1]:g}], {TF} < {F_TILDE_MAX:g}"
+
+
+def values(xs, digits=6):
+    """The distinct values of xs (rounded to `digits` significant digits), sorted."""
+    return sorted({float(f"{x:.{digits}g}") for x in xs})
+
+
+def same(a, b):
+    return abs(a - b) <= 1e-6 * max(abs(a), abs(b), 1e-300)
+
+
+def lookup(d, x):
+    for k, v in d.items():
+        if same(k, x):
+            return v
+    raise KeyError(x)
+
+
+def log_limits(v, pad=2.0):
+    v = np.asarray([x for x in v if x > 0 and np.isfinite(x)])
+    if not len(v):
+        return None
+    return v.min() / pad, v.max() * pad
+
+
+def new_figure(w, h, nrows=1, ncols=1):
+    fig, axes = plt.subplots(nrows, ncols, figsize=(w, h), squeeze=False, constrained_layout=True)
+    return fig, axes
+
+
+def empty_figure(path, written, title, why):
+    fig, axes = new_figure(7, 3.5)
+    ax = axes[0][0]
+    ax.text(0.5, 0.5, why, ha="center", va="center", transform=ax.transAxes, fontsize=10, wrap=True, color="0.3")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=10)
+    save(fig, path, written)
+
+
+def save(fig, path, written):
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    written.append(path)
+
+
+def p_styles(ps):
+    cmap = plt.get_cmap("viridis")
+    color = {p: cmap(0.85 * k / max(len(ps) - 1, 1)) for k, p in enumerate(ps)}
+    marker = {p: MARKERS[k % len(MARKERS)] for k, p in enumerate(ps)}
+    style = {p: LINESTYLES[k % len(LINESTYLES)] for k, p in enumerate(ps)}
+    return color, marker, style
+
+
+def en_styles(ens):
+    return ({e: plt.get_cmap("tab10")(k % 10) for k, e in enumerate(ens)},
+            {e: MARKERS[k % len(MARKERS)] for k, e in enumerate(ens)})
+
+
+def sigmoid_for(fit, p, en):
+    for s in fit.sigmoids() if fit else []:
+        if same(s["p"], p) and same(s["en"], en):
+            return s
+    return None
+
+
+# ------------------------------------------------------------------------------------------------ figures
+def figure_strain(an, args, path, written):
+    """1: F_tau/F_p against strain of representative runs."""
+    d = an.data
+    title = r"$F_\tau/F_p$ against strain"
+    have = [i for i in range(d.n) if d.name[i] in d.series]
+    chosen = []  # (index, role)
+    if args.runs:
+        for name in args.runs:
+            if name in d.name and name in d.series:
+                chosen.append((d.name.index(name), "--runs"))
+            else:
+                note(f"figure 1: --runs {name}: " + ("no such run" if name not in d.name else "no series"))
+    else:
+        r = an.local_ratio
+        vib = [i for i in have if d.vibrated[i] and np.isfinite(r[i])]
+        un = [i for i in have if d.unvibrated[i]]
+        strong = min(vib, key=lambda i: (r[i], d.name[i])) if vib else None
+
+        def near_strong(i):
+            return 0 if strong is not None and same(d.p_tilde[i], d.p_tilde[strong]) and same(d.e_n[i], d.e_n[strong]) else 1
+
+        if un:  # the same (p_tilde, e_n) as the most weakened run first, then the lowest I
+            chosen.append((min(un, key=lambda i: (near_strong(i), d.I_target[i], d.name[i])), "unvibrated"))
+        if strong is not None:
+            rest = [i for i in vib if i != strong]
+            if rest:
+                target = 0.5 * (1.0 + r[strong])
+                mid = min(rest, key=lambda i: (near_strong(i), abs(r[i] - target), d.name[i]))
+                chosen.append((mid, "vibrated, intermediate weakening"))
+            chosen.append((strong, "vibrated, strongest weakening"))
+    if not chosen:
+        why = "no series in the dataset (built with --series-points 0?)" if not d.series else "no run with a series"
+        note(f"figure 1: {why}")
+        empty_figure(path, written, title, why)
+        return
+    fig, axes = new_figure(8.5, 4.5)
+    ax = axes[0][0]
+    for i, role in chosen:
+        s, m = d.series[d.name[i]]
+        groups = f"{TP} {fmt(d.p_tilde[i])}, {EN} {fmt(d.e_n[i])}, $I$ {fmt(d.I_target[i])}"
+        if not d.unvibrated[i]:
+            groups += f", {TA} {fmt(d.A_tilde[i])}, {GAM} {fmt(d.Gamma[i])}, {TF} {fmt(d.f_tilde[i])}"
+        extra = ""
+        if not d.unvibrated[i] and np.isfinite(an.local_ratio[i]):
+            extra = f", {an.local_ratio[i]:.2f} of the unvibrated $\\mu$ at this {TP}, {EN}"
+        line, = ax.plot(s, m, lw=0.8, label=f"{role}: {groups}\n    $\\mu$ = {d.mu[i]:.4f} $\\pm$ {d.mu_stderr[i]:.4f}{extra}")
+        start = d.steady_start[i] if np.isfinite(d.steady_start[i]) else s[0]
+        ax.hlines(d.mu[i], start, s[-1], colors=line.get_color(), linestyles="--", lw=1.2)
+    ax.set_xlabel(r"shear strain $\gamma$")
+    ax.set_ylabel(r"$F_\tau/F_p$")
+    ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
+    ax.set_title(title + " (block means of the samples; dashed: the steady-state mean $\\mu$ from the MSER cut)",
+                 fontsize=9)
+    save(fig, path, written)
+
+
+def figure_mu_of_I(an, fit, path, written):
+    """2: mu(I) of the unvibrated runs with the fitted forms."""
+    d = an.data
+    title = r"$\mu(I)$ without vibration"
+    un = np.nonzero(d.unvibrated & (d.I > 0))[0]
+    if not len(un):
+        note("figure 2: no unvibrated run with I > 0")
+        empty_figure(path, written, title, "no unvibrated run in the dataset")
+        return
+    fig, axes = new_figure(7.5, 4.8)
+    ax = axes[0][0]
+    ps = values(d.p_tilde[un])
+    ens = values(d.e_n[un])
+    p_color, _, _ = p_styles(ps)
+    _, en_marker = en_styles(ens)
+    for p in ps:
+        for e in ens:
+            sel = [i for i in un if same(d.p_tilde[i], p) and same(d.e_n[i], e)]
+            if sel:
+                ax.errorbar(d.I[sel], d.mu[sel], yerr=d.mu_stderr[sel], fmt=en_marker[e], ms=5, capsize=2,
+                            color=p_color[p], ls="none", label=f"{TP} {fmt(p)}, {EN} {fmt(e)} ({len(sel)} run{'s' if len(sel) > 1 else ''})")
+    lo, hi = d.I[un].min(), d.I[un].max()
+    grid = np.logspace(math.log10(lo) - 0.3, math.log10(hi) + 0.3, 200)
+    better = fit.better() if fit else ""
+    drawn = False
+    for form, color in (("power", "k"), ("jfp", "tab:red")):
+        pars = fit.mu_of_I(form) if fit else None
+        if not pars:
+            continue
+        if any(v is None for v in pars.values()):
+            note(f"figure 2: the {form} fit has a parameter that is not identifiable: not drawn")
+            continue
+        if form == "power":
+            y = pars["mu_s"] + pars["b"] * grid ** pars["a"]
+            lab = f"power law: $\\mu$ = {fmt(pars['mu_s'], 4)} + {fmt(pars['b'])} $I^{{{fmt(pars['a'])}}}$"
+        else:
+            I0 = 10 ** pars["log10_I_0"]
+            y = pars["mu_s"] + (pars["mu_2"] - pars["mu_s"]) * grid / (I0 + grid)
+            lab = (f"JFP: $\\mu_s$ = {fmt(pars['mu_s'], 4)}, $\\mu_2$ = {fmt(pars['mu_2'])}, "
+                   f"$I_0$ = {fmt(I0)}")
+        aic = ((fit.raw.get("mu_of_I") or {}).get(form) or {}).get("aic")
+        if isinstance(aic, (int, float)):
+            lab += f" (AIC {aic:.1f})"
+        if form == better:
+            lab += ": the better fit"
+        ax.plot(grid, y, color=color, lw=1.4 if form == better else 0.9, ls="-" if form == better else "--", label=lab)
+        drawn = True
+    if not drawn:
+        why = "no --fit" if not fit else "the fit has no mu(I) fit (fewer than 4 unvibrated runs?)"
+        note(f"figure 2: {why}: no mu(I) curve")
+        if an.mu_s0:
+            ax.axhline(an.mu_s0, color="0.5", ls=":", lw=1, label=an.mu_s0_text.replace("mu_s0", MU0))
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$I$ (measured, $v/\langle H\rangle$)")
+    ax.set_ylabel(r"$\mu = \langle F_\tau\rangle/F_p$")
+    ax.legend(fontsize=7)
+    ax.set_title(title + " (error bars: moving-block bootstrap standard errors)", fontsize=9)
+    save(fig, path, written)
+
+
+def figure_mu_vs_Gamma(an, path, written):
+    """3: mu_s/mu_s0 against Gamma and against f_tilde, one line per scan."""
+    d = an.data
+    vib = d.vibrated
+    title = f"{RATIO} against {GAM} and {TF} at fixed {TA}"
+    ens = values(d.e_n[vib])
+    if not ens or an.mu_s0 is None:
+        why = "no vibrated run in the dataset" if not ens else "mu_s0 unknown (no unvibrated run; give --mu-s0)"
+        note(f"figure 3: {why}")
+        empty_figure(path, written, title, why)
+        return
+    ps = values(d.p_tilde[vib])
+    _, p_marker, p_style = p_styles(ps)
+    X = d.A2_over_p[vib]
+    norm = LogNorm(vmin=X.min(), vmax=X.max()) if X.max() > X.min() else LogNorm(vmin=X.min() / 10, vmax=X.max() * 10)
+    cmap = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.9, 256)))
+    fig, axes = new_figure(11, 3.3 * len(ens) + 0.8, len(ens), 2)
+    singles = 0
+    for r, e in enumerate(ens):
+        axG, axf = axes[r]
+        scans = sorted((m for m in an.scans.values() if same(d.e_n[m[0]], e)),
+                       key=lambda m: (d.p_tilde[m[0]], d.A_tilde[m[0]]))
+        for members in scans:
+            i0 = members[0]
+            c = cmap(norm(d.A2_over_p[i0]))
+            mk, ls = lookup(p_marker, d.p_tilde[i0]), lookup(p_style, d.p_tilde[i0])
+            by_I = {}  # one line per (A_tilde, I); seeds are points of the same line
+            for i in members:
+                by_I.setdefault(float(f"{d.I_target[i]:.6g}"), []).append(i)
+            for pts in by_I.values():
+                singles += len(pts) == 1
+                for ax, x in ((axG, d.Gamma), (axf, d.f_tilde)):
+                    order = sorted(pts, key=lambda i: x[i])
+                    ax.plot(x[order], an.ratio[order], color=c, ls=ls, lw=1, marker=mk, ms=4, mfc=c, mec=c)
+                    high = [i for i in order if d.f_tilde[i] >= 1.0]
+                    if high:
+                        ax.plot(x[high], an.ratio[high], ls="none", marker=mk, ms=4, mfc="white", mec=c)
+        for ax, lab in ((axG, GAM), (axf, TF)):
+            ax.set_xscale("log")
+            ax.axhline(1.0, color="0.6", lw=0.6)
+            ax.axhline(0.5, color="0.6", lw=0.6, ls=":")
+            ax.set_ylabel(f"{RATIO}   ({EN} = {fmt(e)})")
+            ax.set_xlabel(lab)
+        for g in GAMMA_WINDOW:
+            axG.axvline(g, color="k", ls="--", lw=0.7)
+        axf.axvline(1.0, color="k", ls="--", lw=0.7)
+    handles = [Line2D([], [], color="0.3", ls=p_style[p], marker=p_marker[p], label=f"{TP} {fmt(p)}") for p in ps]
+    handles.append(Line2D([], [], color="0.3", ls="none", marker="o", mfc="white", label=f"{TF} $\\geq$ 1"))
+    axes[0][0].legend(handles=handles, fontsize=7, loc="lower left")
+    axes[0][0].set_title(f"against {GAM} (dashed: the window of $\\mu_{{min}}$)", fontsize=9)
+    axes[0][1].set_title(f"against {TF} (dashed: {TF} = 1)", fontsize=9)
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes, shrink=min(0.9, 0.35 + 0.2 * len(ens)),
+                 aspect=30, label=f"{XL} of the scan")
+    ref = (f"{MU0}: the unvibrated $\\mu_s$ of each ({TP}, {EN})" if an.by_group
+           else an.mu_s0_text.replace("mu_s0", MU0))
+    fig.suptitle(f"{title}: one line per Gamma scan, $\\mu_s$ = $\\mu$ - rate part; {ref}", fontsize=10)
+    if singles:
+        note(f"figure 3: {singles} scan(s) with one point (drawn as a point)")
+    save(fig, path, written)
+
+
+def figure_mu_min(an, fit, path, written):
+    """4: mu_min against A_tilde^2 per (p_tilde, e_n), with the sigmoids."""
+    d = an.data
+    title = f"$\\mu_{{min}}$ against {TA}$^2$"
+    ens = values(m["en"] for m in an.minima)
+    if not ens:
+        why = "no vibrated run" if not d.vibrated.any() else f"no Gamma scan has a run with {WINDOW_TEXT}"
+        note(f"figure 4: {why}")
+        empty_figure(path, written, title, why)
+        return
+    ps = values(m["p"] for m in an.minima)
+    p_color, p_marker, _ = p_styles(ps)
+    fig, axes = new_figure(5.0 * len(ens), 4.6, 1, len(ens))
+    for ax, e in zip(axes[0], ens):
+        for p in ps:
+            ms = sorted([m for m in an.minima if same(m["en"], e) and same(m["p"], p)], key=lambda m: m["A"])
+            if not ms:
+                continue
+            A2 = np.array([m["A"] ** 2 for m in ms])
+            c = p_color[p]
+            ax.errorbar(A2, [m["mu_min"] for m in ms], yerr=[m["se"] for m in ms], fmt=p_marker[p], ms=5, capsize=2,
+                        color=c, ls="none", label=f"{TP} {fmt(p)} ({len(ms)} scan{'s' if len(ms) > 1 else ''})")
+            s = sigmoid_for(fit, p, e)
+            if s and s["identifiable"] and an.mu_s0:
+                g = np.logspace(math.log10(min(A2.min(), s["A2"])) - 1, math.log10(max(A2.max(), s["A2"])) + 1, 200)
+                ci = f" [{fmt(s['ci'][0], 2)}, {fmt(s['ci'][1], 2)}]" if s["ci"] else ""
+                ax.plot(g, 0.5 * an.mu_s0 * (1 - np.tanh(np.log10(g / s["A2"]))), color=c, lw=1,
+                        label=f"    {ASTAR2} = {fmt(s['A2'])}{ci}")
+                if s["ci"]:
+                    ax.axvspan(s["ci"][0], s["ci"][1], color=c, alpha=0.12, lw=0)
+            elif s:
+                ax.plot([], [], " ", label=f"    {ASTAR2} not identifiable")
+            elif fit and len(ms) < 2:
+                ax.plot([], [], " ", label="    one scan: no sigmoid fit")
+        if an.mu_s0:
+            ax.axhline(an.mu_s0, color="0.5", lw=0.7)
+            ax.axhline(0.5 * an.mu_s0, color="0.5", lw=0.7, ls=":")
+        n_skip = sum(1 for i in an.skipped if same(d.e_n[i], e))
+        ax.set_xscale("log")
+        # At least two decades of A~^2 and the whole range from 0, also for a panel of one or two scans.
+        panel = [m["A"] ** 2 for m in an.minima if same(m["en"], e)]
+        if max(panel) / min(panel) < 10:
+            mid = math.sqrt(max(panel) * min(panel))
+            ax.set_xlim(mid / 30, mid * 30)
+        ax.set_ylim(bottom=min(ax.get_ylim()[0], -0.05 * (an.mu_s0 or 0.1)))
+        ax.set_xlabel(f"{TA}$^2$")
+        ax.set_ylabel(r"$\mu_{min}$")
+        ax.set_title(f"{EN} = {fmt(e)}" + (f" ({n_skip} scans have no point in the window)" if n_skip else ""),
+                     fontsize=9)
+        ax.legend(fontsize=7)
+    sig = (f"sigmoid {MU0}/2 {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}} of the fit, "
+           + an.mu_s0_text.replace("mu_s0", MU0) if fit else "no --fit: no sigmoid")
+    fig.suptitle(f"{title}: the lowest $\\mu$ - rate part of each Gamma scan with {WINDOW_TEXT}; {sig}", fontsize=9)
+    save(fig, path, written)
+
+
+def figure_A_star(an, fit, law, path, written):
+    """5: (A_tilde*)^2 against p_tilde per e_n."""
+    title = f"{ASTAR2} against {TP}"
+    sig = fit.sigmoids() if fit else []
+    ok = [s for s in sig if s["identifiable"]]
+    if not ok:
+        why = ("no --fit (the A*^2 are the fit's sigmoids)" if not fit else
+               "the fit has no identifiable A*^2" if sig else "the fit has no sigmoid fit")
+        note(f"figure 5: {why}")
+        empty_figure(path, written, title, why)
+        return
+    fig, axes = new_figure(7.5, 5)
+    ax = axes[0][0]
+    ens = values(s["en"] for s in sig)
+    colors, markers = en_styles(ens)
+    staged = fit.staged_by_en()
+    allp = [s["p"] for s in sig]
+    grid = np.logspace(math.log10(min(allp)) - 0.5, math.log10(max(allp)) + 0.5, 50)
+    joint = law is not None and fit.raw.get("values_from") == "joint" and law is fit.law
+    for e in ens:
+        pts = sorted([s for s in ok if same(s["en"], e)], key=lambda s: s["p"])
+        c = colors[e]
+        if pts:
+            y = np.array([s["A2"] for s in pts])
+            lo = np.array([s["A2"] - s["ci"][0] if s["ci"] else 0 for s in pts])
+            hi = np.array([s["ci"][1] - s["A2"] if s["ci"] else 0 for s in pts])
+            ax.errorbar([s["p"] for s in pts], y, yerr=[lo, hi], fmt=markers[e], color=c, ms=6, capsize=3, ls="none",
+                        label=f"{EN} {fmt(e)}: sigmoid fits")
+        n_bad = sum(1 for s in sig if same(s["en"], e) and not s["identifiable"])
+        if n_bad:
+            ax.plot([], [], " ", label=f"    {n_bad} pressure(s) with {ASTAR2} not identifiable")
+        st = [s for s in staged if same(s["en"], e)]
+        if st:
+            s = st[0]
+            ci = s["beta_ci"]
+            ci = f" [{fmt(ci[0], 2)}, {fmt(ci[1], 2)}]" if isinstance(ci, list) and len(ci) == 2 else ""
+            ax.plot(grid, s["C"] * grid ** s["beta"], color=c, lw=1,
+                    label=f"    $C\\,\\tilde{{p}}^\\beta$: $C$ = {fmt(s['C'])}, $\\beta$ = {fmt(s['beta'])}{ci}")
+        elif pts:
+            ax.plot([], [], " ", label=r"    $C$, $\beta$ not identifiable (fewer than 2 pressures)")
+        if law is not None and (joint or law is not fit.law):
+            b = law.beta(e)
+            ax.plot(grid, law.A_star_squared(grid, e), color=c, lw=1, ls="--",
+                    label=f"    {'the joint fit' if joint else law.label}: $\\beta$ = {fmt(b)}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(TP)
+    ax.set_ylabel(ASTAR2)
+    ax.legend(fontsize=7)
+    ax.set_title(f"{title}: the sigmoid fits (95 % intervals) and {ASTAR2} = $C\\,\\tilde{{p}}^\\beta$ per {EN}",
+                 fontsize=9)
+    save(fig, path, written)
+
+
+def figure_collapse(an, fit, law, path, written):
+    """6: mu_min/mu_s0 against A_tilde^2/p_tilde, one panel per e_n (the paper's Fig. 3c-e)."""
+    title = f"$\\mu_{{min}}/\\mu_{{s,0}}$ against {XL}"
+    ms = [m for m in an.minima if np.isfinite(m["ref"])]
+    if not ms:
+        why = "no scan minimum (see figure 4)" if not an.minima else "mu_s0 unknown (give --mu-s0)"
+        note(f"figure 6: {why}")
+        empty_figure(path, written, title, why)
+        return
+    ens = values(m["en"] for m in ms)
+    ps = values(m["p"] for m in ms)
+    p_color, p_marker, p_style = p_styles(ps)
+    span = [m["X"] for m in ms] + ([10 ** law.log_h(e) for e in ens] if law is not None else [])
+    lo, hi = log_limits(span, 30.0)
+    grid = np.logspace(math.log10(lo), math.log10(hi), 300)
+    fig, axes = new_figure(4.8 * len(ens), 4.6, 1, len(ens))
+    for ax, e in zip(axes[0], ens):
+        if law is not None:
+            h = 10 ** law.log_h(e)
+            ax.plot(grid, 0.5 * (1 - np.tanh(np.log10(grid / h))), color="0.2", lw=5, alpha=0.2,
+                    label=f"law at {TP} = {fmt(law.p_ref)}: half at {fmt(h)}")
+        for p in ps:
+            sel = sorted([m for m in ms if same(m["en"], e) and same(m["p"], p)], key=lambda m: m["X"])
+            if not sel:
+                continue
+            c = p_color[p]
+            ax.errorbar([m["X"] for m in sel], [m["mu_min"] / m["ref"] for m in sel],
+                        yerr=[m["se"] / m["ref"] for m in sel], fmt=p_marker[p], color=c, ms=5, capsize=2,
+                        ls="none", label=f"{TP} {fmt(p)}")
+            s = sigmoid_for(fit, p, e)
+            if s and s["identifiable"]:
+                ax.plot(grid, 0.5 * (1 - np.tanh(np.log10(grid * p / s["A2"]))), color=c, ls=p_style[p], lw=1,
+                        label=f"    sigmoid: half at {fmt(s['A2'] / p)}")
+        ax.axhline(1.0, color="0.6", lw=0.6)
+        ax.axhline(0.5, color="0.6", lw=0.6, ls=":")
+        ax.set_xscale("log")
+        ax.set_xlim(lo, hi)
+        ax.set_xlabel(XL)
+        ax.set_ylabel(r"$\mu_{min}/\mu_{s,0}$" + (f" (per {TP}, {EN})" if an.by_group else ""))
+        ax.set_title(f"{EN} = {fmt(e)}", fontsize=9)
+        ax.legend(fontsize=7, loc="lower left")
+    thick = f"; thick grey: {law.label}" if law is not None else "; no law given"
+    fig.suptitle(f"The collapse: {title} (lines: the sigmoid of each ({TP}, {EN}){thick})", fontsize=9)
+    save(fig, path, written)
+
+
+def figure_phase(an, law, path, written):
+    """7: the phase diagram in (Gamma, A_tilde^2/p_tilde)."""
+    d = an.data
+    title = f"Phase diagram in ({GAM}, {XL})"
+    vib = np.nonzero(d.vibrated & (d.Gamma > 0) & np.isfinite(an.ratio))[0]
+    if not len(vib):
+        why = "no vibrated run in the dataset" if not d.vibrated.any() else "mu_s0 unknown (give --mu-s0)"
+        note(f"figure 7: {why}")
+        empty_figure(path, written, title, why)
+        return
+    ens = values(d.e_n[vib])
+    ps = values(d.p_tilde[vib])
+    fig, axes = new_figure(4.6 * len(ens) + 1.4, 5.0, 1, len(ens))
+    norm = Normalize(vmin=0.0, vmax=1.2)
+    cmap = plt.get_cmap("RdYlBu")
+    g_lo, g_hi = log_limits(d.Gamma[vib], 3.0)
+    x_lo, x_hi = log_limits(d.A2_over_p[vib], 3.0)
+    xlim = (min(g_lo, 0.1), max(g_hi, 1e3))
+    ylim = (min(x_lo, 1e-3), max(x_hi, 1e4))
+    # Points of different p~ at the same (Gamma, A~^2/p~) are drawn shifted by a factor in A~^2/p~.
+    shift = {p: 10 ** (0.1 * (k - (len(ps) - 1) / 2)) for k, p in enumerate(ps)}
+    style = {p: LINESTYLES[k % len(LINESTYLES)] for k, p in enumerate(ps)}
+    green = {p: plt.get_cmap("Greens")(0.5 + 0.45 * k / max(len(ps) - 1, 1)) for k, p in enumerate(ps)}
+    gx = np.logspace(math.log10(xlim[0]), math.log10(xlim[1]), 300)
+    gy = np.logspace(math.log10(ylim[0]), math.log10(ylim[1]), 300)
+    GG, XX = np.meshgrid(gx, gy)
+    no_threshold = set()
+    for ax, e in zip(axes[0], ens):
+        for p in ps:
+            sel = [i for i in vib if same(d.e_n[i], e) and same(d.p_tilde[i], p)]
+            for low_f, mk in ((True, "o"), (False, "^")):
+                s2 = [i for i in sel if (d.f_tilde[i] < 1.0) == low_f]
+                if s2:
+                    ax.scatter(d.Gamma[s2], d.A2_over_p[s2] * shift[p], c=an.ratio[s2], cmap=cmap, norm=norm,
+                               marker=mk, s=34, edgecolors="k", linewidths=0.4, zorder=3)
+            # Melosh: (A~ Gamma/p~)^(1/2) = 1, i.e. A~^2/p~ = p~/Gamma^2 at this p~.
+            ax.plot(gx, p / gx ** 2, color="0.3", ls=style[p], lw=0.8)
+            if law is not None:
+                A = np.sqrt(XX * p)
+                W = law.w(GG, np.sqrt(GG * p / A), A, p, e)
+                if W.min() < law.weakened_below < W.max():
+                    ax.contour(GG, XX, W, levels=[law.weakened_below], colors=[green[p]], linewidths=1.8,
+                               linestyles=[style[p]])
+                else:
+                    no_threshold.add((p, e))
+        ax.axvline(1.0, color="k", ls="--", lw=0.9)
+        ax.axhline(1.0, color="0.5", ls="-.", lw=0.6)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*ylim)
+        ax.set_xlabel(GAM)
+        ax.set_ylabel(XL)
+        ax.set_title(f"{EN} = {fmt(e)} ({sum(1 for i in vib if same(d.e_n[i], e))} runs)", fontsize=9)
+    handles = [Line2D([], [], ls="none", marker="o", mfc="0.8", mec="k", label=f"{TF} < 1"),
+               Line2D([], [], ls="none", marker="^", mfc="0.8", mec="k", label=f"{TF} $\\geq$ 1"),
+               Line2D([], [], color="k", ls="--", label=f"{GAM} = 1 (Dijksman)"),
+               Line2D([], [], color="0.5", ls="-.", lw=0.6, label=f"{XL} = 1")]
+    for p in ps:
+        handles.append(Line2D([], [], color="0.3", ls=style[p], lw=0.8,
+                              label=f"Melosh $(\\tilde{{A}}\\Gamma/\\tilde{{p}})^{{1/2}}$ = 1 at {TP} {fmt(p)}"))
+    if law is not None:
+        for p in ps:
+            handles.append(Line2D([], [], color=green[p], ls=style[p], lw=1.8,
+                                  label=f"law: {RATIO} = {fmt(law.weakened_below)} at {TP} {fmt(p)}"))
+    fig.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, frameon=False)
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes, shrink=0.9, aspect=30,
+                 label=RATIO + (f" (per {TP}, {EN})" if an.by_group else ""))
+    shifts = ", ".join(f"x{shift[p]:.2f} at {TP} {fmt(p)}" for p in ps) if len(ps) > 1 else ""
+    fig.suptitle(title + (f", {law.label}" if law is not None else " (no law given: no threshold)")
+                 + (f"\npoints shifted in {XL} for visibility: {shifts}" if shifts else ""), fontsize=9)
+    if law is None:
+        note("figure 7: no --fit or --law: the law's threshold is not drawn")
+    elif no_threshold:
+        note("figure 7: the law does not cross mu_s/mu_s0 = 0.5 inside the frame at " +
+             ", ".join(f"(p_tilde {fmt(p)}, e_n {fmt(e)})" for p, e in sorted(no_threshold)))
+    save(fig, path, written)
+
+
+# ---------------------------------------------------------------------------------------------------- main
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("dataset", help="dataset file (HDF5) written by `vibrheo dataset build`")
+    parser.add_argument("--fit", help="output of `vibrheo fit DATASET --out law.json --json`")
+    parser.add_argument("--law", help="a law file (the law drawn in figures 5 - 7); default: the fit's")
+    parser.add_argument("--out-dir", default="docs/figures", help="folder of the PNGs (created if missing)")
+    parser.add_argument("--prefix", default="calibration-", help="start of the PNGs' names")
+    parser.add_argument("--runs", nargs="+", metavar="NAME", help="figure 1: these runs instead of the automatic choice")
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("--mu-s0", type=float, help="mu_s0 to normalise by, instead of the fit's")
+    g.add_argument("--mu-s0-by-group", action="store_true",
+                   help="normalise mu_s and mu_min by the unvibrated mu_s of the same (p_tilde, e_n), not by the "
+                        "fit's one mu_s0 (the sigmoids stay the fit's)")
+    args = parser.parse_args()
+    try:
+        data = Dataset(args.dataset)
+        fit = Fit(args.fit, data)
+        law = fit.law
+        if args.law:
+            try:
+                with open(args.law) as f:
+                    law = Law.from_law_file(json.load(f), args.law)
+            except OSError as e:
+                raise InputError(f"{args.law}: cannot read it ({e.strerror})")
+            except ValueError as e:
+                raise InputError(f"{args.law}: not JSON ({e})")
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    try:
+        os.makedirs(args.out_dir, exist_ok=True)
+    except OSError as e:
+        print(f"error: {args.out_dir}: cannot create it ({e.strerror})", file=sys.stderr)
+        return 2
+    an = Analysis(data, fit, args)
+    note(f"{args.dataset}: {data.n} runs ({int(data.unvibrated.sum())} unvibrated, {len(an.scans)} Gamma scans, "
+         f"{len(an.minima)} with a mu_min, {len(data.series)} series); {an.mu_s0_text or 'mu_s0 unknown'}; "
+         f"{an.rate_text}")
+    figures = [
+        ("1-strain", lambda p, w: figure_strain(an, args, p, w)),
+        ("2-mu-of-I", lambda p, w: figure_mu_of_I(an, fit, p, w)),
+        ("3-mu-vs-Gamma", lambda p, w: figure_mu_vs_Gamma(an, p, w)),
+        ("4-mu-min", lambda p, w: figure_mu_min(an, fit, p, w)),
+        ("5-A-star", lambda p, w: figure_A_star(an, fit, law, p, w)),
+        ("6-collapse", lambda p, w: figure_collapse(an, fit, law, p, w)),
+        ("7-phase-diagram", lambda p, w: figure_phase(an, law, p, w)),
+    ]
+    written, failed = [], []
+    for stem, draw in figures:
+        try:
+            draw(os.path.join(args.out_dir, f"{args.prefix}{stem}.png"), written)
+        except Exception:  # a bug, not missing data: say so and draw the others
+            failed.append(stem)
+            print(f"error: figure {stem} failed:\n{traceback.format_exc()}", file=sys.stderr)
+            plt.close("all")
+    for p in written:
+        print(p)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
