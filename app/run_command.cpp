@@ -25,10 +25,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The plotting script: $VIBRHEO_SCRIPTS_DIR, the source tree this binary was built from, or the installed copy.
+// The plotting script: $VIBRHEO_SCRIPTS_DIR, then the copy installed beside this binary
+// (BIN/../share/vibrheo/scripts, found from /proc/self/exe, so that an installed tree can move), then the
+// source tree this binary was built from, then the configured install folder.
 std::string find_plot_script() {
   std::vector<fs::path> candidates;
   if (const char* env = std::getenv("VIBRHEO_SCRIPTS_DIR")) candidates.emplace_back(fs::path(env) / "plot_scenario.py");
+  std::error_code ec;
+  const auto exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.emplace_back(exe.parent_path().parent_path() / "share" / "vibrheo" / "scripts" / "plot_scenario.py");
   if (*VIBRHEO_SOURCE_DIR) candidates.emplace_back(fs::path(VIBRHEO_SOURCE_DIR) / "scripts" / "plot_scenario.py");
   if (*VIBRHEO_INSTALL_DATADIR) candidates.emplace_back(fs::path(VIBRHEO_INSTALL_DATADIR) / "scripts" / "plot_scenario.py");
   for (const auto& c : candidates)
