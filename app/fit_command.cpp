@@ -102,6 +102,13 @@ private:
     for (const auto& u : P.calibration->parameters)
       if (u.name == "mu_s0") j["mu_s0_ci"] = u.ci95 ? json::array({u.ci95->lo, u.ci95->hi}) : json(nullptr);
     j["p_tilde_ref"] = P.p_tilde_ref;
+    // Stage (b)'s normalisers: the unvibrated static friction of each (p_tilde, e_n) at the scans' I (the
+    // law's single mu_s0 above is stage (a)'s, or the joint fit's).
+    json by_group = json::array();
+    for (const auto& g : c.mu_s0_by_group)
+      by_group.push_back({{"p_tilde", g.p_tilde}, {"e_n", g.e_n}, {"I", g.I}, {"mu_s0", g.mu_s0},
+                          {"stderr", g.stderr_}, {"n", g.n}});
+    j["mu_s0_by_group"] = by_group;
     json by_en = json::array();
     for (std::size_t i = 0; i < P.anchors.size(); ++i) {
       const auto& a = P.anchors[i];

@@ -499,12 +499,15 @@ Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outco
       if (group_of(dm, f.p_tilde, f.e_n) == g && f.identifiable && f.fit.parameters[0].ci_lo)
         st.z = {f.fit.parameters[0].value};
     if (!st.z.empty()) continue;
-    // Not identifiable: A*^2 lies above the last point above mu_s0/2 and below the first point under it.
+    // Not identifiable: A*^2 lies above the last point above the sigmoid's half point and below the first
+    // point under it (read, as fit_sigmoid reads it, from w = mu_min/mu_s0 of the scan's group through its gates).
     double lo = info.x_lo - identifiable_margin, hi = info.x_hi + identifiable_margin;
     bool above = false, below = false;
     for (const auto* s : minima[g]) {
       const double x = std::log10(s->A_tilde * s->A_tilde);
-      if (s->mu_min >= 0.5 * fit.mu_s0) {
+      if (s->open <= 0.05) continue;  // the gates closed there: it says nothing of S
+      const double mu0 = s->mu_s0 > 0.0 ? s->mu_s0 : fit.mu_s0;
+      if (s->mu_min >= mu0 * (1.0 - 0.5 * std::clamp(s->open, 0.0, 1.0))) {
         lo = above ? std::max(lo, x) : x;
         above = true;
       } else {

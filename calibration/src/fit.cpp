@@ -52,6 +52,25 @@ Combination combine(const LeastSquaresResult& f, const std::vector<std::pair<std
   return out;
 }
 
+// The inertial number a run was designed at (the measured one where there is no target): groups runs.
+double design_I(const DatasetRow& r) { return r.I_target > 0.0 ? r.I_target : r.I; }
+
+rheology::VibrationLawParameters gate_law_parameters(const GateParameters& g) {
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  P.Gamma_on = g.Gamma_on;
+  P.Gamma_full = g.Gamma_full;
+  P.f_tilde_full = g.f_tilde_full;
+  P.f_tilde_off = g.f_tilde_off;
+  return P;
+}
+
+// Whether a run belongs to a group normaliser's (p_tilde, e_n, I), with the keys of stage (b).
+bool same_group(const GroupMuS0& g, const DatasetRow& r) {
+  auto k = [](double v) { return std::llround(std::log10(v) * 1e5); };
+  return design_I(r) > 0.0 && k(g.p_tilde) == k(r.p_tilde) && std::llround(g.e_n * 1e5) == std::llround(r.e_n * 1e5) &&
+         k(g.I) == k(design_I(r));
+}
+
 // The rate part mu_0(I) - mu_s0 of the chosen mu(I) form.
 double rate_value(const StagedFit& s, double I) {
   if (s.rate.form == "power") return s.rate.b * std::pow(std::max(I, 0.0), s.rate.a);
@@ -92,6 +111,30 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
   auto key_of = [](double p, double en, double A) {
     return Key{std::llround(std::log10(p) * 1e5), std::llround(en * 1e5), std::llround(std::log10(A) * 1e5)};
   };
+  // The gates held fixed in the scan minima's model.
+  std::optional<rheology::VibrationLaw> gate_law;
+  if (o.gated_sigmoid) gate_law.emplace(gate_law_parameters(o.gates));
+  // The unvibrated runs per (p_tilde, e_n, I): the groups' own mu_s0 (static part: mu less the rate part).
+  std::map<Key, std::vector<const DatasetRow*>> unvibrated_by_group;
+  for (const auto& r : unvibrated)
+    if (r.p_tilde > 0.0 && design_I(r) > 0.0) unvibrated_by_group[key_of(r.p_tilde, r.e_n, design_I(r))].push_back(&r);
+  std::map<Key, std::size_t> group_index;  // into s.mu_s0_by_group
+  std::map<std::pair<long long, long long>, bool> fallback_noted;
+  auto group_mu_s0 = [&](const DatasetRow& r) -> const GroupMuS0* {
+    const Key k = key_of(r.p_tilde, r.e_n, design_I(r));
+    if (auto it = group_index.find(k); it != group_index.end()) return &s.mu_s0_by_group[it->second];
+    const auto u = unvibrated_by_group.find(k);
+    if (u == unvibrated_by_group.end()) return nullptr;
+    double sw = 0.0, swy = 0.0;
+    for (const auto* v : u->second) {
+      const double w = 1.0 / std::pow(weight_sigma(*v, o.min_stderr), 2);
+      sw += w;
+      swy += w * (v->mu - rate_value(s, inertial_number(*v)));
+    }
+    s.mu_s0_by_group.push_back({r.p_tilde, r.e_n, design_I(r), swy / sw, 1.0 / std::sqrt(sw), u->second.size()});
+    group_index[k] = s.mu_s0_by_group.size() - 1;
+    return &s.mu_s0_by_group.back();
+  };
   std::map<Key, std::vector<const DatasetRow*>> scans;
   for (const auto& r : rows)
     if (!is_unvibrated(r) && r.A_tilde > 0.0 && r.p_tilde > 0.0) scans[key_of(r.p_tilde, r.e_n, r.A_tilde)].push_back(&r);
@@ -115,8 +158,26 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
                           std::to_string(members.size()) + " runs); skipped");
       continue;
     }
-    s.minima.push_back({best->p_tilde, best->e_n, best->A_tilde, best->Gamma, best->f_tilde, best_mu,
-                        weight_sigma(*best, o.min_stderr)});
+    ScanMinimum m{best->p_tilde, best->e_n, best->A_tilde, best->Gamma, best->f_tilde, best_mu,
+                  weight_sigma(*best, o.min_stderr)};
+    m.I = design_I(*best);
+    m.mu_s0 = s.mu_s0;
+    if (o.mu_s0_by_group) {
+      if (const auto* g = group_mu_s0(*best); g && g->mu_s0 > 0.0) {
+        m.mu_s0 = g->mu_s0;
+        m.own_mu_s0 = true;
+      } else {
+        const std::pair<long long, long long> gk{std::llround(std::log10(m.p_tilde) * 1e5), std::llround(m.e_n * 1e5)};
+        if (!fallback_noted[gk]) {
+          fallback_noted[gk] = true;
+          s.notes.push_back("p_tilde = " + number_text(m.p_tilde) + ", e_n = " + number_text(m.e_n) +
+                            ": no unvibrated run at the scan's I = " + number_text(m.I) +
+                            "; its mu_min normalised by the global mu_s0 of stage (a)");
+        }
+      }
+    }
+    if (gate_law) m.open = gate_law->Gamma_gate(m.Gamma) * gate_law->f_tilde_gate(m.f_tilde);
+    s.minima.push_back(m);
   }
   std::map<std::pair<long long, long long>, std::vector<ScanMinimum>> groups;
   for (const auto& m : s.minima)
@@ -181,11 +242,23 @@ struct JointLayout {
 }  // namespace
 
 bool reads_scan_minimum(double Gamma, double f_tilde, const CalibrationOptions& o) {
-  return Gamma >= o.Gamma_window_lo && Gamma <= o.Gamma_window_hi && f_tilde < o.f_tilde_max;
+  const double t = std::max(o.window_rel_tol, 0.0);
+  return Gamma >= o.Gamma_window_lo * (1.0 - t) && Gamma <= o.Gamma_window_hi * (1.0 + t) &&
+         f_tilde < o.f_tilde_max * (1.0 - t);
 }
 
 double sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0) {
   return 0.5 * mu_s0 * (1.0 - std::tanh(log10_A2 - log10_A2_star));
+}
+
+double gated_sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0, double open) {
+  const double S = 0.5 * (1.0 - std::tanh(log10_A2 - log10_A2_star));
+  return mu_s0 * (1.0 - open * (1.0 - S));
+}
+
+double gate_opening(double Gamma, double f_tilde, const GateParameters& gates) {
+  const rheology::VibrationLaw law(gate_law_parameters(gates));
+  return law.Gamma_gate(Gamma) * law.f_tilde_gate(f_tilde);
 }
 
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr) {
@@ -229,20 +302,25 @@ SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0) {
   out.p_tilde = minima.front().p_tilde;
   out.e_n = minima.front().e_n;
   out.n = minima.size();
-  std::vector<double> x, y, sigma;
+  std::vector<double> x, y, sigma, mu0, open;
   for (const auto& m : minima) {
     x.push_back(std::log10(m.A_tilde * m.A_tilde));
     y.push_back(m.mu_min);
     sigma.push_back(m.stderr_);
+    mu0.push_back(m.mu_s0 > 0.0 ? m.mu_s0 : mu_s0);
+    open.push_back(std::clamp(m.open, 0.0, 1.0));
   }
   const double xlo = *std::min_element(x.begin(), x.end()), xhi = *std::max_element(x.begin(), x.end());
-  // Start: where mu_min crosses mu_s0/2 on the A_tilde-ordered points, else the middle.
+  // Start: where the sigmoid S read from each point (w = mu_min/mu_s0 = 1 - open (1 - S)) crosses 1/2 on the
+  // A_tilde-ordered points whose gates are open enough to read it, else the middle.
   double start = 0.5 * (xlo + xhi);
-  std::vector<std::size_t> order(x.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (open[i] > 0.05) order.push_back(i);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  auto S_of = [&](std::size_t i) { return 1.0 - (1.0 - y[i] / mu0[i]) / open[i]; };
   for (std::size_t k = 0; k + 1 < order.size(); ++k) {
-    const double ya = y[order[k]] - 0.5 * mu_s0, yb = y[order[k + 1]] - 0.5 * mu_s0;
+    const double ya = S_of(order[k]) - 0.5, yb = S_of(order[k + 1]) - 0.5;
     if (ya >= 0.0 && yb < 0.0) {
       start = x[order[k]] + (x[order[k + 1]] - x[order[k]]) * ya / (ya - yb);
       break;
@@ -251,9 +329,10 @@ SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0) {
   LeastSquaresProblem problem;
   problem.parameters = {{"log10_A2_star", start, xlo - sigmoid_bound_margin, xhi + sigmoid_bound_margin}};
   problem.n_residuals = x.size();
+  // Residuals of mu_min against mu0 w (the same as those of w = mu_min/mu0 with stderr/mu0).
   problem.residuals = [&](std::span<const double> q, std::span<double> r) {
     for (std::size_t i = 0; i < x.size(); ++i)
-      r[i] = (y[i] - sigmoid_mu_min(x[i], q[0], mu_s0)) / sigma[i];
+      r[i] = (y[i] - gated_sigmoid_mu_min(x[i], q[0], mu0[i], open[i])) / sigma[i];
   };
   out.fit = least_squares(problem);
   const auto& e = out.fit.parameters[0];
@@ -342,6 +421,7 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   StagedFit s = fit_staged(dataset.rows, o);
   c.mu_s0 = s.mu_s0;
   c.mu_of_I = s.mu_of_I;
+  c.mu_s0_by_group = s.mu_s0_by_group;
   c.minima = s.minima;
   c.skipped_scans = s.skipped_scans;
   c.sigmoids = s.sigmoids;
@@ -463,6 +543,17 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       L.parameters.push_back({key + ".log10_A2_over_p_half", std::log10(P.anchors[i].A2_over_p_half), -6.0, 8.0});
     }
     const auto& rows = dataset.rows;
+    // As in stage (b), a vibrated run of a (p_tilde, e_n) with unvibrated runs at its I has the static
+    // friction of its group: mu = k mu_s0 w + [mu_0(I) - mu_s0], k = mu_s0(p_tilde, e_n)/mu_s0 of stage (a),
+    // held fixed; k = 1 elsewhere and for the unvibrated runs (the law's single mu_s0 and rate part).
+    std::vector<double> k_group(rows.size(), 1.0);
+    if (o.mu_s0_by_group && s.mu_s0 > 0.0)
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto& row = rows[i];
+        if (is_unvibrated(row) || row.p_tilde <= 0.0) continue;
+        for (const auto& g : s.mu_s0_by_group)
+          if (same_group(g, row)) k_group[i] = g.mu_s0 / s.mu_s0;
+      }
     LeastSquaresProblem problem;
     problem.parameters = L.parameters;
     problem.n_residuals = rows.size();
@@ -472,7 +563,9 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
         for (std::size_t i = 0; i < rows.size(); ++i) {
           const auto& row = rows[i];
           rheology::VibrationState st{row.Gamma, row.f_tilde, row.A_tilde, row.p_tilde, row.e_n};
-          r[i] = (row.mu - law.mu(inertial_number(row), st).value) / weight_sigma(row, o.min_stderr);
+          double model = law.mu(inertial_number(row), st).value;
+          if (k_group[i] != 1.0) model += (k_group[i] - 1.0) * law.mu_s(st).value;
+          r[i] = (row.mu - model) / weight_sigma(row, o.min_stderr);
         }
       } catch (const std::exception&) {
         for (auto& v : r) v = 1e6;

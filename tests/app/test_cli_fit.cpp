@@ -103,6 +103,16 @@ TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fi
     const double C = P.anchors[i].A2_over_p_half * std::pow(P.p_tilde_ref, 1.0 - P.anchors[i].beta);
     CHECK(e["C"].get<double>() == Approx(C).epsilon(0.5));
   }
+  // Stage (b)'s normalisers: the one (p_tilde, e_n) with unvibrated runs at the scans' I = 1e-3.
+  REQUIRE(j["mu_s0_by_group"].is_array());
+  REQUIRE(j["mu_s0_by_group"].size() == 1);
+  const auto& g = j["mu_s0_by_group"][0];
+  CHECK(g["p_tilde"].get<double>() == Approx(1e-3));
+  CHECK(g["e_n"].get<double>() == Approx(0.5));
+  CHECK(g["I"].get<double>() == Approx(1e-3));
+  CHECK(g["mu_s0"].get<double>() == Approx(P.mu_s0).margin(0.01));
+  CHECK(g["stderr"].get<double>() > 0.0);
+  CHECK(g["n"].get<int>() == 1);
   const auto read = rh::read_law_file(law);
   REQUIRE(read.calibration.has_value());
   CHECK(read.calibration->dataset_hash.rfind("fnv1a64:", 0) == 0);

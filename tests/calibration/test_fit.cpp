@@ -305,3 +305,178 @@ TEST_CASE("a calibrated law file and a written HDF5 dataset round-trip", "[fit]"
   CHECK_THROWS_WITH(rh::parse_law_json(bad.dump()), Catch::Contains("calibration.parameters["));
   fs::remove_all(dir);
 }
+
+namespace {
+
+// A row of a Gamma scan as the dataset stores it: the input group kept, the other recomputed from
+// f_tilde^2 = Gamma p_tilde / A_tilde (so Gamma = 30 may come back as 29.999999999999996).
+cal::DatasetRow scan_row(const rh::VibrationLaw& law, double I, double p, double en, double A, double Gamma_in,
+                         double f_in, std::mt19937_64& rng) {
+  std::normal_distribution<double> noise(0.0, sigma_mu);
+  const double f = f_in > 0.0 ? f_in : std::sqrt(Gamma_in * p / A);
+  const double Gamma = f_in > 0.0 ? f * f * A / p : Gamma_in;
+  auto r = row(I, p, en, A, Gamma, f, law.mu(I, {Gamma, f, A, p, en}).value + noise(rng));
+  r.vibration_input = f_in > 0.0 ? "f_tilde" : "Gamma";
+  return r;
+}
+
+// The reference sweep's design (data/reference-sweep.toml, with p_tilde = 1e-5 ... 1e-2 in half decades so that
+// every e_n has three or more pressures whose scans reach f_tilde < 1 in the window) drawn from a law: per (e_n, p_tilde) Gamma scans
+// at Gamma = 30 ... 300 and f_tilde = 0.5, 2 over A_tilde^2/p_tilde = 1e-2 ... 1e3, one unvibrated run per
+// (p_tilde, e_n) at the scans' I and a mu(I) curve.  mu_s0_at(p) gives the unvibrated static friction of
+// each pressure (the DEM's grains are softer at p_tilde = 1e-2).
+template <class MuS0>
+cal::Dataset reference_design(const rh::VibrationLawParameters& P, std::uint64_t seed, int n_amplitudes, MuS0 mu_s0_at) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma_mu);
+  cal::Dataset d;
+  d.source = "synthetic reference design";
+  const double I_vib = 1e-3;
+  const rh::VibrationLaw base(P);
+  for (double I : {1e-3, 3e-3, 1e-2, 3e-2, 1e-1}) d.rows.push_back(row(I, 1e-3, 0.5, 0.0, 0.0, 0.0, base.mu(I, {}).value + noise(rng)));
+  for (const auto& a : P.anchors)
+    for (double p : {1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2}) {
+      auto Pp = P;
+      Pp.mu_s0 = mu_s0_at(p);
+      const rh::VibrationLaw law(Pp);
+      if (!(p == 1e-3 && a.e_n == 0.5))
+        d.rows.push_back(row(I_vib, p, a.e_n, 0.0, 0.0, 0.0, law.mu(I_vib, {}).value + noise(rng)));
+      for (int k = 0; k < n_amplitudes; ++k) {
+        const double A2p = std::pow(10.0, -2.0 + 5.0 * k / (n_amplitudes - 1.0));
+        const double A = std::sqrt(A2p * p);
+        for (double G : {30.0, 30.0 * std::pow(10.0, 1.0 / 3.0), 30.0 * std::pow(10.0, 2.0 / 3.0), 300.0})
+          d.rows.push_back(scan_row(law, I_vib, p, a.e_n, A, G, 0.0, rng));
+        for (double f : {0.5, 2.0}) d.rows.push_back(scan_row(law, I_vib, p, a.e_n, A, 0.0, f, rng));
+      }
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("the Gamma window keeps runs whose recomputed Gamma is off by rounding", "[fit]") {
+  const cal::CalibrationOptions o;
+  CHECK(cal::reads_scan_minimum(29.999999999999996, 0.5, o));
+  CHECK(cal::reads_scan_minimum(300.00000000000006, 0.5, o));
+  CHECK(cal::reads_scan_minimum(30.0, 0.5, o));
+  CHECK_FALSE(cal::reads_scan_minimum(29.99, 0.5, o));
+  CHECK_FALSE(cal::reads_scan_minimum(300.01, 0.5, o));
+  CHECK_FALSE(cal::reads_scan_minimum(100.0, 1.0, o));
+  CHECK_FALSE(cal::reads_scan_minimum(100.0, 0.9999999999999999, o));
+  // A scan whose only point in the window is at Gamma = 30, stored as 29.999999999999996, is read.
+  std::vector<cal::DatasetRow> rows;
+  for (double I : {1e-3, 3e-3, 1e-2, 3e-2}) rows.push_back(row(I, 1e-3, 0.5, 0.0, 0.0, 0.0, 0.12 + 0.5 * std::sqrt(I)));
+  rows.push_back(row(1e-3, 1e-3, 0.5, 0.1, 29.999999999999996, 0.5, 0.07));
+  rows.push_back(row(1e-3, 1e-3, 0.5, 0.1, 10.0, 0.3, 0.09));
+  rows.push_back(row(1e-3, 1e-3, 0.5, 0.1, 1000.0, 3.0, 0.13));
+  const auto s = cal::fit_staged(rows);
+  CHECK(s.skipped_scans.empty());
+  REQUIRE(s.minima.size() == 1);
+  CHECK(s.minima[0].Gamma == 29.999999999999996);
+}
+
+TEST_CASE("each scan's mu_min is normalised by the unvibrated mu_s0 of its own pressure", "[fit]") {
+  // The paper-figures law with mu_s0 = 0.096 at p_tilde = 1e-2 and 0.12 below; gates open at every scan
+  // minimum (f_tilde = 0.1, Gamma = 100) so that only the normalisation matters.
+  const auto P = true_law();
+  auto mu_s0_at = [](double p) { return p > 5e-3 ? 0.096 : 0.12; };
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> noise(0.0, sigma_mu);
+  cal::Dataset d;
+  d.source = "synthetic";
+  const rh::VibrationLaw base(P);
+  // A well-measured mu(I) curve at p_tilde = 1e-3 (stderr 5e-4), which sets stage (a)'s rate part: the group
+  // normalisers are mu less that rate part, so a rate part pulled off by the pooled pressures would bias them.
+  std::normal_distribution<double> fine(0.0, 5e-4);
+  for (double I : {1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1}) {
+    d.rows.push_back(row(I, 1e-3, 0.5, 0.0, 0.0, 0.0, base.mu(I, {}).value + fine(rng)));
+    d.rows.back().mu_stderr = 5e-4;
+  }
+  for (const auto& a : P.anchors)
+    for (double p : {1e-4, 1e-3, 1e-2}) {
+      auto Pp = P;
+      Pp.mu_s0 = mu_s0_at(p);
+      const rh::VibrationLaw law(Pp);
+      for (int k = 0; k < 2; ++k) d.rows.push_back(row(1e-3, p, a.e_n, 0.0, 0.0, 0.0, law.mu(1e-3, {}).value + noise(rng)));
+      const double log_star = std::log10(law.A_tilde_star_squared(p, a.e_n));
+      for (double dz : {-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5}) {
+        const double A = std::pow(10.0, 0.5 * (log_star + dz));
+        d.rows.push_back(row(1e-3, p, a.e_n, A, 100.0, 0.1, law.mu(1e-3, {100.0, 0.1, A, p, a.e_n}).value + noise(rng)));
+      }
+    }
+  cal::CalibrationOptions o;
+  o.joint = false;
+  const auto c = cal::calibrate(d, o);
+  CHECK(c.mu_s0 == Approx(0.12).margin(0.005));  // the law's single mu_s0: stage (a), at low p_tilde
+  REQUIRE(c.mu_s0_by_group.size() == 9);
+  for (const auto& g : c.mu_s0_by_group) {
+    INFO("p_tilde = " << g.p_tilde << ", e_n = " << g.e_n);
+    CHECK(g.mu_s0 == Approx(mu_s0_at(g.p_tilde)).margin(0.005));
+    CHECK(g.I == Approx(1e-3));
+    CHECK(g.stderr_ > 0.0);
+  }
+  for (const auto& m : c.minima) CHECK(m.own_mu_s0);
+  // The sigmoids at p_tilde = 1e-2 start from their own plateau: A*^2 within its interval of the truth.
+  const rh::VibrationLaw law(P);
+  REQUIRE(c.sigmoids.size() == 9);
+  int covered = 0;
+  for (const auto& s : c.sigmoids) {
+    INFO("p_tilde = " << s.p_tilde << ", e_n = " << s.e_n);
+    REQUIRE(s.identifiable);
+    const auto& e = s.fit.parameters[0];
+    const double truth = std::log10(law.A_tilde_star_squared(s.p_tilde, s.e_n));
+    CHECK(e.value == Approx(truth).margin(0.1));
+    covered += (*e.ci_lo <= truth && truth <= *e.ci_hi) ? 1 : 0;
+  }
+  CHECK(covered >= 7);  // 95 % intervals: 9 of 9 expected, up to 2 misses by chance
+  // One mu_s0 for all: the sigmoids at p_tilde = 1e-2 are biased (the plateau 0.096 reads as weakening).
+  o.mu_s0_by_group = false;
+  const auto global = cal::calibrate(d, o);
+  int biased = 0;
+  for (const auto& s : global.sigmoids)
+    if (s.p_tilde > 5e-3 && s.identifiable) {
+      const auto& e = s.fit.parameters[0];
+      const double truth = std::log10(law.A_tilde_star_squared(s.p_tilde, s.e_n));
+      biased += (*e.ci_hi < truth || *e.ci_lo > truth) ? 1 : 0;
+    }
+  CHECK(biased == 3);
+}
+
+TEST_CASE("staged beta through the law's gates recovers the paper-figures law from the reference design", "[fit]") {
+  const auto P = rh::VibrationLawParameters::paper_figures();
+  cal::CalibrationOptions o;
+  o.joint = false;
+  std::vector<double> gated_sum(3, 0.0), plain_sum(3, 0.0);
+  int covered = 0, checks = 0;
+  const std::vector<std::uint64_t> seeds{101, 202, 303};
+  for (auto seed : seeds) {
+    const auto d = reference_design(P, seed, 11, [](double) { return 0.12; });
+    o.gated_sigmoid = true;
+    const auto c = cal::calibrate(d, o);
+    o.gated_sigmoid = false;
+    const auto plain = cal::fit_staged(d.rows, o);
+    REQUIRE(c.by_en.size() == 3);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto& r = c.by_en[i];
+      INFO("seed " << seed << ", e_n = " << r.e_n << ": beta " << r.beta << " [" << r.beta_lo.value_or(-1) << ", "
+                   << r.beta_hi.value_or(-1) << "], sigmoid alone " << plain.by_en[i].beta);
+      INFO("pressures " << r.n_pressures);
+      REQUIRE(r.identifiable);
+      REQUIRE(r.beta_lo.has_value());
+      ++checks;
+      covered += (*r.beta_lo <= P.anchors[i].beta && P.anchors[i].beta <= *r.beta_hi) ? 1 : 0;
+      gated_sum[i] += r.beta;
+      plain_sum[i] += plain.by_en[i].beta;
+    }
+  }
+  // Seeds 101, 202, 303: 7 of the 9 intervals (each about +- 0.03 - 0.13) cover the truth; the two misses are
+  // by 0.02 (the lowest of a scan's noisy points, read as its mu_min, leans low).
+  CHECK(covered >= checks - 2);
+  for (std::size_t i = 0; i < 3; ++i) {
+    INFO("e_n = " << P.anchors[i].e_n << ": mean beta " << gated_sum[i] / 3 << " (sigmoid alone " << plain_sum[i] / 3 << ")");
+    CHECK(gated_sum[i] / 3 == Approx(P.anchors[i].beta).margin(0.05));
+  }
+  // The sigmoid alone (w = S) reads the partly closed frequency gate as a larger A*^2 at the low pressures.
+  CHECK(plain_sum[1] / 3 - P.anchors[1].beta > 0.15);
+  CHECK(plain_sum[2] / 3 - P.anchors[2].beta > 0.4);
+}

@@ -5,8 +5,10 @@
 ///  (a) mu(I) of the unvibrated runs: power law (mu_s, b, a) and JFP (mu_s, mu_2, I_0); the lower AIC wins
 ///      and its mu_s is mu_s0;
 ///  (b) per (p_tilde, e_n): mu_min of each Gamma scan (lowest mu, less the rate part, with Gamma in the
-///      window and f_tilde below the cut) against A_tilde^2, fitted with the paper's sigmoid
-///      mu_min = mu_s0/2 {1 - tanh[log10 (A_tilde^2/A*^2)]}: log10 A*^2;
+///      window and f_tilde below the cut) against A_tilde^2, as the ratio w = mu_min/mu_s0(p_tilde, e_n) to
+///      the unvibrated static friction of its own group (at the scan's I; the global mu_s0 where the group
+///      has no unvibrated run there), fitted with the law at that point, the gates held fixed:
+///      w = 1 - G(Gamma) F(f_tilde) [1 - S], S = {1 - tanh[log10 (A_tilde^2/A*^2)]}/2: log10 A*^2;
 ///  (c) per e_n: log10 A*^2 = log10 C + beta log10 p_tilde (weights from (b)): C, beta, and
 ///      A2_over_p_half = C p_ref^(beta - 1);
 ///  (d) a joint fit of the whole law to every run from the staged estimates (LN_BOBYQA), with a global
@@ -26,10 +28,27 @@
 
 namespace vibrheo::calibration {
 
+/// The law's gates, as stage (b) holds them fixed (default: the paper-figures law's).
+struct GateParameters {
+  double Gamma_on = 0.1, Gamma_full = 10.0;
+  double f_tilde_full = 0.3, f_tilde_off = 1.0;
+};
+
 struct CalibrationOptions {
   double Gamma_window_lo = 30.0;   ///< the paper's Gamma window for mu_min
   double Gamma_window_hi = 300.0;
   double f_tilde_max = 1.0;        ///< mu_min only from points with f_tilde below this
+  /// Relative tolerance of the window test: records store Gamma and f_tilde recomputed from each other
+  /// (29.999999999999996 for a run designed at Gamma = 30), so the window is widened, and the f_tilde cut
+  /// narrowed, by this fraction.
+  double window_rel_tol = 1e-9;
+  /// Stage (b): normalise each scan's mu_min by the unvibrated mu_s0 of its own (p_tilde, e_n) at the
+  /// scan's I where there is one (else the global mu_s0 of stage (a)); false: the global mu_s0 for all.
+  bool mu_s0_by_group = true;
+  /// Stage (b): model each scan minimum with the law's gates at its (Gamma, f_tilde), w = 1 - G F (1 - S);
+  /// false: the paper's sigmoid alone, w = S.
+  bool gated_sigmoid = true;
+  GateParameters gates;            ///< the gates stage (b) holds fixed
   double p_tilde_ref = 1e-3;       ///< where A2_over_p_half is given
   double min_stderr = 1e-4;        ///< floor on a run's mu_stderr (weights)
   bool joint = true;               ///< run stage (d)
@@ -51,6 +70,20 @@ struct MuOfIFit {
 struct ScanMinimum {
   double p_tilde = 0.0, e_n = 0.0, A_tilde = 0.0, Gamma = 0.0, f_tilde = 0.0;
   double mu_min = 0.0, stderr_ = 0.0;  ///< less the rate part at the run's I
+  double I = 0.0;       ///< the run's inertial number (its target where it has one)
+  /// The unvibrated static friction mu_min is normalised by (its group's at I, else the global mu_s0);
+  /// 0: fit_sigmoid's mu_s0 argument.
+  double mu_s0 = 0.0;
+  bool own_mu_s0 = false;   ///< mu_s0 is its (p_tilde, e_n) group's own
+  double open = 1.0;        ///< G(Gamma) F(f_tilde) of the gates held fixed (1: the paper's sigmoid alone)
+};
+
+/// The unvibrated static friction of one (p_tilde, e_n) at one I: the weighted mean of mu less the rate
+/// part of stage (a) over the group's unvibrated runs there (stage (b)'s normaliser).
+struct GroupMuS0 {
+  double p_tilde = 0.0, e_n = 0.0, I = 0.0;
+  double mu_s0 = 0.0, stderr_ = 0.0;  ///< stderr from the runs' mu_stderr (floored)
+  std::size_t n = 0;                  ///< unvibrated runs
 };
 
 /// Stage (b) for one (p_tilde, e_n).
@@ -87,8 +120,9 @@ struct BootstrapInterval {
 
 struct Calibration {
   std::size_t n_runs = 0;
-  double mu_s0 = 0.0;
+  double mu_s0 = 0.0;                      ///< stage (a)'s: the law's single mu_s0 (before stage (d))
   MuOfIFit mu_of_I;
+  std::vector<GroupMuS0> mu_s0_by_group;   ///< stage (b)'s normalisers, per (p_tilde, e_n, I) with unvibrated runs
   std::vector<ScanMinimum> minima;
   std::vector<std::string> skipped_scans;  ///< scans without a point in the window
   std::vector<SigmoidFit> sigmoids;
@@ -104,6 +138,7 @@ struct StagedFit {
   double mu_s0 = 0.0;
   rheology::RatePart rate;
   MuOfIFit mu_of_I;
+  std::vector<GroupMuS0> mu_s0_by_group;   ///< stage (b)'s normalisers
   std::vector<ScanMinimum> minima;
   std::vector<std::string> skipped_scans;  ///< scans without a point in the window
   std::vector<SigmoidFit> sigmoids;        ///< per (p_tilde, e_n) with two or more scan minima
@@ -112,7 +147,7 @@ struct StagedFit {
 };
 
 /// Whether a vibrated run's mu counts for its scan's mu_min (stage (b)): Gamma in the window and
-/// f_tilde below the cut.
+/// f_tilde below the cut, both to the relative tolerance options.window_rel_tol.  The one window test.
 bool reads_scan_minimum(double Gamma, double f_tilde, const CalibrationOptions& options);
 
 /// Stage (b)'s bounds on log10 A*^2: the data's log10 A_tilde^2 range widened by this many decades each side.
@@ -126,11 +161,16 @@ inline constexpr double restitution_log10_C_min = -12.0, restitution_log10_C_max
 
 /// Stage (b)'s model, the paper's sigmoid: mu_min = mu_s0/2 {1 - tanh[log10 A_tilde^2 - log10 A*^2]}.
 double sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0);
+/// The same with the gates: mu_min = mu_s0 {1 - open [1 - S]}, open = G(Gamma) F(f_tilde) (open = 1: the sigmoid).
+double gated_sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0, double open);
+/// G(Gamma) F(f_tilde) of the law with these gates.
+double gate_opening(double Gamma, double f_tilde, const GateParameters& gates);
 
 /// Stage (a) alone: fits both mu(I) forms to the rows (I, mu, mu_stderr).
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4);
 
-/// Stage (b) alone: fits log10 A*^2 to scan minima of one (p_tilde, e_n).
+/// Stage (b) alone: fits log10 A*^2 to scan minima of one (p_tilde, e_n), each modelled as
+/// gated_sigmoid_mu_min with its own mu_s0 and open (mu_s0 <= 0: this mu_s0).
 SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0);
 
 /// Stage (c) alone: fits log10 C and beta to the identifiable sigmoid fits of one e_n.
