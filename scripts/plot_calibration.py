@@ -18,8 +18,10 @@ with the fitted curves when the output of `vibrheo fit ... --json` is given:
 
 mu_min is taken exactly as the fit's stage (b) takes it (calibration/src/fit.cpp): per scan (runs sharing
 p_tilde, e_n, A_tilde), the lowest mu - [mu_0(I) - mu_s0] among the runs with Gamma in [30, 300] and
-f_tilde < 1, with the rate part of the fit's better mu(I) form. mu_s0 is the fit's staged value (the one its
-sigmoids were fitted with); without --fit it is the weighted mean mu of the unvibrated runs at the lowest I
+f_tilde < 1, with the rate part of the fit's better mu(I) form. mu_s0 is, as in stage (b), the fit's
+mu_s0_by_group entry of the run's (p_tilde, e_n, I) where the fit has one, else its staged value; with such a fit
+the sigmoids are drawn through stage (b)'s fixed gates (figure 4: the model mu_s0 {1 - G F [1 - S]} at each scan's
+Gamma, f_tilde; figure 6: the gate-corrected ratio against S), an older fit's without them; without --fit it is the weighted mean mu of the unvibrated runs at the lowest I
 and the rate part is taken as zero. The law drawn in figures 5 - 7 is --law's (a law file, e.g. the one
 `vibrheo fit --out` wrote, or `vibrheo law --out default.json`), else the fit's `by_en` and `gates`.
 Every figure is written even when its data are missing (it then says so, and so does stderr).
@@ -51,6 +53,9 @@ GAMMA_WINDOW = (30.0, 300.0)
 F_TILDE_MAX = 1.0
 MIN_STDERR = 1e-4
 P_TILDE_REF = 1e-3
+# The gates stage (b) holds fixed in its model of the scan minima (calibration::GateParameters defaults, the paper
+# law's): mu_min = mu_s0 {1 - G(Gamma) F(f_tilde) [1 - S]}. Not the fit JSON's `gates` (the final law's).
+STAGE_B_GATES = (0.1, 10.0, 0.3, 1.0)  # Gamma_on, Gamma_full, f_tilde_full, f_tilde_off
 DATASET_FORMAT = "vibrheo-dataset-1"
 
 REQUIRED_COLUMNS = ("name", "vibration_input", "p_tilde", "e_n", "A_tilde", "Gamma", "f_tilde", "mu", "mu_stderr")
@@ -177,6 +182,23 @@ def group_key(p, en):
     return (llround(math.log10(p) * 1e5), llround(en * 1e5))
 
 
+def design_I(I_target, I):
+    """The fit's design_I(): the inertial number a run was designed at (the measured one without a target)."""
+    return I_target if I_target > 0 else I
+
+
+def normaliser_key(p, en, I):
+    """Stage (b)'s group of a normaliser mu_s0: (p_tilde, e_n, design I), the fit's same_group()."""
+    return (llround(math.log10(p) * 1e5), llround(en * 1e5), llround(math.log10(I) * 1e5))
+
+
+def gate_opening(Gamma, f):
+    """G(Gamma) F(f_tilde) with stage (b)'s fixed gates (fit.cpp gate_opening, clamped to [0, 1] as fit_sigmoid)."""
+    g_on, g_full, f_full, f_off = STAGE_B_GATES
+    o = log_smooth_step(Gamma, g_on, g_full) * (1.0 - log_smooth_step(f, f_full, f_off))
+    return float(np.clip(o, 0.0, 1.0))
+
+
 # ------------------------------------------------------------------------------------------- the fit output
 class Fit:
     """What the figures need from `vibrheo fit --json` (every key optional)."""
@@ -243,6 +265,23 @@ class Fit:
             out.append({"p": p, "en": en, "n": s.get("n_scans"), "identifiable": ok,
                         "A2": float(s["A_star_squared"]) if ok else None,
                         "ci": (float(ci[0]), float(ci[1])) if ok and isinstance(ci, list) and len(ci) == 2 else None})
+        return out
+
+    def gated(self):
+        """Whether stage (b) of this fit normalised per group and modelled the minima with the gates: the fits
+        that write mu_s0_by_group (older fits: the global mu_s0 and the bare sigmoid)."""
+        return isinstance(self.raw.get("mu_s0_by_group"), list)
+
+    def mu_s0_by_group(self):
+        """{normaliser_key: mu_s0} of stage (b)'s groups (empty when the fit has none)."""
+        out = {}
+        for g in self.raw.get("mu_s0_by_group") or []:
+            try:
+                p, en, I, m = float(g["p_tilde"]), float(g["e_n"]), float(g["I"]), float(g["mu_s0"])
+            except (KeyError, TypeError, ValueError):
+                continue
+            if p > 0 and I > 0 and m > 0:
+                out[normaliser_key(p, en, I)] = m
         return out
 
     def staged_by_en(self):
@@ -437,7 +476,26 @@ class Analysis:
                     missing.add((d.p_tilde[i], d.e_n[i]))
         self.by_group = bool(args.mu_s0_by_group)
         self.ref = self.group_ref if self.by_group else np.full(d.n, glob)
-        if self.by_group and missing:
+        # A fit that writes mu_s0_by_group: its stage (b) normalised each scan by the unvibrated mu_s0 of its own
+        # (p_tilde, e_n, I) and modelled the minima with the gates; the figures do the same (not under --mu-s0).
+        self.gated = bool(fit) and fit.gated()
+        self.fit_groups = fit.mu_s0_by_group() if fit and args.mu_s0 is None else {}
+        if self.fit_groups:
+            self.by_group, missing = True, set()
+            self.ref = np.full(d.n, glob)
+            for i in range(d.n):
+                I = design_I(d.I_target[i], d.I[i])
+                if d.p_tilde[i] > 0 and I > 0:
+                    k = normaliser_key(d.p_tilde[i], d.e_n[i], I)
+                    if k in self.fit_groups:
+                        self.ref[i] = self.fit_groups[k]
+                    elif d.vibrated[i]:
+                        missing.add((d.p_tilde[i], d.e_n[i]))
+            if missing:
+                note("the fit's mu_s0_by_group has no group at (" + "), (".join(
+                    f"p_tilde {fmt(p)}, e_n {fmt(e)}" for p, e in sorted(missing)) + ") and the runs' I: the global "
+                     "mu_s0 is used there, as stage (b) does")
+        elif self.by_group and missing:
             note("--mu-s0-by-group: no unvibrated run at " + ", ".join(
                 f"(p_tilde {fmt(p)}, e_n {fmt(e)})" for p, e in sorted(missing)) + ": the global mu_s0 is used")
         # Figure 1 picks its runs by their weakening against their own (p_tilde, e_n), whatever the normalisation.
@@ -466,7 +524,8 @@ class Analysis:
             self.minima.append({"i": best, "p": d.p_tilde[best], "en": d.e_n[best], "A": d.A_tilde[best],
                                 "X": d.A2_over_p[best], "Gamma": d.Gamma[best], "f": d.f_tilde[best],
                                 "mu_min": best_mu, "se": max(d.mu_stderr[best], MIN_STDERR),
-                                "ref": self.ref[best]})
+                                "ref": self.ref[best],
+                                "open": gate_opening(d.Gamma[best], d.f_tilde[best]) if self.gated else 1.0})
         if self.skipped:
             note(f"{len(self.skipped)} of {len(scans)} Gamma scans have no run with Gamma in "
                  f"[{fmt(GAMMA_WINDOW[0])}, {fmt(GAMMA_WINDOW[1])}] and f_tilde < {fmt(F_TILDE_MAX)}: no mu_min")
@@ -723,7 +782,8 @@ def figure_mu_vs_Gamma(an, path, written):
     axes[0][1].set_title(f"against {TF} (dashed: {TF} = 1)", fontsize=9)
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes, shrink=min(0.9, 0.35 + 0.2 * len(ens)),
                  aspect=30, label=f"{XL} of the scan")
-    ref = (f"{MU0}: the unvibrated $\\mu_s$ of each ({TP}, {EN})" if an.by_group
+    ref = (f"{MU0}: the fit's unvibrated $\\mu_s$ of each ({TP}, {EN}, $I$) (mu_s0_by_group)" if an.fit_groups
+           else f"{MU0}: the unvibrated $\\mu_s$ of each ({TP}, {EN})" if an.by_group
            else an.mu_s0_text.replace("mu_s0", MU0))
     fig.suptitle(f"{title}: one line per Gamma scan, $\\mu_s$ = $\\mu$ - rate part; {ref}", fontsize=10)
     if singles:
@@ -757,8 +817,20 @@ def figure_mu_min(an, fit, path, written):
             if s and s["identifiable"] and an.mu_s0:
                 g = np.logspace(math.log10(min(A2.min(), s["A2"])) - 1, math.log10(max(A2.max(), s["A2"])) + 1, 200)
                 ci = f" [{fmt(s['ci'][0], 2)}, {fmt(s['ci'][1], 2)}]" if s["ci"] else ""
-                ax.plot(g, 0.5 * an.mu_s0 * (1 - np.tanh(np.log10(g / s["A2"]))), color=c, lw=1,
-                        label=f"    {ASTAR2} = {fmt(s['A2'])}{ci}")
+                # mu0: the group's own mu_s0 where stage (b) had one (the scans of a (p~, e_n) share it).
+                refs = [m["ref"] for m in ms if np.isfinite(m["ref"])]
+                mu0 = float(np.median(refs)) if an.fit_groups and refs else an.mu_s0
+                ax.plot(g, mu0 * 0.5 * (1 - np.tanh(np.log10(g / s["A2"]))), color=c, lw=1,
+                        label=f"    {ASTAR2} = {fmt(s['A2'])}{ci}" + (", gates open" if an.gated else ""))
+                if an.gated:
+                    # Stage (b)'s model of each minimum: mu0 {1 - G F [1 - S]} at the scan's Gamma, f_tilde.
+                    S = 0.5 * (1 - np.tanh(np.log10(A2 / s["A2"])))
+                    ref = np.array([m["ref"] if np.isfinite(m["ref"]) else an.mu_s0 for m in ms])
+                    op = np.array([m["open"] for m in ms])
+                    model = ref * (1 - op * (1 - S))
+                    if np.any(np.abs(model - mu0 * S) > 1e-9 * mu0):
+                        ax.plot(A2, model, ls="none", marker=p_marker[p], ms=9, mfc="none", mec=c, mew=0.9,
+                                label=f"    the fit's model at each scan's {GAM}, {TF}")
                 if s["ci"]:
                     ax.axvspan(s["ci"][0], s["ci"][1], color=c, alpha=0.12, lw=0)
             elif s:
@@ -781,8 +853,19 @@ def figure_mu_min(an, fit, path, written):
         ax.set_title(f"{EN} = {fmt(e)}" + (f" ({n_skip} scans have no point in the window)" if n_skip else ""),
                      fontsize=9)
         ax.legend(fontsize=7)
-    sig = (f"sigmoid {MU0}/2 {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}} of the fit, "
-           + an.mu_s0_text.replace("mu_s0", MU0) if fit else "no --fit: no sigmoid")
+    if not fit:
+        sig = "no --fit: no sigmoid"
+    elif an.gated:
+        g_on, g_full, f_full, f_off = STAGE_B_GATES
+        sig = (f"lines: the fitted sigmoid {MU0} S, S = {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}}/2 (gates open), "
+               f"{MU0} " + ("the group's unvibrated $\\mu_s$ (mu_s0_by_group)" if an.fit_groups
+                            else an.mu_s0_text.replace("mu_s0", "").strip()) +
+               f";\nhollow: the model fitted, {MU0} {{1 - G({GAM}) F({TF}) [1 - S]}} at each scan's {GAM}, {TF}, "
+               f"gates held at {GAM}$_{{on}}$ {fmt(g_on)}, {GAM}$_{{full}}$ {fmt(g_full)}, "
+               f"{TF}$_{{full}}$ {fmt(f_full)}, {TF}$_{{off}}$ {fmt(f_off)} (drawn where it differs from the line)")
+    else:
+        sig = (f"sigmoid {MU0}/2 {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}} of the fit, "
+               + an.mu_s0_text.replace("mu_s0", MU0))
     fig.suptitle(f"{title}: the lowest $\\mu$ - rate part of each Gamma scan with {WINDOW_TEXT}; {sig}", fontsize=9)
     save(fig, path, written)
 
@@ -867,9 +950,18 @@ def figure_collapse(an, fit, law, path, written):
             if not sel:
                 continue
             c = p_color[p]
-            ax.errorbar([m["X"] for m in sel], [m["mu_min"] / m["ref"] for m in sel],
-                        yerr=[m["se"] / m["ref"] for m in sel], fmt=p_marker[p], color=c, ms=5, capsize=2,
-                        ls="none", label=f"{TP} {fmt(p)}")
+            # Gated fits: the sigmoid read from each point, S = 1 - (1 - mu_min/mu_s0)/(G F) (fit_sigmoid's
+            # start), where the gates are open enough (G F > 0.05) to read it; the others hollow, uncorrected.
+            ok = [m for m in sel if m["open"] > 0.05]
+            shut = [m for m in sel if m["open"] <= 0.05]
+            if ok:
+                ax.errorbar([m["X"] for m in ok], [1 - (1 - m["mu_min"] / m["ref"]) / m["open"] for m in ok],
+                            yerr=[m["se"] / (m["ref"] * m["open"]) for m in ok], fmt=p_marker[p], color=c, ms=5,
+                            capsize=2, ls="none", label=f"{TP} {fmt(p)}")
+            if shut:
+                ax.plot([m["X"] for m in shut], [m["mu_min"] / m["ref"] for m in shut], ls="none",
+                        marker=p_marker[p], ms=5, mfc="none", mec=c,
+                        label=f"{TP} {fmt(p)}: gates shut (G F $\\leq$ 0.05), uncorrected")
             s = sigmoid_for(fit, p, e)
             if s and s["identifiable"]:
                 ax.plot(grid, 0.5 * (1 - np.tanh(np.log10(grid * p / s["A2"]))), color=c, ls=p_style[p], lw=1,
@@ -879,11 +971,17 @@ def figure_collapse(an, fit, law, path, written):
         ax.set_xscale("log")
         ax.set_xlim(lo, hi)
         ax.set_xlabel(XL)
-        ax.set_ylabel(r"$\mu_{min}/\mu_{s,0}$" + (f" (per {TP}, {EN})" if an.by_group else ""))
+        ax.set_ylabel((r"$1 - (1 - \mu_{min}/\mu_{s,0})/(G F)$" if an.gated else r"$\mu_{min}/\mu_{s,0}$")
+                      + (f" ({MU0} per {TP}, {EN})" if an.by_group else ""))
         ax.set_title(f"{EN} = {fmt(e)}", fontsize=9)
         ax.legend(fontsize=7, loc="lower left")
     thick = f"; thick grey: {law.label}" if law is not None else "; no law given"
-    fig.suptitle(f"The collapse: {title} (lines: the sigmoid of each ({TP}, {EN}){thick})", fontsize=9)
+    gated = ""
+    if an.gated:
+        gated = (f"\npoints: the gate-corrected ratio 1 - (1 - $\\mu_{{min}}/\\mu_{{s,0}}$)/(G({GAM}) F({TF})) at "
+                 f"each scan's {GAM}, {TF} (stage (b)'s gates), i.e. the sigmoid S the fit reads from it"
+                 + (f", {MU0} of the scan's ({TP}, {EN}, $I$)" if an.fit_groups else ""))
+    fig.suptitle(f"The collapse: {title} (lines: the sigmoid of each ({TP}, {EN}){thick}){gated}", fontsize=9)
     save(fig, path, written)
 
 

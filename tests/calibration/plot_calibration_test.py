@@ -169,6 +169,30 @@ def main():
         print("note: no --vibrheo: the figures are drawn without a fit")
     out = os.path.join(args.work, "full")
     check_figures(run_script(args.script, out, full, *fit_args), out, "full dataset" + (", --fit" if fit_args else ""))
+    if fit_args:
+        # Stage (b)'s normalisers and gates: each scan minimum is normalised by its group's mu_s0 of the fit's
+        # mu_s0_by_group, and carries the opening G F of the fixed gates at its Gamma, f_tilde.
+        j = json.load(open(fit_args[1]))
+        groups = {pc.normaliser_key(g["p_tilde"], g["e_n"], g["I"]): g["mu_s0"] for g in j.get("mu_s0_by_group", [])}
+        check(bool(groups), "the fit has mu_s0_by_group")
+        an = pc.Analysis(pc.Dataset(full), pc.Fit(fit_args[1], pc.Dataset(full)),
+                         argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
+        d = an.data
+        refs_ok = all(math.isclose(m["ref"], groups.get(pc.normaliser_key(m["p"], m["en"], pc.design_I(
+            d.I_target[m["i"]], d.I[m["i"]])), an.mu_s0)) for m in an.minima)
+        check(an.gated and an.by_group and refs_ok, "the scan minima are normalised by their group's mu_s0")
+        check(all(math.isclose(m["open"], pc.gate_opening(m["Gamma"], m["f"])) for m in an.minima)
+              and any(m["open"] < 0.99 for m in an.minima), "the scan minima carry the gates' opening")
+        # A fit written before mu_s0_by_group: the global mu_s0 and the bare sigmoid, as before.
+        old = os.path.join(args.work, "fit-old.json")
+        with open(old, "w") as f:
+            json.dump({k: v for k, v in j.items() if k != "mu_s0_by_group"}, f)
+        an = pc.Analysis(pc.Dataset(full), pc.Fit(old, pc.Dataset(full)),
+                         argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
+        check(not an.gated and all(m["ref"] == an.mu_s0 and m["open"] == 1.0 for m in an.minima),
+              "a fit without mu_s0_by_group: global mu_s0, no gates")
+        out = os.path.join(args.work, "full-old-fit")
+        check_figures(run_script(args.script, out, full, "--fit", old), out, "full dataset, fit without mu_s0_by_group")
 
     # A partial dataset: one e_n, two pressures, a scan cut to one point, a scan with no point in the window.
     part = [r for r in rows if r["e_n"] == 0.2 and r["p_tilde"] in (1e-4, 1e-2)]
