@@ -20,16 +20,6 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 include(CTest)
 include(GNUInstallDirs)
 
-# GNU ld takes ~90 s for each executable that links deal.II on the project's machine; gold (part of binutils)
-# links the same executable in ~4 s. Used when the toolchain accepts it (-DVIBRHEO_USE_GOLD=OFF: the default).
-option(VIBRHEO_USE_GOLD "Link with gold when the toolchain accepts -fuse-ld=gold" ON)
-if(VIBRHEO_USE_GOLD)
-  include(CheckLinkerFlag)
-  check_linker_flag(CXX "-fuse-ld=gold" VIBRHEO_HAVE_GOLD)
-  if(VIBRHEO_HAVE_GOLD)
-    add_link_options(-fuse-ld=gold)
-  endif()
-endif()
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
