@@ -1,7 +1,8 @@
 # The test executables link with gold when the toolchain accepts it: GNU ld takes ~90 s for each executable
-# that links deal.II on the project's machine, gold ~4 s. Only here: the same DEM code linked with gold ran
-# 10 - 25 % slower (3.7 - 4.1e7 against 4.5 - 4.8e7 particle-steps/s, 2000 grains, one core, 2026-12-16), so
-# the vibrheo command and the benchmarks keep the default linker. -DVIBRHEO_TESTS_USE_GOLD=OFF turns it off.
+# that links deal.II on the project's machine, gold ~4 s. The vibrheo command and the benchmarks keep the
+# default linker: a first comparison suggested gold made the DEM slower, an interleaved recheck showed no
+# difference (docs/performance.md: the machine itself alternates between two speed states); moving the whole
+# build to gold is the next step. -DVIBRHEO_TESTS_USE_GOLD=OFF turns it off.
 option(VIBRHEO_TESTS_USE_GOLD "Link the test executables with gold when the toolchain accepts -fuse-ld=gold" ON)
 if(VIBRHEO_TESTS_USE_GOLD)
   include(CheckLinkerFlag)
