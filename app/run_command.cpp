@@ -102,12 +102,7 @@ public:
 
     fmt::print("vibrheo run: {} ({})\n", result.scene.name.empty() ? result.scene.path : result.scene.name,
                result.scene.path);
-    auto text = [](const scenario::DepthIntervals& v) {
-      if (v.empty()) return std::string("nowhere");
-      std::string s;
-      for (const auto& [a, b] : v) s += (s.empty() ? "" : ", ") + fmt::format("{:.3g} - {:.3g} m", a, b);
-      return s;
-    };
+    const auto text = [](const scenario::DepthIntervals& v) { return scenario::depth_intervals_text(v, "nowhere"); };
     fmt::print("  weakens (Dijksman, Gamma > 1): {}\n", text(result.dijksman));
     fmt::print("  weakens (Melosh):              {}\n", text(result.melosh));
     fmt::print("  weakens (vibrheo law):         {}\n", text(result.vibrheo));

@@ -26,17 +26,17 @@ json intervals_json(const DepthIntervals& v) {
   return a;
 }
 
-std::string intervals_text(const DepthIntervals& v) {
-  if (v.empty()) return "nowhere in the column";
+std::string csv_number(double v) { return fmt::format("{:.9g}", v); }
+
+}  // namespace
+
+std::string depth_intervals_text(const DepthIntervals& v, const std::string& none) {
+  if (v.empty()) return none;
   std::string s;
   for (const auto& [top, bottom] : v)
     s += (s.empty() ? "" : ", ") + (top == bottom ? format_short(top) + " m" : format_short(top) + " - " + format_short(bottom) + " m");
   return s;
 }
-
-std::string csv_number(double v) { return fmt::format("{:.9g}", v); }
-
-}  // namespace
 
 std::string field_summary_json(const FieldResult& r) {
   const auto& s = r.scene;
@@ -226,10 +226,10 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   }
 
   m << "\n## Verdicts\n\nWhere each framework predicts weakening (grid resolution):\n\n";
-  m << "- **Dijksman et al. (2011)**, Gamma > 1: " << intervals_text(r.dijksman) << "\n";
-  m << "- **Melosh (1979)**, (A_tilde Gamma / p_tilde)^(1/2) > 1: " << intervals_text(r.melosh) << "\n";
+  m << "- **Dijksman et al. (2011)**, Gamma > 1: " << depth_intervals_text(r.dijksman) << "\n";
+  m << "- **Melosh (1979)**, (A_tilde Gamma / p_tilde)^(1/2) > 1: " << depth_intervals_text(r.melosh) << "\n";
   m << "- **vibrheo** (the calibrated law, mu_s/mu_s0 < " << format_short(r.law.weakened_below)
-    << "): " << intervals_text(r.vibrheo) << "\n";
+    << "): " << depth_intervals_text(r.vibrheo) << "\n";
 
   m << "\n## Uncertainty\n\n" << r.uncertainty.note << ".\n";
   const auto& u = r.uncertainty;
