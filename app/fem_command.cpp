@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "vibrheo/fem/scene.hpp"
+#include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::app {
@@ -52,6 +53,7 @@ public:
       if (scene.layer.steady && scene.layer.resolution_check) j["resolution_estimate"] = result.resolution_estimate;
       j["ill_posed_flowing_fraction"] = result.ill_posed_flowing_fraction;
       j["active"] = result.active;
+      j["solver_messages"] = result.solver_messages;
       j["law"] = law.parameters().label;
       if (!result.converged) j["diagnosis"] = result.diagnosis;
       j["outputs"] = files;
@@ -67,6 +69,7 @@ public:
                    last.slip_rate, last.slip, last.effective_friction, last.band_width);
         if (l2) fmt::print("  relative L2 error against the Bagnold profile: {:.3e}\n", *l2);
       }
+      for (const auto& m : fem::condense_solver_messages(result.solver_messages)) fmt::print("  SUNDIALS: {}\n", m);
       for (const auto& f : files) fmt::print("  wrote {}\n", f);
     }
     if (!result.converged) {

@@ -1,5 +1,5 @@
 // vibrheo: predicts when vibration weakens granular flows.
-// Exit codes: 0 success, 1 failure while running, 2 bad input, 3 numerical blow-up (with a diagnosis).
+// Exit codes: 0 success, 1 failure while running, 2 bad input, 3 numerical blow-up or a fluidised DEM bed (with a diagnosis).
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const vibrheo::dem::BlowUp& e) {  // numerical trouble, with its diagnosis
     fmt::print(stderr, "error: the DEM run blew up: {}\n", e.what());
+    return 3;
+  } catch (const vibrheo::dem::Fluidised& e) {  // physics outside the dense regime: no mu to report
+    fmt::print(stderr, "error: the DEM bed fluidised: {}\n", e.what());
     return 3;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());

@@ -111,6 +111,8 @@ public:
       fmt::print("  vibrheo, 95 %: top {:.3g} - {:.3g} m, bottom {:.3g} - {:.3g} m ({} draws)\n", *u.top_lo, *u.top_hi,
                  *u.bottom_lo, *u.bottom_hi, u.samples);
     fmt::print("  FEM: slip {:.4g} m during the motion, {:.4g} m after\n", result.fem.slip_during, result.fem.slip_after);
+    if (!result.fem.solver_messages.empty())
+      fmt::print("  FEM: SUNDIALS IDA warned {} time(s), recovered (listed in report.md)\n", result.fem.solver_messages.size());
     if (result.slope)
       fmt::print("  Newmark: {:.4g} m{}\n", result.slope->newmark.final_displacement,
                  result.slope->jibson ? fmt::format(", Jibson (2007) median {:.3g} m", result.slope->jibson->median) : "");

@@ -209,6 +209,7 @@ double weight(const dem::ShearCellConfig& c) {
 
 const char* kind_of(const std::exception& e) {
   if (dynamic_cast<const dem::BlowUp*>(&e)) return "blow-up";
+  if (dynamic_cast<const dem::Fluidised*>(&e)) return "fluidised";
   if (dynamic_cast<const std::invalid_argument*>(&e)) return "bad input";
   if (dynamic_cast<const dem::h5::Error*>(&e)) return "record";
   return "error";
@@ -482,14 +483,16 @@ private:
         a.strain_reached = slots_[slot].strain;
       }
       attempts.push_back(a);
+      // A fluidised bed is the physics of that point: a second attempt would only repeat it.
+      if (a.kind == "fluidised") break;
       if (n == 1)
         warn("run " + spec.name + ": attempt 1 failed (" + a.kind + ": " + a.message + "); retrying once");
     }
     if (!attempts.empty()) {
       write_failure(spec, p, attempts);
       fs::remove(p.checkpoint, ec);
-      warn("run " + spec.name + ": failed twice (" + attempts.back().kind + ": " + attempts.back().message +
-           "); see " + p.failed.string());
+      warn("run " + spec.name + ": " + (attempts.size() == 1 ? "failed" : "failed twice") + " (" +
+           attempts.back().kind + ": " + attempts.back().message + "); see " + p.failed.string());
       const std::lock_guard g(state_);
       release(slot);
       ++result_.failed_now;

@@ -270,9 +270,20 @@ void ShearCell::check_health(const char* phase) const {
     throw BlowUp(where + ": kinetic energy per grain " + std::to_string(ke_per_grain) + " p d^3 grew beyond " +
                  std::to_string(limit) + " with no input to explain it (numerical instability)");
   const double H = current_H();
-  if (!std::isfinite(H) || (H_prep_ > 0.0 && H > 4.0 * H_prep_))
-    throw BlowUp(where + ": the top wall left the packing (H = " + std::to_string(H) + " d, prepared " +
-                 std::to_string(H_prep_) + " d)");
+  if (!std::isfinite(H)) throw BlowUp(where + ": the wall gap H is not finite");
+  if (H_prep_ > 0.0 && H > 4.0 * H_prep_) {
+    const std::string what = where + ": the top wall left the packing (H = " + std::to_string(H) +
+                             " d, prepared " + std::to_string(H_prep_) + " d)";
+    if (config_.A_tilde <= 0.0 || f_ <= 0.0) throw BlowUp(what + " with no vibration to lift it");
+    // The base, at its peak speed u = A 2 pi f, can launch the lid, which F_p / M_top decelerates: a single
+    // throw rises u^2 M_top / (2 F_p) (about A_tilde Gamma / 2 grain diameters for a one-layer lid), and a
+    // bed that bounces like a ball on a vibrating plate is thrown higher each time. Physics, not a fault.
+    const double u_base = config_.A_tilde * 2.0 * pi * f_;
+    const double lid_flight = u_base * u_base * sim.walls()[1].mass / (2.0 * F_p());
+    throw Fluidised(what + ": the vibration fluidises the bed and throws the lid (one throw at the base's peak "
+                    "speed rises " + std::to_string(lid_flight) + " d); no dense steady state, so no mu: "
+                    "lower A_tilde or Gamma for the paper's dense regime");
+  }
 }
 
 void ShearCell::prepare() {

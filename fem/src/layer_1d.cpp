@@ -28,6 +28,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
@@ -431,9 +432,12 @@ struct Layer1D::Impl {
       }
       rheology.set_regularisation(scene.regularisation);
     }
+    StderrCapture sundials_output;  // IDA prints its warnings to stderr: keep them for the result
     try {
       result.time_steps = ida.solve_dae(y, y_dot);
+      result.solver_messages = sundials_output.finish();
     } catch (const std::exception& e) {
+      result.solver_messages = sundials_output.finish();
       result.diagnosis = "time integration failed" + (failure.empty() ? std::string() : " (" + failure + ")") +
                          ": " + std::string(e.what()).substr(0, 400);
       return false;

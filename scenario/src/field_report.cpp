@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
@@ -79,6 +80,7 @@ std::string field_summary_json(const FieldResult& r) {
   fem["base_mu_s_ratio_min"] = r.fem.base_mu_s_ratio_min;
   fem["weakened_fraction_max"] = r.fem.weakened_fraction_max;
   fem["active"] = r.fem.active;
+  fem["solver_messages"] = r.fem.solver_messages;
   j["fem"] = fem;
   if (r.slope) {
     const auto& c = *r.slope;
@@ -267,6 +269,14 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
        "run's duration): slip of that size is no slip.";
   m << " Lowest mu_s/mu_s0 at the layer's base: " << fmt::format("{:.3f}", r.fem.base_mu_s_ratio_min)
     << "; largest weakened fraction of the layer: " << fmt::format("{:.3f}", r.fem.weakened_fraction_max) << ".\n";
+  if (!r.fem.solver_messages.empty()) {
+    // IDA's warnings (e.g. idaLsPerf: many Newton failures in a row while the layer starts to slide) say the
+    // time integrator struggled there; the run still reached every output time, or it would not have converged.
+    m << "\nSUNDIALS IDA warned " << r.fem.solver_messages.size()
+      << (r.fem.solver_messages.size() == 1 ? " time" : " times")
+      << " (its step-size control recovered: every output time was reached; all of them in summary.json):\n\n";
+    for (const auto& line : fem::condense_solver_messages(r.fem.solver_messages)) m << "- " << line << "\n";
+  }
   if (r.slope) {
     const auto& c = *r.slope;
     m << "\n## Newmark and Jibson\n\n| estimate | displacement |\n|---|---|\n";

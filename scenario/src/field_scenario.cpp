@@ -603,6 +603,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     r.fem.diagnosis = std::regex_replace(res.diagnosis, std::regex("numerics\\."), "fem.");
     r.fem.active = res.active;
     r.fem.wall_s = res.wall_s;
+    for (const auto& m : res.solver_messages) r.fem.solver_messages.push_back("nominal law: " + m);
     double slip_at_end = 0.0;
     for (const auto& h : res.history) {
       r.fem.t.push_back(h.t);
@@ -648,6 +649,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       const rheology::VibrationLaw dl(drawn_laws[index]);
       fem::Layer1D layer(L, dl);
       const auto res = layer.run();
+      for (const auto& m : res.solver_messages)
+        r.fem.solver_messages.push_back(rheology::format_short(100.0 * q) + " % law draw: " + m);
       if (res.converged && !res.history.empty()) slips.push_back(res.history.back().slip);
       else r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
                                 rheology::format_short(friction) + ") did not finish: " + res.diagnosis);

@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # `vibrheo run SCENE` end to end: exit 0, the report with every section, summary.json, the CSV data and, when
-# Debian's python3-matplotlib is there, the four PNGs. Usage: run_scene.sh VIBRHEO SCENE|default OUT
+# Debian's python3-matplotlib is there, the four PNGs; nothing on stderr under --quiet. Usage: run_scene.sh VIBRHEO SCENE|default OUT
 set -euo pipefail
 exe=$1 scene=$2 out=$3
 rm -rf "$out"
-if [ "$scene" = default ]; then "$exe" run --out "$out" --quiet; else "$exe" run "$scene" --out "$out" --quiet; fi
+if [ "$scene" = default ]; then "$exe" run --out "$out" --quiet 2> "$out.stderr"
+else "$exe" run "$scene" --out "$out" --quiet 2> "$out.stderr"; fi
+# Under --quiet nothing reaches stderr: SUNDIALS' warnings go to the report, not the terminal.
+if [ -s "$out.stderr" ]; then echo "stderr under --quiet:" >&2; cat "$out.stderr" >&2; exit 1; fi
+rm -f "$out.stderr"
 for f in report.md summary.json column.csv fem.csv motion.csv phase.csv; do
   [ -s "$out/$f" ] || { echo "missing $out/$f" >&2; exit 1; }
 done

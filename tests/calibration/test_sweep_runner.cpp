@@ -309,6 +309,37 @@ cell = { max_overlap = 0.01 }   # soft grains overlap by ~p_tilde d: beyond the 
   CHECK(cal::run_sweep(design, retry).failed_now == 1);
 }
 
+TEST_CASE("a bed the vibration fluidises is recorded once as fluidised, not retried as a blow-up",
+          "[calibration][sweep][failure]") {
+  TempDir tmp;
+  // A_tilde = 1, Gamma = 100 at p_tilde = 1e-3 (A2/p = 1e3): one throw of the base lifts the lid ~50 d,
+  // far above the bed (~6 d); the lid leaves the packing within ~40 000 steps.
+  const auto design = cal::parse_sweep(tiny(0.6, R"(
+[[list]]
+label = "thrown"
+p_tilde = 1e-3
+A_tilde = 1
+Gamma = 100
+)"),
+                                       "fluidised.toml");
+  REQUIRE(design.runs.size() == 1);
+  Collected c;
+  const auto out = tmp.sub("sweep");
+  const auto r = cal::run_sweep(design, c.options(out));
+  CHECK(r.ran == 0);
+  CHECK(r.failed_now == 1);
+  CHECK_FALSE(c.any("attempt 1 failed"));
+  CHECK_FALSE(c.any("failed twice"));
+  const fs::path failed = fs::path(out) / "runs" / (design.runs[0].name + ".failed.json");
+  REQUIRE(fs::exists(failed));
+  std::ifstream in(failed);
+  const auto j = nlohmann::json::parse(in);
+  CHECK(j.at("kind") == "fluidised");
+  CHECK_THAT(j.at("diagnosis").get<std::string>(),
+             Catch::Contains("left the packing") && Catch::Contains("throws the lid"));
+  CHECK(j.at("attempts").size() == 1);
+}
+
 TEST_CASE("MPI ranks take disjoint shares and a run locked by another process is left to it", "[calibration][mpi]") {
   std::map<std::string, std::string> env{{"OMPI_COMM_WORLD_SIZE", "4"}, {"OMPI_COMM_WORLD_RANK", "3"}};
   auto lookup = [&env](const char* name) -> const char* {

@@ -166,8 +166,36 @@ TEST_CASE("hard cases run to the end or stop with a diagnosis, never silently wr
     } catch (const BlowUp& e) {
       // A diagnosis: where and what.
       CHECK_THAT(e.what(), Catch::Contains("step") && Catch::Contains("t = "));
+    } catch (const Fluidised& e) {
+      CHECK_THAT(e.what(), Catch::Contains("step") && Catch::Contains("left the packing"));
     }
   }
+}
+
+TEST_CASE("a lid thrown off the bed by the vibration is reported as fluidised, not as a blow-up",
+          "[shear_cell][hard]") {
+  auto c = small_cell();
+  c.n_particles = 100;
+  c.L = 4.0;
+  c.steps_per_collision = 25.0;
+  c.A_tilde = 1.0;  // A2/p = 1e3 at p_tilde = 1e-3
+  c.Gamma = 100.0;  // one throw at the base's peak speed lifts the lid ~A_tilde Gamma / 2 = 50 d
+  ShearCell cell(c);
+  bool fluidised = false;
+  try {
+    cell.run();
+  } catch (const Fluidised& e) {
+    fluidised = true;
+    CHECK_THAT(e.what(), Catch::Contains("left the packing") && Catch::Contains("throws the lid"));
+  }
+  CHECK(fluidised);
+  // The same cell unvibrated gives a dense flow: the guard is about the shaking, not the cell.
+  c.A_tilde = 0.0;
+  c.Gamma.reset();
+  c.strain = 0.2;
+  ShearCell still(c);
+  still.run();
+  CHECK(still.summarise().H_mean < 2.0 * still.H_prepared());
 }
 
 TEST_CASE("bad shear-cell inputs are refused by name", "[shear_cell][errors]") {

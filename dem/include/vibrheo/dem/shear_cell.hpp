@@ -91,6 +91,15 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// Thrown when the vibration throws the top wall off the packing (the bed more than quadruples its prepared
+/// height while no energy or overlap guard tripped): a fluidised, bouncing bed. That is physics, not a
+/// numerical fault (a retry repeats it), but it is outside the dense regime whose mu the paper's protocol
+/// measures ("very little dilation"), so the run gives no mu.
+class Fluidised : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Options of ShearCell::run(): progress reports and checkpoints.
 class ShearCell;
 struct ShearRunOptions {

@@ -86,6 +86,9 @@ struct Layer1DResult {
   std::vector<LayerSnapshot> snapshots;
   std::vector<LayerHistoryRow> history;
   std::vector<std::string> active;   ///< what was switched on and why
+  /// SUNDIALS' warnings during the transient, one line each ("IDASLS WARNING idaLsPerf: at t = ...: poor
+  /// iterative algorithm performance ..."): caught from stderr so that they reach the caller's report.
+  std::vector<std::string> solver_messages;
   std::size_t n_dofs = 0;
   double resolution_estimate = 0.0;  ///< steady: ||u_h - u_(h/2)|| / ||u_(h/2)|| (0 without the check)
   /// Largest (over output times) fraction of the layer that flows (I > 1e-6) where C(I) >= 0.

@@ -133,6 +133,9 @@ struct FemResponse {
   std::string slip_95_note;
   double wall_s = 0.0;
   std::string setup;                          ///< what was solved, in words
+  /// SUNDIALS' warnings (IDA's step and convergence troubles), one line each, prefixed with the run they came
+  /// from ("nominal", "2.5 % draw", ...): caught from stderr so that the report, not the terminal, keeps them.
+  std::vector<std::string> solver_messages;
 };
 
 struct SlopeComparison {

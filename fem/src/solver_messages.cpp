@@ -1,0 +1,109 @@
+#include "vibrheo/fem/solver_messages.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <regex>
+
+namespace vibrheo::fem {
+
+StderrCapture::StderrCapture() {
+  std::fflush(stderr);
+  file_ = std::tmpfile();
+  if (!file_) return;  // no capture possible: messages go to stderr as before
+  saved_fd_ = ::dup(STDERR_FILENO);
+  if (saved_fd_ < 0 || ::dup2(::fileno(file_), STDERR_FILENO) < 0) {
+    if (saved_fd_ >= 0) ::close(saved_fd_);
+    saved_fd_ = -1;
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+}
+
+StderrCapture::~StderrCapture() {
+  if (file_) finish();
+}
+
+std::vector<std::string> StderrCapture::finish() {
+  if (!file_) return {};
+  std::fflush(stderr);
+  ::dup2(saved_fd_, STDERR_FILENO);
+  ::close(saved_fd_);
+  saved_fd_ = -1;
+  std::string text;
+  std::rewind(file_);
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, file_)) > 0;) text.append(buffer, n);
+  std::fclose(file_);
+  file_ = nullptr;
+  std::string other;
+  auto messages = split_sundials_messages(text, other);
+  if (!other.empty()) std::fputs(other.c_str(), stderr);
+  return messages;
+}
+
+std::vector<std::string> split_sundials_messages(const std::string& text, std::string& other) {
+  // SUNDIALS 6's default handler prints "\n[MODULE KIND]  function\n  message\n\n".
+  static const std::regex block(R"(\n?\[([A-Z]+) (WARNING|ERROR)\]\s+(\w+)\n\s*((?:[^\n]|\n(?!\n|\[))*)\n*)");
+  std::vector<std::string> messages;
+  std::size_t last = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), block); it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    other += text.substr(last, static_cast<std::size_t>(m.position()) - last);
+    last = static_cast<std::size_t>(m.position() + m.length());
+    std::string body = m[4].str();
+    body = std::regex_replace(body, std::regex(R"(\s*\n\s*)"), " ");
+    // "Warning: at t = ..." repeats the block's kind: keep the substance.
+    body = std::regex_replace(body, std::regex(R"(^(Warning|Error):\s*)"), "");
+    messages.push_back(m[1].str() + " " + m[2].str() + " " + m[3].str() + ": " + body);
+  }
+  other += text.substr(last);
+  if (other.find_first_not_of(" \n\t") == std::string::npos) other.clear();
+  return messages;
+}
+
+std::vector<std::string> condense_solver_messages(const std::vector<std::string>& messages) {
+  static const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)");
+  static const std::regex at_t(R"(\b[aA]t t = ([-+0-9.eE]+),?\s*)");
+  struct Group {
+    std::string key, first;
+    std::size_t count = 0;
+    double t_lo = 0.0, t_hi = 0.0;
+    bool has_t = false;
+  };
+  std::vector<Group> groups;
+  for (const auto& m : messages) {
+    const auto key = std::regex_replace(m, number, "#");
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.key == key; });
+    if (it == groups.end()) {
+      groups.push_back({key, m});
+      it = groups.end() - 1;
+    }
+    ++it->count;
+    std::smatch t;
+    if (std::regex_search(m, t, at_t)) {
+      const double v = std::stod(t[1].str());
+      it->t_lo = it->has_t ? std::min(it->t_lo, v) : v;
+      it->t_hi = it->has_t ? std::max(it->t_hi, v) : v;
+      it->has_t = true;
+    }
+  }
+  std::vector<std::string> out;
+  for (const auto& g : groups) {
+    if (g.count == 1) {
+      out.push_back(g.first);
+      continue;
+    }
+    const auto colon = g.first.find(": ");
+    const std::string head = g.first.substr(0, colon);
+    std::string body = colon == std::string::npos ? std::string() : g.first.substr(colon + 2);
+    body = std::regex_replace(body, at_t, "");
+    char range[96] = "";
+    if (g.has_t) std::snprintf(range, sizeof range, " (t = %.4g - %.4g)", g.t_lo, g.t_hi);
+    out.push_back(std::to_string(g.count) + " x " + head + range + ": " + body + " (first of them)");
+  }
+  return out;
+}
+
+}  // namespace vibrheo::fem
