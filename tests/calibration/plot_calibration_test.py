@@ -137,6 +137,13 @@ def check_figures(p, out_dir, what):
         check(path in listed, f"{what}: {os.path.basename(path)} listed on stdout")
 
 
+def bad_fit_path(work):
+    path = os.path.join(work, "bad-fit-compare.json")
+    with open(path, "w") as f:
+        f.write("{ not json")
+    return path
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--script", required=True)
@@ -193,6 +200,22 @@ def main():
               "a fit without mu_s0_by_group: global mu_s0, no gates")
         out = os.path.join(args.work, "full-old-fit")
         check_figures(run_script(args.script, out, full, "--fit", old), out, "full dataset, fit without mu_s0_by_group")
+
+        # scripts/compare_with_paper.py: one beta row per e_n with the fit's value, the paper's beside it.
+        compare = os.path.join(os.path.dirname(args.script), "compare_with_paper.py")
+        table_path = os.path.join(args.work, "compare.md")
+        p = subprocess.run([sys.executable, compare, fit_args[1], "--dataset", full, "--out", table_path],
+                           capture_output=True, text=True)
+        check(p.returncode == 0, f"compare_with_paper.py runs (stderr: {p.stderr.strip()[-2000:]})")
+        table_text = open(table_path).read() if os.path.exists(table_path) else ""
+        for e in j["by_en"]:
+            beta_row = [l for l in table_text.splitlines() if l.startswith(f"| beta | {e['en']:g} |")]
+            check(len(beta_row) == 1 and f"{e['beta']:.3g}" in beta_row[0],
+                  f"compare_with_paper.py: the beta row of e_n = {e['en']:g} shows the fitted {e['beta']:.3g}")
+        check("0.76 +- 0.09" in table_text and "0.90 +- 0.02" in table_text, "compare_with_paper.py: the paper's betas")
+        p = subprocess.run([sys.executable, compare, bad_fit_path(args.work)], capture_output=True, text=True)
+        check(p.returncode != 0 and "bad-fit-compare.json" in p.stderr and "Traceback" not in p.stderr,
+              "compare_with_paper.py refuses a file that is not a fit, naming it")
 
     # A partial dataset: one e_n, two pressures, a scan cut to one point, a scan with no point in the window.
     part = [r for r in rows if r["e_n"] == 0.2 and r["p_tilde"] in (1e-4, 1e-2)]

@@ -1,0 +1,143 @@
+#!/usr/bin/python3
+"""The calibrated law against the paper's numbers, as a Markdown table (for docs/calibration.md).
+
+    scripts/compare_with_paper.py FIT.json [--dataset DATASET.h5] [--out TABLE.md]
+
+FIT.json is the output of `vibrheo fit ... --json`. The paper's values (Clark et al., "Frictional weakening of
+vibrated granular flows", the text around its Fig. 3):
+  - mu_s0 ~ 0.12 for frictionless spheres (Sec. "Simulations", Fig. 1c);
+  - beta = 0.76 +- 0.09, 0.92 +- 0.13, 0.90 +- 0.02 for e_n = 0.2, 0.5, 0.8 (the p_tilde = 1e-2 point left out
+    for e_n = 0.2);
+  - the collapse: mu_min/mu_s0 falls to ~0 near A_tilde^2/p_tilde = 1e2, 1e1, 1e0 for e_n = 0.2, 0.5, 0.8.
+The fit's A2_over_p_half is where its sigmoid gives mu_min = mu_s0/2 (at p_tilde = p_tilde_ref); the sigmoid
+{1 - tanh[log10(x / x_half)]}/2 reaches 0.1 at x = x_half 10^atanh(0.8) = 12.5 x_half, the column compared with
+the paper's "falls to ~0". With --dataset, the unvibrated mu per p_tilde is listed too (the cell-size and
+pressure shifts of mu_s0). Only the standard library is needed (h5py for --dataset).
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+PAPER_BETA = {0.2: (0.76, 0.09), 0.5: (0.92, 0.13), 0.8: (0.90, 0.02)}
+PAPER_COLLAPSE = {0.2: 1e2, 0.5: 1e1, 0.8: 1e0}
+PAPER_MU_S0 = 0.12
+TENTH = 10.0 ** math.atanh(0.8)  # x_0.1 / x_half of the sigmoid
+
+
+def fmt(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "not identifiable"
+    return f"{x:.{digits}g}"
+
+
+def fmt_ci(ci, digits=3):
+    if not ci or ci[0] is None or ci[1] is None:
+        return ""
+    return f" [{ci[0]:.{digits}g}, {ci[1]:.{digits}g}]"
+
+
+def nearest_paper(en, table):
+    key = min(table, key=lambda k: abs(k - en))
+    return table[key] if abs(key - en) < 1e-6 else None
+
+
+def unvibrated_rows(path):
+    import h5py  # only for --dataset
+    with h5py.File(path, "r") as f:
+        t = f["table"]
+        A = t["A_tilde"][:]
+        rows = {}
+        for i in range(len(A)):
+            if A[i] != 0.0:
+                continue
+            key = (float(t["p_tilde"][i]), float(t["e_n"][i]), float(t["I_target"][i]))
+            rows[key] = (float(t["mu"][i]), float(t["mu_stderr"][i]))
+    return rows
+
+
+def table(fit, dataset=None):
+    out = []
+    out.append("| quantity | e_n | this project's DEM (95 %) | paper |")
+    out.append("|---|---|---|---|")
+    out.append(f"| mu_s0 (stage 1, all unvibrated runs) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | "
+               f"~{PAPER_MU_S0} |")
+    p_ref = fit.get("p_tilde_ref", 1e-3)
+    by_en = {round(e["en"], 6): e for e in fit.get("by_en", [])}
+    staged = {round(e["en"], 6): e for e in fit.get("staged_by_en", [])}
+    ens = sorted(set(by_en) | set(staged) | set(PAPER_BETA))
+    for en in ens:
+        e = by_en.get(en) or staged.get(en)
+        paper = nearest_paper(en, PAPER_BETA)
+        paper_text = f"{paper[0]:.2f} +- {paper[1]:.2f}" if paper else "-"
+        if e is None:
+            out.append(f"| beta | {en:g} | no data | {paper_text} |")
+            continue
+        beta = e.get("beta")
+        out.append(f"| beta | {en:g} | {fmt(beta)}{fmt_ci(e.get('beta_ci'))} | {paper_text} |")
+    for en in ens:
+        e = by_en.get(en) or staged.get(en)
+        half = e.get("A2_over_p_half") if e else None
+        collapse = nearest_paper(en, PAPER_COLLAPSE)
+        paper_text = f"{collapse:g} in the paper-figures law (its collapse value read as the half point)" if collapse else "-"
+        out.append(f"| A2/p at mu_min = mu_s0/2 (p_tilde = {p_ref:g}) | {en:g} | "
+                   f"{fmt(half)}{fmt_ci(e.get('A2_over_p_half_ci') if e else None)} | {paper_text} |")
+    for en in ens:
+        e = by_en.get(en) or staged.get(en)
+        half = e.get("A2_over_p_half") if e else None
+        tenth = half * TENTH if half is not None else None
+        collapse = nearest_paper(en, PAPER_COLLAPSE)
+        ci = e.get("A2_over_p_half_ci") if e else None
+        ci10 = [ci[0] * TENTH, ci[1] * TENTH] if ci and ci[0] is not None and ci[1] is not None else None
+        paper_text = f"~{collapse:g} (mu_min falls to ~0)" if collapse else "-"
+        out.append(f"| A2/p at mu_min = 0.1 mu_s0 | {en:g} | {fmt(tenth)}{fmt_ci(ci10)} | {paper_text} |")
+    gates = fit.get("gates") or {}
+    held = fit.get("values_from") != "joint"
+    for key, paper in (("Gamma_on", "0.1 (no weakening below)"), ("f_tilde_off", "1 (no weakening above)")):
+        g = gates.get(key)
+        if g is None:
+            continue
+        value = g.get("value") if isinstance(g, dict) else g
+        note = " (held at the paper-figures value: the joint fit was not used)" if held else ""
+        out.append(f"| gate {key} | all | {fmt(value)}{note} | {paper} |")
+    if dataset:
+        rows = unvibrated_rows(dataset)
+        lowest_I = {}
+        for (p, en, I) in rows:
+            lowest_I[(p, en)] = min(I, lowest_I.get((p, en), I))
+        for (p, en), I in sorted(lowest_I.items()):
+            mu, se = rows[(p, en, I)]
+            out.append(f"| unvibrated mu, p_tilde = {p:g}, I = {I:g} | {en:g} | {mu:.4f} +- {se:.4f} | "
+                       f"~{PAPER_MU_S0} (stiff grains, quasi-static) |")
+    out.append("")
+    out.append(f"Values from the {fit.get('values_from', '?')} fit of {fit.get('n_runs', '?')} runs "
+               f"(dataset hash {fit.get('dataset_hash', '?')}).")
+    return "\n".join(out) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("fit", help="output of `vibrheo fit ... --json`")
+    ap.add_argument("--dataset", help="the dataset, for the unvibrated mu per p_tilde")
+    ap.add_argument("--out", help="write the table here (atomically) instead of stdout")
+    a = ap.parse_args()
+    try:
+        with open(a.fit) as f:
+            fit = json.load(f)
+    except (OSError, json.JSONDecodeError) as e:
+        sys.exit(f"error: {a.fit}: not a readable fit JSON ({e})")
+    if not isinstance(fit, dict) or "by_en" not in fit:
+        sys.exit(f"error: {a.fit}: not the output of `vibrheo fit --json` (no by_en)")
+    text = table(fit, a.dataset)
+    if a.out:
+        tmp = f"{a.out}.tmp.{os.getpid()}"
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, a.out)
+    else:
+        sys.stdout.write(text)
+
+
+if __name__ == "__main__":
+    main()
