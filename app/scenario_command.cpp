@@ -65,13 +65,6 @@ json intervals_json(const rheology::DepthIntervals& intervals) {
   return a;
 }
 
-std::string intervals_text(const rheology::DepthIntervals& intervals) {
-  if (intervals.empty()) return "nowhere in the column";
-  std::string s;
-  for (const auto& [top, bottom] : intervals) s += (s.empty() ? "" : ", ") + fmt::format("{:g}-{:g} m", top, bottom);
-  return s;
-}
-
 class ScenarioCommand final : public Command {
 public:
   explicit ScenarioCommand(CLI::App& app) {
@@ -213,9 +206,9 @@ private:
                  v.dijksman ? "yes" : "no", v.melosh ? "yes" : "no", v.vibrheo ? "yes" : "no");
     }
     fmt::print("\nWeakened depths\n");
-    fmt::print("  {:<10} {}\n", "Dijksman", intervals_text(profile.dijksman));
-    fmt::print("  {:<10} {}\n", "Melosh", intervals_text(profile.melosh));
-    fmt::print("  {:<10} {}\n", "vibrheo", intervals_text(profile.vibrheo));
+    fmt::print("  {:<10} {}\n", "Dijksman", rheology::depth_intervals_text(profile.dijksman));
+    fmt::print("  {:<10} {}\n", "Melosh", rheology::depth_intervals_text(profile.melosh));
+    fmt::print("  {:<10} {}\n", "vibrheo", rheology::depth_intervals_text(profile.vibrheo));
     if (!profile.rows.empty()) {
       fmt::print("\nModel\n");
       for (const auto& a : profile.rows.front().point.active) fmt::print("  {}\n", a);

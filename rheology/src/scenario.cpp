@@ -94,4 +94,13 @@ PhysicalInputs paper_example_inputs() {
   in.e_n = 0.5;
   return in;
 }
+std::string depth_intervals_text(const DepthIntervals& intervals, const std::string& none) {
+  if (intervals.empty()) return none;
+  std::string s;
+  for (const auto& [top, bottom] : intervals)
+    s += (s.empty() ? "" : ", ") +
+         (top == bottom ? format_short(top) + " m" : format_short(top) + " - " + format_short(bottom) + " m");
+  return s;
+}
+
 }  // namespace vibrheo::rheology

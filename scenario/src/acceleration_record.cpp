@@ -219,4 +219,67 @@ GroundKinematics integrate_record(const AccelerationRecord& record) {
   return k;
 }
 
+BaselineCorrection parse_baseline_correction(const std::string& text, const std::string& key) {
+  if (text == "none") return BaselineCorrection::none;
+  if (text == "mean") return BaselineCorrection::mean;
+  if (text == "velocity-linear") return BaselineCorrection::velocity_linear;
+  if (text == "velocity-quadratic") return BaselineCorrection::velocity_quadratic;
+  throw rheology::InputError(key, "got '" + text + "'; allowed: \"none\", \"mean\", \"velocity-linear\", "
+                                  "\"velocity-quadratic\"");
+}
+
+std::string to_string(BaselineCorrection c) {
+  switch (c) {
+    case BaselineCorrection::none: return "none";
+    case BaselineCorrection::mean: return "mean";
+    case BaselineCorrection::velocity_linear: return "velocity-linear";
+    case BaselineCorrection::velocity_quadratic: return "velocity-quadratic";
+  }
+  return "none";
+}
+
+AccelerationRecord correct_baseline(const AccelerationRecord& record, BaselineCorrection c) {
+  AccelerationRecord out = record;
+  const std::size_t n = record.size();
+  if (c == BaselineCorrection::none || n < 2) return out;
+  const double t0 = record.t.front(), T = record.duration();
+  if (c == BaselineCorrection::mean) {
+    // The trapezoidal integral of a over the record is v(end); removing it over T leaves v(end) = 0.
+    const double v_end = integrate_record(record).velocity.back();
+    for (double& a : out.a) a -= v_end / T;
+    return out;
+  }
+  // Least squares of v on 1, s, s^2 (s = (t - t0)/T, scaled for conditioning): normal equations by Cholesky-free
+  // Gaussian elimination on the (at most 3 x 3) symmetric system.
+  const auto v = integrate_record(record).velocity;
+  const int m = c == BaselineCorrection::velocity_linear ? 2 : 3;
+  double N[3][3] = {}, b[3] = {};
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = (record.t[k] - t0) / T;
+    const double phi[3] = {1.0, s, s * s};
+    for (int i = 0; i < m; ++i) {
+      b[i] += phi[i] * v[k];
+      for (int j = 0; j < m; ++j) N[i][j] += phi[i] * phi[j];
+    }
+  }
+  for (int i = 0; i < m; ++i)
+    for (int r = i + 1; r < m; ++r) {
+      const double f = N[r][i] / N[i][i];
+      for (int j = i; j < m; ++j) N[r][j] -= f * N[i][j];
+      b[r] -= f * b[i];
+    }
+  double coef[3] = {};
+  for (int i = m - 1; i >= 0; --i) {
+    double sum = b[i];
+    for (int j = i + 1; j < m; ++j) sum -= N[i][j] * coef[j];
+    coef[i] = sum / N[i][i];
+  }
+  // v_trend(t) = c0 + c1 s + c2 s^2 with s = (t - t0)/T: its derivative (c1 + 2 c2 s)/T leaves a.
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = (record.t[k] - t0) / T;
+    out.a[k] -= (coef[1] + (m == 3 ? 2.0 * coef[2] * s : 0.0)) / T;
+  }
+  return out;
+}
+
 }  // namespace vibrheo::scenario

@@ -31,14 +31,6 @@ std::string csv_number(double v) { return fmt::format("{:.9g}", v); }
 
 }  // namespace
 
-std::string depth_intervals_text(const DepthIntervals& v, const std::string& none) {
-  if (v.empty()) return none;
-  std::string s;
-  for (const auto& [top, bottom] : v)
-    s += (s.empty() ? "" : ", ") + (top == bottom ? format_short(top) + " m" : format_short(top) + " - " + format_short(bottom) + " m");
-  return s;
-}
-
 std::string field_summary_json(const FieldResult& r) {
   const auto& s = r.scene;
   json j;
@@ -51,7 +43,9 @@ std::string field_summary_json(const FieldResult& r) {
               {"mu_s0", r.law.mu_s0},
               {"calibrated", r.law.calibration.has_value()},
               {"outside_envelope", r.envelope_notes}};
-  j["motion"] = {{"description", r.motion.description}, {"pga", r.motion.pga}};
+  j["motion"] = {{"description", r.motion.description}, {"pga", r.motion.pga}, {"baseline", r.motion.baseline},
+                 {"end_velocity_raw", r.motion.end_velocity_raw}, {"end_velocity", r.motion.end_velocity},
+                 {"peak_velocity", r.motion.peak_velocity}};
   json states = json::array();
   for (const auto& st : r.motion.states)
     states.push_back({{"label", st.label}, {"t_start", st.t_start}, {"t_end", st.t_end}, {"a_peak", st.a_peak},

@@ -45,7 +45,11 @@ void FieldScene::validate() const {
     if (method != "window" && method != "band")
       throw InputError("motion.method", "got '" + method + "'; allowed: \"window\", \"band\"");
     rheology::require_positive("motion.window", window, "s");
+    parse_baseline_correction(baseline, "motion.baseline");
   } else {
+    if (baseline != "none")
+      throw InputError("motion.baseline", "got '" + baseline + "'; a sinusoid is synthesised without an offset: "
+                                          "allowed only \"none\" (baseline correction is for a record)");
     if ((A > 0.0) == (a_peak > 0.0))
       throw InputError("motion.A", "give the sinusoid's displacement amplitude A [m] or its peak acceleration a_peak "
                                    "[m/s^2] (exactly one, > 0), or a record file");
@@ -116,7 +120,7 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
   site.number("g", s.g);
 
   fem::TomlTableReader mo(root, "motion", origin);
-  mo.allow({"A", "a_peak", "f", "start", "duration", "record", "method", "window"});
+  mo.allow({"A", "a_peak", "f", "start", "duration", "record", "method", "window", "baseline"});
   mo.number("A", s.A);
   mo.number("a_peak", s.a_peak);
   mo.number("f", s.f);
@@ -125,6 +129,7 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
   mo.text("record", s.record);
   mo.text("method", s.method);
   mo.number("window", s.window);
+  mo.text("baseline", s.baseline);
   if (s.has_record()) {
     std::filesystem::path p(s.record);
     if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
@@ -215,7 +220,25 @@ GroundMotionInput prepare_ground_motion(const FieldScene& s) {
                     " s for " + rheology::format_short(s.duration) + " s";
     return g;
   }
-  g.acceleration = read_acceleration_record(s.record_resolved, "motion.record");
+  {
+    // Baseline: an acceleration offset integrates to a ground that keeps moving; the correction the scene
+    // asks for is applied before anything reads the record, so the column, Newmark and the FEM share it.
+    const auto raw = read_acceleration_record(s.record_resolved, "motion.record");
+    const auto correction = parse_baseline_correction(s.baseline, "motion.baseline");
+    g.baseline = to_string(correction);
+    g.end_velocity_raw = integrate_record(raw).velocity.back();
+    g.acceleration = correct_baseline(raw, correction);
+    const auto kin = integrate_record(g.acceleration);
+    g.end_velocity = kin.velocity.back();
+    g.peak_velocity = kin.peak_velocity;
+    if (std::abs(g.end_velocity) > 0.1 * g.peak_velocity)
+      g.notes.push_back("the record ends with the ground moving at " + rheology::format_short(g.end_velocity) +
+                        " m/s (" + rheology::format_short(100.0 * std::abs(g.end_velocity) / g.peak_velocity) +
+                        " % of its peak velocity" +
+                        (correction == BaselineCorrection::none ? "): an uncorrected baseline offset? set motion.baseline = "
+                                                                  "\"mean\" or \"velocity-linear\" (docs/scenarios.md)"
+                                                                : ") after the " + g.baseline + " baseline correction"));
+  }
   g.pga = peak_ground_acceleration(g.acceleration);
   if (s.method == "window") {
     WindowOptions wo;
@@ -251,6 +274,11 @@ GroundMotionInput prepare_ground_motion(const FieldScene& s) {
                     " octave bands: per band its peak acceleration at its centre frequency";
   }
   if (g.states.empty()) throw InputError("motion.record", s.record_resolved + ": the record is silent (a = 0 throughout)");
+  g.description += "; baseline " + (g.baseline == "none" ? std::string("not corrected") : g.baseline + " corrected") +
+                   " (ground velocity at the end " +
+                   (g.baseline == "none" ? rheology::format_short(g.end_velocity)
+                                         : rheology::format_short(g.end_velocity_raw) + " -> " + rheology::format_short(g.end_velocity)) +
+                   " m/s, peak " + rheology::format_short(g.peak_velocity) + " m/s)";
   return g;
 }
 
@@ -370,6 +398,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
 
   say("ground motion");
   r.motion = prepare_ground_motion(scene);
+  for (const auto& note : r.motion.notes) r.warnings.push_back("motion: " + note);
   r.active.push_back("ground motion: " + r.motion.description + "; " + std::to_string(r.motion.states.size()) +
                      " shaking state(s); a depth weakens when it weakens in at least one");
 

@@ -86,3 +86,11 @@ TEST_CASE("depth grid errors name the field", "[scenario][errors]") {
   grid.step = 1, grid.rho_bulk = -1;
   CHECK_THROWS_WITH(grid.validate(), Catch::StartsWith("rho-bulk:"));
 }
+
+TEST_CASE("weakened depths are worded one way: ranges, single depths, nowhere", "[scenario]") {
+  using vibrheo::rheology::depth_intervals_text;
+  CHECK(depth_intervals_text({}) == "nowhere in the column");
+  CHECK(depth_intervals_text({}, "nowhere") == "nowhere");
+  CHECK(depth_intervals_text({{0.001, 50.0}}) == "0.001 - 50 m");
+  CHECK(depth_intervals_text({{0.001, 0.00398}, {3.0, 3.0}}) == "0.001 - 0.00398 m, 3 m");
+}

@@ -153,3 +153,54 @@ TEST_CASE("integrating a cosine record gives its velocity and displacement", "[s
   CHECK(g.peak_velocity == Approx(a0 / w).epsilon(1e-4));
   CHECK(g.peak_displacement == Approx(2.0 * a0 / (w * w)).epsilon(1e-4));
 }
+
+TEST_CASE("baseline corrections remove an offset and a drift, each what it promises", "[scenario][record][baseline]") {
+  // A 2 Hz tone plus an offset c and a linear drift e t: raw, the ground would end moving at ~c T + e T^2 / 2.
+  const double w = 2.0 * std::numbers::pi * 2.0, dt = 5e-3, c = 0.05, e = 0.01, T = 10.0;
+  scenario::AccelerationRecord r;
+  for (int k = 0; k <= static_cast<int>(T / dt + 0.5); ++k) {
+    const double t = k * dt;
+    r.t.push_back(t);
+    r.a.push_back(std::sin(w * t) + c + e * t);
+  }
+  const double v_raw = scenario::integrate_record(r).velocity.back();
+  CHECK(v_raw == Approx(c * T + 0.5 * e * T * T).epsilon(0.02));
+
+  // mean: the ground ends at rest (to round-off), whatever the rest of the record.
+  const auto m = scenario::correct_baseline(r, scenario::BaselineCorrection::mean);
+  CHECK(std::abs(scenario::integrate_record(m).velocity.back()) < 1e-12);
+
+  // The least-squares slope of s -> v(s) over [0, 1].
+  const auto slope = [](const scenario::AccelerationRecord& rec) {
+    const auto v = scenario::integrate_record(rec).velocity;
+    double s1 = 0, s2 = 0, sv = 0, ssv = 0;
+    const double n = static_cast<double>(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const double s = (rec.t[k] - rec.t.front()) / rec.duration();
+      s1 += s; s2 += s * s; sv += v[k]; ssv += s * v[k];
+    }
+    return (n * ssv - s1 * sv) / (n * s2 - s1 * s1);
+  };
+  // velocity-linear: no linear trend left in v; on a record with an offset only, the offset is what it removes.
+  const auto l = scenario::correct_baseline(r, scenario::BaselineCorrection::velocity_linear);
+  CHECK(std::abs(slope(l)) < 1e-10);
+  scenario::AccelerationRecord offset_only = r;
+  for (std::size_t k = 0; k < r.size(); ++k) offset_only.a[k] = std::sin(w * r.t[k]) + c;
+  const auto lo = scenario::correct_baseline(offset_only, scenario::BaselineCorrection::velocity_linear);
+  CHECK(offset_only.a[100] - lo.a[100] == Approx(c).epsilon(0.01));
+  // velocity-quadratic: removes the drift too (the tone is what is left, within 1 % of its amplitude), and
+  // applying it again changes nothing (no quadratic trend left).
+  const auto q = scenario::correct_baseline(r, scenario::BaselineCorrection::velocity_quadratic);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < r.size(); ++k) worst = std::max(worst, std::abs(q.a[k] - std::sin(w * r.t[k])));
+  CHECK(worst < 0.01);
+  const auto qq = scenario::correct_baseline(q, scenario::BaselineCorrection::velocity_quadratic);
+  for (std::size_t k : {std::size_t{0}, r.size() / 2, r.size() - 1}) CHECK(qq.a[k] == Approx(q.a[k]).margin(1e-12));
+  // none is the record itself.
+  CHECK(scenario::correct_baseline(r, scenario::BaselineCorrection::none).a == r.a);
+
+  CHECK(scenario::parse_baseline_correction("velocity-linear", "motion.baseline") ==
+        scenario::BaselineCorrection::velocity_linear);
+  CHECK_THROWS_WITH(scenario::parse_baseline_correction("detrend", "motion.baseline"),
+                    Catch::Contains("motion.baseline") && Catch::Contains("velocity-quadratic"));
+}

@@ -261,3 +261,37 @@ TEST_CASE("bad scene files are refused with the key and the line", "[scenario][f
   CHECK_THROWS_WITH(scenario::run_field_scenario(steep), Catch::Contains("slope.angle_deg") && Catch::Contains("FS"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a record that ends moving is flagged, and motion.baseline corrects it for everything downstream",
+          "[scenario][field][baseline]") {
+  const auto dir = temp_dir("vibrheo-field-baseline");
+  // 4 s of a 5 Hz, 2 m/s^2 tone with a 0.1 m/s^2 offset: the raw ground ends at ~0.4 m/s against a peak of
+  // ~0.1 m/s from the tone alone.
+  std::string csv = "t_s,a_m_s2\n";
+  for (int k = 0; k <= 800; ++k) {
+    const double t = k * 5e-3;
+    csv += std::to_string(t) + "," + std::to_string(2.0 * std::sin(2.0 * 3.141592653589793 * 5.0 * t) + 0.1) + "\n";
+  }
+  write_text(dir, "offset.csv", csv);
+  const auto raw_path = write_text(dir, "raw.toml", "[motion]\nrecord = \"offset.csv\"\n");
+  const auto raw = scenario::prepare_ground_motion(scenario::read_field_scene(raw_path));
+  CHECK(raw.baseline == "none");
+  CHECK(raw.end_velocity == Approx(0.4).epsilon(0.05));
+  REQUIRE(raw.notes.size() == 1);
+  CHECK_THAT(raw.notes[0], Catch::Contains("ends with the ground moving") && Catch::Contains("motion.baseline"));
+  const auto fixed_path = write_text(dir, "fixed.toml", "[motion]\nrecord = \"offset.csv\"\nbaseline = \"mean\"\n");
+  const auto fixed = scenario::prepare_ground_motion(scenario::read_field_scene(fixed_path));
+  CHECK(fixed.baseline == "mean");
+  CHECK(std::abs(fixed.end_velocity) < 1e-9);
+  CHECK(fixed.end_velocity_raw == Approx(raw.end_velocity));
+  CHECK(fixed.notes.empty());
+  CHECK_THAT(fixed.description, Catch::Contains("baseline mean corrected"));
+  // Corrected before anything reads it: the record every consumer gets has the offset removed.
+  CHECK(raw.acceleration.a[10] - fixed.acceleration.a[10] == Approx(0.1).epsilon(0.02));
+  // A sinusoid has no baseline to correct; an unknown correction is refused by name.
+  CHECK_THROWS_WITH(scenario::parse_field_scene("[motion]\nA = 1e-3\nf = 10\nbaseline = \"mean\"\n", "s.toml"),
+                    Catch::Contains("motion.baseline") && Catch::Contains("sinusoid"));
+  CHECK_THROWS_WITH(scenario::read_field_scene(write_text(dir, "bad.toml", "[motion]\nrecord = \"offset.csv\"\nbaseline = \"detrend\"\n")),
+                    Catch::Contains("motion.baseline") && Catch::Contains("velocity-linear"));
+  std::filesystem::remove_all(dir);
+}

@@ -50,6 +50,10 @@ struct DepthRow {
 /// Depth intervals [top, bottom] over which a verdict holds (grid resolution).
 using DepthIntervals = std::vector<std::pair<double, double>>;
 
+/// "0.001 - 50 m, 70 m" (a one-point interval as one depth), or `none` when there is none: the one
+/// wording of weakened depths that every report and command prints.
+std::string depth_intervals_text(const DepthIntervals& intervals, const std::string& none = "nowhere in the column");
+
 struct DepthProfile {
   std::vector<DepthRow> rows;
   DepthIntervals dijksman, melosh, vibrheo;

@@ -73,4 +73,17 @@ struct GroundKinematics {
 };
 GroundKinematics integrate_record(const AccelerationRecord& record);
 
+/// Baseline correction of a record (Boore and Bommer 2005, Sec. 4): an offset in a(t), from the instrument or
+/// a tilt, integrates to a velocity that grows linearly and a displacement that grows quadratically.
+///   mean                remove the time-weighted (trapezoidal) mean of a: the ground ends at rest, v(end) = 0
+///   velocity_linear     fit v(t) = c0 + c1 t by least squares, remove c1 from a (no linear trend left in v)
+///   velocity_quadratic  fit v(t) = c0 + c1 t + c2 t^2, remove c1 + 2 c2 t from a (no quadratic trend left in v)
+/// Each correction is linear in t, so the corrected record is still exact for a(t) linear between samples.
+enum class BaselineCorrection { none, mean, velocity_linear, velocity_quadratic };
+/// "none", "mean", "velocity-linear", "velocity-quadratic"; anything else is an InputError naming `key`.
+BaselineCorrection parse_baseline_correction(const std::string& text, const std::string& key);
+std::string to_string(BaselineCorrection correction);
+/// The corrected record (the same times).
+AccelerationRecord correct_baseline(const AccelerationRecord& record, BaselineCorrection correction);
+
 }  // namespace vibrheo::scenario

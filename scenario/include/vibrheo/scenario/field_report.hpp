@@ -12,7 +12,7 @@
 namespace vibrheo::scenario {
 
 /// Depth intervals in words: "0.001 - 50 m, 60 m" (a one-point interval as one depth), `none` when empty.
-std::string depth_intervals_text(const DepthIntervals& intervals, const std::string& none = "nowhere in the column");
+using rheology::depth_intervals_text;
 
 /// Writes summary.json and the CSV files into `dir` (created if needed); returns their paths.
 std::vector<std::string> write_field_data(const FieldResult& result, const std::string& dir);

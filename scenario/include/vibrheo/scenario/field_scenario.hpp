@@ -47,6 +47,7 @@ struct FieldScene {
   std::string record_resolved;        ///< relative to the scene file
   std::string method = "window";      ///< window | band
   double window = 1.0;                ///< [s]
+  std::string baseline = "none";      ///< none | mean | velocity-linear | velocity-quadratic (records only)
   // [gouge] (shallow_fault): a gouge layer at `gouge_depth`, pre-stressed at tau = prestress mu_s0 sigma'
   double gouge_depth = 10.0, gouge_thickness = 0.01, prestress = 0.9;
   // [slope] (seismic_slope): an infinite dry slope of angle theta whose sliding layer is `slope_depth` deep
@@ -88,6 +89,11 @@ struct GroundMotionInput {
   double pga = 0.0;
   std::vector<ShakingState> states;
   ShakingSeries series;              ///< (t, A, f) that drives the FEM's weakening
+  std::string baseline = "none";     ///< the baseline correction applied to the record
+  double end_velocity_raw = 0.0;     ///< ground velocity at the record's end before the correction [m/s]
+  double end_velocity = 0.0;         ///< ... and after it (the record used) [m/s]
+  double peak_velocity = 0.0;        ///< max |v| of the record used [m/s]
+  std::vector<std::string> notes;    ///< e.g. a record that ends moving (a baseline offset left uncorrected)
 };
 
 /// Reads or synthesises the motion and analyses it (InputError naming motion.KEY or the record's line).
