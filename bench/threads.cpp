@@ -5,6 +5,9 @@
 //
 //   vibrheo_bench_threads [--json] [--n 2000] [--steps-per-n 2e7] [--rounds 3] [--skin 0.1]
 //                         [--cache build/bench-cache]
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +25,25 @@ double rate_of(dem::Simulation& sim, std::int64_t steps) {
   const double t0 = bench::now();
   sim.run(steps);
   return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / (bench::now() - t0);
+}
+
+// The CPUs this process may use, in order.
+std::vector<int> allowed_cpus() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof mask, &mask) == 0)
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &mask)) cpus.push_back(c);
+  return cpus;
+}
+
+// Pins the calling thread to `cpus` (all of them: unpinned within the process's mask).
+void pin_caller(const std::vector<int>& cpus) {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  for (int c : cpus) CPU_SET(c, &mask);
+  pthread_setaffinity_np(pthread_self(), sizeof mask, &mask);
 }
 
 // Forces by particle id after a fresh force evaluation with the given threads.
@@ -65,9 +87,20 @@ int main(int argc, char** argv) try {
     f_scale = std::max(f_scale, std::abs(f1[k]));
     f_diff = std::max(f_diff, std::abs(f1[k] - f2[k]));
   }
-  std::vector<double> r1, r2;
+  // The cores of these machines do not run at one speed: each changes by up to ~30 % from minute to
+  // minute, independently (host contention), and a single thread left to the scheduler migrates between
+  // them. So the one-thread rounds run pinned to each core in turn, interleaved with the two-thread
+  // rounds (on both cores): the speed-up is quoted against the mean of the cores' one-thread rates (what
+  // a run placed on either core gets) and against the faster core (the conservative figure).
+  const auto cpus = allowed_cpus();
+  std::vector<std::vector<double>> r1(std::max<std::size_t>(1, cpus.size()));
+  std::vector<double> r2;
   for (int r = 0; r < rounds; ++r) {
-    r1.push_back(rate_of(sim, steps));
+    for (std::size_t c = 0; c < r1.size(); ++c) {
+      if (!cpus.empty()) pin_caller({cpus[c]});
+      r1[c].push_back(rate_of(sim, steps));
+    }
+    pin_caller(cpus);
     r2.push_back(rate_of(sim2, steps));
   }
   // Ratio of medians of the interleaved rounds.
@@ -75,7 +108,12 @@ int main(int argc, char** argv) try {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  const double one = median(r1), two = median(r2);
+  std::vector<double> per_core;
+  for (const auto& v : r1) per_core.push_back(median(v));
+  double one = 0.0;
+  for (double v : per_core) one += v / static_cast<double>(per_core.size());
+  const double fastest = *std::max_element(per_core.begin(), per_core.end());
+  const double two = median(r2);
   const double particles = static_cast<double>(sim.particles().size());
   // Where the time of the 2-thread rounds went, per thread and step (warm-ups included).
   const auto times = sim2.thread_phase_times();
@@ -88,17 +126,26 @@ int main(int argc, char** argv) try {
                   per_step * times[t].force, per_step * times[t].wait);
     profile += b;
   }
+  std::string cores;
+  for (std::size_t c = 0; c < per_core.size(); ++c) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%.4g", c ? ", " : "", per_core[c]);
+    cores += b;
+  }
   if (json) {
     std::printf("{\"benchmark\": \"threads\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
                 "\"steps_per_round\": %lld, \"rounds\": %d, \"one_thread_particle_steps_per_s\": %.4g, "
-                "\"two_threads_particle_steps_per_s\": %.4g, \"speedup\": %.3f, \"max_force_difference\": %.3g, "
+                "\"one_thread_per_core\": [%s], \"two_threads_particle_steps_per_s\": %.4g, \"speedup\": %.3f, "
+                "\"speedup_vs_fastest_core\": %.3f, \"max_force_difference\": %.3g, "
                 "\"max_force\": %.4g, \"per_step_profile\": [%s]}\n",
-                bench::cpu_name().c_str(), n, particles, skin, static_cast<long long>(steps), rounds, one, two,
-                two / one, f_diff, f_scale, profile.c_str());
+                bench::cpu_name().c_str(), n, particles, skin, static_cast<long long>(steps), rounds, one, cores.c_str(),
+                two, two / one, two / fastest, f_diff, f_scale, profile.c_str());
   } else {
-    std::printf("%8s %9s %14s %14s %8s %14s\n", "grains", "particles", "1 thread p-s/s", "2 threads p-s/s", "speedup",
-                "max |dF|/Fmax");
-    std::printf("%8zu %9.0f %14.4g %14.4g %8.3f %14.2e\n", n, particles, one, two, two / one, f_diff / f_scale);
+    std::printf("%8s %9s %14s %14s %8s %9s %14s\n", "grains", "particles", "1 thread p-s/s", "2 threads p-s/s", "speedup",
+                "vs fast", "max |dF|/Fmax");
+    std::printf("%8zu %9.0f %14.4g %14.4g %8.3f %9.3f %14.2e\n", n, particles, one, two, two / one, two / fastest,
+                f_diff / f_scale);
+    std::printf("  one thread per core (pinned, median of %d rounds): %s particle-steps/s\n", rounds, cores.c_str());
     for (std::size_t t = 0; t < times.size(); ++t)
       std::printf("  thread %zu, us per step: integrate %.2f  list %.2f  force %.2f  wait %.2f\n", t,
                   per_step * times[t].integrate, per_step * times[t].neighbor, per_step * times[t].force,

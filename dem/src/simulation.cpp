@@ -243,18 +243,22 @@ void Simulation::plan_parts() {
   const std::size_t total = have_list ? off[nf] : 0;
   // Load balance: each thread's share of the list entries follows its measured speed since the last
   // plan (busy time, waits excluded, per share), half-way from the old shares to the ideal ones. Equal
-  // shares do not give equal times: the cores of these machines differ, and so do the slabs (walls,
-  // boundary layers, the list rebuild on thread 0).
+  // shares do not give equal times: the cores of these machines differ (and change speed from minute to
+  // minute), and so do the slabs (walls, boundary layers). Thread 0's busy time includes the list rebuilds,
+  // which the others wait for. The slabs are re-cut at every list build and every plan_interval steps in
+  // between (step()): at a slow shear the list lasts thousands of steps, too few plans to converge.
   if (share_.size() != T) share_.assign(T, 1.0 / static_cast<double>(T));
+  steps_since_plan_ = 0;
   {
     std::vector<double> speed(T, 0.0);
     bool measured = true;
     for (std::size_t t = 0; t < T; ++t) {
       const auto& tm = parts_[t].times;
-      const double busy = tm.integrate + tm.force - parts_[t].busy_at_plan;
+      const double spent = tm.integrate + tm.force + tm.neighbor;
+      const double busy = spent - parts_[t].busy_at_plan;
       measured = measured && busy > 0.0;
       speed[t] = busy > 0.0 ? share_[t] / busy : 0.0;
-      parts_[t].busy_at_plan = tm.integrate + tm.force;
+      parts_[t].busy_at_plan = spent;
     }
     if (measured && T > 1) {
       double sum = 0.0;
@@ -620,6 +624,10 @@ void Simulation::step() {
   merge_stats();
   time_ = t_new;
   ++steps_;
+  // Re-cut the slabs to the measured speeds between list builds too (the list stays valid: only which
+  // thread integrates and sums which rows changes).
+  constexpr std::int64_t plan_interval = 64;
+  if (parts_.size() > 1 && ++steps_since_plan_ >= plan_interval && list_.valid()) plan_parts();
   const double t_end = monotonic_seconds();
   phase_times_.integrate += (t_drifted - t_start) + (t_end - t_forced);
   phase_times_.neighbor += t_listed - t_drifted;

@@ -22,6 +22,7 @@ WorkerTeam::WorkerTeam(int n_threads) : n_(n_threads) {
 WorkerTeam::~WorkerTeam() {
   stop_.store(true, std::memory_order_release);
   generation_.fetch_add(1, std::memory_order_acq_rel);
+  generation_.notify_all();
   for (auto& th : threads_) th.join();
 }
 
@@ -35,10 +36,30 @@ void WorkerTeam::wait_while_equal(const std::atomic<std::uint64_t>& a, std::uint
   }
 }
 
+void WorkerTeam::wait_for_work(std::uint64_t seen) {
+  // Between steps a worker spins (the next step comes within microseconds); a team left idle (the caller
+  // writing a checkpoint, or another simulation running meanwhile) must not burn a core, which also slows
+  // the caller's core on these machines: after ~1 ms of spinning and yielding the worker sleeps on the
+  // generation counter (a futex; run() wakes it).
+  for (int k = 0; generation_.load(std::memory_order_acquire) == seen; ++k) {
+    if (k < 2000) {
+      cpu_relax();
+    } else if (k < 2000 + idle_yields) {
+      std::this_thread::yield();
+    } else {
+      // seq_cst on both sides (here and in run()): either run() sees the sleeper and notifies, or the
+      // wait sees the new generation and returns at once.
+      sleepers_.fetch_add(1, std::memory_order_seq_cst);
+      generation_.wait(seen, std::memory_order_seq_cst);
+      sleepers_.fetch_sub(1, std::memory_order_seq_cst);
+    }
+  }
+}
+
 void WorkerTeam::worker_loop(int t) {
   std::uint64_t seen = 0;
   for (;;) {
-    wait_while_equal(generation_, seen);
+    wait_for_work(seen);
     seen = generation_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_acquire)) return;
     try {
@@ -57,7 +78,8 @@ void WorkerTeam::run(const std::function<void(int)>& work) {
   }
   work_ = &work;
   finished_.store(0, std::memory_order_relaxed);
-  generation_.fetch_add(1, std::memory_order_acq_rel);
+  generation_.fetch_add(1, std::memory_order_seq_cst);
+  if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
   try {
     work(0);
   } catch (...) {

@@ -1,5 +1,9 @@
 // The engine: neighbour-list forces against a brute-force sum, conservation laws, determinism.
+#include <sys/resource.h>
+
 #include <catch2/catch.hpp>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -344,6 +348,33 @@ TEST_CASE("threads and cell-order reordering give one thread's forces and trajec
       CHECK(sim.contact_stats().contacts == ref.contact_stats().contacts);
     }
   }
+}
+
+TEST_CASE("an idle two-thread team sleeps instead of burning a core, and wakes for the next step",
+          "[engine][threads]") {
+  const auto cpu_seconds = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  Simulation ref = vibrated_slab(1, true, 0.0);
+  Simulation sim = vibrated_slab(2, true, 0.0);
+  REQUIRE(sim.threads() == 2);
+  ref.run(50);
+  sim.run(50);
+  // 300 ms idle: a worker that kept spinning or yielding would use ~0.3 s of CPU; one asleep uses ~1 ms.
+  const double c0 = cpu_seconds();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const double idle_cpu = cpu_seconds() - c0;
+  CHECK(idle_cpu < 0.1);
+  // Woken by the next step, the team gives one thread's trajectory (to round-off).
+  ref.run(50);
+  sim.run(50);
+  const auto za = by_id(ref.particles(), ref.particles().z), zb = by_id(sim.particles(), sim.particles().z);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < za.size(); ++i) worst = std::max(worst, std::abs(za[i] - zb[i]));
+  CHECK(worst < 1e-9);
 }
 
 TEST_CASE("set_threads changes the team of a running simulation without changing its physics", "[engine][threads]") {
