@@ -112,7 +112,8 @@ public:
                  *u.bottom_lo, *u.bottom_hi, u.samples);
     fmt::print("  FEM: slip {:.4g} m during the motion, {:.4g} m after\n", result.fem.slip_during, result.fem.slip_after);
     if (!result.fem.solver_messages.empty())
-      fmt::print("  FEM: SUNDIALS IDA warned {} time(s), recovered (listed in report.md)\n", result.fem.solver_messages.size());
+      fmt::print("  FEM: SUNDIALS IDA reported {} message(s){} (listed in report.md)\n", result.fem.solver_messages.size(),
+                 result.fem.converged && result.fem.draws_finished ? ", every solve finished" : "");
     if (result.slope)
       fmt::print("  Newmark: {:.4g} m{}\n", result.slope->newmark.final_displacement,
                  result.slope->jibson ? fmt::format(", Jibson (2007) median {:.3g} m", result.slope->jibson->median) : "");

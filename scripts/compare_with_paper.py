@@ -44,7 +44,10 @@ def nearest_paper(en, table):
 
 
 def unvibrated_rows(path):
-    import h5py  # only for --dataset
+    try:
+        import h5py  # only for --dataset
+    except ImportError:
+        sys.exit(f"error: --dataset needs h5py ({sys.executable} lacks it: use /usr/bin/python3 with python3-h5py)")
     with h5py.File(path, "r") as f:
         t = f["table"]
         A = t["A_tilde"][:]

@@ -1,47 +1,65 @@
 #!/usr/bin/env bash
 # The reference calibration from its sweep folder: the dataset, the fitted law, the figures and the comparison
-# with the paper, each written where the repository keeps it. The exact commands that regenerate data/:
+# with the paper, each put where the repository keeps it. The exact commands that regenerate data/:
 #
 #   vibrheo sweep --config data/reference-sweep.toml --out sweeps/reference --workers 2 --design-order
-#   scripts/reference_calibration.sh [SWEEP_DIR] [VIBRHEO]
+#   scripts/reference_calibration.sh [--allow-pending] [SWEEP_DIR] [VIBRHEO]
 #
-# SWEEP_DIR defaults to sweeps/reference, VIBRHEO to build/app/vibrheo. Writes
-#   data/reference-dataset.h5    vibrheo dataset build SWEEP_DIR (summaries + 200-point series per run)
-#   data/reference-law.json      vibrheo fit (the calibrated law file, with intervals, hash and envelope)
-#   data/reference-fit.json      vibrheo fit --json (every stage, for the figures and the table)
+# SWEEP_DIR defaults to sweeps/reference, VIBRHEO (the vibrheo executable) to build/app/vibrheo; the Python
+# with matplotlib and h5py is $VIBRHEO_PYTHON, else /usr/bin/python3. A sweep with pending runs is refused
+# unless --allow-pending (an intermediate calibration of what is done). Writes
+#   data/reference-dataset.h5        vibrheo dataset build SWEEP_DIR (summaries + 200-point series per run)
+#   data/reference-law.json          vibrheo fit (the calibrated law file, with intervals, hash and envelope)
+#   data/reference-fit.json          vibrheo fit --json (every stage, for the figures and the table)
+#   data/reference-comparison.md     scripts/compare_with_paper.py (also copied into docs/calibration.md
+#                                    between its "comparison" markers)
 #   docs/figures/calibration-*.png   scripts/plot_calibration.py (the paper's figures from the dataset)
-#   docs/calibration.md          the table between its "comparison" markers, by scripts/compare_with_paper.py
-# Each output is written atomically by the tool that makes it; a failing step stops the script (exit != 0).
+# Everything is made in a temporary folder first and moved into place only when every step succeeded, so a
+# failing step (a fit the data cannot support, say) leaves the previous outputs as they were, consistent.
 set -euo pipefail
+allow_pending=0
+if [ "${1:-}" = --allow-pending ]; then allow_pending=1; shift; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 sweep=${1:-$root/sweeps/reference}
 vibrheo=${2:-$root/build/app/vibrheo}
 python=${VIBRHEO_PYTHON:-/usr/bin/python3}
-[ -x "$vibrheo" ] || { echo "error: $vibrheo is not an executable (build the vibrheo target, or pass VIBRHEO)" >&2; exit 2; }
+[ -x "$vibrheo" ] || { echo "error: $vibrheo is not an executable (build the vibrheo target, or give its path as the second argument)" >&2; exit 2; }
 [ -d "$sweep/runs" ] || { echo "error: $sweep is not a sweep folder (no runs/)" >&2; exit 2; }
 
-"$vibrheo" sweep --config "$root/data/reference-sweep.toml" --dry-run --out "$sweep" | tail -1
-"$vibrheo" dataset build "$sweep" --out "$root/data/reference-dataset.h5" --series-points 200
-fit_tmp="$root/data/reference-fit.json.tmp.$$"
-trap 'rm -f "$fit_tmp"' EXIT
-"$vibrheo" fit "$root/data/reference-dataset.h5" --out "$root/data/reference-law.json" --json --bootstrap 200 --seed 1 > "$fit_tmp"
-mv "$fit_tmp" "$root/data/reference-fit.json"
-"$python" "$root/scripts/plot_calibration.py" "$root/data/reference-dataset.h5" --fit "$root/data/reference-fit.json" \
-  --out-dir "$root/docs/figures" --prefix calibration-
-"$python" "$root/scripts/compare_with_paper.py" "$root/data/reference-fit.json" --dataset "$root/data/reference-dataset.h5" \
-  --out "$root/data/reference-comparison.md"
-# The table into docs/calibration.md, between its markers (one source: this generated file).
-"$python" - "$root/docs/calibration.md" "$root/data/reference-comparison.md" <<'EOF'
-import os, sys
-doc, table = sys.argv[1], open(sys.argv[2]).read()
+state=$("$vibrheo" sweep --config "$root/data/reference-sweep.toml" --dry-run --out "$sweep" | tail -1)
+echo "$state"
+pending=$(sed -n 's/.* \([0-9][0-9]*\) pending.*/\1/p' <<< "$state")
+if [ "${pending:-0}" != 0 ] && [ $allow_pending = 0 ]; then
+  echo "error: $sweep has $pending pending runs: finish the sweep, or pass --allow-pending for an intermediate calibration" >&2
+  exit 2
+fi
+
+stage=$(mktemp -d "$root/data/.reference-stage.XXXXXX")
+trap 'rm -rf "$stage"' EXIT
+"$vibrheo" dataset build "$sweep" --out "$stage/reference-dataset.h5" --series-points 200
+"$vibrheo" fit "$stage/reference-dataset.h5" --out "$stage/reference-law.json" --json --bootstrap 200 --seed 1 \
+  > "$stage/reference-fit.json"
+mkdir "$stage/figures"
+"$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
+  --out-dir "$stage/figures" --prefix calibration-
+"$python" "$root/scripts/compare_with_paper.py" "$stage/reference-fit.json" --dataset "$stage/reference-dataset.h5" \
+  --out "$stage/reference-comparison.md"
+# The table into a copy of docs/calibration.md, between its markers.
+"$python" - "$root/docs/calibration.md" "$stage/reference-comparison.md" "$stage/calibration.md" <<'EOF'
+import sys
+doc, table, out = sys.argv[1], open(sys.argv[2]).read(), sys.argv[3]
 text = open(doc).read()
 begin, end = "<!-- comparison:begin (scripts/reference_calibration.sh) -->", "<!-- comparison:end -->"
 if begin not in text or end not in text:
     sys.exit(f"error: {doc} lacks the comparison markers")
 head, rest = text.split(begin, 1)
 _, tail = rest.split(end, 1)
-tmp = f"{doc}.tmp.{os.getpid()}"
-open(tmp, "w").write(head + begin + "\n" + table + end + tail)
-os.replace(tmp, doc)
+open(out, "w").write(head + begin + "\n" + table + end + tail)
 EOF
-echo "reference calibration: data/reference-{dataset.h5,law.json,fit.json,comparison.md}, docs/figures/calibration-*.png"
+# Every step succeeded: into place (each a rename within one file system).
+for f in reference-dataset.h5 reference-law.json reference-fit.json reference-comparison.md; do
+  mv -f "$stage/$f" "$root/data/$f"
+done
+for f in "$stage"/figures/*.png; do mv -f "$f" "$root/docs/figures/$(basename "$f")"; done
+mv -f "$stage/calibration.md" "$root/docs/calibration.md"
+echo "reference calibration: data/reference-{dataset.h5,law.json,fit.json,comparison.md}, docs/figures/calibration-*.png, docs/calibration.md"

@@ -62,6 +62,8 @@ void Simulation::set_threads(int threads) {
   parts_.clear();
   parts_.resize(static_cast<std::size_t>(threads));
   share_.clear();
+  team_steps_ = 0;
+  steps_since_plan_ = 0;
   options_.threads = threads;
   plan_parts();
 }
@@ -244,18 +246,23 @@ void Simulation::plan_parts() {
   // Load balance: each thread's share of the list entries follows its measured speed since the last
   // plan (busy time, waits excluded, per share), half-way from the old shares to the ideal ones. Equal
   // shares do not give equal times: the cores of these machines differ (and change speed from minute to
-  // minute), and so do the slabs (walls, boundary layers). Thread 0's busy time includes the list rebuilds,
-  // which the others wait for. The slabs are re-cut at every list build and every plan_interval steps in
-  // between (step()): at a slow shear the list lasts thousands of steps, too few plans to converge.
+  // minute), and so do the slabs (walls, boundary layers). Thread 0 also rebuilds the list while the others
+  // wait: it is charged the rebuilds' mean cost per step (since the team was formed) over the window, not
+  // the rebuild that happened to fall in it, which would swing the shares after every build. The slabs are
+  // re-cut at every list build and every plan_interval steps in between (step()): at a slow shear the list
+  // lasts thousands of steps, too few plans to converge.
   if (share_.size() != T) share_.assign(T, 1.0 / static_cast<double>(T));
+  const double window_steps = static_cast<double>(steps_since_plan_);
   steps_since_plan_ = 0;
   {
     std::vector<double> speed(T, 0.0);
     bool measured = true;
+    const double list_per_step =
+        team_steps_ > 0 ? parts_[0].times.neighbor / static_cast<double>(team_steps_) : 0.0;
     for (std::size_t t = 0; t < T; ++t) {
       const auto& tm = parts_[t].times;
-      const double spent = tm.integrate + tm.force + tm.neighbor;
-      const double busy = spent - parts_[t].busy_at_plan;
+      const double spent = tm.integrate + tm.force;
+      const double busy = spent - parts_[t].busy_at_plan + (t == 0 ? list_per_step * window_steps : 0.0);
       measured = measured && busy > 0.0;
       speed[t] = busy > 0.0 ? share_[t] / busy : 0.0;
       parts_[t].busy_at_plan = spent;
@@ -627,6 +634,7 @@ void Simulation::step() {
   // Re-cut the slabs to the measured speeds between list builds too (the list stays valid: only which
   // thread integrates and sums which rows changes).
   constexpr std::int64_t plan_interval = 64;
+  ++team_steps_;
   if (parts_.size() > 1 && ++steps_since_plan_ >= plan_interval && list_.valid()) plan_parts();
   const double t_end = monotonic_seconds();
   phase_times_.integrate += (t_drifted - t_start) + (t_end - t_forced);

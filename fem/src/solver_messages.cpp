@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <regex>
 
 namespace vibrheo::fem {
@@ -22,7 +24,12 @@ StderrCapture::StderrCapture() {
 }
 
 StderrCapture::~StderrCapture() {
-  if (file_) finish();
+  // Only restore the descriptor here (no parsing, nothing that can throw): reached when finish() was not.
+  if (!file_) return;
+  std::fflush(stderr);
+  ::dup2(saved_fd_, STDERR_FILENO);
+  ::close(saved_fd_);
+  std::fclose(file_);
 }
 
 std::vector<std::string> StderrCapture::finish() {
@@ -38,14 +45,19 @@ std::vector<std::string> StderrCapture::finish() {
   std::fclose(file_);
   file_ = nullptr;
   std::string other;
-  auto messages = split_sundials_messages(text, other);
+  std::vector<std::string> messages;
+  try {
+    messages = split_sundials_messages(text, other);
+  } catch (const std::exception&) {  // the text goes back to stderr unparsed rather than being lost
+    other = text;
+  }
   if (!other.empty()) std::fputs(other.c_str(), stderr);
   return messages;
 }
 
 std::vector<std::string> split_sundials_messages(const std::string& text, std::string& other) {
-  // SUNDIALS 6's default handler prints "\n[MODULE KIND]  function\n  message\n\n".
-  static const std::regex block(R"(\n?\[([A-Z]+) (WARNING|ERROR)\]\s+(\w+)\n\s*((?:[^\n]|\n(?!\n|\[))*)\n*)");
+  // SUNDIALS' default error handler prints "\n[MODULE KIND]  function\n  message\n\n".
+  static const std::regex block(R"(\n?\[([A-Z0-9_]+) (WARNING|ERROR)\]\s+(\w+)\n\s*((?:[^\n]|\n(?!\n|\[))*)\n*)");
   std::vector<std::string> messages;
   std::size_t last = 0;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), block); it != std::sregex_iterator(); ++it) {
@@ -65,7 +77,10 @@ std::vector<std::string> split_sundials_messages(const std::string& text, std::s
 
 std::vector<std::string> condense_solver_messages(const std::vector<std::string>& messages) {
   static const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)");
-  static const std::regex at_t(R"(\b[aA]t t = ([-+0-9.eE]+),?\s*)");
+  static const std::regex at_t(R"(\b[aA]t t = ([-+0-9.eE]+|[-+]?nan|[-+]?inf),?\s*)");
+  // A caller's label before the SUNDIALS header ("2.5 % law draw: IDASLS WARNING ...") is part of the group:
+  // only the numbers after the header are blanked.
+  static const std::regex header(R"([A-Z0-9_]+ (WARNING|ERROR) \w+: )");
   struct Group {
     std::string key, first;
     std::size_t count = 0;
@@ -74,7 +89,9 @@ std::vector<std::string> condense_solver_messages(const std::vector<std::string>
   };
   std::vector<Group> groups;
   for (const auto& m : messages) {
-    const auto key = std::regex_replace(m, number, "#");
+    std::smatch h;
+    const std::size_t split = std::regex_search(m, h, header) ? static_cast<std::size_t>(h.position()) : 0;
+    const auto key = m.substr(0, split) + std::regex_replace(m.substr(split), number, "#");
     auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.key == key; });
     if (it == groups.end()) {
       groups.push_back({key, m});
@@ -83,7 +100,10 @@ std::vector<std::string> condense_solver_messages(const std::vector<std::string>
     ++it->count;
     std::smatch t;
     if (std::regex_search(m, t, at_t)) {
-      const double v = std::stod(t[1].str());
+      const std::string text = t[1].str();
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || !std::isfinite(v)) continue;
       it->t_lo = it->has_t ? std::min(it->t_lo, v) : v;
       it->t_hi = it->has_t ? std::max(it->t_hi, v) : v;
       it->has_t = true;
@@ -95,7 +115,10 @@ std::vector<std::string> condense_solver_messages(const std::vector<std::string>
       out.push_back(g.first);
       continue;
     }
-    const auto colon = g.first.find(": ");
+    // The head is everything up to the SUNDIALS function name's colon (the caller's label included).
+    std::smatch h;
+    std::size_t colon = g.first.find(": ");
+    if (std::regex_search(g.first, h, header)) colon = static_cast<std::size_t>(h.position() + h.length()) - 2;
     const std::string head = g.first.substr(0, colon);
     std::string body = colon == std::string::npos ? std::string() : g.first.substr(colon + 2);
     body = std::regex_replace(body, at_t, "");

@@ -265,10 +265,16 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
     << "; largest weakened fraction of the layer: " << fmt::format("{:.3f}", r.fem.weakened_fraction_max) << ".\n";
   if (!r.fem.solver_messages.empty()) {
     // IDA's warnings (e.g. idaLsPerf: many Newton failures in a row while the layer starts to slide) say the
-    // time integrator struggled there; the run still reached every output time, or it would not have converged.
-    m << "\nSUNDIALS IDA warned " << r.fem.solver_messages.size()
-      << (r.fem.solver_messages.size() == 1 ? " time" : " times")
-      << " (its step-size control recovered: every output time was reached; all of them in summary.json):\n\n";
+    // time integrator struggled there; errors come with a solve that stopped.
+    std::size_t errors = 0;
+    for (const auto& line : r.fem.solver_messages) errors += line.find(" ERROR ") != std::string::npos ? 1 : 0;
+    const std::size_t warnings = r.fem.solver_messages.size() - errors;
+    const bool all_finished = r.fem.converged && r.fem.draws_finished;
+    m << "\nSUNDIALS IDA reported " << warnings << (warnings == 1 ? " warning" : " warnings") << " and " << errors
+      << (errors == 1 ? " error" : " errors")
+      << (all_finished ? " (every FEM solve reached all its output times: its step-size control recovered)"
+                       : " (not every FEM solve finished: see above)")
+      << "; each is in summary.json:\n\n";
     for (const auto& line : fem::condense_solver_messages(r.fem.solver_messages)) m << "- " << line << "\n";
   }
   if (r.slope) {

@@ -681,8 +681,11 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       for (const auto& m : res.solver_messages)
         r.fem.solver_messages.push_back(rheology::format_short(100.0 * q) + " % law draw: " + m);
       if (res.converged && !res.history.empty()) slips.push_back(res.history.back().slip);
-      else r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
+      else {
+        r.fem.draws_finished = false;
+        r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
                                 rheology::format_short(friction) + ") did not finish: " + res.diagnosis);
+      }
     }
     if (slips.size() == 2) {
       r.fem.slip_95 = std::make_pair(std::min(slips[0], slips[1]), std::max(slips[0], slips[1]));

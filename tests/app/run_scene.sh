@@ -4,8 +4,11 @@
 set -euo pipefail
 exe=$1 scene=$2 out=$3
 rm -rf "$out"
-if [ "$scene" = default ]; then "$exe" run --out "$out" --quiet 2> "$out.stderr"
-else "$exe" run "$scene" --out "$out" --quiet 2> "$out.stderr"; fi
+args=(run --out "$out" --quiet)
+[ "$scene" = default ] || args=(run "$scene" --out "$out" --quiet)
+if ! "$exe" "${args[@]}" 2> "$out.stderr"; then
+  echo "vibrheo ${args[*]} failed:" >&2; cat "$out.stderr" >&2; exit 1
+fi
 # Under --quiet nothing reaches stderr: SUNDIALS' warnings go to the report, not the terminal.
 if [ -s "$out.stderr" ]; then echo "stderr under --quiet:" >&2; cat "$out.stderr" >&2; exit 1; fi
 rm -f "$out.stderr"

@@ -62,4 +62,17 @@ TEST_CASE("repeated solver messages are condensed to one line with their count a
                 "1.000000e+00. (first of them)");
   CHECK(c[1] == messages[1]);
   CHECK(condense_solver_messages({}).empty());
+  // Labels of the runs they came from stay apart (the numbers of a label are not blanked), and a time that
+  // is not a number does not throw.
+  const auto labelled = condense_solver_messages(
+      {"2.5 % law draw: IDASLS WARNING idaLsPerf: at t = 1, poor performance.",
+       "97.5 % law draw: IDASLS WARNING idaLsPerf: at t = 2, poor performance.",
+       "97.5 % law draw: IDASLS WARNING idaLsPerf: at t = 3, poor performance.",
+       "nominal law: IDA ERROR IDASolve: at t = -nan, the corrector failed.",
+       "nominal law: IDA ERROR IDASolve: at t = 4, the corrector failed."});
+  REQUIRE(labelled.size() == 4);
+  CHECK(labelled[0] == "2.5 % law draw: IDASLS WARNING idaLsPerf: at t = 1, poor performance.");
+  CHECK(labelled[1] == "2 x 97.5 % law draw: IDASLS WARNING idaLsPerf (t = 2 - 3): poor performance. (first of them)");
+  CHECK(labelled[2] == "nominal law: IDA ERROR IDASolve: at t = -nan, the corrector failed.");
+  CHECK(labelled[3] == "nominal law: IDA ERROR IDASolve: at t = 4, the corrector failed.");
 }

@@ -128,7 +128,7 @@ private:
     std::vector<char> touches_wall;
     double disp2 = 0.0;  ///< largest squared displacement (its free particles and walls) this step
     PhaseTimes times;    ///< this thread's work and waits
-    double busy_at_plan = 0.0;  ///< times.integrate + times.force + times.neighbor at the last plan (load balance)
+    double busy_at_plan = 0.0;  ///< times.integrate + times.force at the last plan (load balance)
     ContactStats stats;
     ContactWorkspace workspace;
     std::vector<double> fx, fy, fz, tx, ty, tz;  ///< force and torque buffers (t > 0)
@@ -195,6 +195,7 @@ private:
   std::vector<int> wall_owner_;
   std::vector<double> share_;                     ///< each thread's share of the list entries (load balance)
   std::int64_t steps_since_plan_ = 0;             ///< steps since the slabs were last re-cut (load balance)
+  std::int64_t team_steps_ = 0;                   ///< steps since the team was formed (mean list cost per step)
   bool direct_ = false;                           ///< threads write the force arrays directly (see plan_parts)
   std::vector<std::uint32_t> order_;              ///< scratch of sort_free_particles
   PhaseTimes phase_times_;

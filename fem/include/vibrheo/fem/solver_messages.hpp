@@ -4,7 +4,8 @@
 // cannot be reached; IDA then prints its warnings ("[IDASLS WARNING] idaLsPerf ...") straight to stderr, where
 // they interleave with progress output and are lost to the report. StderrCapture redirects file descriptor 2
 // to a temporary file for its lifetime and hands back what was written, split into SUNDIALS messages (one
-// line each) and any other text, which it writes back to stderr unchanged.
+// line each) and any other text, which it writes back to stderr unchanged. File descriptor 2 belongs to the
+// process: one capture at a time (Layer1D runs its transients one after another), never from two threads.
 #pragma once
 
 #include <cstdio>

@@ -142,6 +142,7 @@ struct FemResponse {
   /// SUNDIALS' warnings (IDA's step and convergence troubles), one line each, prefixed with the run they came
   /// from ("nominal", "2.5 % draw", ...): caught from stderr so that the report, not the terminal, keeps them.
   std::vector<std::string> solver_messages;
+  bool draws_finished = true;                 ///< every FEM run with a drawn law reached its end time
 };
 
 struct SlopeComparison {
