@@ -64,7 +64,7 @@ def table(fit, dataset=None):
     out = []
     out.append("| quantity | e_n | this project's DEM (95 %) | paper |")
     out.append("|---|---|---|---|")
-    out.append(f"| mu_s0 (stage 1, all unvibrated runs) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | "
+    out.append(f"| mu_s0 (stage a: the law's one mu_s0, from the mu(I) curve) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | "
                f"~{PAPER_MU_S0} |")
     p_ref = fit.get("p_tilde_ref", 1e-3)
     by_en = {round(e["en"], 6): e for e in fit.get("by_en", [])}

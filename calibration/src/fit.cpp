@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <random>
@@ -85,7 +86,8 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
   for (const auto& r : rows)
     if (is_unvibrated(r)) unvibrated.push_back(r);
   if (unvibrated.empty()) throw std::runtime_error("fit: the dataset has no unvibrated run (vibration_input = \"none\"): mu_s0 needs one");
-  s.mu_of_I = fit_mu_of_I(unvibrated, o.min_stderr);
+  s.mu_of_I = fit_mu_of_I(unvibrated, o.min_stderr, o.mu_of_I_group_offsets);
+  if (!s.mu_of_I.note.empty()) s.notes.push_back(s.mu_of_I.note);
   if (s.mu_of_I.better == "power") {
     const auto& f = *s.mu_of_I.power;
     s.mu_s0 = f.value("mu_s");
@@ -261,34 +263,85 @@ double gate_opening(double Gamma, double f_tilde, const GateParameters& gates) {
   return law.Gamma_gate(Gamma) * law.f_tilde_gate(f_tilde);
 }
 
-MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr) {
+MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr, bool group_offsets) {
   MuOfIFit out;
   out.n = rows.size();
   if (rows.size() < 4) return out;
   std::vector<double> I, mu, sigma;
-  double mu_lo = rows.front().mu, mu_hi = rows.front().mu;
   for (const auto& r : rows) {
     I.push_back(inertial_number(r));
     mu.push_back(r.mu);
     sigma.push_back(weight_sigma(r, min_stderr));
-    mu_lo = std::min(mu_lo, r.mu);
-    mu_hi = std::max(mu_hi, r.mu);
   }
+  // Groups (p_tilde, e_n) and the curve: the group with the most distinct design I. With group offsets each
+  // other group's static friction is the curve's plus its own offset (the rate part is shared): a plateau
+  // that differs with pressure is not read as rate dependence.
+  std::map<std::pair<long long, long long>, std::size_t> group_of_key;
+  std::vector<std::size_t> group(rows.size(), 0);
+  std::vector<std::vector<long long>> levels;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const std::pair<long long, long long> k{r.p_tilde > 0.0 ? std::llround(std::log10(r.p_tilde) * 1e5) : 0,
+                                            std::llround(r.e_n * 1e5)};
+    const auto [it, fresh] = group_of_key.try_emplace(k, levels.size());
+    if (fresh) levels.emplace_back();
+    group[i] = it->second;
+    levels[it->second].push_back(std::llround(std::log10(design_I(r)) * 1e5));
+  }
+  std::size_t curve = 0, curve_levels = 0;
+  for (std::size_t g = 0; g < levels.size(); ++g) {
+    auto v = levels[g];
+    std::sort(v.begin(), v.end());
+    const auto n = static_cast<std::size_t>(std::unique(v.begin(), v.end()) - v.begin());
+    if (n > curve_levels) curve_levels = n, curve = g;
+  }
+  const bool offsets = group_offsets && levels.size() > 1 && curve_levels >= 2;
+  // Column of each group's offset in the parameter vector (-1: none, the curve itself).
+  std::vector<int> column(levels.size(), -1);
+  std::vector<FitParameter> extra;
+  if (offsets) {
+    for (std::size_t g = 0; g < levels.size(); ++g) {
+      if (g == curve) continue;
+      column[g] = static_cast<int>(3 + extra.size());
+      extra.push_back({"offset_" + std::to_string(extra.size()), 0.0, -1.0, 1.0});
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (group[i] == curve) {
+        char b[240];
+        std::snprintf(b, sizeof b,
+                      "mu(I): the rate part from the unvibrated curve at p_tilde %g, e_n %g (%zu inertial numbers), mu_s0 "
+                      "its static part; the other %zu (p_tilde, e_n) groups enter with their own static offsets",
+                      rows[i].p_tilde, rows[i].e_n, curve_levels, levels.size() - 1);
+        out.note = b;
+        break;
+      }
+  }
+  auto offset = [&](std::span<const double> x, std::size_t i) {
+    const int c = column[group[i]];
+    return c < 0 ? 0.0 : x[static_cast<std::size_t>(c)];
+  };
+  double mu_lo = 1e300, mu_hi = -1e300;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (!offsets || group[i] == curve) mu_lo = std::min(mu_lo, mu[i]), mu_hi = std::max(mu_hi, mu[i]);
   LeastSquaresProblem power;
   power.parameters = {{"mu_s", std::clamp(mu_lo, 0.0, 2.0), 0.0, 2.0}, {"b", 0.5, 0.0, 20.0}, {"a", 0.5, 0.05, 3.0}};
+  power.parameters.insert(power.parameters.end(), extra.begin(), extra.end());
   power.n_residuals = rows.size();
   power.residuals = [&](std::span<const double> x, std::span<double> r) {
-    for (std::size_t i = 0; i < I.size(); ++i) r[i] = (mu[i] - (x[0] + x[1] * std::pow(I[i], x[2]))) / sigma[i];
+    for (std::size_t i = 0; i < I.size(); ++i)
+      r[i] = (mu[i] - (x[0] + offset(x, i) + x[1] * std::pow(I[i], x[2]))) / sigma[i];
   };
   out.power = least_squares(power);
   LeastSquaresProblem jfp;
   jfp.parameters = {{"mu_s", std::clamp(mu_lo, 0.0, 2.0), 0.0, 2.0},
                     {"mu_2", std::clamp(mu_hi + 0.1, 0.0, 3.0), 0.0, 3.0},
                     {"log10_I_0", -1.0, -6.0, 1.0}};
+  jfp.parameters.insert(jfp.parameters.end(), extra.begin(), extra.end());
   jfp.n_residuals = rows.size();
   jfp.residuals = [&](std::span<const double> x, std::span<double> r) {
     const double I0 = std::pow(10.0, x[2]);
-    for (std::size_t i = 0; i < I.size(); ++i) r[i] = (mu[i] - (x[0] + (x[1] - x[0]) * I[i] / (I0 + I[i]))) / sigma[i];
+    for (std::size_t i = 0; i < I.size(); ++i)
+      r[i] = (mu[i] - (x[0] + offset(x, i) + (x[1] - x[0]) * I[i] / (I0 + I[i]))) / sigma[i];
   };
   out.jfp = least_squares(jfp);
   const bool jfp_usable = out.jfp->value("mu_2") >= out.jfp->value("mu_s");
@@ -431,9 +484,22 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   std::vector<const RestitutionFit*> good;
   for (const auto& r : c.by_en)
     if (r.identifiable) good.push_back(&r);
-  if (good.empty())
+  if (good.empty()) {
+    // Say what the data gave, group by group, so that the user sees which scans are missing.
+    std::string groups;
+    for (const auto& sg : c.sigmoids) {
+      const auto& e = sg.fit.parameters[0];
+      char b[200];
+      std::snprintf(b, sizeof b, "; e_n %g, p_tilde %g: %zu scan minima, %s", sg.e_n, sg.p_tilde, sg.n,
+                    sg.identifiable ? "A*^2 identifiable" : "A*^2 not identifiable");
+      groups += b;
+      std::snprintf(b, sizeof b, " (log10 A*^2 = %.3g%s)", e.value,
+                    e.at_bound ? ", on its bound" : (sg.identifiable ? "" : ": outside the scans' A_tilde^2 or undetermined"));
+      groups += b;
+    }
     throw std::runtime_error("fit: no e_n has an identifiable (A_tilde*)^2 = C p_tilde^beta (needs two or more "
-                             "pressures whose Gamma scans cross the sigmoid's transition)");
+                             "pressures whose Gamma scans cross the sigmoid's transition)" + groups);
+  }
 
   // The staged law.
   auto P = rheology::VibrationLawParameters::paper_figures();

@@ -134,6 +134,39 @@ TEST_CASE("the mu(I) model choice picks the true form", "[fit]") {
   CHECK(std::pow(10.0, fj.jfp->value("log10_I_0")) == Approx(0.05).epsilon(0.15));
 }
 
+TEST_CASE("mu(I) with group offsets is not fooled by a plateau that falls with pressure", "[fit]") {
+  // The reference sweep's unvibrated runs: a curve of 5 I at p_tilde 1e-3 (mu_s 0.12, rate 0.5 I^0.5 up to
+  // I = 0.1: 0.016 at I = 1e-3), and single runs at I = 1e-3 of 8 other (p_tilde, e_n) groups whose static
+  // friction is 0.12 (p_tilde 1e-4) or 0.096 (p_tilde 1e-2, softer grains).
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<cal::DatasetRow> rows;
+  for (double I : {1e-3, 3.16e-3, 1e-2, 3.16e-2, 1e-1})
+    rows.push_back(row(I, 1e-3, 0.5, 0.0, 0.0, 0.0, 0.12 + 0.5 * std::sqrt(I) + noise(rng)));
+  for (double en : {0.2, 0.5, 0.8})
+    for (double p : {1e-4, 1e-2}) rows.push_back(row(1e-3, p, en, 0.0, 0.0, 0.0, (p > 5e-3 ? 0.096 : 0.12) + 0.5 * std::sqrt(1e-3) + noise(rng)));
+  for (double en : {0.2, 0.8}) rows.push_back(row(1e-3, 1e-3, en, 0.0, 0.0, 0.0, 0.12 + 0.5 * std::sqrt(1e-3) + noise(rng)));
+  const auto rate_at = [](const cal::MuOfIFit& f, double I) {
+    const auto& r = f.better == "jfp" ? *f.jfp : *f.power;
+    if (f.better == "jfp") {
+      const double I0 = std::pow(10.0, r.value("log10_I_0"));
+      return (r.value("mu_2") - r.value("mu_s")) * I / (I0 + I);
+    }
+    return r.value("b") * std::pow(I, r.value("a"));
+  };
+  const auto grouped = cal::fit_mu_of_I(rows, 1e-4, true);
+  const auto& g = grouped.better == "jfp" ? *grouped.jfp : *grouped.power;
+  CHECK(g.value("mu_s") == Approx(0.12).margin(0.006));
+  CHECK(rate_at(grouped, 1e-3) == Approx(0.5 * std::sqrt(1e-3)).margin(0.006));
+  CHECK_THAT(grouped.note, Catch::Contains("p_tilde 0.001, e_n 0.5"));
+  // Pooled, the low plateau of p_tilde 1e-2 at I = 1e-3 is read as rate dependence: mu_s is pulled down and
+  // the rate part at I = 1e-3 up, by more than the grouped fit's error.
+  const auto pooled = cal::fit_mu_of_I(rows, 1e-4, false);
+  const auto& q = pooled.better == "jfp" ? *pooled.jfp : *pooled.power;
+  CHECK(q.value("mu_s") < g.value("mu_s") - 0.006);
+  CHECK(rate_at(pooled, 1e-3) > rate_at(grouped, 1e-3) + 0.006);
+}
+
 TEST_CASE("staged fits recover the law's parameters from noisy synthetic data", "[fit]") {
   const auto P = true_law();
   cal::CalibrationOptions o;
@@ -446,6 +479,13 @@ TEST_CASE("staged beta through the law's gates recovers the paper-figures law fr
   const auto P = rh::VibrationLawParameters::paper_figures();
   cal::CalibrationOptions o;
   o.joint = false;
+  // This design's unvibrated runs share one plateau (0.12 at every p_tilde), so stage (a) may pool them:
+  // the test is about stages (b) and (c). With the default group offsets (the real DEM's plateau falls at
+  // p_tilde = 1e-2), the rate part comes from the 5-run curve alone; its error, common to every scan and not
+  // in the linearised intervals, moved the betas by +0.00 - 0.03 here (3 of 9 intervals then missed, by
+  // 0.006 - 0.034): checked below on the means.
+  o.mu_of_I_group_offsets = false;
+  std::vector<double> offsets_sum(3, 0.0);
   std::vector<double> gated_sum(3, 0.0), plain_sum(3, 0.0);
   int covered = 0, checks = 0;
   const std::vector<std::uint64_t> seeds{101, 202, 303};
@@ -453,6 +493,13 @@ TEST_CASE("staged beta through the law's gates recovers the paper-figures law fr
     const auto d = reference_design(P, seed, 11, [](double) { return 0.12; });
     o.gated_sigmoid = true;
     const auto c = cal::calibrate(d, o);
+    {
+      auto with_offsets = o;
+      with_offsets.mu_of_I_group_offsets = true;
+      const auto c2 = cal::calibrate(d, with_offsets);
+      REQUIRE(c2.by_en.size() == 3);
+      for (std::size_t i = 0; i < 3; ++i) offsets_sum[i] += c2.by_en[i].beta;
+    }
     o.gated_sigmoid = false;
     const auto plain = cal::fit_staged(d.rows, o);
     REQUIRE(c.by_en.size() == 3);
@@ -475,6 +522,7 @@ TEST_CASE("staged beta through the law's gates recovers the paper-figures law fr
   for (std::size_t i = 0; i < 3; ++i) {
     INFO("e_n = " << P.anchors[i].e_n << ": mean beta " << gated_sum[i] / 3 << " (sigmoid alone " << plain_sum[i] / 3 << ")");
     CHECK(gated_sum[i] / 3 == Approx(P.anchors[i].beta).margin(0.05));
+    CHECK(offsets_sum[i] / 3 == Approx(P.anchors[i].beta).margin(0.05));
   }
   // The sigmoid alone (w = S) reads the partly closed frequency gate as a larger A*^2 at the low pressures.
   CHECK(plain_sum[1] / 3 - P.anchors[1].beta > 0.15);

@@ -49,6 +49,12 @@ struct CalibrationOptions {
   /// false: the paper's sigmoid alone, w = S.
   bool gated_sigmoid = true;
   GateParameters gates;            ///< the gates stage (b) holds fixed
+  /// Stage (a): each (p_tilde, e_n) group of unvibrated runs gets its own static offset from the mu(I)
+  /// curve's (the group with the most distinct I), the rate part being shared. Pooled without offsets, the
+  /// single-I runs of the other groups (whose mu differs with p_tilde: 0.096 at 1e-2 against 0.12 below)
+  /// are read as rate dependence: on the reference sweep's first 94 runs that put 0.03 of rate part at
+  /// I = 1e-3 (the curve itself: 0.003) and pushed scan minima below zero.
+  bool mu_of_I_group_offsets = true;
   double p_tilde_ref = 1e-3;       ///< where A2_over_p_half is given
   double min_stderr = 1e-4;        ///< floor on a run's mu_stderr (weights)
   bool joint = true;               ///< run stage (d)
@@ -64,6 +70,7 @@ struct MuOfIFit {
   std::size_t n = 0;
   std::optional<LeastSquaresResult> power, jfp;  ///< absent with fewer than 4 unvibrated runs
   std::string better;                            ///< "power", "jfp" or "" (not fitted)
+  std::string note;                              ///< how the groups entered (with group offsets)
 };
 
 /// mu_min of one Gamma scan (fixed p_tilde, e_n, A_tilde).
@@ -167,7 +174,7 @@ double gated_sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0,
 double gate_opening(double Gamma, double f_tilde, const GateParameters& gates);
 
 /// Stage (a) alone: fits both mu(I) forms to the rows (I, mu, mu_stderr).
-MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4);
+MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4, bool group_offsets = false);
 
 /// Stage (b) alone: fits log10 A*^2 to scan minima of one (p_tilde, e_n), each modelled as
 /// gated_sigmoid_mu_min with its own mu_s0 and open (mu_s0 <= 0: this mu_s0).
