@@ -50,6 +50,15 @@ except ImportError as e:  # pragma: no cover
 
 # The fit's stage (b) protocol (calibration::CalibrationOptions defaults).
 GAMMA_WINDOW = (30.0, 300.0)
+# The fit's window test (calibration::reads_scan_minimum, CalibrationOptions::window_rel_tol): records store
+# Gamma recomputed from the frequency (29.999999999999996 for a run designed at Gamma = 30), so the window is
+# widened, and the f_tilde cut narrowed, by this fraction.
+WINDOW_REL_TOL = 1e-9
+
+
+def in_window(Gamma, f_tilde):
+    return (GAMMA_WINDOW[0] * (1 - WINDOW_REL_TOL) <= Gamma <= GAMMA_WINDOW[1] * (1 + WINDOW_REL_TOL)
+            and f_tilde < F_TILDE_MAX * (1 - WINDOW_REL_TOL))
 F_TILDE_MAX = 1.0
 MIN_STDERR = 1e-4
 P_TILDE_REF = 1e-3
@@ -513,7 +522,7 @@ class Analysis:
         for key, members in scans.items():
             best, best_mu = None, 0.0
             for i in members:
-                if not (GAMMA_WINDOW[0] <= d.Gamma[i] <= GAMMA_WINDOW[1] and d.f_tilde[i] < F_TILDE_MAX):
+                if not in_window(d.Gamma[i], d.f_tilde[i]):
                     continue
                 m = self.mu_s[i]
                 if best is None or m < best_mu:
@@ -529,15 +538,6 @@ class Analysis:
         if self.skipped:
             note(f"{len(self.skipped)} of {len(scans)} Gamma scans have no run with Gamma in "
                  f"[{fmt(GAMMA_WINDOW[0])}, {fmt(GAMMA_WINDOW[1])}] and f_tilde < {fmt(F_TILDE_MAX)}: no mu_min")
-        # The window's ends are compared exactly, as the fit does: a run given Gamma = 30 whose recorded Gamma
-        # came out as 29.999999999999996 is outside it. Say so (the selection itself stays the fit's).
-        edge = [i for m in scans.values() for i in m if d.f_tilde[i] < F_TILDE_MAX and any(
-            0 < abs(d.Gamma[i] - g) <= 1e-9 * g and not (GAMMA_WINDOW[0] <= d.Gamma[i] <= GAMMA_WINDOW[1])
-            for g in GAMMA_WINDOW)]
-        if edge:
-            note(f"warning: {len(edge)} run(s) with f_tilde < {fmt(F_TILDE_MAX)} lie outside the Gamma window by "
-                 f"rounding only (e.g. {d.name[edge[0]]}: Gamma = {d.Gamma[edge[0]]!r}); the fit leaves them out "
-                 "of mu_min, and so do these figures")
 
 
 # --------------------------------------------------------------------------------------------- helpers
