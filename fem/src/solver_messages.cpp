@@ -121,7 +121,9 @@ std::vector<std::string> condense_solver_messages(const std::vector<std::string>
     if (std::regex_search(g.first, h, header)) colon = static_cast<std::size_t>(h.position() + h.length()) - 2;
     const std::string head = g.first.substr(0, colon);
     std::string body = colon == std::string::npos ? std::string() : g.first.substr(colon + 2);
-    body = std::regex_replace(body, at_t, "");
+    // "at t = X, " goes (the range says it); "At t = X and h = ..." keeps its sentence.
+    static const std::regex at_t_clause(R"(\b[aA]t t = ([-+0-9.eE]+|[-+]?nan|[-+]?inf),\s*)");
+    body = std::regex_replace(body, at_t_clause, "");
     char range[96] = "";
     if (g.has_t) std::snprintf(range, sizeof range, " (t = %.4g - %.4g)", g.t_lo, g.t_hi);
     out.push_back(std::to_string(g.count) + " x " + head + range + ": " + body + " (first of them)");

@@ -486,7 +486,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     std::normal_distribution<double> normal(0.0, 1.0);
     std::vector<double> tops, bottoms;
     std::vector<unsigned int> count(r.column.size(), 0);
-    unsigned int weakened = 0, valid = 0;
+    unsigned int weakened = 0, valid = 0, rejected = 0;
+    std::string first_rejection;
     for (const auto& d : draws) r.uncertainty.parameters.push_back(d.name);
     for (unsigned int n = 0; n < scene.samples; ++n) {
       auto P = r.law;
@@ -499,8 +500,11 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       std::optional<rheology::VibrationLaw> drawn;
       try {
         drawn.emplace(P);
-      } catch (const InputError&) {
-        continue;  // a draw outside the parameters' allowed ranges
+      } catch (const InputError& e) {
+        // A draw outside the parameters' allowed ranges (a beta <= 0 from an interval that reaches below
+        // zero, say): left out, so the ranges below are those of the distribution truncated to valid laws.
+        if (rejected++ == 0) first_rejection = e.what();
+        continue;
       }
       ++valid;
       drawn_laws.push_back(P);
@@ -536,6 +540,14 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     }
     r.uncertainty.note = std::to_string(valid) + " draws of " + std::to_string(draws.size()) +
                          " calibrated parameters, each from its 95 % interval, independently";
+    if (rejected > 0) {
+      r.uncertainty.note += " (" + std::to_string(rejected) + " of " + std::to_string(scene.samples) +
+                            " draws gave no valid law and were left out, so the ranges are those of the distribution "
+                            "truncated to valid laws; the first: " + first_rejection + ")";
+      r.warnings.push_back("uncertainty: " + std::to_string(rejected) + " of " + std::to_string(scene.samples) +
+                           " law draws were invalid (" + first_rejection + "): the law's intervals reach outside the "
+                           "parameters' ranges");
+    }
   }
 
   // The 1D FEM response.
@@ -684,7 +696,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       else {
         r.fem.draws_finished = false;
         r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
-                                rheology::format_short(friction) + ") did not finish: " + res.diagnosis);
+                             rheology::format_short(friction) + ") did not finish: " +
+                             std::regex_replace(res.diagnosis, std::regex("numerics\\."), "fem."));
       }
     }
     if (slips.size() == 2) {

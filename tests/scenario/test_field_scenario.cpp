@@ -295,3 +295,31 @@ TEST_CASE("a record that ends moving is flagged, and motion.baseline corrects it
                     Catch::Contains("motion.baseline") && Catch::Contains("velocity-linear"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("law draws outside the parameters' ranges are left out, counted and reported", "[scenario][field]") {
+  const auto dir = temp_dir("vibrheo-field-trunc");
+  // beta = 0.1 with a 95 % interval reaching below zero (as the first reference calibration's does).
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  P.anchors[0].beta = 0.1;
+  rheology::CalibrationRecord rec;
+  rec.method = "test";
+  rheology::ParameterUncertainty b;
+  b.name = "amplitude.by_en[0].beta";
+  b.value = 0.1;
+  b.ci95 = rheology::Range{-0.2, 0.4};
+  rec.parameters.push_back(b);
+  P.calibration = rec;
+  const auto law_path = (std::filesystem::path(dir) / "law.json").string();
+  rheology::write_law_file(law_path, P);
+  auto scene = scenario::parse_field_scene(kShallowScene, "test");
+  scene.law_file = law_path;
+  const auto r = scenario::run_field_scenario(scene);
+  // A normal draw from [-0.2, 0.4] (mean 0.1, sd 0.077) falls at or below 0 with probability ~10 %.
+  CHECK(r.uncertainty.samples < scene.samples);
+  CHECK(r.uncertainty.samples > scene.samples / 2);
+  CHECK_THAT(r.uncertainty.note, Catch::Contains("left out") && Catch::Contains("amplitude.by_en[0].beta"));
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("law draws were invalid") != std::string::npos;
+  CHECK(warned);
+  std::filesystem::remove_all(dir);
+}
