@@ -39,14 +39,17 @@ Combination combine(const LeastSquaresResult& f, const std::vector<std::pair<std
   Combination out;
   out.value = offset;
   double var = 0.0;
-  bool ok = f.n > f.p;
+  // With n = p an interval exists only when the fit took its errors as known (its parameters have one).
+  const bool known = f.n <= f.p && !f.parameters.empty() && f.parameters[0].ci_lo.has_value();
+  bool ok = f.n > f.p || known;
   for (const auto& [i, ci] : c) {
     out.value += ci * f.parameters[i].value;
     ok = ok && f.parameters[i].identifiable;
     for (const auto& [k, ck] : c) var += ci * ck * f.covariance[i][k];
   }
   if (ok) {
-    const double half = student_t_quantile(0.975, static_cast<double>(f.n - f.p)) * std::sqrt(std::max(var, 0.0));
+    const double q = known ? 1.959963984540054 : student_t_quantile(0.975, static_cast<double>(f.n - f.p));
+    const double half = q * std::sqrt(std::max(var, 0.0));
     out.lo = out.value - half;
     out.hi = out.value + half;
   }
@@ -434,7 +437,11 @@ RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoi
   problem.residuals = [&](std::span<const double> q, std::span<double> r) {
     for (std::size_t i = 0; i < x.size(); ++i) r[i] = (y[i] - (q[0] + q[1] * x[i])) / sigma[i];
   };
-  out.fit = least_squares(problem);
+  // Two pressures leave no residual to estimate the scatter from: the line through them then takes the
+  // sigmoids' own standard errors as known (normal intervals), rather than giving beta no interval.
+  LeastSquaresOptions lso;
+  lso.known_errors_when_exact = true;
+  out.fit = least_squares(problem, lso);
   const auto& f = *out.fit;
   out.identifiable = f.parameters[0].identifiable && f.parameters[1].identifiable;
   out.log10_C = f.parameters[0].value;

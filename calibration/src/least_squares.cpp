@@ -264,9 +264,10 @@ LeastSquaresResult least_squares(const LeastSquaresProblem& problem, const Least
       double s = 0.0;
       for (std::size_t k = 0; k < p; ++k)
         if (!weak_direction[k]) s += V[a][k] * V[b][k] / w[k];
-      res.covariance[a][b] = res.s2 * s / (norm[a] * norm[b]);
+      res.covariance[a][b] = (n > p || !options.known_errors_when_exact ? res.s2 : 1.0) * s / (norm[a] * norm[b]);
     }
-  const double t = n > p ? student_t_quantile(0.975, static_cast<double>(n - p)) : 0.0;
+  const bool known = n <= p && options.known_errors_when_exact;
+  const double t = n > p ? student_t_quantile(0.975, static_cast<double>(n - p)) : (known ? 1.959963984540054 : 0.0);
   for (std::size_t j = 0; j < p; ++j) {
     const auto& par = problem.parameters[j];
     ParameterEstimate e;
@@ -276,7 +277,7 @@ LeastSquaresResult least_squares(const LeastSquaresProblem& problem, const Least
     e.at_bound = x[j] - par.lo <= tol || par.hi - x[j] <= tol;
     e.identifiable = norm[j] > 0.0 && !weak_parameter[j];
     e.standard_error = std::sqrt(std::max(res.covariance[j][j], 0.0));
-    if (e.identifiable && n > p) {
+    if (e.identifiable && (n > p || known)) {
       const double half = t * e.standard_error;
       if (half > par.hi - par.lo) {
         e.identifiable = false;  // the data do not narrow it within its bounds

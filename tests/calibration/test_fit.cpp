@@ -528,3 +528,24 @@ TEST_CASE("staged beta through the law's gates recovers the paper-figures law fr
   CHECK(plain_sum[1] / 3 - P.anchors[1].beta > 0.15);
   CHECK(plain_sum[2] / 3 - P.anchors[2].beta > 0.4);
 }
+
+TEST_CASE("with n = p and known errors, a line through two points gets the propagated interval", "[fit]") {
+  // y = c + b x through (0, 1 +- 0.1) and (2, 2 +- 0.2): b = 0.5 with sigma_b = sqrt(0.1^2 + 0.2^2) / 2.
+  const std::vector<double> x{0.0, 2.0}, y{1.0, 2.0}, s{0.1, 0.2};
+  cal::LeastSquaresProblem problem;
+  problem.parameters = {{"c", 0.0, -10.0, 10.0}, {"b", 0.0, -10.0, 10.0}};
+  problem.n_residuals = 2;
+  problem.residuals = [&](std::span<const double> q, std::span<double> r) {
+    for (std::size_t i = 0; i < 2; ++i) r[i] = (y[i] - (q[0] + q[1] * x[i])) / s[i];
+  };
+  const auto plain = cal::least_squares(problem);
+  CHECK_FALSE(plain.parameters[1].ci_lo.has_value());  // no residual variance to scale by
+  cal::LeastSquaresOptions o;
+  o.known_errors_when_exact = true;
+  const auto known = cal::least_squares(problem, o);
+  const double sigma_b = std::sqrt(0.1 * 0.1 + 0.2 * 0.2) / 2.0;
+  CHECK(known.parameters[1].value == Approx(0.5).margin(1e-6));
+  REQUIRE(known.parameters[1].ci_lo.has_value());
+  CHECK(*known.parameters[1].ci_hi - 0.5 == Approx(1.96 * sigma_b).epsilon(1e-3));
+  CHECK(0.5 - *known.parameters[1].ci_lo == Approx(1.96 * sigma_b).epsilon(1e-3));
+}

@@ -40,6 +40,10 @@ struct LeastSquaresOptions {
   double rank_tolerance = 1e-8;  ///< relative singular value below which a direction is "weak"
   bool global_check = false;     ///< also run GN_DIRECT_L over the bounds
   int global_max_evaluations = 3000;
+  /// With no residual degree of freedom (n = p), take the residuals' weights as known standard errors:
+  /// covariance (J^T J)^-1 (s^2 = 1) and normal 1.96-sigma intervals, instead of no interval. For a fit whose
+  /// data carry their own errors (stage (c): the sigmoids' A*^2 intervals).
+  bool known_errors_when_exact = false;
 };
 
 /// A parameter's estimate.  `identifiable` false: the value is meaningless and ci95 is empty.
@@ -47,7 +51,7 @@ struct ParameterEstimate {
   std::string name;
   double value = 0.0;
   double standard_error = 0.0;
-  std::optional<double> ci_lo, ci_hi;  ///< linearised 95 % interval, when identifiable and n > p
+  std::optional<double> ci_lo, ci_hi;  ///< linearised 95 % interval, when identifiable and n > p (or known errors)
   bool identifiable = true;
   bool at_bound = false;               ///< within 1e-6 of the bound range of a bound
 };
