@@ -67,17 +67,8 @@ public:
     if (out_.empty()) throw InputError("out", "missing; allowed: a folder for the sweep (created if missing)");
     if (adaptive_) return adaptive(design);
 
-    calibration::SweepOptions options;
-    options.out_dir = out_;
-    options.workers = workers_.value_or(0);
-    options.share = calibration::detect_mpi_share();
-    options.retry_failed = retry_failed_;
-    options.design_order = design_order_;
     const bool terminal = ::isatty(2) != 0;
-    if (terminal) options.progress = [](const calibration::SweepProgress& p) { print_progress(p); };
-    options.warn = [terminal](const std::string& message) {
-      fmt::print(stderr, "{}warning: {}\n", terminal ? "\r\x1b[K" : "", message);
-    };
+    const auto options = sweep_options(workers_.value_or(0), terminal);
     const auto r = calibration::run_sweep(design, options);
     if (terminal) fmt::print(stderr, "\n");
 
@@ -143,23 +134,30 @@ private:
     return w ? fmt::format("{:.3g}{}", *w, unit) : "n.i.";
   }
 
-  // `--adaptive`: the loop of calibration/adaptive.hpp on the DEM (or a replay) in DIR.
-  int adaptive(const calibration::SweepDesign& design) const {
+  // The options of a plain or adaptive sweep: folder, workers, MPI share, retries, order, and progress and
+  // warnings on stderr (progress only on a terminal).
+  calibration::SweepOptions sweep_options(int workers, bool terminal) const {
     calibration::SweepOptions options;
     options.out_dir = out_;
-    options.workers = workers_.value_or(calibration::available_cpus());
+    options.workers = workers;
     options.share = calibration::detect_mpi_share();
-    if (options.share.size > 1)
-      throw InputError("adaptive", "started by mpirun (" + options.share.source + " = " +
-                                       std::to_string(options.share.size) + " ranks); allowed: one process (the "
-                                       "ranks do not communicate, so they cannot share the choice): use --workers");
     options.retry_failed = retry_failed_;
     options.design_order = design_order_;
-    const bool terminal = ::isatty(2) != 0;
     if (terminal) options.progress = [](const calibration::SweepProgress& p) { print_progress(p); };
     options.warn = [terminal](const std::string& message) {
       fmt::print(stderr, "{}warning: {}\n", terminal ? "\r\x1b[K" : "", message);
     };
+    return options;
+  }
+
+  // `--adaptive`: the loop of calibration/adaptive.hpp on the DEM (or a replay) in DIR.
+  int adaptive(const calibration::SweepDesign& design) const {
+    const bool terminal = ::isatty(2) != 0;
+    auto options = sweep_options(workers_.value_or(calibration::available_cpus()), terminal);
+    if (options.share.size > 1)
+      throw InputError("adaptive", "started by mpirun (" + options.share.source + " = " +
+                                       std::to_string(options.share.size) + " ranks); allowed: one process (the "
+                                       "ranks do not communicate, so they cannot share the choice): use --workers");
     auto o = adaptive_options(design, options.workers);
     calibration::validate_adaptive(design, o);  // before DIR is made
     if (terminal)

@@ -70,29 +70,28 @@ def table(fit, dataset=None):
     by_en = {round(e["en"], 6): e for e in fit.get("by_en", [])}
     staged = {round(e["en"], 6): e for e in fit.get("staged_by_en", [])}
     ens = sorted(set(by_en) | set(staged) | set(PAPER_BETA))
+    # The law's values per e_n (the fit's by_en), else stage (c)'s, else none.
+    entry = {en: by_en.get(en) or staged.get(en) for en in ens}
     for en in ens:
-        e = by_en.get(en) or staged.get(en)
+        e = entry[en]
         paper = nearest_paper(en, PAPER_BETA)
         paper_text = f"{paper[0]:.2f} +- {paper[1]:.2f}" if paper else "-"
         if e is None:
             out.append(f"| beta | {en:g} | no data | {paper_text} |")
             continue
-        beta = e.get("beta")
-        out.append(f"| beta | {en:g} | {fmt(beta)}{fmt_ci(e.get('beta_ci'))} | {paper_text} |")
+        out.append(f"| beta | {en:g} | {fmt(e.get('beta'))}{fmt_ci(e.get('beta_ci'))} | {paper_text} |")
     for en in ens:
-        e = by_en.get(en) or staged.get(en)
-        half = e.get("A2_over_p_half") if e else None
+        e = entry[en] or {}
         collapse = nearest_paper(en, PAPER_COLLAPSE)
         paper_text = f"{collapse:g} in the paper-figures law (its collapse value read as the half point)" if collapse else "-"
         out.append(f"| A2/p at mu_min = mu_s0/2 (p_tilde = {p_ref:g}) | {en:g} | "
-                   f"{fmt(half)}{fmt_ci(e.get('A2_over_p_half_ci') if e else None)} | {paper_text} |")
+                   f"{fmt(e.get('A2_over_p_half'))}{fmt_ci(e.get('A2_over_p_half_ci'))} | {paper_text} |")
     for en in ens:
-        e = by_en.get(en) or staged.get(en)
-        half = e.get("A2_over_p_half") if e else None
+        e = entry[en] or {}
+        half, ci = e.get("A2_over_p_half"), e.get("A2_over_p_half_ci")
         tenth = half * TENTH if half is not None else None
-        collapse = nearest_paper(en, PAPER_COLLAPSE)
-        ci = e.get("A2_over_p_half_ci") if e else None
         ci10 = [ci[0] * TENTH, ci[1] * TENTH] if ci and ci[0] is not None and ci[1] is not None else None
+        collapse = nearest_paper(en, PAPER_COLLAPSE)
         paper_text = f"~{collapse:g} (mu_min falls to ~0)" if collapse else "-"
         out.append(f"| A2/p at mu_min = 0.1 mu_s0 | {en:g} | {fmt(tenth)}{fmt_ci(ci10)} | {paper_text} |")
     gates = fit.get("gates") or {}

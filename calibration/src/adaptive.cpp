@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
 
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -670,8 +671,15 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
                                "process?): not chosen again in this session");
       }
   };
-  auto emit = [&](const AdaptiveRound& r) {
-    if (o.on_round) o.on_round(r);
+  // A new round: logged (so that a killed session resumes it), reported, then run.
+  auto start_round = [&](AdaptiveRound r) {
+    rounds.push_back(std::move(r));
+    const auto& added = rounds.back();
+    ++result.rounds_this_session;
+    chosen_all.insert(added.runs.begin(), added.runs.end());
+    write_log(o.log_path, d, o, coarse, rounds, nullptr, nullptr);
+    if (o.on_round) o.on_round(added);
+    run_round(added.runs);
   };
   for (const auto& r : rounds) chosen_all.insert(r.runs.begin(), r.runs.end());
 
@@ -693,12 +701,7 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
     } catch (const std::runtime_error&) {
       r.widths.fitted = false;  // nothing unvibrated done yet
     }
-    rounds.push_back(r);
-    ++result.rounds_this_session;
-    chosen_all.insert(r.runs.begin(), r.runs.end());
-    write_log(o.log_path, d, o, coarse, rounds, nullptr, nullptr);
-    emit(r);
-    run_round(r.runs);
+    start_round(std::move(r));
   }
 
   for (;;) {
@@ -726,12 +729,7 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
     for (auto i : sel.runs) r.names.push_back(d.runs[i].name);
     r.criterion = sel.criterion;
     r.widths = sel.widths;
-    rounds.push_back(r);
-    ++result.rounds_this_session;
-    chosen_all.insert(r.runs.begin(), r.runs.end());
-    write_log(o.log_path, d, o, coarse, rounds, nullptr, nullptr);
-    emit(r);
-    run_round(r.runs);
+    start_round(std::move(r));
   }
   if (!result.exhausted) {
     result.exhausted = true;
@@ -754,7 +752,7 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
     final_round.widths.fitted = false;
   }
   write_log(o.log_path, d, o, coarse, rounds, &final_round, &result);
-  emit(final_round);
+  if (o.on_round) o.on_round(final_round);
   result.rounds = std::move(rounds);
   result.rounds.push_back(std::move(final_round));
   return result;

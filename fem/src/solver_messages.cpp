@@ -26,18 +26,20 @@ StderrCapture::StderrCapture() {
 StderrCapture::~StderrCapture() {
   // Only restore the descriptor here (no parsing, nothing that can throw): reached when finish() was not.
   if (!file_) return;
-  std::fflush(stderr);
-  ::dup2(saved_fd_, STDERR_FILENO);
-  ::close(saved_fd_);
+  restore_descriptor();
   std::fclose(file_);
 }
 
-std::vector<std::string> StderrCapture::finish() {
-  if (!file_) return {};
+void StderrCapture::restore_descriptor() {
   std::fflush(stderr);
   ::dup2(saved_fd_, STDERR_FILENO);
   ::close(saved_fd_);
   saved_fd_ = -1;
+}
+
+std::vector<std::string> StderrCapture::finish() {
+  if (!file_) return {};
+  restore_descriptor();
   std::string text;
   std::rewind(file_);
   char buffer[4096];

@@ -301,6 +301,11 @@ double effective_stress(const FieldScene& s, double z) {
 
 namespace {
 
+// The FEM solver's advice names its own scene keys (numerics.*); a field scene has them under [fem].
+std::string in_field_keys(const std::string& diagnosis) {
+  return std::regex_replace(diagnosis, std::regex("numerics\\."), "fem.");
+}
+
 std::vector<double> column_depths(const FieldScene& s) {
   std::vector<double> z(s.depth_points);
   const double l0 = std::log10(s.depth_min), l1 = std::log10(s.depth_max);
@@ -633,15 +638,14 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     if (res.converged && !res.history.empty())
       r.fem.creep_floor = std::abs(res.history.back().slip_rate) * L.t_end;
     else
-      r.warnings.push_back("the creep floor (the layer at rest, steady) was not found: " + res.diagnosis);
+      r.warnings.push_back("the creep floor (the layer at rest, steady) was not found: " + in_field_keys(res.diagnosis));
   }
   {
     fem::Layer1D layer(L, law);
     const auto res = layer.run();
     r.fem.ran = true;
     r.fem.converged = res.converged;
-    // The solver's advice names its own scene keys (numerics.*); a field scene has them under [fem].
-    r.fem.diagnosis = std::regex_replace(res.diagnosis, std::regex("numerics\\."), "fem.");
+    r.fem.diagnosis = in_field_keys(res.diagnosis);
     r.fem.active = res.active;
     r.fem.wall_s = res.wall_s;
     for (const auto& m : res.solver_messages) r.fem.solver_messages.push_back("nominal law: " + m);
@@ -668,7 +672,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     r.fem.slip_during = slip_at_end;
     r.fem.slip_after = r.fem.final_slip - slip_at_end;
     if (!res.converged)
-      r.warnings.push_back("the 1D FEM did not finish: " + res.diagnosis);
+      r.warnings.push_back("the 1D FEM did not finish: " + r.fem.diagnosis);
   }
   // The law's uncertainty carried to the FEM: the draws ranked by the static friction they give at the layer's
   // base in its weakest shaking state (mu_s0 w, the quantity the slip depends on most); the FEM runs again
@@ -697,7 +701,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
         r.fem.draws_finished = false;
         r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
                              rheology::format_short(friction) + ") did not finish: " +
-                             std::regex_replace(res.diagnosis, std::regex("numerics\\."), "fem."));
+                             in_field_keys(res.diagnosis));
       }
     }
     if (slips.size() == 2) {

@@ -64,6 +64,15 @@ after = 0.5
 samples = 100
 )";
 
+// Writes P with its calibration record `rec` into DIR/law.json; returns the path.
+std::string write_calibrated_law(const std::string& dir, rheology::VibrationLawParameters P,
+                                 const rheology::CalibrationRecord& rec) {
+  P.calibration = rec;
+  const auto law_path = (std::filesystem::path(dir) / "law.json").string();
+  rheology::write_law_file(law_path, P);
+  return law_path;
+}
+
 }  // namespace
 
 TEST_CASE("effective stress follows the overburden and the water table", "[scenario][field]") {
@@ -154,11 +163,8 @@ TEST_CASE("the law's calibrated intervals spread the weakened depth range around
   g.value = P.Gamma_on;
   g.ci95 = rheology::Range{P.Gamma_on / 3.0, P.Gamma_on * 3.0};
   rec.parameters.push_back(g);
-  P.calibration = rec;
-  const auto law_path = (std::filesystem::path(dir) / "law.json").string();
-  rheology::write_law_file(law_path, P);
   auto scene = scenario::parse_field_scene(kShallowScene, "test");
-  scene.law_file = law_path;
+  scene.law_file = write_calibrated_law(dir, P, rec);
   const auto r = scenario::run_field_scenario(scene);
   const auto& u = r.uncertainty;
   REQUIRE(u.samples > 50);
@@ -308,11 +314,8 @@ TEST_CASE("law draws outside the parameters' ranges are left out, counted and re
   b.value = 0.1;
   b.ci95 = rheology::Range{-0.2, 0.4};
   rec.parameters.push_back(b);
-  P.calibration = rec;
-  const auto law_path = (std::filesystem::path(dir) / "law.json").string();
-  rheology::write_law_file(law_path, P);
   auto scene = scenario::parse_field_scene(kShallowScene, "test");
-  scene.law_file = law_path;
+  scene.law_file = write_calibrated_law(dir, P, rec);
   const auto r = scenario::run_field_scenario(scene);
   // A normal draw from [-0.2, 0.4] (mean 0.1, sd 0.077) falls at or below 0 with probability ~10 %.
   CHECK(r.uncertainty.samples < scene.samples);

@@ -25,6 +25,7 @@ public:
   std::vector<std::string> finish();
 
 private:
+  void restore_descriptor();  ///< fd 2 back to what it was
   std::FILE* file_ = nullptr;
   int saved_fd_ = -1;
 };
