@@ -13,13 +13,13 @@ class LawCommand final : public Command {
 public:
   explicit LawCommand(CLI::App& app) {
     sub_ = app.add_subcommand("law", "Print (or write) the vibration-weakening law file in use, after validating it");
-    sub_->add_option("--law", law_path_, "Law file to read and check (default: the built-in \"paper figures\" law)");
+    sub_->add_option("--law", law_path_, "Law file to read and check, or builtin:calibrated (the default: the reference calibration) or "
+                    "builtin:paper-figures");
     sub_->add_option("--out", out_path_, "Write the law file here (atomically) instead of printing it");
   }
   bool selected() const override { return sub_->parsed(); }
   int run() override {
-    const auto parameters =
-        law_path_.empty() ? rheology::VibrationLawParameters::paper_figures() : rheology::read_law_file(law_path_);
+    const auto parameters = rheology::load_law(law_path_);
     if (out_path_.empty()) {
       fmt::print("{}", rheology::to_law_json(parameters));
     } else {

@@ -83,7 +83,7 @@ public:
     inputs_.add_number(*sub_, "I", "", "Inertial number (optional; instead of --gamma-dot)");
     inputs_.add_text(*sub_, "depth", "Evaluate down a column: FROM:TO:STEP in metres below the point at p");
     inputs_.add_number(*sub_, "rho-bulk", "kg/m^3", "Bulk density of the overburden, for --depth: p(z) = p + rho_bulk g z");
-    inputs_.add_text(*sub_, "law", "Law file (JSON; default: the built-in \"paper figures\" law)");
+    inputs_.add_text(*sub_, "law", "Law file (JSON), or builtin:calibrated (the default) or builtin:paper-figures");
     sub_->add_option("--config", config_path_, "TOML file with any of the keys above (flags override it)");
     sub_->add_flag("--json", json_, "Print one JSON object instead of tables");
     sub_->add_flag("--csv", csv_, "With --depth: print the depth profile as CSV");
@@ -106,9 +106,8 @@ public:
     in.validate();
 
     const auto law_path = inputs_.text("law");
-    const rheology::VibrationLaw law(law_path ? rheology::read_law_file(*law_path)
-                                              : rheology::VibrationLawParameters::paper_figures());
-    law_origin_ = law_path ? *law_path : std::string("built-in");
+    const rheology::VibrationLaw law(rheology::load_law(law_path.value_or("")));
+    law_origin_ = rheology::law_origin(law_path.value_or(""));
 
     const auto depth = inputs_.text("depth");
     if (depth) {

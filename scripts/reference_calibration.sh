@@ -21,7 +21,7 @@ allow_pending=0
 if [ "${1:-}" = --allow-pending ]; then allow_pending=1; shift; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 sweep=${1:-$root/sweeps/reference}
-vibrheo=${2:-$root/build/app/vibrheo}
+vibrheo=$(realpath -m "${2:-$root/build/app/vibrheo}")
 python=${VIBRHEO_PYTHON:-/usr/bin/python3}
 [ -x "$vibrheo" ] || { echo "error: $vibrheo is not an executable (build the vibrheo target, or give its path as the second argument)" >&2; exit 2; }
 [ -d "$sweep/runs" ] || { echo "error: $sweep is not a sweep folder (no runs/)" >&2; exit 2; }
@@ -37,8 +37,10 @@ fi
 stage=$(mktemp -d "$root/data/.reference-stage.XXXXXX")
 trap 'rm -rf "$stage"' EXIT
 "$vibrheo" dataset build "$sweep" --out "$stage/reference-dataset.h5" --series-points 200
-"$vibrheo" fit "$stage/reference-dataset.h5" --out "$stage/reference-law.json" --json --bootstrap 200 --seed 1 \
-  > "$stage/reference-fit.json"
+# The fit runs inside the stage, on the dataset's own name, so that the law's "source" names the dataset and not
+# this temporary folder (the law is built into the library as its default).
+(cd "$stage" && "$vibrheo" fit reference-dataset.h5 --out reference-law.json --json --bootstrap 200 --seed 1 \
+  > reference-fit.json)
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
   --out-dir "$stage/figures" --prefix calibration-

@@ -537,6 +537,10 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       grow(e.A_tilde, r.A_tilde, fA);
       grow(e.A2_over_p, r.A2_over_p > 0.0 ? r.A2_over_p : r.A_tilde * r.A_tilde / r.p_tilde, fa);
     }
+    // e_n: the restitutions whose weakening was calibrated (the anchors), not every e_n with a run: between
+    // and beyond the anchors the law interpolates or extends beta and A2_over_p_half, and a law with one anchor
+    // holds it constant in e_n, which a point at another e_n should be warned about.
+    e.e_n = {P.anchors.front().e_n, P.anchors.back().e_n};
   }
 
   // Uncertainties of the staged law.

@@ -1,7 +1,7 @@
 // A program of another project, built against an installed vibrheo (examples/consumer/README.md).
 //
 // With vibrheo::rheology: the paper's field example (a 10 Hz, 1 mm wave in 0.1 mm quartz grains at 0.25 MPa)
-// through the built-in law, its dimensionless groups and the verdicts of Dijksman, Melosh and the law.
+// through the library's default law (the reference calibration built into it), its dimensionless groups and the verdicts of Dijksman, Melosh and the law.
 // With vibrheo::scenario: Newmark's rigid sliding block on a slope with FS = 1.2 and a 30 degree angle under a
 // 10 Hz sine burst of 0.3 g, beside Jibson's (2007) regression for the same critical acceleration ratio.
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <exception>
 #include <numbers>
 
+#include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/rheology/scenario.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 #include "vibrheo/scenario/jibson2007.hpp"
@@ -21,11 +22,11 @@ const char* verdict(bool weakened) { return weakened ? "WEAKENED" : "not weakene
 
 void field_example() {
   namespace rh = vibrheo::rheology;
-  const rh::VibrationLaw law(rh::VibrationLawParameters::paper_figures());
+  const rh::VibrationLaw law(rh::default_law());
   const rh::ScenarioPoint point = rh::evaluate_scenario(rh::paper_example_inputs(), law);
   const rh::DimensionlessGroups& g = point.groups;
 
-  std::printf("law: \"%s\" (built-in)\n", law.parameters().label.c_str());
+  std::printf("law: %s\n", rh::law_origin("").c_str());
   std::printf("groups: p_tilde = %.4g, A_tilde = %.4g, Gamma = %.4g, f_tilde = %.4g, A_tilde^2/p_tilde = %.4g, "
               "Melosh ratio = %.4g, e_n = %.4g\n",
               g.p_tilde, g.A_tilde, g.Gamma, g.f_tilde, g.A2_over_p, g.melosh_ratio, g.e_n);

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <map>
 #include <stdexcept>
@@ -273,6 +274,45 @@ struct Layer1D::Impl {
     }
   }
 
+  // Factorises the Jacobian. UMFPACK refuses a singular one (a row whose tangent stiffness d tau/d gamma_dot
+  // vanished, to round-off, over the cells the row touches): instead of letting deal.II's exception escape, say
+  // where, with the weakest diagonal entry's depth and its size against the largest, and return false.
+  bool factorize_jacobian(std::string& why) {
+    try {
+      direct.initialize(jacobian);
+      return true;
+    } catch (const std::exception&) {
+      std::size_t non_finite = 0;
+      for (auto it = jacobian.begin(); it != jacobian.end(); ++it)
+        if (!std::isfinite(it->value())) ++non_finite;
+      if (non_finite > 0) {
+        why = "the Jacobian has " + std::to_string(non_finite) +
+              " non-finite entries (the law's tangent stiffness overflowed): UMFPACK cannot factorise it";
+        return false;
+      }
+      double largest = 0.0, weakest = std::numeric_limits<double>::infinity();
+      types::global_dof_index at = 0;
+      for (types::global_dof_index i = 0; i < jacobian.m(); ++i) {
+        const double a = std::abs(jacobian.diag_element(i));
+        largest = std::max(largest, a);
+        if (a < weakest) {
+          weakest = a;
+          at = i;
+        }
+      }
+      std::map<types::global_dof_index, Point<1>> support;
+      DoFTools::map_dofs_to_support_points(MappingQ1<1>(), dof_handler, support);
+      why = "the Jacobian is singular (UMFPACK cannot factorise it): its weakest diagonal entry, at z = " +
+            rheology::format_short(support.count(at) ? support.at(at)[0] : 0.0) + " m of a " +
+            rheology::format_short(scene.thickness) + " m layer, is " +
+            rheology::format_short(largest > 0.0 ? weakest / largest : 0.0) +
+            " of the largest: the law's tangent stiffness d tau/d gamma_dot vanishes there to round-off (a rate "
+            "part that saturates at large I, near a free surface where p -> 0, does this; raise the regularisation "
+            "lambda or the mesh grading)";
+      return false;
+    }
+  }
+
   // Steady state by Newton's method with a backtracking line search, continued in the regularisation:
   // lambda starts at a fraction of the flow's rate scale and falls tenfold per stage to its target, each
   // stage starting from the last (the unregularised yield problem has no good start of its own).
@@ -297,7 +337,12 @@ struct Layer1D::Impl {
           converged = true;
           break;
         }
-        direct.initialize(jacobian);
+        std::string singular;
+        if (!factorize_jacobian(singular)) {
+          result.diagnosis = "Newton iteration " + std::to_string(it) + " at regularisation " +
+                             rheology.regularisation().describe() + ": " + singular;
+          return false;
+        }
         direct.vmult(du, residual);
         du *= -1.0;
         // Backtracking: halve the step until the residual's max norm decreases.
@@ -378,7 +423,11 @@ struct Layer1D::Impl {
       if (!assemble(t, y, r, true)) return 1;
       jacobian.add(alpha, mass);  // J = alpha M + K
       apply_dirichlet(y, r, &jacobian);
-      direct.initialize(jacobian);
+      std::string singular;
+      if (!factorize_jacobian(singular)) {
+        failure = "at t = " + rheology::format_short(t) + " s, " + singular;
+        return 1;  // recoverable: IDA retries with a smaller step (a larger alpha M)
+      }
       return 0;
     };
     ida.solve_with_jacobian = [&](const VectorType& rhs, VectorType& dst, const double) -> int {

@@ -133,7 +133,8 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   TableReader law(root, "law", origin);
   law.allow({"file"});
   law.text("file", scene.law_file);
-  if (!scene.law_file.empty() && std::filesystem::path(scene.law_file).is_relative())
+  if (!scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file) &&
+      std::filesystem::path(scene.law_file).is_relative())
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
 
   TableReader numerics(root, "numerics", origin);
@@ -216,8 +217,7 @@ Scene read_scene_file(const std::string& path) {
 }
 
 rheology::VibrationLawParameters scene_law(const Scene& scene) {
-  if (scene.law_file.empty()) return rheology::VibrationLawParameters::paper_figures();
-  return rheology::read_law_file(scene.law_file);
+  return rheology::load_law(scene.law_file);
 }
 
 std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1DResult& result,

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "default_law_text.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
@@ -289,6 +290,34 @@ void set_law_parameter(VibrationLawParameters& P, const std::string& key, double
     else if (field == "A2_over_p_half") P.anchors[i].A2_over_p_half = value;
     else throw InputError(key, "not a parameter of the law file");
   }
+}
+
+// ------------------------------------------------------------ built-in laws
+namespace {
+constexpr const char* builtin_prefix = "builtin:";
+constexpr const char* builtin_names = "builtin:calibrated (the default) or builtin:paper-figures";
+}  // namespace
+
+VibrationLawParameters default_law() {
+  return parse_law_json(detail::default_law_text(),
+                        std::string("the built-in law (") + detail::default_law_path() + ")");
+}
+
+bool names_builtin_law(const std::string& spec) { return spec.rfind(builtin_prefix, 0) == 0; }
+
+VibrationLawParameters load_law(const std::string& spec) {
+  if (spec.empty() || spec == "builtin:calibrated") return default_law();
+  if (spec == "builtin:paper-figures") return VibrationLawParameters::paper_figures();
+  if (names_builtin_law(spec))
+    throw InputError("law", "no built-in law '" + spec + "'; allowed: " + builtin_names + ", or a law file's path");
+  return read_law_file(spec);
+}
+
+std::string law_origin(const std::string& spec) {
+  if (spec.empty() || spec == "builtin:calibrated")
+    return std::string("built-in \"calibrated\" (") + detail::default_law_path() + ", the default)";
+  if (spec == "builtin:paper-figures") return "built-in \"paper figures\" (the paper's values, not a calibration)";
+  return spec;
 }
 
 }  // namespace vibrheo::rheology

@@ -161,7 +161,7 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
   fem::TomlTableReader law(root, "law", origin);
   law.allow({"file", "mu_s0"});
   law.text("file", s.law_file);
-  if (!s.law_file.empty()) {
+  if (!s.law_file.empty() && !rheology::names_builtin_law(s.law_file)) {
     std::filesystem::path p(s.law_file);
     if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
     s.law_file = p.string();
@@ -386,13 +386,10 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   FieldResult r;
   r.scene = scene;
   // The law.
-  if (scene.law_file.empty()) {
-    r.law = rheology::VibrationLawParameters::paper_figures();
-    r.law_origin = "the library's default (\"" + r.law.label + "\")";
-  } else {
-    r.law = rheology::read_law_file(scene.law_file);
-    r.law_origin = scene.law_file + " (\"" + r.law.label + "\")";
-  }
+  r.law = rheology::load_law(scene.law_file);
+  r.law_origin = rheology::law_origin(scene.law_file);
+  if (!rheology::names_builtin_law(scene.law_file) && !scene.law_file.empty())
+    r.law_origin += " (\"" + r.law.label + "\")";
   if (scene.law_mu_s0) {
     r.active.push_back("law: mu_s0 = " + rheology::format_short(*scene.law_mu_s0) + " from the scene (law.mu_s0) instead of " +
                        rheology::format_short(r.law.mu_s0) + "; the law's weakening ratios mu_s/mu_s0 are kept");

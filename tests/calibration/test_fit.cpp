@@ -196,6 +196,20 @@ TEST_CASE("staged fits recover the law's parameters from noisy synthetic data", 
   CHECK_NOTHROW(rh::VibrationLaw(c.law));
 }
 
+TEST_CASE("the law's e_n envelope spans the calibrated anchors, not every e_n with a run", "[fit]") {
+  // The unvibrated runs are at e_n = 0.5, the sigmoids only at e_n = 0.2: the law holds e_n = 0.2's weakening
+  // for every e_n, so its envelope must say that only 0.2 was calibrated.
+  auto P = true_law();
+  P.anchors = {{0.2, 0.76, 1e2}};
+  cal::CalibrationOptions o;
+  o.joint = false;
+  const auto c = cal::calibrate(synthetic(P, 5, false), o);
+  REQUIRE(c.law.anchors.size() == 1);
+  CHECK(c.law.envelope.e_n.lo == Approx(0.2));
+  CHECK(c.law.envelope.e_n.hi == Approx(0.2));
+  CHECK_FALSE(c.law.envelope.e_n.contains(0.5));
+}
+
 TEST_CASE("the 95 percent intervals of beta and C cover the truth about 95 percent of the time", "[fit]") {
   const double beta = 0.9, log10_C = 1.0;
   const std::vector<double> ps{1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};

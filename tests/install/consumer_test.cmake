@@ -112,7 +112,7 @@ build_project(vibrheo_consumer ${VIBRHEO_SOURCE_DIR}/examples/consumer)
 run_step("running examples/consumer" ${vibrheo_consumer_exe})
 message(STATUS "vibrheo_consumer:\n${step_output}")
 # The paper's field example (docs/user-guide.md, `vibrheo scenario`): Gamma ~ 4e-6, Melosh's ratio 3.42.
-expect_match("${step_output}" "law: \"paper figures\" \\(built-in\\)" "vibrheo_consumer")
+expect_match("${step_output}" "law: built-in \"calibrated\" \\(data/reference-law.json, the default\\)" "vibrheo_consumer")
 expect_match("${step_output}" "Gamma = 4\\.185e-06" "vibrheo_consumer")
 expect_match("${step_output}" "A_tilde = 10," "vibrheo_consumer")
 expect_match("${step_output}" "Melosh ratio = 3\\.423" "vibrheo_consumer")

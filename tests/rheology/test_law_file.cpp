@@ -106,3 +106,35 @@ TEST_CASE("bad law files are refused with the key or the line", "[law_file][erro
   CHECK_THAT(error_of(replaced(good, "\"mu_s0\": 0.12,", "")), Catch::StartsWith("law.json: "));
   CHECK_THROWS_AS(read_law_file("/nonexistent/law.json"), InputError);
 }
+
+TEST_CASE("the default law is the committed reference calibration", "[law_file][default]") {
+  // The text built into the library must be the file data/ holds now (a stale build would fail here), and it
+  // must be a calibration: a record of its dataset with intervals, not the paper's figures.
+  const auto builtin = default_law();
+  const auto committed = read_law_file(std::string(VIBRHEO_SOURCE_DIR) + "/data/reference-law.json");
+  require_same(builtin, committed);
+  CHECK(builtin.label == "calibrated");
+  REQUIRE(builtin.calibration.has_value());
+  CHECK(builtin.calibration->dataset == "reference-dataset.h5");
+  CHECK(builtin.calibration->n_runs > 0);
+  CHECK_FALSE(builtin.calibration->parameters.empty());
+  // The source names the dataset, not a temporary path of the machine that fitted it.
+  CHECK(builtin.source.find("/tmp") == std::string::npos);
+  CHECK(builtin.source.find(".reference-stage") == std::string::npos);
+  CHECK_NOTHROW(VibrationLaw(builtin));
+
+  require_same(load_law(""), builtin);
+  require_same(load_law("builtin:calibrated"), builtin);
+  require_same(load_law("builtin:paper-figures"), VibrationLawParameters::paper_figures());
+  CHECK(names_builtin_law("builtin:paper-figures"));
+  CHECK_FALSE(names_builtin_law("data/reference-law.json"));
+  CHECK(law_origin("").find("data/reference-law.json") != std::string::npos);
+  CHECK(law_origin("some/law.json") == "some/law.json");
+  try {
+    (void)load_law("builtin:paper");
+    FAIL("an unknown built-in name was accepted");
+  } catch (const InputError& e) {
+    CHECK(e.field() == "law");
+    CHECK(std::string(e.what()).find("builtin:paper-figures") != std::string::npos);
+  }
+}

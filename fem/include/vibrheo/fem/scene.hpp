@@ -18,7 +18,7 @@ struct Scene {
   std::string kind = "layer";        ///< geometry.kind: layer (1D), strip, slope, mesh (2D)
   Layer1DScene layer;                ///< the scene's numbers (for every kind: material, loading, shaking)
   Flow2DScene flow;                  ///< the 2D solver's scene (strip, slope, mesh)
-  std::string law_file;              ///< law.file ("" = the built-in default)
+  std::string law_file;              ///< law.file: a path, "builtin:NAME", or "" (the library's default law)
   std::string reference = "none";    ///< reference.solution: "none" | "bagnold" | "plane_shear"
   bool two_dimensional() const { return kind != "layer"; }
 };
@@ -27,7 +27,7 @@ struct Scene {
 Scene read_scene_file(const std::string& path);
 /// Parses a scene from TOML text; `origin` names it in messages.
 Scene parse_scene(const std::string& text, const std::string& origin);
-/// The law the scene names (its law file, or the built-in default).
+/// The law the scene names (rheology::load_law of law.file: its file, a built-in law, or the default).
 rheology::VibrationLawParameters scene_law(const Scene& scene);
 
 /// Writes DIR/profiles.csv, DIR/history.csv and DIR/solution.pvd with one VTU per output time, each

@@ -27,4 +27,19 @@ void set_law_parameter(VibrationLawParameters& parameters, const std::string& ke
 /// Writes a law file atomically (a temporary file in the same folder, then rename).
 void write_law_file(const std::string& path, const VibrationLawParameters& parameters);
 
+/// The library's default law: the project's reference calibration, fitted by `vibrheo fit` from the DEM
+/// dataset data/reference-dataset.h5 and built into the library from data/reference-law.json
+/// (docs/calibration.md compares it with VibrationLawParameters::paper_figures()).
+VibrationLawParameters default_law();
+
+/// A law as a scene or the command line names it: "" or "builtin:calibrated" is default_law(),
+/// "builtin:paper-figures" is VibrationLawParameters::paper_figures(), anything else a law file's path.
+/// An unknown "builtin:" name is an InputError that lists the built-in names.
+VibrationLawParameters load_law(const std::string& spec);
+/// Whether `spec` names a built-in law (starts with "builtin:") rather than a file.
+bool names_builtin_law(const std::string& spec);
+/// Where load_law(spec) takes its law from, for reports: the path, or e.g.
+/// "built-in \"calibrated\" (data/reference-law.json, the default)".
+std::string law_origin(const std::string& spec);
+
 }  // namespace vibrheo::rheology

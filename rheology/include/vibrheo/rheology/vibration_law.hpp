@@ -100,7 +100,9 @@ struct VibrationLawParameters {
   double weakened_below = 0.5;   ///< verdict: weakened when mu_s/mu_s0 < this
   std::optional<CalibrationRecord> calibration;  ///< present in calibrated law files
 
-  /// The built-in default, labelled "paper figures" (docs/theory.md says where each number is read).
+  /// The paper's values, labelled "paper figures" (docs/theory.md says where each number is read): the law
+  /// before the project calibrated its own (law_file.hpp's default_law()), kept for comparison and as the
+  /// starting point of a fit's gates.
   static VibrationLawParameters paper_figures();
   /// Throws InputError naming the law-file key of the first bad parameter.
   void validate() const;

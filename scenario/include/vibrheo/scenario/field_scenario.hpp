@@ -56,7 +56,7 @@ struct FieldScene {
   unsigned int fem_cells = 16, fem_degree = 2;
   double fem_lambda = 1e-2, fem_after = 2.0, fem_output_every = 0.01;
   // [law]
-  std::string law_file;               ///< empty: the library's default
+  std::string law_file;               ///< a path, "builtin:NAME", or empty: the library's default law
   std::optional<double> law_mu_s0;    ///< replaces the law's mu_s0 (its weakening ratios kept)
   // [uncertainty]
   unsigned int samples = 200;         ///< draws of the law's parameters from their calibrated intervals
