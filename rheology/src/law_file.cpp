@@ -262,35 +262,43 @@ void write_law_file(const std::string& path, const VibrationLawParameters& param
   write_file_atomically(path, to_law_json(parameters));
 }
 
-void set_law_parameter(VibrationLawParameters& P, const std::string& key, double value) {
-  if (key == "mu_s0") P.mu_s0 = value;
-  else if (key == "rate.b") P.rate.b = value;
-  else if (key == "rate.a") P.rate.a = value;
-  else if (key == "rate.mu_2") P.rate.mu_2 = value;
-  else if (key == "rate.I_0") P.rate.I_0 = value;
-  else if (key == "gates.Gamma_on") P.Gamma_on = value;
-  else if (key == "gates.Gamma_full") P.Gamma_full = value;
-  else if (key == "gates.f_tilde_full") P.f_tilde_full = value;
-  else if (key == "gates.f_tilde_off") P.f_tilde_off = value;
-  else {
-    const std::string prefix = "amplitude.by_en[";
-    const auto close = key.find("].");
-    if (key.rfind(prefix, 0) != 0 || close == std::string::npos)
-      throw InputError(key, "not a parameter of the law file");
-    std::size_t i = 0;
-    try {
-      i = std::stoul(key.substr(prefix.size(), close - prefix.size()));
-    } catch (const std::exception&) {
-      throw InputError(key, "not a parameter of the law file");
-    }
-    if (i >= P.anchors.size())
-      throw InputError(key, "the law has " + std::to_string(P.anchors.size()) + " restitution anchors");
-    const std::string field = key.substr(close + 2);
-    if (field == "beta") P.anchors[i].beta = value;
-    else if (field == "A2_over_p_half") P.anchors[i].A2_over_p_half = value;
-    else throw InputError(key, "not a parameter of the law file");
+namespace {
+// The parameter a law-file key names, as a reference into the parameters (const or not): the one mapping of
+// keys to members that set_law_parameter and law_parameter share.
+template <class Parameters>
+auto& parameter_slot(Parameters& P, const std::string& key) {
+  if (key == "mu_s0") return P.mu_s0;
+  if (key == "rate.b") return P.rate.b;
+  if (key == "rate.a") return P.rate.a;
+  if (key == "rate.mu_2") return P.rate.mu_2;
+  if (key == "rate.I_0") return P.rate.I_0;
+  if (key == "gates.Gamma_on") return P.Gamma_on;
+  if (key == "gates.Gamma_full") return P.Gamma_full;
+  if (key == "gates.f_tilde_full") return P.f_tilde_full;
+  if (key == "gates.f_tilde_off") return P.f_tilde_off;
+  const std::string prefix = "amplitude.by_en[";
+  const auto close = key.find("].");
+  if (key.rfind(prefix, 0) != 0 || close == std::string::npos) throw InputError(key, "not a parameter of the law file");
+  std::size_t i = 0;
+  try {
+    i = std::stoul(key.substr(prefix.size(), close - prefix.size()));
+  } catch (const std::exception&) {
+    throw InputError(key, "not a parameter of the law file");
   }
+  if (i >= P.anchors.size())
+    throw InputError(key, "the law has " + std::to_string(P.anchors.size()) + " restitution anchors");
+  const std::string field = key.substr(close + 2);
+  if (field == "beta") return P.anchors[i].beta;
+  if (field == "A2_over_p_half") return P.anchors[i].A2_over_p_half;
+  throw InputError(key, "not a parameter of the law file");
 }
+}  // namespace
+
+void set_law_parameter(VibrationLawParameters& P, const std::string& key, double value) {
+  parameter_slot(P, key) = value;
+}
+
+double law_parameter(const VibrationLawParameters& P, const std::string& key) { return parameter_slot(P, key); }
 
 // ------------------------------------------------------------ built-in laws
 namespace {

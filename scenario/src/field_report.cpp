@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -11,6 +13,7 @@
 #include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
 
 namespace vibrheo::scenario {
 
@@ -29,6 +32,16 @@ json intervals_json(const DepthIntervals& v) {
 
 std::string csv_number(double v) { return fmt::format("{:.9g}", v); }
 
+// The parameters a calibrated law's data did not determine, each with the value the law keeps ("gates.Gamma_on =
+// 0.1"): the scenario's verdicts may rest on them (a gate held at the paper's value, for instance).
+std::vector<std::string> undetermined_parameters(const rheology::VibrationLawParameters& law) {
+  std::vector<std::string> out;
+  if (!law.calibration) return out;
+  for (const auto& u : law.calibration->parameters)
+    if (!u.identifiable) out.push_back(u.name + " = " + format_short(rheology::law_parameter(law, u.name)));
+  return out;
+}
+
 }  // namespace
 
 std::string field_summary_json(const FieldResult& r) {
@@ -42,6 +55,7 @@ std::string field_summary_json(const FieldResult& r) {
               {"label", r.law.label},
               {"mu_s0", r.law.mu_s0},
               {"calibrated", r.law.calibration.has_value()},
+              {"undetermined", undetermined_parameters(r.law)},
               {"outside_envelope", r.envelope_notes}};
   j["motion"] = {{"description", r.motion.description}, {"pga", r.motion.pga}, {"baseline", r.motion.baseline},
                  {"end_velocity_raw", r.motion.end_velocity_raw}, {"end_velocity", r.motion.end_velocity},
@@ -240,6 +254,12 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   }
 
   m << "\n## Law and validity envelope\n\nLaw: " << r.law_origin << ", mu_s0 = " << format_short(r.law.mu_s0) << ". ";
+  if (const auto undetermined = undetermined_parameters(r.law); !undetermined.empty()) {
+    m << "Its calibration did not determine ";
+    for (std::size_t i = 0; i < undetermined.size(); ++i) m << (i ? ", " : "") << undetermined[i];
+    m << " (the values it keeps: the fit's starting point, the paper's for the gates); verdicts that rest on them "
+         "are the paper's, not the calibration's. ";
+  }
   if (r.envelope_notes.empty())
     m << "Every depth lies inside the law's calibrated envelope.\n";
   else {

@@ -2,6 +2,7 @@
 // depth, the paper's field example (Melosh says fluidised, the law says not), the law's uncertainty carried
 // to the weakened depth range, the seismic slope against Newmark, the report's sections, and bad scenes.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -142,6 +143,34 @@ TEST_CASE("every depth's verdicts are the rheology library's for its weakest sha
   CHECK(r.fem.base_mu_s_ratio_min < 0.5);
   CHECK(r.fem.slip_during > 10.0 * r.fem.creep_floor);
   CHECK(r.fem.slip_after < 0.1 * r.fem.slip_during);
+}
+
+TEST_CASE("the report names the parameters the law's calibration did not determine", "[scenario][field]") {
+  // A calibrated law whose fit left the frequency gate undetermined (kept at the paper's value): a verdict that
+  // rests on it is the paper's, and the report and summary.json must say so; a determined one is not listed.
+  const auto dir = temp_dir("vibrheo-field-undetermined");
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  rheology::CalibrationRecord rec;
+  rec.method = "test";
+  rheology::ParameterUncertainty off;
+  off.name = "gates.f_tilde_off";
+  off.identifiable = false;
+  rec.parameters.push_back(off);
+  rheology::ParameterUncertainty mu;
+  mu.name = "mu_s0";
+  mu.value = P.mu_s0;
+  mu.ci95 = rheology::Range{0.11, 0.13};
+  rec.parameters.push_back(mu);
+  auto scene = scenario::parse_field_scene(kShallowScene, "test");
+  scene.law_file = write_calibrated_law(dir, P, rec);
+  const auto r = scenario::run_field_scenario(scene);
+  const auto report = scenario::field_report_markdown(r, {});
+  CHECK(report.find("did not determine gates.f_tilde_off = 1 (") != std::string::npos);
+  CHECK(report.find("mu_s0 = 0.12 (") == std::string::npos);
+  const auto summary = nlohmann::json::parse(scenario::field_summary_json(r));
+  REQUIRE(summary["law"]["undetermined"].size() == 1);
+  CHECK(summary["law"]["undetermined"][0].get<std::string>() == "gates.f_tilde_off = 1");
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("the law's calibrated intervals spread the weakened depth range around the nominal one", "[scenario][field]") {

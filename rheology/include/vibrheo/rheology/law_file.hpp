@@ -24,6 +24,8 @@ VibrationLawParameters read_law_file(const std::string& path);
 /// "gates.f_tilde_off", "amplitude.by_en[i].beta", "amplitude.by_en[i].A2_over_p_half"); throws InputError
 /// naming the key when there is no such parameter. Does not validate the result.
 void set_law_parameter(VibrationLawParameters& parameters, const std::string& key, double value);
+/// The value of the parameter named by its law-file key (the keys of set_law_parameter); InputError if none.
+double law_parameter(const VibrationLawParameters& parameters, const std::string& key);
 /// Writes a law file atomically (a temporary file in the same folder, then rename).
 void write_law_file(const std::string& path, const VibrationLawParameters& parameters);
 
