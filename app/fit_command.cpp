@@ -23,6 +23,7 @@ json optional_pair(const std::optional<double>& lo, const std::optional<double>&
 }
 
 json estimate_json(const calibration::ParameterEstimate& e) {
+  if (e.held) return {{"identifiable", false}, {"held", true}, {"value", e.value}};
   if (!e.identifiable) return {{"identifiable", false}};
   return {{"value", e.value}, {"ci95", optional_pair(e.ci_lo, e.ci_hi, false)}, {"at_bound", e.at_bound}};
 }
@@ -169,6 +170,7 @@ private:
       j["joint"] = fit_json(*c.joint.fit);
       j["joint"]["used"] = c.joint.used;
       j["joint"]["why_not"] = c.joint.why_not;
+      j["joint"]["held"] = c.joint.held;
       j["joint"]["global_checked"] = c.joint.fit->global_checked;
       j["joint"]["global_found_lower"] = c.joint.fit->global_found_lower;
       j["joint"]["global_rss"] = c.joint.fit->global_rss;

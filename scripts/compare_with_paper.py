@@ -95,13 +95,26 @@ def table(fit, dataset=None):
         paper_text = f"~{collapse:g} (mu_min falls to ~0)" if collapse else "-"
         out.append(f"| A2/p at mu_min = 0.1 mu_s0 | {en:g} | {fmt(tenth)}{fmt_ci(ci10)} | {paper_text} |")
     gates = fit.get("gates") or {}
-    held = fit.get("values_from") != "joint"
+    joint = fit.get("joint") or {}
+    not_joint = fit.get("values_from") != "joint"
+    held_in_joint = set(joint.get("held") or [])
+    # The joint fit's parameter of each gate (its interval is in log10: a gate is fitted as its log10).
+    joint_key = {"Gamma_on": "gates.log10_Gamma_on", "f_tilde_off": None}
     for key, paper in (("Gamma_on", "0.1 (no weakening below)"), ("f_tilde_off", "1 (no weakening above)")):
         g = gates.get(key)
         if g is None:
             continue
         value = g.get("value") if isinstance(g, dict) else g
-        note = " (held at the paper-figures value: the joint fit was not used)" if held else ""
+        if not_joint:
+            note = " (held at the paper-figures value: the joint fit was not used)"
+        elif any(h.startswith("gates.log10_" + key.split("_")[0]) for h in held_in_joint):
+            note = " (held at the paper-figures value in the joint fit: the data do not determine it)"
+        else:
+            note = " (joint fit)"
+            jk = joint_key.get(key)
+            ci = ((joint.get("parameters") or {}).get(jk) or {}).get("ci95") if jk else None
+            if ci and ci[0] is not None and ci[1] is not None:
+                note = f" [{fmt(10 ** ci[0])}, {fmt(10 ** ci[1])}] (joint fit)"
         out.append(f"| gate {key} | all | {fmt(value)}{note} | {paper} |")
     if dataset:
         rows = unvibrated_rows(dataset)

@@ -653,10 +653,27 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
     lso.global_max_evaluations = o.global_max_evaluations;
     lso.max_evaluations = 20000;
     c.joint.fit = least_squares(problem, lso);
+    auto undetermined = [](const LeastSquaresResult& f) {
+      std::vector<std::string> weak;
+      for (const auto& e : f.parameters)
+        if (!e.identifiable && !e.held) weak.push_back(e.name);
+      return weak;
+    };
+    std::vector<std::string> weak = undetermined(*c.joint.fit);
+    if (!weak.empty() && o.joint_hold_undetermined && weak.size() < problem.parameters.size()) {
+      // The data do not reach some parameters (typically a gate whose side no run lies on): hold those at their
+      // staged values and fit the rest jointly. Used only if that determines every other parameter.
+      LeastSquaresProblem held_problem = problem;
+      for (auto& par : held_problem.parameters)
+        par.held = std::find(weak.begin(), weak.end(), par.name) != weak.end();
+      auto refit = least_squares(held_problem, lso);
+      if (undetermined(refit).empty()) {
+        c.joint.held = weak;
+        c.joint.fit = std::move(refit);
+        weak.clear();
+      }
+    }
     const auto& jf = *c.joint.fit;
-    std::vector<std::string> weak;
-    for (const auto& e : jf.parameters)
-      if (!e.identifiable) weak.push_back(e.name);
     if (jf.global_found_lower) c.notes.push_back("joint fit: GN_DIRECT_L, polished by LN_BOBYQA, found a lower minimum than LN_BOBYQA from the staged start and replaced it");
     if (!weak.empty()) {
       std::string list;
@@ -674,6 +691,7 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       auto add_sum = [&](const std::string& key, std::size_t i, std::size_t j, bool log10_param) {
         const auto sum = combine(jf, {{i, 1.0}, {j, 1.0}});
         ParameterEstimate e;
+        e.identifiable = jf.parameters[i].identifiable && jf.parameters[j].identifiable;
         e.value = sum.value;
         e.ci_lo = sum.lo;
         e.ci_hi = sum.hi;
@@ -696,8 +714,15 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
         add(key + ".beta", jf.parameters[7 + 2 * i], false);
         add(key + ".A2_over_p_half", jf.parameters[8 + 2 * i], true);
       }
+      std::string held;
+      for (const auto& h : c.joint.held) held += (held.empty() ? "" : ", ") + h;
       method = "joint LN_BOBYQA fit of the whole law from the staged estimates" +
-               std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") + "; linearised 95 % intervals";
+               std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") +
+               (held.empty() ? std::string() : ", with " + held + " held at the staged values (not determined by the data)") +
+               "; linearised 95 % intervals";
+      if (!held.empty())
+        c.notes.push_back("joint fit: " + held + " not determined by the data; held at the staged values (the paper's, "
+                          "for gates) while the other parameters were fitted jointly");
     }
   }
 

@@ -169,6 +169,43 @@ LeastSquaresResult least_squares(const LeastSquaresProblem& problem, const Least
   for (const auto& par : problem.parameters)
     if (!(par.lo < par.hi)) throw std::invalid_argument("least_squares: parameter '" + par.name + "' needs lo < hi");
 
+  // Held parameters: fit the free ones (a problem of their own, whose residuals see the held values), then
+  // report the result in the full layout, the held ones at their start values without interval or covariance.
+  std::vector<std::size_t> free;
+  for (std::size_t j = 0; j < p; ++j)
+    if (!problem.parameters[j].held) free.push_back(j);
+  if (free.size() < p) {
+    if (free.empty()) throw std::invalid_argument("least_squares: every parameter is held");
+    std::vector<double> full(p);
+    for (std::size_t j = 0; j < p; ++j) full[j] = problem.parameters[j].start;
+    LeastSquaresProblem reduced;
+    reduced.n_residuals = n;
+    for (std::size_t j : free) reduced.parameters.push_back(problem.parameters[j]);
+    reduced.residuals = [&problem, &free, full](std::span<const double> x, std::span<double> r) mutable {
+      for (std::size_t k = 0; k < free.size(); ++k) full[free[k]] = x[k];
+      problem.residuals(full, r);
+    };
+    const auto fit = least_squares(reduced, options);
+    LeastSquaresResult res = fit;
+    res.parameters.clear();
+    res.covariance.assign(p, std::vector<double>(p, 0.0));
+    for (std::size_t j = 0, k = 0; j < p; ++j) {
+      if (k < free.size() && free[k] == j) {
+        res.parameters.push_back(fit.parameters[k]);
+        for (std::size_t l = 0; l < free.size(); ++l) res.covariance[j][free[l]] = fit.covariance[k][l];
+        ++k;
+      } else {
+        ParameterEstimate e;
+        e.name = problem.parameters[j].name;
+        e.value = problem.parameters[j].start;
+        e.identifiable = false;
+        e.held = true;
+        res.parameters.push_back(e);
+      }
+    }
+    return res;
+  }
+
   Objective objective{&problem, std::vector<double>(n)};
   LeastSquaresResult res;
   res.n = n;

@@ -295,6 +295,68 @@ TEST_CASE("the joint fit of the whole law recovers the gates and the amplitude l
   }
 }
 
+TEST_CASE("the joint fit holds the gate the data do not reach and fits the rest", "[fit]") {
+  // No Gamma scan: every vibrated run is at Gamma = 100, so the acceleration gate is not determined, while the
+  // f_tilde scans determine the frequency gate. The joint fit holds the Gamma gate at its staged value (the
+  // paper's 0.1 and 10, not this law's 0.3) and fits everything else.
+  auto P = true_law();
+  P.Gamma_on = 0.3;
+  P.f_tilde_full = 0.2;
+  P.f_tilde_off = 1.5;
+  auto d = synthetic(P, 3, true);
+  std::erase_if(d.rows, [](const cal::DatasetRow& r) { return r.A_tilde > 0.0 && r.Gamma != 100.0; });
+  cal::CalibrationOptions o;
+  o.global_max_evaluations = 1500;
+  const auto c = cal::calibrate(d, o);
+  INFO(c.joint.why_not);
+  REQUIRE(c.joint.used);
+  CHECK(std::find(c.joint.held.begin(), c.joint.held.end(), "gates.log10_Gamma_on") != c.joint.held.end());
+  for (const auto& h : c.joint.held) CHECK(h.rfind("gates.log10_Gamma", 0) == 0);
+  CHECK(c.law.Gamma_on == Approx(rh::VibrationLawParameters::paper_figures().Gamma_on));
+  CHECK(c.law.f_tilde_full == Approx(P.f_tilde_full).epsilon(0.3));
+  CHECK(c.law.f_tilde_off == Approx(P.f_tilde_off).epsilon(0.3));
+  for (std::size_t i = 0; i < 3; ++i) CHECK(c.law.anchors[i].beta == Approx(P.anchors[i].beta).margin(0.08));
+  bool gamma_on_listed = false;
+  for (const auto& u : c.law.calibration->parameters) {
+    INFO(u.name);
+    if (u.name == "gates.Gamma_on" || u.name == "gates.Gamma_full") {
+      CHECK_FALSE(u.identifiable);
+      CHECK_FALSE(u.ci95.has_value());
+      gamma_on_listed = gamma_on_listed || u.name == "gates.Gamma_on";
+    } else {
+      CHECK(u.identifiable);
+      CHECK(u.ci95.has_value());
+    }
+  }
+  CHECK(gamma_on_listed);
+  CHECK(c.law.calibration->method.find("held") != std::string::npos);
+}
+
+TEST_CASE("least squares holds a held parameter at its start and fits the others", "[fit]") {
+  // y = a x + b with b held at 0.5: a is the slope through the shifted points, b keeps its start, no interval.
+  std::vector<double> x{1, 2, 3, 4, 5}, y;
+  for (double v : x) y.push_back(2.0 * v + 0.5 + 0.01 * (v - 3.0) * (v - 3.0));
+  cal::LeastSquaresProblem problem;
+  problem.parameters = {{"a", 1.0, 0.0, 10.0}, {"b", 0.5, -5.0, 5.0, true}};
+  problem.n_residuals = x.size();
+  problem.residuals = [&](std::span<const double> q, std::span<double> r) {
+    for (std::size_t i = 0; i < x.size(); ++i) r[i] = y[i] - (q[0] * x[i] + q[1]);
+  };
+  const auto f = cal::least_squares(problem);
+  REQUIRE(f.parameters.size() == 2);
+  CHECK(f.p == 1);
+  CHECK(f.parameters[1].held);
+  CHECK_FALSE(f.parameters[1].identifiable);
+  CHECK(f.parameters[1].value == 0.5);
+  CHECK(f.covariance[1][1] == 0.0);
+  CHECK(f.covariance[0][1] == 0.0);
+  CHECK(f.parameters[0].identifiable);
+  CHECK(f.parameters[0].value == Approx(2.0).epsilon(0.01));
+  REQUIRE(f.parameters[0].ci_lo);
+  CHECK(*f.parameters[0].ci_lo < 2.0);
+  CHECK(f.covariance[0][0] > 0.0);
+}
+
 TEST_CASE("a calibrated law file and a written HDF5 dataset round-trip", "[fit]") {
   namespace fs = std::filesystem;
   const auto dir = fs::temp_directory_path() / ("vibrheo_fit_test_" + std::to_string(::getpid()));

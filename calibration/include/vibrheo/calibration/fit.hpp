@@ -58,6 +58,9 @@ struct CalibrationOptions {
   double p_tilde_ref = 1e-3;       ///< where A2_over_p_half is given
   double min_stderr = 1e-4;        ///< floor on a run's mu_stderr (weights)
   bool joint = true;               ///< run stage (d)
+  /// Stage (d) again with the parameters its first pass could not determine held at their staged values
+  /// (the paper's, for gates the data do not reach), when that leaves every other parameter determined.
+  bool joint_hold_undetermined = true;
   bool global_check = true;        ///< GN_DIRECT_L in stage (d)
   int global_max_evaluations = 2000;
   std::size_t bootstrap = 0;       ///< resamples of the runs for percentile intervals (0: none)
@@ -116,6 +119,7 @@ struct JointFit {
   std::optional<LeastSquaresResult> fit;
   bool used = false;   ///< its values are the law's
   std::string why_not; ///< when not used
+  std::vector<std::string> held;  ///< parameters held at their staged values in the fit that was used
 };
 
 /// Bootstrap percentiles (2.5 %, 97.5 %) of the staged estimates.

@@ -19,12 +19,14 @@
 
 namespace vibrheo::calibration {
 
-/// One fitted parameter: its name, start value and bounds.
+/// One fitted parameter: its name, start value and bounds.  A `held` parameter is not fitted: it stays at its
+/// start value, and its estimate is reported as held (not identifiable, no interval, zero covariance).
 struct FitParameter {
   std::string name;
   double start = 0.0;
   double lo = 0.0;
   double hi = 1.0;
+  bool held = false;
 };
 
 /// The problem: parameters and a function filling the n weighted residuals for a parameter vector.
@@ -54,6 +56,7 @@ struct ParameterEstimate {
   std::optional<double> ci_lo, ci_hi;  ///< linearised 95 % interval, when identifiable and n > p (or known errors)
   bool identifiable = true;
   bool at_bound = false;               ///< within 1e-6 of the bound range of a bound
+  bool held = false;                   ///< held at its start value, not fitted (identifiable is then false)
 };
 
 struct LeastSquaresResult {
