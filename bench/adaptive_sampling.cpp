@@ -297,10 +297,18 @@ int main(int argc, char** argv) try {
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("Runs needed to reach the full grid's 95 %% interval widths (every width <= %.3g x the full grid's):\n"
-              "synthetic results from the paper-figures law, mu_stderr uniform in [%g, %g], %zu noise draws "
-              "(median [min-max]); one run per adaptive round\n\n",
-              1.0 + tol, stderr_lo, stderr_hi, seeds);
+  std::printf("Runs needed to reach the full grid's 95 %% interval widths (every width <= %.3g x the full grid's); "
+              "one run per adaptive round\n",
+              1.0 + tol);
+  if (!designs.empty())
+    std::printf("synthetic designs: results from the paper-figures law, mu_stderr uniform in [%g, %g], %zu noise "
+                "draws (median [min-max])\n",
+                stderr_lo, stderr_hi, seeds);
+  if (!reference.empty())
+    std::printf("real: the recorded runs of %s (of the design %s) are the full grid and the replay oracle: one "
+                "order each, no noise draws\n",
+                reference.c_str(), reference_design.empty() ? "data/reference-sweep.toml" : reference_design.c_str());
+  std::printf("\n");
   std::printf("| design | runs | coarse start | order | log10 A*^2 | beta | log10 A2/p_half | mu_s0 | all |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : results) {
