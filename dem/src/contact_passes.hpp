@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "vibrheo/dem/neighbor_list.hpp"
+
 namespace vibrheo::dem::simd {
 
 /// Output of the compaction: the pairs in contact, (i | j << 32) and their geometry.
@@ -34,13 +36,13 @@ double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const
 
 /// The first half of a velocity-Verlet step for the free particles [0, n), in one pass: v += (dt/2) F/m,
 /// x += dt v, the packed records (x, y, z, radius) and (v + (dt/2) F/m, contact 1/m) for the force kernel;
-/// returns the largest squared displacement from (x0, y0, z0), the positions at the last list build.
+/// returns the bounding box of the displacements from (x0, y0, z0), the positions at the last list build.
 struct DriftArrays {
   double *x, *y, *z, *vx, *vy, *vz;
   const double *fx, *fy, *fz, *inv_m, *radius, *contact_inv_m, *x0, *y0, *z0;
   double *pos4, *vel4;
 };
-double kick_drift_pack(const DriftArrays& a, std::size_t n, double dt);
+DisplacementBox kick_drift_pack(const DriftArrays& a, std::size_t n, double dt);
 
 /// The instruction set the dispatch chooses on this CPU ("AVX3", "AVX2", "SSE4", "EMU128", ...).
 const char* active_target();

@@ -1,6 +1,7 @@
 // Highway implementation of contact_passes.hpp: compiled once per target by foreach_target.h.
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "contact_passes.hpp"
@@ -83,12 +84,13 @@ HWY_INLINE void store_records(DD d, VV a, VV b, VV c, VV w, double* HWY_RESTRICT
   }
 }
 
-double KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
+DisplacementBox KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
   const D d;
   constexpr std::size_t N = hn::MaxLanes(D());
   const double half = 0.5 * dt;
   const V vdt = hn::Set(d, dt), vhalf = hn::Set(d, half);
-  V disp = hn::Zero(d);
+  const V inf = hn::Set(d, std::numeric_limits<double>::infinity()), ninf = hn::Neg(inf);
+  V lo_x = inf, lo_y = inf, lo_z = inf, hi_x = ninf, hi_y = ninf, hi_z = ninf;
   std::size_t i = 0;
   for (; i + N <= n; i += N) {
     const V a = hn::Mul(vhalf, hn::LoadU(d, q.inv_m + i));
@@ -109,9 +111,22 @@ double KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
                   q.vel4 + 4 * i);
     const V dx = hn::Sub(x, hn::LoadU(d, q.x0 + i)), dy = hn::Sub(y, hn::LoadU(d, q.y0 + i)),
             dz = hn::Sub(z, hn::LoadU(d, q.z0 + i));
-    disp = hn::Max(disp, hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx))));
+    lo_x = hn::Min(lo_x, dx);
+    lo_y = hn::Min(lo_y, dy);
+    lo_z = hn::Min(lo_z, dz);
+    hi_x = hn::Max(hi_x, dx);
+    hi_y = hn::Max(hi_y, dy);
+    hi_z = hn::Max(hi_z, dz);
   }
-  double disp2 = hn::GetLane(hn::MaxOfLanes(d, disp));
+  DisplacementBox box;
+  if (i > 0) {
+    box.lo[0] = hn::GetLane(hn::MinOfLanes(d, lo_x));
+    box.lo[1] = hn::GetLane(hn::MinOfLanes(d, lo_y));
+    box.lo[2] = hn::GetLane(hn::MinOfLanes(d, lo_z));
+    box.hi[0] = hn::GetLane(hn::MaxOfLanes(d, hi_x));
+    box.hi[1] = hn::GetLane(hn::MaxOfLanes(d, hi_y));
+    box.hi[2] = hn::GetLane(hn::MaxOfLanes(d, hi_z));
+  }
   for (; i < n; ++i) {
     const double a = half * q.inv_m[i];
     const double ax = a * q.fx[i], ay = a * q.fy[i], az = a * q.fz[i];
@@ -131,10 +146,9 @@ double KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
     v[1] = q.vy[i] + ay;
     v[2] = q.vz[i] + az;
     v[3] = q.contact_inv_m[i];
-    const double dx = q.x[i] - q.x0[i], dy = q.y[i] - q.y0[i], dz = q.z[i] - q.z0[i];
-    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+    box.add(q.x[i] - q.x0[i], q.y[i] - q.y0[i], q.z[i] - q.z0[i]);
   }
-  return disp2;
+  return box;
 }
 
 std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::uint32_t* HWY_RESTRICT entries,
@@ -271,7 +285,7 @@ HWY_EXPORT(CompactContacts);
 HWY_EXPORT(LinearMeanPairAccumulate);
 HWY_EXPORT(KickDriftPack);
 
-double kick_drift_pack(const DriftArrays& a, std::size_t n, double dt) {
+DisplacementBox kick_drift_pack(const DriftArrays& a, std::size_t n, double dt) {
   return HWY_DYNAMIC_DISPATCH(KickDriftPack)(a, n, dt);
 }
 

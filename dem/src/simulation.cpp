@@ -158,13 +158,12 @@ void Simulation::move_wall(std::size_t w, double t_new, double dt) {
   pack(wall.first, wall.first + wall.count);
 }
 
-double Simulation::wall_disp2(std::size_t w) const {
+void Simulation::add_wall_displacement(std::size_t w, DisplacementBox& box) const {
   const auto& wall = walls_[w];
-  if (wall.count == 0 || !list_.valid()) return 0.0;
+  if (wall.count == 0 || !list_.valid()) return;
   const auto& p = particles_;
   const std::size_t i = wall.first;
-  const double dx = p.x[i] - list_.built_x()[i], dy = p.y[i] - list_.built_y()[i], dz = p.z[i] - list_.built_z()[i];
-  return dx * dx + dy * dy + dz * dz;
+  box.add(p.x[i] - list_.built_x()[i], p.y[i] - list_.built_y()[i], p.z[i] - list_.built_z()[i]);
 }
 
 bool Simulation::reorders_particles() const { return options_.cell_order && model_->history_width() == 0; }
@@ -571,25 +570,25 @@ void Simulation::drift_part(int t, double t_new) {
                            p.fz.data() + a,    inv_mass_.data() + a, p.radius.data() + a, p.contact_inv_mass.data() + a,
                            x0 + a,             y0 + a,              z0 + a,              pos4_.data() + 4 * a,
                            vel4_.data() + 4 * a};
-  double disp2 = simd::kick_drift_pack(arrays, n, dt);
+  DisplacementBox moved = simd::kick_drift_pack(arrays, n, dt);
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (wall_owner_[w] == t) {
       move_wall(w, t_new, dt);
-      disp2 = std::max(disp2, wall_disp2(w));
+      add_wall_displacement(w, moved);
     }
-  part.disp2 = disp2;
+  part.moved = moved;
 }
 
 void Simulation::step() {
   const double dt = options_.dt, half = 0.5 * dt;
   const double t_new = time_ + dt;
   const bool list_valid = list_.valid();
-  const double limit = 0.25 * list_.skin() * list_.skin();  // (skin/2)^2
+  const double limit = list_.skin() * list_.skin();  // the displacement box's squared diagonal may reach skin^2
   std::exception_ptr rebuild_error;
   double t_drifted = 0.0, t_listed = 0.0, t_forced = 0.0;
   const double t_start = monotonic_seconds();
   // One team run per step, in three phases separated by barriers: (A) drift of each thread's slab and
-  // walls; a list rebuild by thread 0 if any particle moved more than skin/2; (B) forces of each
+  // walls; a list rebuild by thread 0 if two particles may have closed by a skin; (B) forces of each
   // thread's rows; (C) each thread sums the force buffers into its own particles and kicks them.
   team_->run([&](int t) {
     auto& times = parts_[static_cast<std::size_t>(t)].times;
@@ -598,8 +597,11 @@ void Simulation::step() {
     const double a1 = monotonic_seconds();
     team_->barrier();
     const double a2 = monotonic_seconds();
-    bool rebuild = !list_valid;
-    for (const auto& part : parts_) rebuild = rebuild || part.disp2 > limit;
+    // Rebuild when two particles (or a particle and a wall) may have closed by a skin: every thread reads
+    // the same boxes, so all take the same decision.
+    DisplacementBox moved;
+    for (const auto& part : parts_) moved.add(part.moved);
+    const bool rebuild = !list_valid || moved.diagonal2() >= limit;
     if (rebuild) {
       if (t == 0) try {
           rebuild_list();

@@ -172,6 +172,56 @@ TEST_CASE("hard cases run to the end or stop with a diagnosis, never silently wr
   }
 }
 
+TEST_CASE("the neighbour list holds every contact of a strongly vibrated cell between rebuilds", "[shear_cell][list]") {
+  // The list is rebuilt only when the bounding box of the displacements since the build (free particles and the
+  // walls, each wall one point) has a diagonal of one skin. A vibrated base moving by more than the skin per
+  // period, with the bed partly riding on it, is the case that criterion must get right: after every few steps,
+  // every pair in contact (brute force over all pairs, minimum image) must be in the list.
+  auto c = small_cell();
+  c.A_tilde = 0.4;  // peak-to-peak 0.8 d, over two skins
+  c.Gamma = 500.0;  // f_tilde = 1.1: a period of ~2000 steps at t_c/25
+  c.steps_per_collision = 25.0;
+  c.strain = 0.05;
+  ShearCell cell(c);
+  cell.prepare();
+  cell.start_shear();
+  auto& sim = cell.simulation();
+  const auto builds_at_start = sim.neighbor_list().builds();
+  std::size_t checked = 0, contacts = 0, wall_contacts = 0, missing = 0;
+  for (int step = 0; step < 6000; ++step) {
+    sim.step();
+    if (step % 3 != 0) continue;
+    const auto& p = sim.particles();
+    const auto& list = sim.neighbor_list();
+    const auto& box = sim.box();
+    const std::size_t n = p.size();
+    std::vector<std::vector<char>> listed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      listed[i].assign(n, 0);
+      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+        listed[i][NeighborList::index_of(list.neighbors[k])] = 1;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if (p.body[i] >= 0 && p.body[j] >= 0) continue;
+        double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
+        dx -= box.Lx * std::nearbyint(dx / box.Lx);
+        dy -= box.Ly * std::nearbyint(dy / box.Ly);
+        const double dz = p.z[i] - p.z[j], r = p.radius[i] + p.radius[j];
+        if (dx * dx + dy * dy + dz * dz >= r * r) continue;
+        ++contacts;
+        if (p.body[i] >= 0 || p.body[j] >= 0) ++wall_contacts;
+        if (!listed[i][j]) ++missing;
+      }
+    ++checked;
+  }
+  INFO(checked << " checks, " << contacts << " contacts (" << wall_contacts << " with a wall), "
+               << sim.neighbor_list().builds() - builds_at_start << " rebuilds");
+  CHECK(missing == 0);
+  CHECK(wall_contacts > 1000);                                   // the vibrated walls were touched throughout
+  CHECK(sim.neighbor_list().builds() - builds_at_start > 3);     // and the run crossed rebuilds
+}
+
 TEST_CASE("a lid thrown off the bed by the vibration is reported as fluidised, not as a blow-up",
           "[shear_cell][hard]") {
   auto c = small_cell();

@@ -4,8 +4,9 @@
 ///
 /// Half list in compressed rows: for particle i, neighbors[offsets[i] .. offsets[i+1])
 /// holds every j > i with |r_ij| < r_i + r_j + skin (minimum image), except pairs
-/// of particles that both belong to rigid bodies.  The list stays valid while no
-/// particle has moved more than skin/2 since the build.  With tangential history,
+/// of particles that both belong to rigid bodies.  The list stays valid while every pair's
+/// distance has changed by less than the skin since the build; the engine bounds that by the
+/// diagonal of the particles' displacements' bounding box (DisplacementBox).  With tangential history,
 /// each entry carries three doubles that survive rebuilds for pairs that persist.
 ///
 /// An entry packs j (low 28 bits) with the periodic image of j that is nearest to i at
@@ -13,13 +14,49 @@
 /// rounding or division per pair.  Positions are not folded between builds, so the image
 /// found at the build stays the right one until the next.
 
+#include <algorithm>
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <vector>
 
 #include "vibrheo/dem/particles.hpp"
 
 namespace vibrheo::dem {
+
+/// The range, per component, of the particles' displacements since the list was built. For any two
+/// particles |d_i - d_j| <= the box's diagonal, so a pair that was not within the skin at the build cannot have
+/// come into contact while the diagonal is below the skin. This is the list's validity criterion: it allows
+/// twice the motion of the classic "no particle moved more than skin/2" when particles move apart, and any
+/// common motion (a bed riding on its vibrated base, the whole cell drifting) costs nothing. A rigid wall
+/// translates as one body: its displacement is one point of the box.
+struct DisplacementBox {
+  double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                  std::numeric_limits<double>::infinity()};
+  double hi[3] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                  -std::numeric_limits<double>::infinity()};
+  void add(double dx, double dy, double dz) {
+    const double d[3] = {dx, dy, dz};
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], d[c]);
+      hi[c] = std::max(hi[c], d[c]);
+    }
+  }
+  void add(const DisplacementBox& o) {
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], o.lo[c]);
+      hi[c] = std::max(hi[c], o.hi[c]);
+    }
+  }
+  bool empty() const { return lo[0] > hi[0]; }
+  /// The squared diagonal (0 for an empty box).
+  double diagonal2() const {
+    if (empty()) return 0.0;
+    double s = 0.0;
+    for (int c = 0; c < 3; ++c) s += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+    return s;
+  }
+};
 
 class NeighborList {
 public:
@@ -32,8 +69,9 @@ public:
   double skin() const { return skin_; }
   /// Sets the image shift tables for the box (build() does it; a loaded list needs it).
   void set_images(const PeriodicBox& box);
-  /// Changes the skin; valid() answers false until the next build. (The engine rebuilds when some
-  /// particle moved more than skin/2 from built_x/y/z; it measures that during the drift.)
+  /// Changes the skin; valid() answers false until the next build. (The engine rebuilds when the
+  /// DisplacementBox of the moves from built_x/y/z reaches a diagonal of one skin; it measures that during
+  /// the drift.)
   void set_skin(double skin);
   std::int64_t builds() const { return builds_; }
   std::size_t size() const { return neighbors.size(); }

@@ -126,7 +126,7 @@ private:
     std::size_t row_begin = 0, row_end = 0, reach = 0;
     std::size_t boundary_end = 0, boundary_reach = 0;  ///< direct mode: boundary rows [row_begin, boundary_end)
     std::vector<char> touches_wall;
-    double disp2 = 0.0;  ///< largest squared displacement (its free particles and walls) this step
+    DisplacementBox moved;  ///< displacements since the list build (its free particles and walls) this step
     PhaseTimes times;    ///< this thread's work and waits
     double busy_at_plan = 0.0;  ///< times.integrate + times.force at the last plan (load balance)
     ContactStats stats;
@@ -137,12 +137,12 @@ private:
   void place_walls();
   /// Moves wall w to time t_new (prescribed or integrated), places and packs its particles.
   void move_wall(std::size_t w, double t_new, double dt);
-  /// Squared displacement of wall w since the list was built (its particles move as one).
-  double wall_disp2(std::size_t w) const;
+  /// Adds wall w's displacement since the list was built (its particles move as one) to `box`.
+  void add_wall_displacement(std::size_t w, DisplacementBox& box) const;
   /// 1/m of the free particles, from their masses.
   void update_inverse_masses();
   /// Thread t's half of the drift: half kick, drift, predictor and records of its free particles, and
-  /// its walls' motion; sets parts_[t].disp2.
+  /// its walls' motion; sets parts_[t].moved.
   void drift_part(int t, double t_new);
   /// Thread t's forces: zeroes what its rows touch, then adds their contact forces (in direct mode, of
   /// its interior rows only).
