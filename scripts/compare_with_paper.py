@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The calibrated law against the paper's numbers, as a Markdown table (for docs/calibration.md).
 
-    scripts/compare_with_paper.py FIT.json [--dataset DATASET.h5] [--out TABLE.md]
+    scripts/compare_with_paper.py FIT.json [--dataset DATASET.h5] [--law LAW.json --against-law OTHER.json]
+                                  [--out TABLE.md]
 
 FIT.json is the output of `vibrheo fit ... --json`. The paper's values (Clark et al., "Frictional weakening of
 vibrated granular flows", the text around its Fig. 3):
@@ -12,7 +13,9 @@ vibrated granular flows", the text around its Fig. 3):
 The fit's A2_over_p_half is where its sigmoid gives mu_min = mu_s0/2 (at p_tilde = p_tilde_ref); the sigmoid
 {1 - tanh[log10(x / x_half)]}/2 reaches 0.1 at x = x_half 10^atanh(0.8) = 12.5 x_half, the column compared with
 the paper's "falls to ~0". With --dataset, the unvibrated mu per p_tilde is listed too (the cell-size and
-pressure shifts of mu_s0). Only the standard library is needed (h5py for --dataset).
+pressure shifts of mu_s0). With --law and --against-law (two law files, e.g. the calibrated default and
+`vibrheo law --law builtin:paper-figures`), a second table sets their parameters side by side. Only the standard
+library is needed (h5py for --dataset).
 """
 import argparse
 import json
@@ -131,12 +134,48 @@ def table(fit, dataset=None):
     return "\n".join(out) + "\n"
 
 
+def law_table(law, other, law_name, other_name):
+    """Two law files' parameters side by side (Markdown)."""
+    undetermined = {u["name"] for u in (law.get("calibration") or {}).get("parameters", []) if not u.get("identifiable")}
+
+    def mark(key, value):
+        return f"{fmt(value)} (not determined: kept)" if key in undetermined else fmt(value)
+
+    def rate(l):
+        r = l["rate"]
+        if r["form"] == "power":
+            return f"power: mu_s0 + {r['b']:.3g} I^{r['a']:.3g}"
+        return f"JFP: mu_2 = {r['mu_2']:.3g}, I_0 = {r['I_0']:.3g}"
+
+    out = [f"| parameter | {law_name} | {other_name} |", "|---|---|---|"]
+    out.append(f"| mu_s0 | {mark('mu_s0', law['mu_s0'])} | {fmt(other['mu_s0'])} |")
+    out.append(f"| rate part | {rate(law)} | {rate(other)} |")
+    for g in ("Gamma_on", "Gamma_full", "f_tilde_full", "f_tilde_off"):
+        out.append(f"| gates.{g} | {mark('gates.' + g, law['gates'][g])} | {fmt(other['gates'][g])} |")
+    anchors = lambda l: {round(a["en"], 6): a for a in l["amplitude"]["by_en"]}
+    la, lo = anchors(law), anchors(other)
+    for en in sorted(set(la) | set(lo)):
+        for key, label in (("beta", "beta"), ("A2_over_p_half", "A2/p at mu_s0/2 (p_tilde_ref)")):
+            idx = list(la).index(en) if en in la else None
+            a = mark(f"amplitude.by_en[{idx}].{key}", la[en][key]) if idx is not None else "no anchor (held from the nearest)"
+            b = fmt(lo[en][key]) if en in lo else "no anchor"
+            out.append(f"| {label}, e_n = {en:g} | {a} | {b} |")
+    for key in ("p_tilde", "en", "A2_over_p", "Gamma", "f_tilde"):
+        e1, e2 = law["envelope"][key], other["envelope"][key]
+        out.append(f"| envelope {key} | [{e1[0]:.3g}, {e1[1]:.3g}] | [{e2[0]:.3g}, {e2[1]:.3g}] |")
+    return "\n".join(out) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("fit", help="output of `vibrheo fit ... --json`")
     ap.add_argument("--dataset", help="the dataset, for the unvibrated mu per p_tilde")
+    ap.add_argument("--law", help="a law file (the calibrated law) for the side-by-side table")
+    ap.add_argument("--against-law", help="the law file to set beside it (the paper-figures law)")
     ap.add_argument("--out", help="write the table here (atomically) instead of stdout")
     a = ap.parse_args()
+    if bool(a.law) != bool(a.against_law):
+        sys.exit("error: --law and --against-law go together")
     try:
         with open(a.fit) as f:
             fit = json.load(f)
@@ -145,6 +184,17 @@ def main():
     if not isinstance(fit, dict) or "by_en" not in fit:
         sys.exit(f"error: {a.fit}: not the output of `vibrheo fit --json` (no by_en)")
     text = table(fit, a.dataset)
+    if a.law:
+        laws = []
+        for path in (a.law, a.against_law):
+            try:
+                with open(path) as f:
+                    laws.append(json.load(f))
+            except (OSError, json.JSONDecodeError) as e:
+                sys.exit(f"error: {path}: not a readable law file ({e})")
+        names = [f"{l.get('label', '?')} ({os.path.basename(p)})" for l, p in zip(laws, (a.law, a.against_law))]
+        text += ("\nThe two laws' parameters side by side (`scripts/compare_with_paper.py --law ... --against-law ...`):\n\n"
+                 + law_table(laws[0], laws[1], names[0], names[1]))
     if a.out:
         tmp = f"{a.out}.tmp.{os.getpid()}"
         with open(tmp, "w") as f:

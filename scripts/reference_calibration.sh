@@ -44,8 +44,9 @@ trap 'rm -rf "$stage"' EXIT
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
   --out-dir "$stage/figures" --prefix calibration-
+"$vibrheo" law --law builtin:paper-figures --out "$stage/paper-figures-law.json" 2>/dev/null
 "$python" "$root/scripts/compare_with_paper.py" "$stage/reference-fit.json" --dataset "$stage/reference-dataset.h5" \
-  --out "$stage/reference-comparison.md"
+  --law "$stage/reference-law.json" --against-law "$stage/paper-figures-law.json" --out "$stage/reference-comparison.md"
 # The table into a copy of docs/calibration.md, between its markers.
 "$python" - "$root/docs/calibration.md" "$stage/reference-comparison.md" "$stage/calibration.md" <<'EOF'
 import sys

@@ -213,6 +213,20 @@ def main():
             check(len(beta_row) == 1 and f"{e['beta']:.3g}" in beta_row[0],
                   f"compare_with_paper.py: the beta row of e_n = {e['en']:g} shows the fitted {e['beta']:.3g}")
         check("0.76 +- 0.09" in table_text and "0.90 +- 0.02" in table_text, "compare_with_paper.py: the paper's betas")
+        # The side-by-side table of two laws: the fitted one against the paper-figures law.
+        pf = os.path.join(args.work, "paper-figures.json")
+        p = subprocess.run([args.vibrheo, "law", "--law", "builtin:paper-figures", "--out", pf], capture_output=True, text=True)
+        check(p.returncode == 0, f"vibrheo law --law builtin:paper-figures --out (stderr: {p.stderr.strip()})")
+        p = subprocess.run([sys.executable, compare, fit_args[1], "--law", law, "--against-law", pf],
+                           capture_output=True, text=True)
+        fitted = json.load(open(law))
+        mu_row = [l for l in p.stdout.splitlines() if l.startswith("| mu_s0 |")]
+        check(p.returncode == 0 and len(mu_row) == 1 and f"{fitted['mu_s0']:.3g}" in mu_row[0] and "| 0.12 |" in mu_row[0],
+              f"compare_with_paper.py --law --against-law: the mu_s0 row sets the two laws side by side ({mu_row})")
+        check(all(f"| beta, e_n = {e['en']:g} |" in p.stdout for e in j["by_en"]),
+              "compare_with_paper.py --law --against-law: a beta row per e_n")
+        p = subprocess.run([sys.executable, compare, fit_args[1], "--law", law], capture_output=True, text=True)
+        check(p.returncode != 0 and "go together" in p.stderr, "--law without --against-law is refused")
         p = subprocess.run([sys.executable, compare, bad_fit_path(args.work)], capture_output=True, text=True)
         check(p.returncode != 0 and "bad-fit-compare.json" in p.stderr and "Traceback" not in p.stderr,
               "compare_with_paper.py refuses a file that is not a fit, naming it")
