@@ -5,6 +5,7 @@
 
 #include "vibrheo/fem/granular_rheology.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/law_file.hpp"
 
 using namespace vibrheo;
 
@@ -114,4 +115,34 @@ TEST_CASE("Barker-Gray partial regularisation: well posed below I_1N, derivative
   fem::Regularisation bad = bg;
   bad.alpha = 2.5;
   CHECK_THROWS_AS(fem::GranularRheology(paper_law(), fem::GrainMaterial{}, bad), rheology::InputError);
+}
+
+TEST_CASE("viscosity derivatives match finite differences for the default law's JFP rate part", "[fem][rheology]") {
+  // The library's default law (the reference calibration) has a JFP rate part, saturating at mu_2, where the
+  // paper-figures law has a power law: the same derivative checks, for every regularisation, slow and fast,
+  // shaken or not.
+  const rheology::VibrationLaw law(rheology::default_law());
+  for (const auto kind : {fem::RegularisationKind::bercovier_engelman, fem::RegularisationKind::viscosity_cap,
+                          fem::RegularisationKind::barker_gray}) {
+    fem::Regularisation reg;
+    reg.kind = kind;
+    reg.lambda = kind == fem::RegularisationKind::barker_gray ? 1e-8 : 1e-3;
+    reg.eta_max = 1e4;
+    const fem::GranularRheology r(law, fem::GrainMaterial{}, reg);
+    const double cases[][4] = {{0.5, 800.0, 0.0, 0.0},  {20.0, 300.0, 0.0, 0.0}, {0.5, 800.0, 1e-4, 500.0},
+                               {5.0, 200.0, 2e-4, 300.0}, {1e-2, 1500.0, 1e-4, 800.0}, {1e-4, 800.0, 0.0, 0.0},
+                               {1e-4, 200.0, 1e-4, 100.0}, {200.0, 50.0, 0.0, 0.0}};
+    for (const auto& c : cases) {
+      INFO("regularisation " << static_cast<int>(kind) << ", gamma_dot " << c[0] << ", p " << c[1] << ", A " << c[2]);
+      const auto v = r.viscosity(c[0], c[1], c[2], c[3]);
+      const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
+      const double deta_dg = (r.viscosity(c[0] + hg, c[1], c[2], c[3]).eta - r.viscosity(c[0] - hg, c[1], c[2], c[3]).eta) / (2 * hg);
+      const double deta_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).eta - r.viscosity(c[0], c[1] - hp, c[2], c[3]).eta) / (2 * hp);
+      const double dmu_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).mu - r.viscosity(c[0], c[1] - hp, c[2], c[3]).mu) / (2 * hp);
+      CHECK(v.d_eta_d_gamma_dot == Approx(deta_dg).epsilon(1e-5));
+      CHECK(v.d_eta_d_p == Approx(deta_dp).epsilon(1e-4));
+      CHECK(v.d_mu_d_p == Approx(dmu_dp).epsilon(1e-4).margin(1e-12));
+      CHECK(v.tangent > 0.0);
+    }
+  }
 }
