@@ -67,8 +67,15 @@ def table(fit, dataset=None):
     out = []
     out.append("| quantity | e_n | this project's DEM (95 %) | paper |")
     out.append("|---|---|---|---|")
-    out.append(f"| mu_s0 (stage a: the law's one mu_s0, from the mu(I) curve) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | "
-               f"~{PAPER_MU_S0} |")
+    joint_used = fit.get("values_from") == "joint"
+    source = "the law's, from the joint fit of every run" if joint_used else "stage a: the law's one mu_s0, from the mu(I) curve"
+    out.append(f"| mu_s0 ({source}) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | ~{PAPER_MU_S0} |")
+    mu_i = fit.get("mu_of_I") or {}
+    staged_mu = (((mu_i.get(mu_i.get("better") or "") or {}).get("parameters") or {}).get("mu_s") or {})
+    if joint_used and staged_mu.get("value") is not None:
+        out.append(f"| mu_s0 (stage a: the static part of the unvibrated mu(I) curve) | all | {fmt(staged_mu['value'])}"
+                   f"{fmt_ci(staged_mu.get('ci95'))} | ~{PAPER_MU_S0} |")
+    joint_parameters = (fit.get("joint") or {}).get("parameters") or {}
     p_ref = fit.get("p_tilde_ref", 1e-3)
     by_en = {round(e["en"], 6): e for e in fit.get("by_en", [])}
     staged = {round(e["en"], 6): e for e in fit.get("staged_by_en", [])}
@@ -82,7 +89,12 @@ def table(fit, dataset=None):
         if e is None:
             out.append(f"| beta | {en:g} | no data | {paper_text} |")
             continue
-        out.append(f"| beta | {en:g} | {fmt(e.get('beta'))}{fmt_ci(e.get('beta_ci'))} | {paper_text} |")
+        law_index = [round(x["en"], 6) for x in fit.get("by_en", [])]
+        bound = ""
+        if joint_used and en in law_index:
+            jb = joint_parameters.get(f"amplitude.by_en[{law_index.index(en)}].beta") or {}
+            bound = " (on the fit's bound 0.01)" if jb.get("at_bound") else ""
+        out.append(f"| beta | {en:g} | {fmt(e.get('beta'))}{fmt_ci(e.get('beta_ci'))}{bound} | {paper_text} |")
     for en in ens:
         e = entry[en] or {}
         collapse = nearest_paper(en, PAPER_COLLAPSE)

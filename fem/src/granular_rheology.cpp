@@ -191,13 +191,10 @@ std::optional<rheology::BarkerGrayBranch> GranularRheology::branch_for(double mu
   const double a = branch_log_I1_[k], b = branch_log_I1_[k + 1];
   if (std::isnan(a) || std::isnan(b)) return rheology::barker_gray_branch(mu_s, law_.rate_law(), regularisation_.alpha);
   const double t = (mu_s / mu_s0) * static_cast<double>(n) - static_cast<double>(k);
-  rheology::BarkerGrayBranch branch;
-  branch.alpha = regularisation_.alpha;
-  branch.I_1N = std::exp(a + t * (b - a));
   // Continuous at the (interpolated) join whatever its accuracy: mu_1N is the law's own value there.
-  branch.mu_1N = mu_s + law_.rate_law().mu(branch.I_1N) - law_.rate_law().mu_s();
-  branch.A_minus = branch.I_1N * std::exp(branch.alpha / (branch.mu_1N * branch.mu_1N));
-  return branch;
+  const double I_1N = std::exp(a + t * (b - a));
+  return rheology::BarkerGrayBranch::joined_at(I_1N, mu_s + law_.rate_law().mu(I_1N) - law_.rate_law().mu_s(),
+                                               regularisation_.alpha);
 }
 
 Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, double f) const {

@@ -18,14 +18,25 @@ double well_posedness_indicator(double mu_s, const MuOfILaw& rate_law, double I)
   return well_posedness_indicator(mu, n);
 }
 
+BarkerGrayBranch BarkerGrayBranch::joined_at(double I_1N, double mu_1N, double alpha) {
+  BarkerGrayBranch b;
+  b.alpha = alpha;
+  b.I_1N = I_1N;
+  b.mu_1N = mu_1N;
+  // ln A_minus = ln I_1N + alpha / mu_1N^2, kept in logs: exp(alpha / mu_1N^2) overflows once mu_1N < ~0.04,
+  // which a curve weakened to mu_s ~ 0 reaches (the branch then came out as mu = 0 with a zero tangent).
+  b.log_A_minus = std::log(I_1N) + alpha / (mu_1N * mu_1N);
+  return b;
+}
+
 double BarkerGrayBranch::mu(double I) const {
   if (I <= 0.0) return 0.0;
-  return std::sqrt(alpha / std::log(A_minus / I));
+  return std::sqrt(alpha / (log_A_minus - std::log(I)));
 }
 
 double BarkerGrayBranch::dmu_dI(double I) const {
   if (I <= 0.0) return 0.0;
-  const double L = std::log(A_minus / I);
+  const double L = log_A_minus - std::log(I);
   return mu(I) / (2.0 * I * L);
 }
 
@@ -53,12 +64,8 @@ std::optional<BarkerGrayBranch> barker_gray_branch(double mu_s, const MuOfILaw& 
     const double mid = 0.5 * (lo + hi);
     (C(mid) > 0.0 ? lo : hi) = mid;
   }
-  BarkerGrayBranch branch;
-  branch.alpha = alpha;
-  branch.I_1N = std::exp(0.5 * (lo + hi));
-  branch.mu_1N = mu_s + rate_law.mu(branch.I_1N) - rate_law.mu_s();
-  branch.A_minus = branch.I_1N * std::exp(alpha / (branch.mu_1N * branch.mu_1N));
-  return branch;
+  const double I_1N = std::exp(0.5 * (lo + hi));
+  return BarkerGrayBranch::joined_at(I_1N, mu_s + rate_law.mu(I_1N) - rate_law.mu_s(), alpha);
 }
 
 }  // namespace vibrheo::rheology

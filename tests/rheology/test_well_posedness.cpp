@@ -53,3 +53,20 @@ TEST_CASE("The Barker-Gray branch is continuous, well posed below I_1N, and cree
   CHECK(weak->I_1N < branch->I_1N);
   CHECK_THROWS_AS(barker_gray_branch(0.12, paper, 2.5), InputError);
 }
+
+TEST_CASE("the Barker-Gray branch of a strongly weakened curve stays finite and continuous", "[well_posedness]") {
+  // mu(I_1N) = 0.01: alpha / mu_1N^2 = 1.9e4, so A_minus = I_1N exp(1.9e4) overflows a double. The branch keeps
+  // ln A_minus: mu is mu_1N at the join, positive and rising below it, with a finite, positive slope.
+  const auto b = BarkerGrayBranch::joined_at(1e-6, 0.01, 1.9);
+  CHECK(std::isfinite(b.log_A_minus));
+  CHECK(b.mu(1e-6) == Approx(0.01).epsilon(1e-12));
+  for (double I : {1e-7, 1e-9, 1e-12}) {
+    INFO("I = " << I);
+    CHECK(b.mu(I) > 0.0);
+    CHECK(b.mu(I) < 0.01);
+    CHECK(std::isfinite(b.dmu_dI(I)));
+    CHECK(b.dmu_dI(I) > 0.0);
+    const double h = 1e-6 * I;
+    CHECK(b.dmu_dI(I) == Approx((b.mu(I + h) - b.mu(I - h)) / (2 * h)).epsilon(1e-5));
+  }
+}

@@ -32,10 +32,13 @@ double well_posedness_indicator(double mu_s, const MuOfILaw& rate_law, double I)
 
 /// The low-I branch of the Barker-Gray partial regularisation for the curve mu_s + r(I).
 struct BarkerGrayBranch {
-  double I_1N = 0.0;     ///< lower root of C(I) = 0: the law is replaced below it
-  double mu_1N = 0.0;    ///< mu(I_1N)
-  double A_minus = 0.0;  ///< continuity constant
+  double I_1N = 0.0;         ///< lower root of C(I) = 0: the law is replaced below it
+  double mu_1N = 0.0;        ///< mu(I_1N)
+  double log_A_minus = 0.0;  ///< ln of the continuity constant, ln I_1N + alpha / mu_1N^2 (A_minus itself
+                             ///< overflows for a strongly weakened curve, mu_1N -> 0)
   double alpha = 1.9;
+  /// The branch that joins the curve at (I_1N, mu_1N): the one place the continuity constant is computed.
+  static BarkerGrayBranch joined_at(double I_1N, double mu_1N, double alpha);
   /// mu = sqrt(alpha / ln(A_minus / I)) for 0 < I < I_1N (0 at I = 0).
   double mu(double I) const;
   /// dmu/dI = mu / (2 I ln(A_minus / I)).
