@@ -107,9 +107,7 @@ public:
     fmt::print("  weakens (Melosh):              {}\n", text(result.melosh));
     fmt::print("  weakens (vibrheo law):         {}\n", text(result.vibrheo));
     const auto& u = result.uncertainty;
-    if (u.top_lo)
-      fmt::print("  vibrheo, 95 %: top {:.3g} - {:.3g} m, bottom {:.3g} - {:.3g} m ({} draws)\n", *u.top_lo, *u.top_hi,
-                 *u.bottom_lo, *u.bottom_hi, u.samples);
+    if (u.samples > 0) fmt::print("  vibrheo under the law's uncertainty ({} draws): {}\n", u.samples, scenario::weakened_range_text(u));
     fmt::print("  FEM: slip {:.4g} m during the motion, {:.4g} m after\n", result.fem.slip_during, result.fem.slip_after);
     if (!result.fem.solver_messages.empty())
       fmt::print("  FEM: SUNDIALS IDA reported {} message(s){} (listed in report.md)\n", result.fem.solver_messages.size(),

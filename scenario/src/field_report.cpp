@@ -1,6 +1,7 @@
 #include "vibrheo/scenario/field_report.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -43,6 +44,20 @@ std::vector<std::string> undetermined_parameters(const rheology::VibrationLawPar
 }
 
 }  // namespace
+
+std::string weakened_range_text(const DepthUncertainty& u) {
+  if (u.samples == 0) return "";
+  const std::string percent = fmt::format("{:.0f} %", 100.0 * u.weakened_fraction);
+  if (!u.top_lo) return "does not weaken (95 %): no draw weakens anywhere in the column";
+  const std::string range = "from a top between " + format_short(*u.top_lo) + " and " + format_short(*u.top_hi) +
+                            " m to a bottom between " + format_short(*u.bottom_lo) + " and " +
+                            format_short(*u.bottom_hi) + " m depth";
+  // The ends' ranges are over the draws that weaken; whether the column weakens at all is the fraction.
+  if (u.weakened_fraction >= 0.975) return "weakens (95 %) " + range;
+  if (u.weakened_fraction <= 0.025)
+    return "does not weaken (95 %): " + percent + " of the draws weaken somewhere, " + range;
+  return "may weaken: " + percent + " of the draws weaken, " + range + "; the others nowhere";
+}
 
 std::string field_summary_json(const FieldResult& r) {
   const auto& s = r.scene;
@@ -246,11 +261,9 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   if (u.samples > 0) {
     m << "\nParameters drawn: " << (u.parameters.empty() ? std::string("none") : fmt::format("{}", fmt::join(u.parameters, ", ")))
       << ". Fraction of draws that weaken somewhere: " << fmt::format("{:.2f}", u.weakened_fraction) << ".\n";
-    if (u.top_lo)
-      m << "\n**Weakens (95 %) from a top between " << format_short(*u.top_lo) << " and " << format_short(*u.top_hi)
-        << " m to a bottom between " << format_short(*u.bottom_lo) << " and " << format_short(*u.bottom_hi) << " m depth.**\n";
-    else
-      m << "\nNo draw weakens anywhere in the column.\n";
+    auto text = weakened_range_text(u);
+    text[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(text[0])));
+    m << "\n**" << text << ".**\n";
   }
 
   m << "\n## Law and validity envelope\n\nLaw: " << r.law_origin << ", mu_s0 = " << format_short(r.law.mu_s0) << ". ";

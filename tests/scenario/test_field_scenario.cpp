@@ -355,3 +355,22 @@ TEST_CASE("law draws outside the parameters' ranges are left out, counted and re
   CHECK(warned);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("the weakened range under uncertainty says whether the column weakens at all", "[scenario][field]") {
+  // The ends' 95 % ranges are over the draws that weaken: a range quoted for 4 % of the draws is not a
+  // "weakens (95 %)" statement.
+  scenario::DepthUncertainty u;
+  CHECK(scenario::weakened_range_text(u).empty());  // no draws
+  u.samples = 100;
+  CHECK(scenario::weakened_range_text(u) == "does not weaken (95 %): no draw weakens anywhere in the column");
+  u.top_lo = u.top_hi = 0.001;
+  u.bottom_lo = 0.002;
+  u.bottom_hi = 0.004;
+  u.weakened_fraction = 1.0;
+  CHECK(scenario::weakened_range_text(u) ==
+        "weakens (95 %) from a top between 0.001 and 0.001 m to a bottom between 0.002 and 0.004 m depth");
+  u.weakened_fraction = 0.04;
+  CHECK(scenario::weakened_range_text(u).rfind("may weaken: 4 % of the draws weaken, from a top", 0) == 0);
+  u.weakened_fraction = 0.02;
+  CHECK(scenario::weakened_range_text(u).rfind("does not weaken (95 %): 2 % of the draws weaken somewhere", 0) == 0);
+}

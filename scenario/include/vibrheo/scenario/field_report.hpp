@@ -14,6 +14,12 @@ namespace vibrheo::scenario {
 /// Depth intervals in words: "0.001 - 50 m, 60 m" (a one-point interval as one depth), `none` when empty.
 using rheology::depth_intervals_text;
 
+/// The weakened depth range under the law's uncertainty, in words, for the report and the command's summary:
+/// "weakens (95 %) from a top between .. and .. m to a bottom between .. and .. m" when at least 97.5 % of the
+/// draws weaken, "does not weaken (95 %): ..." when at most 2.5 % do, otherwise the fraction that weakens with
+/// the range of those; "" without draws.
+std::string weakened_range_text(const DepthUncertainty& u);
+
 /// Writes summary.json and the CSV files into `dir` (created if needed); returns their paths.
 std::vector<std::string> write_field_data(const FieldResult& result, const std::string& dir);
 
