@@ -375,6 +375,14 @@ std::vector<Draw> drawable_parameters(const rheology::VibrationLawParameters& P)
   return out;
 }
 
+// The scene's law.mu_s0 in place of the law's: the weakening ratios mu_s/mu_s0 are kept, and a JFP rate part keeps
+// mu_2 - mu_s0. Applied to the nominal law and, after each draw, to every drawn law (a field sand's mu_s0 is the
+// scene's, not the DEM's: its calibrated interval is not drawn).
+void replace_mu_s0(rheology::VibrationLawParameters& P, double mu_s0) {
+  if (P.rate.form == "jfp") P.rate.mu_2 += mu_s0 - P.mu_s0;
+  P.mu_s0 = mu_s0;
+}
+
 }  // namespace
 
 FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& progress) {
@@ -387,14 +395,14 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   r.scene = scene;
   // The law.
   r.law = rheology::load_law(scene.law_file);
+  const rheology::VibrationLawParameters calibrated = r.law;  // as its file gives it: the draws start from it
   r.law_origin = rheology::law_origin(scene.law_file);
   if (!rheology::names_builtin_law(scene.law_file) && !scene.law_file.empty())
     r.law_origin += " (\"" + r.law.label + "\")";
   if (scene.law_mu_s0) {
     r.active.push_back("law: mu_s0 = " + rheology::format_short(*scene.law_mu_s0) + " from the scene (law.mu_s0) instead of " +
                        rheology::format_short(r.law.mu_s0) + "; the law's weakening ratios mu_s/mu_s0 are kept");
-    if (r.law.rate.form == "jfp") r.law.rate.mu_2 += *scene.law_mu_s0 - r.law.mu_s0;  // keeps mu_2 - mu_s0
-    r.law.mu_s0 = *scene.law_mu_s0;
+    replace_mu_s0(r.law, *scene.law_mu_s0);
   }
   const rheology::VibrationLaw law(r.law);
 
@@ -476,7 +484,9 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
 
   // The law's uncertainty carried to the weakened depth range.
   say("uncertainty");
-  const auto draws = drawable_parameters(r.law);
+  auto draws = drawable_parameters(calibrated);
+  if (scene.law_mu_s0)
+    std::erase_if(draws, [](const Draw& d) { return d.name == "mu_s0"; });
   std::vector<rheology::VibrationLawParameters> drawn_laws;  // the valid draws, for the FEM's interval
   if (draws.empty() || scene.samples == 0) {
     r.uncertainty.note = r.law.calibration ? "the law's calibration record gives no interval to draw from"
@@ -492,13 +502,14 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     std::string first_rejection;
     for (const auto& d : draws) r.uncertainty.parameters.push_back(d.name);
     for (unsigned int n = 0; n < scene.samples; ++n) {
-      auto P = r.law;
+      auto P = calibrated;
       for (const auto& d : draws) {
         const double x = normal(rng);
         const double v = d.log ? std::exp(std::log(d.value) + x * (std::log(d.hi) - std::log(d.lo)) / 3.92)
                                : d.value + x * (d.hi - d.lo) / 3.92;
         rheology::set_law_parameter(P, d.name, v);
       }
+      if (scene.law_mu_s0) replace_mu_s0(P, *scene.law_mu_s0);
       std::optional<rheology::VibrationLaw> drawn;
       try {
         drawn.emplace(P);
@@ -671,15 +682,27 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     if (!res.converged)
       r.warnings.push_back("the 1D FEM did not finish: " + r.fem.diagnosis);
   }
-  // The law's uncertainty carried to the FEM: the draws ranked by the static friction they give at the layer's
-  // base in its weakest shaking state (mu_s0 w, the quantity the slip depends on most); the FEM runs again
-  // with the 2.5 % and 97.5 % draws, whose slips bound the nominal one's 95 % range.
+  // The law's uncertainty carried to the FEM: the draws ranked by the friction they give at the layer's base in
+  // its weakest shaking state, at the inertial number of the nominal run's fastest slip (mu_s0 w plus the rate
+  // part there: the static part alone ties every draw where the base is not weakened, as on a deep slip surface,
+  // and the rate part then decides the slip); the FEM runs again with the 2.5 % and 97.5 % draws, whose slips
+  // bound the nominal one's 95 % range.
   if (!drawn_laws.empty() && r.fem.converged) {
     const double p_base = L.pressure(0.0);
+    double peak_rate = 0.0;
+    for (double v : r.fem.slip_rate) peak_rate = std::max(peak_rate, std::abs(v));
+    const double I_peak =
+        rheology::inertial_number(peak_rate / L.thickness, L.material.d, L.material.rho_s, p_base);
     std::vector<std::pair<double, std::size_t>> ranked;
     for (std::size_t i = 0; i < drawn_laws.size(); ++i) {
       const rheology::VibrationLaw dl(drawn_laws[i]);
-      ranked.emplace_back(drawn_laws[i].mu_s0 * weakest(scene, r.motion, p_base, dl).first, i);
+      rheology::VibrationState state;  // unshaken without states
+      if (!r.motion.states.empty()) {
+        const std::size_t k = weakest(scene, r.motion, p_base, dl).second;
+        state = rheology::VibrationState::from(
+            rheology::DimensionlessGroups::from(inputs_at(scene, r.motion.states[k], p_base)));
+      }
+      ranked.emplace_back(dl.mu(I_peak, state).value, i);
     }
     std::sort(ranked.begin(), ranked.end());
     const auto pick = [&](double q) {
@@ -704,7 +727,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     if (slips.size() == 2) {
       r.fem.slip_95 = std::make_pair(std::min(slips[0], slips[1]), std::max(slips[0], slips[1]));
       r.fem.slip_95_note = "the FEM with the 2.5 % and 97.5 % draws of " + std::to_string(drawn_laws.size()) +
-                           ", ranked by the static friction at the layer's base (" +
+                           ", ranked by their friction at the layer's base at the nominal run's peak I = " +
+                           rheology::format_short(I_peak) + " (" +
                            rheology::format_short(pick(0.025).first) + " - " + rheology::format_short(pick(0.975).first) + ")";
     }
   }

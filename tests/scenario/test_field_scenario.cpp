@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -254,6 +255,14 @@ after = 1.0
   CHECK(c.jibson->lower < c.newmark.final_displacement);
   CHECK(c.jibson->upper > c.newmark.final_displacement);
   CHECK(c.departure.find("rate part") != std::string::npos);
+  // The default law is calibrated: its draws carry its uncertainty to the slip, but the scene's mu_s0 (a field
+  // sand's 0.6) is not replaced by the DEM's calibrated interval (~0.11, FS < 1: a slide of hundreds of metres).
+  CHECK(std::find(r.uncertainty.parameters.begin(), r.uncertainty.parameters.end(), "mu_s0") ==
+        r.uncertainty.parameters.end());
+  REQUIRE(r.fem.slip_95);
+  CHECK(r.fem.slip_95->first <= r.fem.final_slip * 1.001);
+  CHECK(r.fem.slip_95->second >= r.fem.final_slip * 0.999);
+  CHECK(r.fem.slip_95->second < 2.0 * c.newmark.final_displacement);
   std::filesystem::remove_all(dir);
 }
 
