@@ -503,7 +503,10 @@ struct Layer1D::Impl {
   LayerSnapshot snapshot(double t) const {
     LayerSnapshot s;
     s.t = t;
-    const QGauss<1> quadrature(scene.degree + 1);
+    // The assembly's quadrature (degree + 2 points): the outputs show the law where the solver evaluates it (with
+    // degree + 1 points the top point of a coarse top cell lay deeper than the assembly's, and a weakened skin
+    // near the free surface, p -> 0, acted on the solution without showing in mu_s_ratio).
+    const QGauss<1> quadrature(scene.degree + 2);
     FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
     std::vector<double> val(quadrature.size());
     std::vector<Tensor<1, 1>> grad(quadrature.size());
