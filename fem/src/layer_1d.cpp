@@ -160,6 +160,10 @@ struct Layer1D::Impl {
   types::global_dof_index top_dof = 0;  // the dof at z = h
   std::vector<std::pair<double, Vector<double>>> stored;  // the solution at each output time
 
+  // The quadrature of the mass matrix, the residual and Jacobian, and the outputs (degree + 2 points): the outputs
+  // show the law where the solver evaluates it.
+  QGauss<1> quadrature() const { return QGauss<1>(scene.degree + 2); }
+
   Impl(const Layer1DScene& s, const rheology::VibrationLaw& law)
       : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
 
@@ -192,7 +196,7 @@ struct Layer1D::Impl {
     pressure_scale = std::max(scene.pressure(0.0), 1e-12);
     rheology.set_pressure_floor(1e-12 * pressure_scale);
     // M_ij = int phi rho_s N_i N_j dz.
-    const QGauss<1> quadrature(scene.degree + 2);
+    const QGauss<1> quadrature = this->quadrature();
     FEValues<1> fv(fe, quadrature, update_values | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
     FullMatrix<double> cell_m(n, n);
@@ -220,7 +224,7 @@ struct Layer1D::Impl {
   // K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
   // in 1D). Returns false on a non-finite value.
   bool assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent) {
-    const QGauss<1> quadrature(scene.degree + 2);
+    const QGauss<1> quadrature = this->quadrature();
     FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
     Vector<double> cell_r(n);
@@ -503,10 +507,10 @@ struct Layer1D::Impl {
   LayerSnapshot snapshot(double t) const {
     LayerSnapshot s;
     s.t = t;
-    // The assembly's quadrature (degree + 2 points): the outputs show the law where the solver evaluates it (with
-    // degree + 1 points the top point of a coarse top cell lay deeper than the assembly's, and a weakened skin
-    // near the free surface, p -> 0, acted on the solution without showing in mu_s_ratio).
-    const QGauss<1> quadrature(scene.degree + 2);
+    // The assembly's quadrature (with degree + 1 points the top point of a coarse top cell lay deeper than the
+    // assembly's, and a weakened skin near the free surface, p -> 0, acted on the solution without showing in
+    // mu_s_ratio).
+    const QGauss<1> quadrature = this->quadrature();
     FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
     std::vector<double> val(quadrature.size());
     std::vector<Tensor<1, 1>> grad(quadrature.size());

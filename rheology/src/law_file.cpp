@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 #include "default_law_text.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
@@ -303,7 +304,7 @@ double law_parameter(const VibrationLawParameters& P, const std::string& key) { 
 // ------------------------------------------------------------ built-in laws
 namespace {
 constexpr const char* builtin_prefix = "builtin:";
-constexpr const char* builtin_names = "builtin:calibrated (the default) or builtin:paper-figures";
+constexpr std::string_view builtin_calibrated = "builtin:calibrated", builtin_paper_figures = "builtin:paper-figures";
 }  // namespace
 
 VibrationLawParameters default_law() {
@@ -314,17 +315,18 @@ VibrationLawParameters default_law() {
 bool names_builtin_law(const std::string& spec) { return spec.rfind(builtin_prefix, 0) == 0; }
 
 VibrationLawParameters load_law(const std::string& spec) {
-  if (spec.empty() || spec == "builtin:calibrated") return default_law();
-  if (spec == "builtin:paper-figures") return VibrationLawParameters::paper_figures();
+  if (spec.empty() || spec == builtin_calibrated) return default_law();
+  if (spec == builtin_paper_figures) return VibrationLawParameters::paper_figures();
   if (names_builtin_law(spec))
-    throw InputError("law", "no built-in law '" + spec + "'; allowed: " + builtin_names + ", or a law file's path");
+    throw InputError("law", "no built-in law '" + spec + "'; allowed: " + std::string(builtin_calibrated) +
+                                " (the default) or " + std::string(builtin_paper_figures) + ", or a law file's path");
   return read_law_file(spec);
 }
 
 std::string law_origin(const std::string& spec) {
-  if (spec.empty() || spec == "builtin:calibrated")
+  if (spec.empty() || spec == builtin_calibrated)
     return std::string("built-in \"calibrated\" (") + detail::default_law_path() + ", the default)";
-  if (spec == "builtin:paper-figures") return "built-in \"paper figures\" (the paper's values, not a calibration)";
+  if (spec == builtin_paper_figures) return "built-in \"paper figures\" (the paper's values, not a calibration)";
   return spec;
 }
 

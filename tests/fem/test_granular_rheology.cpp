@@ -16,6 +16,17 @@ const rheology::VibrationLaw& paper_law() {
   return law;
 }
 
+// Central differences of eta and mu at (gamma_dot, p, A, f) = c, steps 1e-6 of gamma_dot and of p.
+struct Differences {
+  double deta_dg, deta_dp, dmu_dp;
+};
+Differences central_differences(const fem::GranularRheology& r, const double (&c)[4]) {
+  const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
+  const auto gp = r.viscosity(c[0] + hg, c[1], c[2], c[3]), gm = r.viscosity(c[0] - hg, c[1], c[2], c[3]);
+  const auto pp = r.viscosity(c[0], c[1] + hp, c[2], c[3]), pm = r.viscosity(c[0], c[1] - hp, c[2], c[3]);
+  return {(gp.eta - gm.eta) / (2 * hg), (pp.eta - pm.eta) / (2 * hp), (pp.mu - pm.mu) / (2 * hp)};
+}
+
 }  // namespace
 
 TEST_CASE("viscosity derivatives match finite differences, shaken or not, for both regularisations",
@@ -32,10 +43,7 @@ TEST_CASE("viscosity derivatives match finite differences, shaken or not, for bo
     for (const auto& c : cases) {
       INFO("regularisation " << static_cast<int>(kind) << ", gamma_dot " << c[0] << ", p " << c[1] << ", A " << c[2]);
       const auto v = r.viscosity(c[0], c[1], c[2], c[3]);
-      const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
-      const double deta_dg = (r.viscosity(c[0] + hg, c[1], c[2], c[3]).eta - r.viscosity(c[0] - hg, c[1], c[2], c[3]).eta) / (2 * hg);
-      const double deta_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).eta - r.viscosity(c[0], c[1] - hp, c[2], c[3]).eta) / (2 * hp);
-      const double dmu_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).mu - r.viscosity(c[0], c[1] - hp, c[2], c[3]).mu) / (2 * hp);
+      const auto [deta_dg, deta_dp, dmu_dp] = central_differences(r, c);
       CHECK(v.d_eta_d_gamma_dot == Approx(deta_dg).epsilon(1e-5));
       CHECK(v.d_eta_d_p == Approx(deta_dp).epsilon(1e-5));
       CHECK(v.d_mu_d_p == Approx(dmu_dp).epsilon(1e-5).margin(1e-12));
@@ -104,10 +112,7 @@ TEST_CASE("Barker-Gray partial regularisation: well posed below I_1N, derivative
     } else {
       CHECK(v.mu == Approx(w.mu).epsilon(1e-14));  // above the join the law is untouched
     }
-    const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
-    const double deta_dg = (r.viscosity(c[0] + hg, c[1], c[2], c[3]).eta - r.viscosity(c[0] - hg, c[1], c[2], c[3]).eta) / (2 * hg);
-    const double dmu_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).mu - r.viscosity(c[0], c[1] - hp, c[2], c[3]).mu) / (2 * hp);
-    const double deta_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).eta - r.viscosity(c[0], c[1] - hp, c[2], c[3]).eta) / (2 * hp);
+    const auto [deta_dg, deta_dp, dmu_dp] = central_differences(r, c);
     CHECK(v.d_eta_d_gamma_dot == Approx(deta_dg).epsilon(1e-5));
     CHECK(v.d_mu_d_p == Approx(dmu_dp).epsilon(1e-4).margin(1e-12));
     CHECK(v.d_eta_d_p == Approx(deta_dp).epsilon(1e-4));
@@ -135,10 +140,7 @@ TEST_CASE("viscosity derivatives match finite differences for the default law's 
     for (const auto& c : cases) {
       INFO("regularisation " << static_cast<int>(kind) << ", gamma_dot " << c[0] << ", p " << c[1] << ", A " << c[2]);
       const auto v = r.viscosity(c[0], c[1], c[2], c[3]);
-      const double hg = 1e-6 * c[0], hp = 1e-6 * c[1];
-      const double deta_dg = (r.viscosity(c[0] + hg, c[1], c[2], c[3]).eta - r.viscosity(c[0] - hg, c[1], c[2], c[3]).eta) / (2 * hg);
-      const double deta_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).eta - r.viscosity(c[0], c[1] - hp, c[2], c[3]).eta) / (2 * hp);
-      const double dmu_dp = (r.viscosity(c[0], c[1] + hp, c[2], c[3]).mu - r.viscosity(c[0], c[1] - hp, c[2], c[3]).mu) / (2 * hp);
+      const auto [deta_dg, deta_dp, dmu_dp] = central_differences(r, c);
       CHECK(v.d_eta_d_gamma_dot == Approx(deta_dg).epsilon(1e-5));
       CHECK(v.d_eta_d_p == Approx(deta_dp).epsilon(1e-4));
       CHECK(v.d_mu_d_p == Approx(dmu_dp).epsilon(1e-4).margin(1e-12));
