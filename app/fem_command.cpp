@@ -48,6 +48,8 @@ public:
       if (!scene.layer.steady) j["time_steps"] = result.time_steps;
       j["slip_rate"] = last.slip_rate;
       j["slip"] = last.slip;
+      j["bulk_velocity"] = last.bulk_velocity;
+      j["bulk_displacement"] = last.bulk_displacement;
       j["effective_friction"] = last.effective_friction;
       j["band_width"] = last.band_width;
       if (scene.layer.steady && scene.layer.resolution_check) j["resolution_estimate"] = result.resolution_estimate;
@@ -65,8 +67,10 @@ public:
       if (result.converged) {
         fmt::print("  converged: {} Newton iterations{}, {:.3f} s\n", result.newton_iterations,
                    scene.layer.steady ? "" : fmt::format(", {} time steps", result.time_steps), result.wall_s);
-        fmt::print("  top velocity {:.6g} m/s, slip {:.6g} m, tau/sigma at the base {:.4f}, shear band {:.4g} m\n",
-                   last.slip_rate, last.slip, last.effective_friction, last.band_width);
+        fmt::print("  top velocity {:.6g} m/s, slip {:.6g} m (the bulk, the median of u over the mass: {:.6g} m/s, {:.6g} m), "
+                   "tau/sigma at the base {:.4f}, shear band {:.4g} m\n",
+                   last.slip_rate, last.slip, last.bulk_velocity, last.bulk_displacement, last.effective_friction,
+                   last.band_width);
         if (l2) fmt::print("  relative L2 error against the Bagnold profile: {:.3e}\n", *l2);
       }
       for (const auto& m : fem::condense_solver_messages(result.solver_messages)) fmt::print("  SUNDIALS: {}\n", m);

@@ -99,7 +99,13 @@ def slip_history(d, fem, motion, newmark, newmark_reversed, out):
     if "slope" in d:
         axa.axhline(d["slope"]["critical_acceleration"], color="C3", ls="--", lw=1, label="a_c")
         axa.legend(fontsize=8)
-    if fem:
+    if fem and "slope" in d and "bulk_displacement_m" in fem:
+        # A slope: the layer's bulk is the block's analogue; the surface may carry a sheared skin's slip.
+        axs.plot(fem["t_s"], fem["bulk_displacement_m"], "C0-", label="vibrheo 1D FEM, the layer's bulk")
+        top = np.asarray(fem["slip_m"])
+        if np.nanmax(np.abs(top)) <= 3.0 * max(np.nanmax(np.abs(fem["bulk_displacement_m"])), 1e-12):
+            axs.plot(fem["t_s"], top, "C0:", lw=1, label="vibrheo 1D FEM, its surface")
+    elif fem:
         axs.plot(fem["t_s"], fem["slip_m"], "C0-", label="vibrheo 1D FEM")
     if newmark:
         axs.plot(newmark["t_s"], newmark["displacement_m"], "C1--", label="Newmark rigid block (record as given)")

@@ -449,7 +449,7 @@ struct Layer1D::Impl {
         }());
       return differential;
     };
-    double last_t = 0.0, slip = 0.0, last_rate = 0.0;
+    double last_t = 0.0, slip = 0.0, last_rate = 0.0, bulk_displacement = 0.0, last_bulk_velocity = 0.0;
     std::string missed;
     ida.output_step = [&](const double t, const VectorType& y, const VectorType&, const unsigned int step) {
       // deal.II 9.4 calls IDASolve once per output period and, in a release build, ignores its error code:
@@ -466,6 +466,9 @@ struct Layer1D::Impl {
       slip += 0.5 * (row.slip_rate + last_rate) * (t - last_t);
       row.slip = slip;
       last_rate = row.slip_rate;
+      bulk_displacement += 0.5 * (row.bulk_velocity + last_bulk_velocity) * (t - last_t);
+      row.bulk_displacement = bulk_displacement;
+      last_bulk_velocity = row.bulk_velocity;
       last_t = t;
       result.history.push_back(row);
       stored.emplace_back(t, y);
@@ -545,6 +548,24 @@ struct Layer1D::Impl {
     row.t = s.t;
     row.shaking = scene.shaking.active(s.t);
     row.slip_rate = solution(top_dof);
+    // The bulk's velocity: the mass-weighted median of u (density uniform: the weights are the assembly's JxW).
+    {
+      std::vector<std::pair<double, double>> uw;
+      double total = 0.0;
+      for (std::size_t k = 0; k < s.z.size(); ++k) {
+        uw.emplace_back(s.u[k], s.weight[k]);
+        total += s.weight[k];
+      }
+      std::sort(uw.begin(), uw.end());
+      double below = 0.0;
+      for (const auto& [u, w] : uw) {
+        below += w;
+        if (below >= 0.5 * total) {
+          row.bulk_velocity = u;
+          break;
+        }
+      }
+    }
     // Effective friction at the base: tau / sigma at the lowest quadrature point; band width: where the
     // shear rate exceeds 10 % of its maximum (the quadrature points' spacing resolves it).
     if (!s.z.empty()) row.effective_friction = s.tau.front() / std::max(s.p.front(), 1e-300);

@@ -243,10 +243,10 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
   {
     std::ostringstream o;
     o.precision(10);
-    o << "t_s,slip_rate_m_per_s,slip_m,effective_friction,band_width_m,shaking\n";
+    o << "t_s,slip_rate_m_per_s,slip_m,effective_friction,band_width_m,shaking,bulk_velocity_m_per_s,bulk_displacement_m\n";
     for (const auto& r : result.history)
       o << r.t << ',' << r.slip_rate << ',' << r.slip << ',' << r.effective_friction << ',' << r.band_width << ','
-        << (r.shaking ? 1 : 0) << '\n';
+        << (r.shaking ? 1 : 0) << ',' << r.bulk_velocity << ',' << r.bulk_displacement << '\n';
     put("history.csv", o.str());
   }
   for (const auto& f : layer.write_vtu_series(dir)) files.push_back(f);

@@ -100,6 +100,11 @@ std::string field_summary_json(const FieldResult& r) {
   fem["wall_s"] = r.fem.wall_s;
   fem["creep_floor"] = r.fem.creep_floor;
   fem["final_slip_95"] = r.fem.slip_95 ? json::array({r.fem.slip_95->first, r.fem.slip_95->second}) : json(nullptr);
+  fem["final_bulk_displacement"] = r.fem.final_bulk_displacement;
+  fem["unbounded_skin"] = r.fem.unbounded_skin;
+  fem["final_bulk_displacement_95"] =
+      r.fem.bulk_displacement_95 ? json::array({r.fem.bulk_displacement_95->first, r.fem.bulk_displacement_95->second})
+                                 : json(nullptr);
   fem["base_mu_s_ratio_min"] = r.fem.base_mu_s_ratio_min;
   fem["weakened_fraction_max"] = r.fem.weakened_fraction_max;
   fem["active"] = r.fem.active;
@@ -148,11 +153,12 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
   }
   {
     std::ostringstream c;
-    c << "t_s,slip_m,slip_rate_m_s,friction,mu_s_ratio_min\n";
+    c << "t_s,slip_m,slip_rate_m_s,friction,mu_s_ratio_min,bulk_displacement_m\n";
     for (std::size_t i = 0; i < r.fem.t.size(); ++i)
       c << csv_number(r.fem.t[i]) << ',' << csv_number(r.fem.slip[i]) << ',' << csv_number(r.fem.slip_rate[i]) << ','
         << csv_number(r.fem.friction[i]) << ','
-        << csv_number(i < r.fem.mu_s_ratio_min.size() ? r.fem.mu_s_ratio_min[i] : 1.0) << '\n';
+        << csv_number(i < r.fem.mu_s_ratio_min.size() ? r.fem.mu_s_ratio_min[i] : 1.0) << ','
+        << csv_number(i < r.fem.bulk_displacement.size() ? r.fem.bulk_displacement[i] : 0.0) << '\n';
     put("fem.csv", c.str());
   }
   {
@@ -283,7 +289,11 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
   m << "\n## FEM response\n\n" << r.fem.setup << ".\n\n";
   if (r.fem.converged)
     m << "Slip during the motion " << format_short(r.fem.slip_during) << " m, after it " << format_short(r.fem.slip_after)
-      << " m, in all " << format_short(r.fem.final_slip) << " m (" << fmt::format("{:.1f}", r.fem.wall_s) << " s of solve).\n";
+      << " m, in all " << format_short(r.fem.final_slip) << " m (" << fmt::format("{:.1f}", r.fem.wall_s) << " s of solve)"
+      << (r.slope ? " at the surface; the layer's bulk (the median of u over its mass, which a plug on a basal band "
+                    "carries and a surface skin does not move) " + format_short(r.fem.final_bulk_displacement) + " m"
+                  : std::string())
+      << ".\n";
   else
     m << "**The FEM solve did not finish:** " << r.fem.diagnosis << "\n";
   if (r.fem.slip_95)
@@ -322,7 +332,13 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
         << format_short(c.jibson->median) << " m (" << format_short(c.jibson->lower) << " - " << format_short(c.jibson->upper) << ") |\n";
     else
       m << "| Jibson (2007) | not applicable: a_c >= a_max, no sliding |\n";
-    m << "| vibrheo 1D FEM layer | " << format_short(r.fem.final_slip) << " m |\n\n" << c.departure << ".\n";
+    m << "| vibrheo 1D FEM layer, its bulk (the median of u over its mass: the block's analogue) | " << format_short(r.fem.final_bulk_displacement)
+      << " m";
+    if (r.fem.bulk_displacement_95)
+      m << " (95 %: " << format_short(r.fem.bulk_displacement_95->first) << " - "
+        << format_short(r.fem.bulk_displacement_95->second) << ")";
+    m << " |\n| vibrheo 1D FEM layer, its surface (the slip above) | " << format_short(r.fem.final_slip) << " m |\n\n"
+      << c.departure << ".\n";
   }
 
   m << "\n## What was active and why\n\n";

@@ -72,6 +72,7 @@ void FieldScene::validate() const {
     throw InputError("fem.degree", "got " + std::to_string(fem_degree) + "; allowed: 1 - 4");
   if (fem_cells < 2 || fem_cells > 2000)
     throw InputError("fem.cells", "got " + std::to_string(fem_cells) + "; allowed: 2 - 2000");
+  rheology::require_in_interval("fem.grading", fem_grading, 1.0, true, 4.0, true);
   rheology::require_positive("fem.lambda", fem_lambda, "1/s");
   rheology::require_non_negative("fem.after", fem_after, "s");
   rheology::require_positive("fem.output_every", fem_output_every, "s");
@@ -151,8 +152,9 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
     throw InputError("gouge", origin + ": a [gouge] table in a seismic_slope scene (scenario.kind)");
 
   fem::TomlTableReader fe(root, "fem", origin);
-  fe.allow({"cells", "degree", "lambda", "after", "output_every"});
+  fe.allow({"cells", "degree", "grading", "lambda", "after", "output_every"});
   fe.integer("cells", s.fem_cells);
+  fe.number("grading", s.fem_grading);
   fe.integer("degree", s.fem_degree);
   fe.number("lambda", s.fem_lambda);
   fe.number("after", s.fem_after);
@@ -573,6 +575,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   L.material.e_n = scene.e_n;
   L.degree = scene.fem_degree;
   L.cells = scene.fem_cells;
+  L.grading = scene.fem_grading;
   L.steady = false;
   L.regularisation.lambda = scene.fem_lambda;
   L.output_every = scene.fem_output_every;
@@ -662,6 +665,8 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       r.fem.t.push_back(h.t);
       r.fem.slip.push_back(h.slip);
       r.fem.slip_rate.push_back(h.slip_rate);
+      r.fem.bulk_displacement.push_back(h.bulk_displacement);
+      r.fem.bulk_velocity.push_back(h.bulk_velocity);
       r.fem.friction.push_back(h.effective_friction);
       if (h.t <= t_motion_end + 1e-12) slip_at_end = h.slip;
     }
@@ -677,6 +682,31 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       if (total > 0.0) r.fem.weakened_fraction_max = std::max(r.fem.weakened_fraction_max, weakened / total);
     }
     r.fem.final_slip = res.history.empty() ? 0.0 : res.history.back().slip;
+    r.fem.final_bulk_displacement = res.history.empty() ? 0.0 : res.history.back().bulk_displacement;
+    // A shaken slope's surface skin, where p -> 0 and Gamma is large, can weaken so far that even the rate
+    // part's largest friction cannot hold it on the slope: mu_s0 w + sup_I [mu_0(I) - mu_s0] < tan(theta).
+    const double rate_sup = law.rate_part(1e12), tan_theta = std::tan(L.angle);
+    for (const auto& snap : res.snapshots) {
+      if (L.angle <= 0.0) break;
+      double skin = 0.0, w_min = 1.0;
+      for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q)
+        if (r.law.mu_s0 * snap.mu_s_ratio[q] + rate_sup < tan_theta) {
+          skin += snap.weight[q];
+          w_min = std::min(w_min, snap.mu_s_ratio[q]);
+        }
+      if (skin > r.fem.unbounded_skin) {
+        r.fem.unbounded_skin = skin;
+        r.fem.unbounded_skin_w = w_min;
+      }
+    }
+    if (r.fem.unbounded_skin > 0.0)
+      r.warnings.push_back(
+          "fem: the top " + rheology::format_short(r.fem.unbounded_skin) + " m of the layer, weakened by the shaking to "
+          "mu_s/mu_s0 = " + rheology::format_short(r.fem.unbounded_skin_w) + ", has no friction left that can hold it on "
+          "the slope (mu_s0 w + the rate part's limit " + rheology::format_short(rate_sup) + " < tan(theta) = " +
+          rheology::format_short(tan_theta) + "): the law lets it accelerate without bound while shaken (beyond its "
+          "calibrated I and Gamma), so the top's slip (" + rheology::format_short(r.fem.final_slip) +
+          " m) is that skin's; the layer's bulk moves " + rheology::format_short(r.fem.final_bulk_displacement) + " m");
     r.fem.slip_during = slip_at_end;
     r.fem.slip_after = r.fem.final_slip - slip_at_end;
     if (!res.converged)
@@ -689,8 +719,10 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   // bound the nominal one's 95 % range.
   if (!drawn_laws.empty() && r.fem.converged) {
     const double p_base = L.pressure(0.0);
+    // The peak rate of the slipping mass: the top for a gouge layer, the bulk for a slope (whose surface skin
+    // may flow over it).
     double peak_rate = 0.0;
-    for (double v : r.fem.slip_rate) peak_rate = std::max(peak_rate, std::abs(v));
+    for (double v : r.slope ? r.fem.bulk_velocity : r.fem.slip_rate) peak_rate = std::max(peak_rate, std::abs(v));
     const double I_peak =
         rheology::inertial_number(peak_rate / L.thickness, L.material.d, L.material.rho_s, p_base);
     std::vector<std::pair<double, std::size_t>> ranked;
@@ -708,7 +740,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     const auto pick = [&](double q) {
       return ranked[static_cast<std::size_t>(std::floor(q * static_cast<double>(ranked.size() - 1) + 0.5))];
     };
-    std::vector<double> slips;
+    std::vector<double> slips, bulks;
     for (const double q : {0.025, 0.975}) {
       const auto [friction, index] = pick(q);
       const rheology::VibrationLaw dl(drawn_laws[index]);
@@ -716,8 +748,10 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
       const auto res = layer.run();
       for (const auto& m : res.solver_messages)
         r.fem.solver_messages.push_back(rheology::format_short(100.0 * q) + " % law draw: " + m);
-      if (res.converged && !res.history.empty()) slips.push_back(res.history.back().slip);
-      else {
+      if (res.converged && !res.history.empty()) {
+        slips.push_back(res.history.back().slip);
+        bulks.push_back(res.history.back().bulk_displacement);
+      } else {
         r.fem.draws_finished = false;
         r.warnings.push_back("the FEM with the " + rheology::format_short(100.0 * q) + " % law draw (basal friction " +
                              rheology::format_short(friction) + ") did not finish: " +
@@ -726,6 +760,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     }
     if (slips.size() == 2) {
       r.fem.slip_95 = std::make_pair(std::min(slips[0], slips[1]), std::max(slips[0], slips[1]));
+      r.fem.bulk_displacement_95 = std::make_pair(std::min(bulks[0], bulks[1]), std::max(bulks[0], bulks[1]));
       r.fem.slip_95_note = "the FEM with the 2.5 % and 97.5 % draws of " + std::to_string(drawn_laws.size()) +
                            ", ranked by their friction at the layer's base at the nominal run's peak I = " +
                            rheology::format_short(I_peak) + " (" +
@@ -734,7 +769,9 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   }
   if (r.slope) {
     auto& c = *r.slope;
-    const double D_n = c.newmark.final_displacement, D_f = r.fem.final_slip;
+    // The layer's bulk is what Newmark's block stands for (fem::LayerHistoryRow::bulk_displacement); the
+    // surface moves more where a near-surface skin shears over the layer.
+    const double D_n = c.newmark.final_displacement, D_f = r.fem.final_bulk_displacement;
     std::string why;
     if (r.fem.base_mu_s_ratio_min < 0.999)
       why = "the shaking weakens the layer at its base (mu_s/mu_s0 down to " + rheology::format_short(r.fem.base_mu_s_ratio_min) +
@@ -747,7 +784,13 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
             "), so the layer yields when Newmark's block does; what differs is the rate part of mu(I), which resists "
             "fast sliding (the block's friction is rate independent), and the regularisation's creep (" +
             rheology::format_short(r.fem.creep_floor) + " m over the run)";
-    c.departure = "FEM " + rheology::format_short(D_f) + " m against Newmark " + rheology::format_short(D_n) + " m (" +
+    const double skin = r.fem.final_slip - D_f;
+    if (skin > 0.05 * std::max(D_f, r.fem.creep_floor))
+      why += "; the surface moves " + rheology::format_short(skin) + " m more than the bulk (" +
+             rheology::format_short(r.fem.final_slip) + " m): the layer shears above its base" +
+             (r.fem.weakened_fraction_max > 0.0 ? ", most where the shaking weakens the grains near the surface" : "");
+    c.departure = "FEM (the layer's bulk) " + rheology::format_short(D_f) + " m against Newmark " +
+                  rheology::format_short(D_n) + " m (" +
                   (D_n > 0.0 ? rheology::format_short(D_f / D_n) + "x" : std::string("Newmark does not slide")) + "): " + why;
   }
   r.active.push_back("fem: 1D depth-resolved layer (laterally uniform), " + r.fem.setup);

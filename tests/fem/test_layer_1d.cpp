@@ -62,6 +62,20 @@ TEST_CASE("steady Bagnold profile: Q1 and Q2 converge at their rates on a graded
   }
 }
 
+TEST_CASE("the bulk velocity is the mass median of u: the Bagnold profile's value at mid-depth", "[fem][layer1d]") {
+  // u(z) rises monotonically from the base, and the density is uniform: half the mass lies below z = h/2, so
+  // the mass-weighted median of u is u(h/2) (to a quadrature point's spacing, h/128 here).
+  const auto scene = incline(10.0, 2, 32);
+  fem::Layer1D layer(scene, paper_law());
+  const auto result = layer.run();
+  REQUIRE(result.converged);
+  const double mid = fem::bagnold_velocity(scene, paper_law(), 0.5 * scene.thickness);
+  const double top = fem::bagnold_velocity(scene, paper_law(), scene.thickness);
+  INFO("bulk " << result.history.back().bulk_velocity << ", u(h/2) " << mid << ", u(h) " << top);
+  CHECK(result.history.back().bulk_velocity == Approx(mid).epsilon(0.02));
+  CHECK(result.history.back().slip_rate == Approx(top).epsilon(1e-3));
+}
+
 TEST_CASE("below yield the answer is no flow, not creep of order one", "[fem][layer1d]") {
   const auto flowing = incline(10.0, 2, 16);
   const double u_scale = fem::bagnold_velocity(flowing, paper_law(), flowing.thickness);
@@ -311,7 +325,7 @@ TEST_CASE("an accelerating base makes the layer slide as Newmark's block less it
     for (const auto& a : result.active) mentioned = mentioned || a.find("inertial forcing: an accelerating base") != std::string::npos;
     CHECK(mentioned);
     CHECK(std::abs(result.history.back().slip_rate) < 1e-3);  // it stops again
-    return result.history.back().slip;
+    return result.history.back();
   };
   const double a_p = 2.0 * a_c;
   const double newmark = (a_p - a_c) * T * T * a_p / (2.0 * a_c);
@@ -319,13 +333,18 @@ TEST_CASE("an accelerating base makes the layer slide as Newmark's block less it
   auto weak_rate = rheology::VibrationLawParameters::paper_figures();
   weak_rate.rate.b *= 0.01;
   const rheology::VibrationLaw weak_law(weak_rate);
-  const double strong = slide(a_p, paper_law());
-  const double weak = slide(a_p, weak_law);
-  INFO("Newmark " << newmark << " m, layer " << strong << " m (paper rate part), " << weak << " m (1 % of it)");
+  const double strong = slide(a_p, paper_law()).slip;
+  const auto weak_row = slide(a_p, weak_law);
+  const double weak = weak_row.slip;
+  INFO("Newmark " << newmark << " m, layer " << strong << " m (paper rate part), " << weak << " m (1 % of it), its bulk "
+                  << weak_row.bulk_displacement << " m");
   CHECK(strong < 0.8 * weak);
   CHECK(weak == Approx(newmark).epsilon(0.02));  // 0.5 % here: the regularisation and the pulse's edges
+  // The bulk (the median of u over the mass) rides on the basal band as the block does.
+  CHECK(weak_row.bulk_displacement == Approx(newmark).epsilon(0.03));
+  CHECK(weak_row.bulk_displacement <= weak * (1.0 + 1e-9));
   // Below the critical acceleration: only the creep of the regularisation.
-  const double below = slide(0.8 * a_c, paper_law());
+  const double below = slide(0.8 * a_c, paper_law()).slip;
   CHECK(std::abs(below) < 1e-2 * newmark);
 }
 

@@ -251,6 +251,10 @@ after = 1.0
   // little less for the rate part of mu(I), a little more for the creep.
   CHECK(r.fem.base_mu_s_ratio_min == Approx(1.0));
   CHECK(r.fem.final_slip == Approx(c.newmark.final_displacement).epsilon(0.15));
+  // The layer's bulk is the block's analogue: it rides on the basal band and slides as the block does.
+  CHECK(r.fem.final_bulk_displacement == Approx(c.newmark.final_displacement).epsilon(0.1));
+  CHECK(r.fem.final_bulk_displacement <= r.fem.final_slip * (1.0 + 1e-9));
+  CHECK(c.departure.find("the layer's bulk") != std::string::npos);
   REQUIRE(c.jibson);
   CHECK(c.jibson->lower < c.newmark.final_displacement);
   CHECK(c.jibson->upper > c.newmark.final_displacement);
@@ -263,6 +267,57 @@ after = 1.0
   CHECK(r.fem.slip_95->first <= r.fem.final_slip * 1.001);
   CHECK(r.fem.slip_95->second >= r.fem.final_slip * 0.999);
   CHECK(r.fem.slip_95->second < 2.0 * c.newmark.final_displacement);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diagnosed, and the bulk is compared",
+          "[scenario][field]") {
+  // The same slope, its mesh graded toward the surface so that the top points lie where p -> 0 and the
+  // shaking weakens the grains fully: there mu_s0 w + (mu_2 - mu_s0) < tan(theta), and the law lets that skin
+  // accelerate without bound. The top's slip is then the skin's; the layer's bulk still slides as the block.
+  const auto dir = temp_dir("vibrheo-field-skin");
+  write_text(dir, "slope.toml", R"(
+[scenario]
+kind = "seismic_slope"
+[material]
+d = 1e-3
+[site]
+depth_max = 2.0
+depth_points = 11
+[motion]
+a_peak = 2.0
+f = 2.0
+start = 0.2
+duration = 1.0
+[slope]
+angle_deg = 26.0
+depth = 2.0
+[law]
+mu_s0 = 0.6
+[fem]
+grading = 2.0
+lambda = 1e-4
+after = 0.5
+[uncertainty]
+samples = 0
+)");
+  const auto scene = scenario::read_field_scene((std::filesystem::path(dir) / "slope.toml").string());
+  CHECK(scene.fem_grading == 2.0);
+  const auto r = scenario::run_field_scenario(scene);
+  REQUIRE(r.slope);
+  REQUIRE(r.fem.converged);
+  const auto& c = *r.slope;
+  INFO("top " << r.fem.final_slip << " m, bulk " << r.fem.final_bulk_displacement << " m, Newmark "
+              << c.newmark.final_displacement << " m, skin " << r.fem.unbounded_skin << " m");
+  CHECK(r.fem.unbounded_skin > 0.0);
+  CHECK(r.fem.unbounded_skin < 0.01 * 2.0);  // a skin, not the layer
+  CHECK(r.law.mu_s0 * r.fem.unbounded_skin_w + 0.13 < std::tan(26.0 * M_PI / 180.0));
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || (w.find("no friction left") != std::string::npos &&
+                                                       w.find("tan(theta)") != std::string::npos);
+  CHECK(warned);
+  CHECK(r.fem.final_slip > 2.0 * r.fem.final_bulk_displacement);
+  CHECK(r.fem.final_bulk_displacement == Approx(c.newmark.final_displacement).epsilon(0.1));
   std::filesystem::remove_all(dir);
 }
 

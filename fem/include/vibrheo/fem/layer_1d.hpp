@@ -72,6 +72,12 @@ struct LayerHistoryRow {
   double t = 0.0;
   double slip_rate = 0.0;       ///< u(h) [m/s] (the velocity of the top relative to the base)
   double slip = 0.0;            ///< integral of the slip rate [m]
+  /// The bulk's velocity relative to the base [m/s]: the mass-weighted median of u over the layer, which a
+  /// plug riding on a basal shear band carries, and which neither a thin sheared skin at the surface nor the
+  /// band itself moves. It is the FEM's analogue of Newmark's sliding block (the top, slip_rate, is not where
+  /// a shaken slope's surface skin weakens and flows over the layer).
+  double bulk_velocity = 0.0;
+  double bulk_displacement = 0.0;  ///< integral of bulk_velocity [m]
   double effective_friction = 0.0;  ///< tau / sigma at the base
   double band_width = 0.0;      ///< thickness where gamma_dot > 10 % of its maximum [m]
   bool shaking = false;

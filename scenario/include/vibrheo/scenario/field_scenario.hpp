@@ -54,6 +54,7 @@ struct FieldScene {
   double slope_angle_deg = 6.0, slope_depth = 2.0;
   // [fem] the 1D layer's numerics
   unsigned int fem_cells = 16, fem_degree = 2;
+  double fem_grading = 1.0;  ///< cells graded toward the surface (fem::Layer1DScene::grading), 1 - 4
   double fem_lambda = 1e-2, fem_after = 2.0, fem_output_every = 0.01;
   // [law]
   std::string law_file;               ///< a path, "builtin:NAME", or empty: the library's default law
@@ -130,7 +131,18 @@ struct FemResponse {
   std::string diagnosis;
   std::vector<std::string> active;
   std::vector<double> t, slip, slip_rate, friction, mu_s_ratio_min;
-  double final_slip = 0.0, slip_during = 0.0, slip_after = 0.0;  ///< [m]
+  double final_slip = 0.0, slip_during = 0.0, slip_after = 0.0;  ///< the top relative to the base [m]
+  /// The bulk's displacement relative to the base (fem::LayerHistoryRow::bulk_displacement, the median of u
+  /// over the layer's mass): what a slope's FEM sets beside Newmark's block. A weakened near-surface skin
+  /// moves the top (slip) but not the bulk.
+  std::vector<double> bulk_displacement, bulk_velocity;
+  double final_bulk_displacement = 0.0;       ///< [m]
+  std::optional<std::pair<double, double>> bulk_displacement_95;  ///< its 95 % range, as slip_95 [m]
+  /// A slope only: the thickest near-surface skin (over the output times) whose grains the shaking weakened so
+  /// far that no shear rate can hold them, mu_s0 w + (the rate part's supremum) < tan(theta) [m]; 0 if none.
+  /// The law lets such a skin accelerate without bound, so the top's slip there is not the layer's.
+  double unbounded_skin = 0.0;
+  double unbounded_skin_w = 1.0;              ///< the lowest mu_s/mu_s0 in that skin
   double creep_floor = 0.0;                   ///< the regularisation's creep over the run under the static load alone [m]
   double base_mu_s_ratio_min = 1.0;           ///< lowest mu_s/mu_s0 at the layer's base over the run
   double weakened_fraction_max = 0.0;         ///< largest fraction of the layer weakened at one time
