@@ -503,7 +503,12 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     unsigned int weakened = 0, valid = 0, rejected = 0;
     std::string first_rejection;
     for (const auto& d : draws) r.uncertainty.parameters.push_back(d.name);
-    for (unsigned int n = 0; n < scene.samples; ++n) {
+    // Draws outside the parameters' allowed ranges are redrawn, up to 20 attempts per sample: the ranges below
+    // are then those of the distribution truncated to valid laws, from the full number of samples.
+    const unsigned long max_attempts = 20ul * scene.samples;
+    unsigned long attempts = 0;
+    while (valid < scene.samples && attempts < max_attempts) {
+      ++attempts;
       auto P = calibrated;
       for (const auto& d : draws) {
         const double x = normal(rng);
@@ -517,7 +522,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
         drawn.emplace(P);
       } catch (const InputError& e) {
         // A draw outside the parameters' allowed ranges (a beta <= 0 from an interval that reaches below
-        // zero, say): left out, so the ranges below are those of the distribution truncated to valid laws.
+        // zero, say): redrawn.
         if (rejected++ == 0) first_rejection = e.what();
         continue;
       }
@@ -556,12 +561,14 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     r.uncertainty.note = std::to_string(valid) + " draws of " + std::to_string(draws.size()) +
                          " calibrated parameters, each from its 95 % interval, independently";
     if (rejected > 0) {
-      r.uncertainty.note += " (" + std::to_string(rejected) + " of " + std::to_string(scene.samples) +
-                            " draws gave no valid law and were left out, so the ranges are those of the distribution "
-                            "truncated to valid laws; the first: " + first_rejection + ")";
-      r.warnings.push_back("uncertainty: " + std::to_string(rejected) + " of " + std::to_string(scene.samples) +
-                           " law draws were invalid (" + first_rejection + "): the law's intervals reach outside the "
-                           "parameters' ranges");
+      r.uncertainty.note += ", truncated to valid laws: " + std::to_string(rejected) + " of " +
+                            std::to_string(attempts) + " draws lay outside the parameters' allowed ranges and were "
+                            "drawn again (the first: " + first_rejection + ")";
+      if (valid < scene.samples)
+        r.warnings.push_back("uncertainty: only " + std::to_string(valid) + " of " + std::to_string(scene.samples) +
+                             " law draws were valid after " + std::to_string(attempts) + " attempts (" +
+                             first_rejection + "): the law's intervals reach far outside the parameters' ranges, and "
+                             "the ranges given rest on fewer samples");
     }
   }
 

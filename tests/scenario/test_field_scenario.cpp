@@ -1,6 +1,7 @@
 // The field scenarios end to end: the column's stresses and verdicts against the rheology library at each
 // depth, the paper's field example (Melosh says fluidised, the law says not), the law's uncertainty carried
 // to the weakened depth range, the seismic slope against Newmark, the report's sections, and bad scenes.
+#include <cstdio>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -395,7 +396,7 @@ TEST_CASE("a record that ends moving is flagged, and motion.baseline corrects it
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("law draws outside the parameters' ranges are left out, counted and reported", "[scenario][field]") {
+TEST_CASE("law draws outside the parameters' ranges are drawn again, counted and reported", "[scenario][field]") {
   const auto dir = temp_dir("vibrheo-field-trunc");
   // beta = 0.1 with a 95 % interval reaching below zero (as the first reference calibration's does).
   auto P = rheology::VibrationLawParameters::paper_figures();
@@ -410,13 +411,20 @@ TEST_CASE("law draws outside the parameters' ranges are left out, counted and re
   auto scene = scenario::parse_field_scene(kShallowScene, "test");
   scene.law_file = write_calibrated_law(dir, P, rec);
   const auto r = scenario::run_field_scenario(scene);
-  // A normal draw from [-0.2, 0.4] (mean 0.1, sd 0.077) falls at or below 0 with probability ~10 %.
-  CHECK(r.uncertainty.samples < scene.samples);
-  CHECK(r.uncertainty.samples > scene.samples / 2);
-  CHECK_THAT(r.uncertainty.note, Catch::Contains("left out") && Catch::Contains("amplitude.by_en[0].beta"));
-  bool warned = false;
-  for (const auto& w : r.warnings) warned = warned || w.find("law draws were invalid") != std::string::npos;
-  CHECK(warned);
+  // A normal draw from [-0.2, 0.4] (mean 0.1, sd 0.6 / 3.92 = 0.153) falls at or below 0 with probability 26 %: those are
+  // drawn again, so every sample is a valid law, and the note counts the redrawn ones.
+  CHECK(r.uncertainty.samples == scene.samples);
+  CHECK_THAT(r.uncertainty.note, Catch::Contains("drawn again") && Catch::Contains("amplitude.by_en[0].beta"));
+  const auto counted = r.uncertainty.note.find("truncated to valid laws: ");
+  REQUIRE(counted != std::string::npos);
+  unsigned rejected = 0, attempts = 0;
+  REQUIRE(std::sscanf(r.uncertainty.note.c_str() + counted, "truncated to valid laws: %u of %u", &rejected, &attempts) == 2);
+  CHECK(attempts == scene.samples + rejected);
+  const double fraction = static_cast<double>(rejected) / attempts;
+  INFO(r.uncertainty.note);
+  CHECK(fraction > 0.15);  // 100 samples: the count of redraws is within ~3 sigma of 26 %
+  CHECK(fraction < 0.37);
+  for (const auto& w : r.warnings) CHECK(w.find("law draws were valid") == std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
