@@ -411,10 +411,12 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
   }
   const double tolerance = scene.newton_tolerance * load_norm;
   PETScWrappers::MPI::Vector trial(locally_owned_dofs, mpi_communicator);
-  for (const auto& stage : stages) {
+  // Runs the stages from the current solution; false with result.diagnosis set when one fails.
+  auto run_stages = [&](const std::vector<Regularisation>& stage_list) -> bool {
+  for (const auto& stage : stage_list) {
     rheology.set_regularisation(stage);
     bool newton = false, converged = false;
-    unsigned int picard = 0, newton_its = 0;
+    unsigned int picard = 0, newton_its = 0, picard_fallbacks = 0, picard_budget = scene.max_picard_iterations;
     while (!converged) {
       ghosted_solution = solution;
       if (!assemble(ghosted_solution, newton ? Operator::newton : Operator::picard)) {
@@ -434,7 +436,7 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
         solution.add(1.0, newton_update);
         constraints.distribute(solution);
         ++picard;
-        if (update < scene.picard_switch || picard >= scene.max_picard_iterations) newton = true;
+        if (update < scene.picard_switch || picard >= picard_budget) newton = true;
         continue;
       }
       // Newton with backtracking: halve the step until the residual norm decreases.
@@ -457,6 +459,14 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
         converged = true;
         break;
       }
+      if (!accepted && picard_fallbacks < 3) {
+        // Newton's direction does not lower the residual here (far from the solution, where the viscosity's
+        // tangent changes fast): fall back to Picard iterations, globally more robust, then try Newton again.
+        ++picard_fallbacks;
+        newton = false;
+        picard_budget = picard + scene.max_picard_iterations;
+        continue;
+      }
       if (!accepted) {
         result.diagnosis = "Newton stalled at regularisation " + stage.describe() +
                            ": no step along the Newton direction lowers the residual (" +
@@ -473,6 +483,23 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
     }
     cycle.picard_iterations += picard;
     cycle.newton_iterations += newton_its;
+  }
+  return true;
+  };
+  const PETScWrappers::MPI::Vector transferred = solution;
+  if (!run_stages(stages)) {
+    if (first_cycle) return false;
+    // A later cycle (an adaptive step or the resolution check's finer mesh) starts at the target
+    // regularisation from the transferred solution; where that is far from the new mesh's solution in a
+    // stiff plug (eta ~ mu p / lambda), Newton can stall or crawl there. Retry from the transferred solution
+    // with the full continuation in the regularisation, as the first cycle does.
+    const std::string first_try = result.diagnosis;
+    result.diagnosis.clear();
+    solution = transferred;
+    if (!run_stages(scene.regularisation.continuation(continuation_start_rate(scene.material, scene.pressure_scale())))) {
+      result.diagnosis += " (retried with continuation in the regularisation after: " + first_try + ")";
+      return false;
+    }
   }
   ghosted_solution = solution;
   first_cycle = false;

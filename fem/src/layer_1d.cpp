@@ -349,7 +349,9 @@ struct Layer1D::Impl {
         }
         direct.vmult(du, residual);
         du *= -1.0;
-        // Backtracking: halve the step until the residual's max norm decreases.
+        // Backtracking: halve the step until the residual's 2-norm decreases (Armijo on ||R||^2 / 2, for
+        // which the Newton direction is a descent direction; the max norm, the convergence test, is not).
+        const double norm_2 = residual.l2_norm();
         double alpha = 1.0;
         bool accepted = false;
         for (int k = 0; k < 30; ++k) {
@@ -357,7 +359,7 @@ struct Layer1D::Impl {
           trial.add(alpha, du);
           if (assemble(0.0, trial, trial_residual, false)) {
             apply_dirichlet(trial, trial_residual, nullptr);
-            if (trial_residual.linfty_norm() < (1.0 - 1e-4 * alpha) * norm) {
+            if (trial_residual.l2_norm() < (1.0 - 1e-4 * alpha) * norm_2) {
               accepted = true;
               break;
             }

@@ -222,6 +222,30 @@ TEST_CASE("2D well-posedness: the slope's slow margins are ill posed, and Barker
   CHECK(b.max_speed == Approx(a.max_speed).epsilon(0.05));  // the fast flow is the same law
 }
 
+TEST_CASE("2D slope near yield with a JFP law: a Newton stall falls back to Picard and converges", "[fem][flow2d]") {
+  // The shipped slope-2d geometry unshaken (face 5.7 degrees, tan = 0.1 < mu_s0 = 0.108 but yielding near the
+  // face) with the session-7 calibration's static and rate parts and the Barker-Gray branch: on 32 x 8 cells
+  // the first Newton step at lambda = 7.7 1/s found no descent and the solve stopped; Picard iterations
+  // bring it where Newton converges.
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  P.mu_s0 = 0.108;
+  P.rate.form = "jfp";
+  P.rate.mu_2 = 0.238;
+  P.rate.I_0 = 0.043;
+  const rheology::VibrationLaw jfp(P);
+  auto s = slope(1.2, 32, 8);
+  s.regularisation.kind = fem::RegularisationKind::barker_gray;
+  s.refinement_cycles = 0;
+  fem::Flow2D flow(s, jfp);
+  const auto r = flow.run();
+  INFO(r.diagnosis);
+  REQUIRE(r.converged);
+  CHECK(r.picard_iterations > 10);  // the fallback ran
+  CHECK(r.max_speed > 0.0);
+  CHECK(r.max_speed < 1e-3);  // at rest but for the face's slow yield (unrefined here, 3e-6 m/s; 3e-4 refined)
+  CHECK(r.effective_friction < 0.108);
+}
+
 TEST_CASE("2D scene validation names the key", "[fem][flow2d]") {
   auto s = bagnold_strip(4, 1.0);
   s.degree = 1;

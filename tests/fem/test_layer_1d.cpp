@@ -76,6 +76,27 @@ TEST_CASE("the bulk velocity is the mass median of u: the Bagnold profile's valu
   CHECK(result.history.back().slip_rate == Approx(top).epsilon(1e-3));
 }
 
+TEST_CASE("a JFP law 11 % above yield: the steady Newton solve finds the Bagnold flow", "[fem][layer1d]") {
+  // The session-7 reference calibration's static and rate parts (mu_s0 0.108, mu_2 0.238, I_0 0.043) on
+  // the near-yield slope of examples/fem/near-yield.toml (tan theta = 0.1201). Its first continuation
+  // stage stalled while the line search asked the residual's max norm to fall, which the Newton direction
+  // does not promise; on the 2-norm it converges.
+  auto P = rheology::VibrationLawParameters::paper_figures();
+  P.mu_s0 = 0.108;
+  P.rate.form = "jfp";
+  P.rate.mu_2 = 0.238;
+  P.rate.I_0 = 0.043;
+  const rheology::VibrationLaw jfp(P);
+  auto scene = incline(std::atan(1.001 * 0.12) * 180.0 / M_PI, 2, 32);
+  scene.regularisation.lambda = 1e-10;
+  fem::Layer1D layer(scene, jfp);
+  const auto result = layer.run();
+  INFO(result.diagnosis);
+  REQUIRE(result.converged);
+  CHECK(result.newton_iterations < 80);
+  CHECK(layer.relative_l2_error([&](double z) { return fem::bagnold_velocity(scene, jfp, z); }) < 1e-5);
+}
+
 TEST_CASE("below yield the answer is no flow, not creep of order one", "[fem][layer1d]") {
   const auto flowing = incline(10.0, 2, 16);
   const double u_scale = fem::bagnold_velocity(flowing, paper_law(), flowing.thickness);
