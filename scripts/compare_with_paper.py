@@ -68,7 +68,7 @@ def table(fit, dataset=None):
     out.append("| quantity | e_n | this project's DEM (95 %) | paper |")
     out.append("|---|---|---|---|")
     joint_used = fit.get("values_from") == "joint"
-    source = "the law's, from the joint fit of every run" if joint_used else "stage a: the law's one mu_s0, from the mu(I) curve"
+    source = "the law's, from the joint fit" if joint_used else "stage a: the law's one mu_s0, from the mu(I) curve"
     out.append(f"| mu_s0 ({source}) | all | {fmt(fit.get('mu_s0'))}{fmt_ci(fit.get('mu_s0_ci'))} | ~{PAPER_MU_S0} |")
     mu_i = fit.get("mu_of_I") or {}
     staged_mu = (((mu_i.get(mu_i.get("better") or "") or {}).get("parameters") or {}).get("mu_s") or {})
@@ -109,6 +109,20 @@ def table(fit, dataset=None):
         collapse = nearest_paper(en, PAPER_COLLAPSE)
         paper_text = f"~{collapse:g} (mu_min falls to ~0)" if collapse else "-"
         out.append(f"| A2/p at mu_min = 0.1 mu_s0 | {en:g} | {fmt(tenth)}{fmt_ci(ci10)} | {paper_text} |")
+    # Stage (b)'s sigmoids, one per (e_n, p_tilde): the half point at each pressure the scans reached, also
+    # for an e_n whose beta one pressure cannot give.
+    for sg in sorted(fit.get("sigmoids") or [], key=lambda g: (g["en"], g["p_tilde"])):
+        en, p = sg["en"], sg["p_tilde"]
+        collapse = nearest_paper(en, PAPER_COLLAPSE)
+        paper_text = (f"~{collapse / TENTH:.2g} (the paper's collapse ~{collapse:g} over {TENTH:.3g}, at every p_tilde for beta = 1)"
+                      if collapse else "-")
+        label = f"A2/p at mu_min = mu_s0/2, the sigmoid at p_tilde = {p:g} ({sg.get('n_scans', '?')} scan minima)"
+        if sg.get("identifiable") and sg.get("A_star_squared") is not None:
+            ci = sg.get("A_star_squared_ci")
+            ci_p = [ci[0] / p, ci[1] / p] if ci and ci[0] is not None and ci[1] is not None else None
+            out.append(f"| {label} | {en:g} | {fmt(sg['A_star_squared'] / p)}{fmt_ci(ci_p)} | {paper_text} |")
+        else:
+            out.append(f"| {label} | {en:g} | not identifiable (the scans do not reach the transition) | {paper_text} |")
     gates = fit.get("gates") or {}
     joint = fit.get("joint") or {}
     not_joint = fit.get("values_from") != "joint"

@@ -7,8 +7,11 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <tuple>
+
+#include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
 
@@ -631,18 +634,37 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
         for (const auto& g : s.mu_s0_by_group)
           if (same_group(g, row)) k_group[i] = g.mu_s0 / s.mu_s0;
       }
+    // The runs the joint fit can model: every unvibrated run, and the vibrated runs at an e_n with a calibrated
+    // amplitude law (an anchor). A vibrated run at another e_n would be fitted with the nearest anchor's
+    // amplitude law, which its own weakening (the paper: more amplitude needed as e_n falls) does not follow:
+    // it would bias mu_s0, the gates and the anchors' parameters.
+    std::vector<std::size_t> used;
+    std::set<double> left_out_en;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const bool anchored = std::any_of(P.anchors.begin(), P.anchors.end(),
+                                        [&](const auto& a) { return std::abs(a.e_n - rows[i].e_n) < 1e-9; });
+      if (is_unvibrated(rows[i]) || anchored) used.push_back(i);
+      else left_out_en.insert(rows[i].e_n);
+    }
+    if (!left_out_en.empty()) {
+      std::string list;
+      for (double e : left_out_en) list += (list.empty() ? "" : ", ") + rheology::format_short(e);
+      c.notes.push_back("joint fit: " + std::to_string(rows.size() - used.size()) + " vibrated runs at e_n = " + list +
+                        " (no calibrated amplitude law) left out; the fit uses the other " + std::to_string(used.size()));
+    }
     LeastSquaresProblem problem;
     problem.parameters = L.parameters;
-    problem.n_residuals = rows.size();
+    problem.n_residuals = used.size();
     problem.residuals = [&](std::span<const double> x, std::span<double> r) {
       try {
         const rheology::VibrationLaw law(L.law(x));
-        for (std::size_t i = 0; i < rows.size(); ++i) {
+        for (std::size_t u = 0; u < used.size(); ++u) {
+          const std::size_t i = used[u];
           const auto& row = rows[i];
           rheology::VibrationState st{row.Gamma, row.f_tilde, row.A_tilde, row.p_tilde, row.e_n};
           double model = law.mu(inertial_number(row), st).value;
           if (k_group[i] != 1.0) model += (k_group[i] - 1.0) * law.mu_s(st).value;
-          r[i] = (row.mu - model) / weight_sigma(row, o.min_stderr);
+          r[u] = (row.mu - model) / weight_sigma(row, o.min_stderr);
         }
       } catch (const std::exception&) {
         for (auto& v : r) v = 1e6;

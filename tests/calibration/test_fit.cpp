@@ -295,6 +295,32 @@ TEST_CASE("the joint fit of the whole law recovers the gates and the amplitude l
   }
 }
 
+TEST_CASE("the joint fit leaves out vibrated runs at an e_n without a calibrated amplitude law", "[fit]") {
+  // e_n = 0.5 and 0.8 keep one pressure each (p_tilde 1e-3): no beta, no anchor. Their runs weaken at a far
+  // lower A2/p than e_n = 0.2's law says; fitted with it, they would pull mu_s0, the gates and e_n 0.2's
+  // parameters off their values.
+  auto P = true_law();
+  P.Gamma_on = 0.3;
+  P.Gamma_full = 10.0;
+  P.f_tilde_full = 0.2;
+  P.f_tilde_off = 1.5;
+  auto d = synthetic(P, 3, true);
+  std::erase_if(d.rows, [](const cal::DatasetRow& r) { return r.A_tilde > 0.0 && r.e_n > 0.3 && r.p_tilde != 1e-3; });
+  cal::CalibrationOptions o;
+  o.global_max_evaluations = 1500;
+  const auto c = cal::calibrate(d, o);
+  REQUIRE(c.law.anchors.size() == 1);
+  REQUIRE(c.joint.used);
+  bool noted = false;
+  for (const auto& n : c.notes) noted = noted || (n.find("left out") != std::string::npos && n.find("0.5, 0.8") != std::string::npos);
+  CHECK(noted);
+  CHECK(c.law.mu_s0 == Approx(P.mu_s0).margin(0.005));
+  CHECK(c.law.Gamma_on == Approx(P.Gamma_on).epsilon(0.3));
+  CHECK(c.law.f_tilde_off == Approx(P.f_tilde_off).epsilon(0.3));
+  CHECK(c.law.anchors[0].beta == Approx(P.anchors[0].beta).margin(0.08));
+  CHECK(c.law.anchors[0].A2_over_p_half == Approx(P.anchors[0].A2_over_p_half).epsilon(0.3));
+}
+
 TEST_CASE("the joint fit holds the gate the data do not reach and fits the rest", "[fit]") {
   // No Gamma scan: every vibrated run is at Gamma = 100, so the acceleration gate is not determined, while the
   // f_tilde scans determine the frequency gate. The joint fit holds the Gamma gate at its staged value (the
