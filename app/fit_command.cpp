@@ -42,6 +42,9 @@ public:
     cmd_->add_option("--out", out_, "Law file to write (JSON, the rheology library's format), atomically")->required();
     cmd_->add_option("--bootstrap", bootstrap_, "Bootstrap resamples of the runs (0: none)")->check(CLI::Range(0, 100000));
     cmd_->add_option("--seed", seed_, "Seed of the bootstrap");
+    cmd_->add_option("--restage", restage_,
+                     "Passes after the first that read the sigmoids through the previous joint fit's gates (until they settle)")
+        ->check(CLI::Range(0, 20));
     cmd_->add_flag("--no-joint", no_joint_, "Skip the joint fit of the whole law (the staged values are written)");
     cmd_->add_flag("--json", json_, "Print the result as one JSON object");
   }
@@ -65,6 +68,7 @@ public:
     o.joint = !no_joint_;
     o.bootstrap = bootstrap_;
     o.seed = seed_;
+    o.restage_passes = restage_;
     calibration::Calibration c;
     try {
       c = calibration::calibrate(d, o);
@@ -187,6 +191,7 @@ private:
   std::string dataset_, out_;
   std::size_t bootstrap_ = 0;
   std::uint64_t seed_ = 1;
+  unsigned int restage_ = 0;
   bool no_joint_ = false;
   bool json_ = false;
 };

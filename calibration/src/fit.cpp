@@ -478,7 +478,9 @@ std::string file_hash(const std::string& path) {
   return out;
 }
 
-Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
+namespace {
+
+Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) {
   Calibration c;
   c.n_runs = dataset.rows.size();
   StagedFit s = fit_staged(dataset.rows, o);
@@ -792,6 +794,42 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   P.calibration = std::move(rec);
   P.validate();
   c.law = std::move(P);
+  return c;
+}
+
+}  // namespace
+
+Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
+  Calibration c = calibrate_once(dataset, o);
+  std::vector<std::string> passes;
+  // Stage (b) reads each scan's minimum through gates held fixed (`gates`); the joint fit then finds the
+  // data's own. Where they differ, the sigmoids were read through the wrong gates: refit with the joint fit's.
+  for (unsigned int pass = 1; pass <= o.restage_passes && c.joint.used; ++pass) {
+    CalibrationOptions next_o = o;
+    next_o.gates = {c.law.Gamma_on, c.law.Gamma_full, c.law.f_tilde_full, c.law.f_tilde_off};
+    Calibration next = calibrate_once(dataset, next_o);
+    if (!next.joint.used) {
+      c.notes.push_back("restaging pass " + std::to_string(pass) + " (stage (b) through the joint fit's gates): its joint "
+                        "fit was not used (" + next.joint.why_not + "); the previous pass is kept");
+      break;
+    }
+    auto moved = [](double a, double b) { return std::abs(std::log(a / b)) > 0.01; };
+    const bool settled = !moved(next.law.Gamma_on, c.law.Gamma_on) && !moved(next.law.Gamma_full, c.law.Gamma_full) &&
+                         !moved(next.law.f_tilde_full, c.law.f_tilde_full) && !moved(next.law.f_tilde_off, c.law.f_tilde_off);
+    const std::string line = "restaging pass " + std::to_string(pass) + ": stage (b) read through the previous joint "
+                             "fit's gates (Gamma " + rheology::format_short(next_o.gates.Gamma_on) + " - " +
+                             rheology::format_short(next_o.gates.Gamma_full) + ", f_tilde " +
+                             rheology::format_short(next_o.gates.f_tilde_full) + " - " +
+                             rheology::format_short(next_o.gates.f_tilde_off) + ")" +
+                             (settled ? "; the gates settled" : "");
+    passes.push_back(line);
+    c = std::move(next);
+    for (const auto& l : passes) {
+      c.notes.push_back(l);
+      c.law.calibration->notes.push_back(l);
+    }
+    if (settled) break;
+  }
   return c;
 }
 

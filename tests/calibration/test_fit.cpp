@@ -321,6 +321,57 @@ TEST_CASE("the joint fit leaves out vibrated runs at an e_n without a calibrated
   CHECK(c.law.anchors[0].A2_over_p_half == Approx(P.anchors[0].A2_over_p_half).epsilon(0.3));
 }
 
+TEST_CASE("restaging reads the sigmoids through the joint fit's gates, and recovers the amplitude law", "[fit]") {
+  // The data's frequency gate is wide (0.05 - 8) and the sigmoids' points lie at f_tilde = 0.6, where the
+  // fixed gates stage (b) starts from (the paper-figures 0.3 - 1) are 0.39 open, not 0.51: read through them, the
+  // sigmoids misplace A*. The joint fit finds the data's gates; a second pass reads the sigmoids through them.
+  auto P = true_law();
+  P.Gamma_on = 0.3;
+  P.Gamma_full = 10.0;
+  P.f_tilde_full = 0.05;
+  P.f_tilde_off = 8.0;
+  const rh::VibrationLaw law(P);
+  auto d = synthetic(P, 7, true);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, sigma_mu);
+  for (auto& r : d.rows)
+    if (r.Gamma == 100.0 && r.f_tilde == 0.1) {
+      r.f_tilde = 0.6;
+      r.mu = law.mu(r.I, {r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n}).value + noise(rng);
+    }
+  cal::CalibrationOptions o;
+  o.global_max_evaluations = 1500;
+  const auto one = cal::calibrate(d, o);
+  o.restage_passes = 5;
+  const auto restaged = cal::calibrate(d, o);
+  REQUIRE(restaged.joint.used);
+  bool noted = false;
+  for (const auto& n : restaged.notes) noted = noted || n.find("restaging pass") != std::string::npos;
+  CHECK(noted);
+  CHECK(restaged.law.f_tilde_full == Approx(P.f_tilde_full).epsilon(0.3));
+  CHECK(restaged.law.f_tilde_off == Approx(P.f_tilde_off).epsilon(0.3));
+  REQUIRE(restaged.law.anchors.size() == 3);
+  double err_one = 0.0, err_restaged = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    INFO("e_n " << P.anchors[i].e_n << ": true A2/p half " << P.anchors[i].A2_over_p_half << ", restaged "
+                << restaged.law.anchors[i].A2_over_p_half << ", beta " << restaged.law.anchors[i].beta);
+    CHECK(restaged.law.anchors[i].beta == Approx(P.anchors[i].beta).margin(0.1));
+    CHECK(restaged.law.anchors[i].A2_over_p_half == Approx(P.anchors[i].A2_over_p_half).epsilon(0.3));
+    err_restaged += std::abs(std::log(restaged.law.anchors[i].A2_over_p_half / P.anchors[i].A2_over_p_half));
+    if (i < one.law.anchors.size())
+      err_one += std::abs(std::log(one.law.anchors[i].A2_over_p_half / P.anchors[i].A2_over_p_half));
+  }
+  // The staged sigmoids themselves: read through the data's gates they sit where the law puts them.
+  for (const auto& sg : restaged.sigmoids) {
+    if (!sg.identifiable) continue;
+    const double truth = std::log10(law.A2_over_p_half(sg.p_tilde, sg.e_n) * sg.p_tilde);
+    INFO("sigmoid e_n " << sg.e_n << ", p_tilde " << sg.p_tilde);
+    CHECK(sg.fit.parameters[0].value == Approx(truth).margin(0.15));
+  }
+  INFO("summed |ln| error of A2/p half: one pass " << err_one << ", restaged " << err_restaged);
+  CHECK(err_restaged <= err_one + 1e-9);
+}
+
 TEST_CASE("the joint fit holds the gate the data do not reach and fits the rest", "[fit]") {
   // No Gamma scan: every vibrated run is at Gamma = 100, so the acceleration gate is not determined, while the
   // f_tilde scans determine the frequency gate. The joint fit holds the Gamma gate at its staged value (the

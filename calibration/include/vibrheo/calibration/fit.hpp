@@ -65,6 +65,10 @@ struct CalibrationOptions {
   int global_max_evaluations = 2000;
   std::size_t bootstrap = 0;       ///< resamples of the runs for percentile intervals (0: none)
   std::uint64_t seed = 1;          ///< of the bootstrap
+  /// Passes of the whole fit after the first, each reading stage (b)'s sigmoids through the gates of the
+  /// previous pass's joint fit instead of `gates`, until the gates settle (every gate within 1 %) or the joint
+  /// fit is not used; 0: one pass through `gates`.
+  unsigned int restage_passes = 0;
   std::function<void(const std::string&)> note;  ///< skipped scans and other notes
 };
 
