@@ -388,10 +388,11 @@ void SteadyGranularFlow<dim>::solve_linear() {
 // below picard_switch, then Newton with a backtracking line search on the residual norm.
 template <int dim>
 bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& result) {
-  // Later cycles start from the transferred solution at the target regularisation.
-  const auto stages = first_cycle ? scene.regularisation.continuation(
-                                        continuation_start_rate(scene.material, scene.pressure_scale()))
-                                  : std::vector<Regularisation>{scene.regularisation};
+  // Later cycles start from the transferred solution at the target regularisation (and fall back to the full
+  // continuation, below).
+  const auto continuation =
+      scene.regularisation.continuation(continuation_start_rate(scene.material, scene.pressure_scale()));
+  const auto stages = first_cycle ? continuation : std::vector<Regularisation>{scene.regularisation};
 
   // The load: -R at rest (u = 0, p = 0) is the body force and the tractions.
   {
@@ -413,78 +414,78 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
   PETScWrappers::MPI::Vector trial(locally_owned_dofs, mpi_communicator);
   // Runs the stages from the current solution; false with result.diagnosis set when one fails.
   auto run_stages = [&](const std::vector<Regularisation>& stage_list) -> bool {
-  for (const auto& stage : stage_list) {
-    rheology.set_regularisation(stage);
-    bool newton = false, converged = false;
-    unsigned int picard = 0, newton_its = 0, picard_fallbacks = 0, picard_budget = scene.max_picard_iterations;
-    while (!converged) {
-      ghosted_solution = solution;
-      if (!assemble(ghosted_solution, newton ? Operator::newton : Operator::picard)) {
-        result.diagnosis = "non-finite viscosity at " + std::string(newton ? "Newton" : "Picard") +
-                           " iteration (the law returned NaN or infinity: check the pressure and shaking inputs)";
-        return false;
-      }
-      const double norm = system_rhs.l2_norm();
-      if (norm <= tolerance) {
-        converged = true;
-        break;
-      }
-      solve_linear();
-      const double update = newton_update.l2_norm() / std::max(solution.l2_norm(), 1e-300);
-      if (!newton) {
-        // Picard: the full step (a fixed-point iteration on the frozen viscosity).
-        solution.add(1.0, newton_update);
-        constraints.distribute(solution);
-        ++picard;
-        if (update < scene.picard_switch || picard >= picard_budget) newton = true;
-        continue;
-      }
-      // Newton with backtracking: halve the step until the residual norm decreases.
-      double alpha = 1.0;
-      bool accepted = false;
-      for (int k = 0; k < 20; ++k) {
-        trial = solution;
-        trial.add(alpha, newton_update);
-        constraints.distribute(trial);
-        if (residual_norm(trial) < (1.0 - 1e-4 * alpha) * norm) {
-          accepted = true;
+    for (const auto& stage : stage_list) {
+      rheology.set_regularisation(stage);
+      bool newton = false, converged = false;
+      unsigned int picard = 0, newton_its = 0, picard_fallbacks = 0, picard_budget = scene.max_picard_iterations;
+      while (!converged) {
+        ghosted_solution = solution;
+        if (!assemble(ghosted_solution, newton ? Operator::newton : Operator::picard)) {
+          result.diagnosis = "non-finite viscosity at " + std::string(newton ? "Newton" : "Picard") +
+                             " iteration (the law returned NaN or infinity: check the pressure and shaking inputs)";
+          return false;
+        }
+        const double norm = system_rhs.l2_norm();
+        if (norm <= tolerance) {
+          converged = true;
           break;
         }
-        alpha *= 0.5;
+        solve_linear();
+        const double update = newton_update.l2_norm() / std::max(solution.l2_norm(), 1e-300);
+        if (!newton) {
+          // Picard: the full step (a fixed-point iteration on the frozen viscosity).
+          solution.add(1.0, newton_update);
+          constraints.distribute(solution);
+          ++picard;
+          if (update < scene.picard_switch || picard >= picard_budget) newton = true;
+          continue;
+        }
+        // Newton with backtracking: halve the step until the residual norm decreases.
+        double alpha = 1.0;
+        bool accepted = false;
+        for (int k = 0; k < 20; ++k) {
+          trial = solution;
+          trial.add(alpha, newton_update);
+          constraints.distribute(trial);
+          if (residual_norm(trial) < (1.0 - 1e-4 * alpha) * norm) {
+            accepted = true;
+            break;
+          }
+          alpha *= 0.5;
+        }
+        ++newton_its;
+        if (!accepted && update <= 1e-10) {
+          // The residual is at its round-off floor (a stiff plug, eta ~ mu p / lambda) and the update is
+          // negligible: converged in the update.
+          converged = true;
+          break;
+        }
+        if (!accepted && picard_fallbacks < 3) {
+          // Newton's direction does not lower the residual here (far from the solution, where the viscosity's
+          // tangent changes fast): fall back to Picard iterations, globally more robust, then try Newton again.
+          ++picard_fallbacks;
+          newton = false;
+          picard_budget = picard + scene.max_picard_iterations;
+          continue;
+        }
+        if (!accepted) {
+          result.diagnosis = "Newton stalled at regularisation " + stage.describe() +
+                             ": no step along the Newton direction lowers the residual (" +
+                             rheology::format_short(norm / load_norm) + " of the load); refine the mesh or raise the regularisation";
+          return false;
+        }
+        solution = trial;
+        if (newton_its >= scene.max_newton_iterations) {
+          result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
+                             " iterations at regularisation " + stage.describe() + " (residual " +
+                             rheology::format_short(norm / load_norm) + " of the load)";
+          return false;
+        }
       }
-      ++newton_its;
-      if (!accepted && update <= 1e-10) {
-        // The residual is at its round-off floor (a stiff plug, eta ~ mu p / lambda) and the update is
-        // negligible: converged in the update.
-        converged = true;
-        break;
-      }
-      if (!accepted && picard_fallbacks < 3) {
-        // Newton's direction does not lower the residual here (far from the solution, where the viscosity's
-        // tangent changes fast): fall back to Picard iterations, globally more robust, then try Newton again.
-        ++picard_fallbacks;
-        newton = false;
-        picard_budget = picard + scene.max_picard_iterations;
-        continue;
-      }
-      if (!accepted) {
-        result.diagnosis = "Newton stalled at regularisation " + stage.describe() +
-                           ": no step along the Newton direction lowers the residual (" +
-                           rheology::format_short(norm / load_norm) + " of the load); refine the mesh or raise the regularisation";
-        return false;
-      }
-      solution = trial;
-      if (newton_its >= scene.max_newton_iterations) {
-        result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
-                           " iterations at regularisation " + stage.describe() + " (residual " +
-                           rheology::format_short(norm / load_norm) + " of the load)";
-        return false;
-      }
+      cycle.picard_iterations += picard;
+      cycle.newton_iterations += newton_its;
     }
-    cycle.picard_iterations += picard;
-    cycle.newton_iterations += newton_its;
-  }
-  return true;
+    return true;
   };
   const PETScWrappers::MPI::Vector transferred = solution;
   if (!run_stages(stages)) {
@@ -496,7 +497,7 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
     const std::string first_try = result.diagnosis;
     result.diagnosis.clear();
     solution = transferred;
-    if (!run_stages(scene.regularisation.continuation(continuation_start_rate(scene.material, scene.pressure_scale())))) {
+    if (!run_stages(continuation)) {
       result.diagnosis += " (retried with continuation in the regularisation after: " + first_try + ")";
       return false;
     }

@@ -693,19 +693,19 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     // A shaken slope's surface skin, where p -> 0 and Gamma is large, can weaken so far that even the rate
     // part's largest friction cannot hold it on the slope: mu_s0 w + sup_I [mu_0(I) - mu_s0] < tan(theta).
     const double rate_sup = law.rate_part(1e12), tan_theta = std::tan(L.angle);
-    for (const auto& snap : res.snapshots) {
-      if (L.angle <= 0.0) break;
-      double skin = 0.0, w_min = 1.0;
-      for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q)
-        if (r.law.mu_s0 * snap.mu_s_ratio[q] + rate_sup < tan_theta) {
-          skin += snap.weight[q];
-          w_min = std::min(w_min, snap.mu_s_ratio[q]);
+    if (L.angle > 0.0)
+      for (const auto& snap : res.snapshots) {
+        double skin = 0.0, w_min = 1.0;
+        for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q)
+          if (r.law.mu_s0 * snap.mu_s_ratio[q] + rate_sup < tan_theta) {
+            skin += snap.weight[q];
+            w_min = std::min(w_min, snap.mu_s_ratio[q]);
+          }
+        if (skin > r.fem.unbounded_skin) {
+          r.fem.unbounded_skin = skin;
+          r.fem.unbounded_skin_w = w_min;
         }
-      if (skin > r.fem.unbounded_skin) {
-        r.fem.unbounded_skin = skin;
-        r.fem.unbounded_skin_w = w_min;
       }
-    }
     if (r.fem.unbounded_skin > 0.0)
       r.warnings.push_back(
           "fem: the top " + rheology::format_short(r.fem.unbounded_skin) + " m of the layer, weakened by the shaking to "

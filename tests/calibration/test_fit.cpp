@@ -25,6 +25,16 @@ rh::VibrationLawParameters true_law() {
   return P;
 }
 
+// true_law() with gates away from the paper-figures ones the fit starts from.
+rh::VibrationLawParameters gated_true_law() {
+  auto P = true_law();
+  P.Gamma_on = 0.3;
+  P.Gamma_full = 10.0;
+  P.f_tilde_full = 0.2;
+  P.f_tilde_off = 1.5;
+  return P;
+}
+
 cal::DatasetRow row(double I, double p, double en, double A, double Gamma, double f, double mu) {
   cal::DatasetRow r;
   r.name = "run" + std::to_string(I) + "_" + std::to_string(p) + "_" + std::to_string(en) + "_" + std::to_string(A) +
@@ -266,11 +276,7 @@ TEST_CASE("a sigmoid with every point on one plateau is not identifiable", "[fit
 }
 
 TEST_CASE("the joint fit of the whole law recovers the gates and the amplitude law", "[fit]") {
-  auto P = true_law();
-  P.Gamma_on = 0.3;
-  P.Gamma_full = 10.0;
-  P.f_tilde_full = 0.2;
-  P.f_tilde_off = 1.5;
+  auto P = gated_true_law();
   cal::CalibrationOptions o;
   o.global_max_evaluations = 1500;
   const auto c = cal::calibrate(synthetic(P, 3, true), o);
@@ -299,11 +305,7 @@ TEST_CASE("the joint fit leaves out vibrated runs at an e_n without a calibrated
   // e_n = 0.5 and 0.8 keep one pressure each (p_tilde 1e-3): no beta, no anchor. Their runs weaken at a far
   // lower A2/p than e_n = 0.2's law says; fitted with it, they would pull mu_s0, the gates and e_n 0.2's
   // parameters off their values.
-  auto P = true_law();
-  P.Gamma_on = 0.3;
-  P.Gamma_full = 10.0;
-  P.f_tilde_full = 0.2;
-  P.f_tilde_off = 1.5;
+  auto P = gated_true_law();
   auto d = synthetic(P, 3, true);
   std::erase_if(d.rows, [](const cal::DatasetRow& r) { return r.A_tilde > 0.0 && r.e_n > 0.3 && r.p_tilde != 1e-3; });
   cal::CalibrationOptions o;
@@ -325,9 +327,7 @@ TEST_CASE("restaging reads the sigmoids through the joint fit's gates, and recov
   // The data's frequency gate is wide (0.05 - 8) and the sigmoids' points lie at f_tilde = 0.6, where the
   // fixed gates stage (b) starts from (the paper-figures 0.3 - 1) are 0.39 open, not 0.51: read through them, the
   // sigmoids misplace A*. The joint fit finds the data's gates; a second pass reads the sigmoids through them.
-  auto P = true_law();
-  P.Gamma_on = 0.3;
-  P.Gamma_full = 10.0;
+  auto P = gated_true_law();
   P.f_tilde_full = 0.05;
   P.f_tilde_off = 8.0;
   const rh::VibrationLaw law(P);

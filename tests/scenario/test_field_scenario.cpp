@@ -76,6 +76,14 @@ std::string write_calibrated_law(const std::string& dir, rheology::VibrationLawP
   return law_path;
 }
 
+// A seismic slope of dry sand at 26 deg, 2 m deep, mu_s0 = 0.6, under a 2 m/s^2, 2 Hz sine of `duration`
+// seconds from t = 0.2 s; `fem_tail` ends the [fem] table (after lambda = 1e-4) and may add tables.
+std::string slope_scene(double duration, const std::string& fem_tail) {
+  return "[scenario]\nkind = \"seismic_slope\"\n[material]\nd = 1e-3\n[site]\ndepth_max = 2.0\ndepth_points = 11\n"
+         "[motion]\na_peak = 2.0\nf = 2.0\nstart = 0.2\nduration = " + std::to_string(duration) +
+         "\n[slope]\nangle_deg = 26.0\ndepth = 2.0\n[law]\nmu_s0 = 0.6\n[fem]\nlambda = 1e-4\n" + fem_tail;
+}
+
 }  // namespace
 
 TEST_CASE("effective stress follows the overburden and the water table", "[scenario][field]") {
@@ -218,29 +226,7 @@ TEST_CASE("the law's calibrated intervals spread the weakened depth range around
 
 TEST_CASE("a seismic slope slides as Newmark's block does when the law sees no weakening", "[scenario][field]") {
   const auto dir = temp_dir("vibrheo-field-slope");
-  write_text(dir, "slope.toml", R"(
-[scenario]
-kind = "seismic_slope"
-[material]
-d = 1e-3
-[site]
-depth_max = 2.0
-depth_points = 11
-[motion]
-a_peak = 2.0
-f = 2.0
-start = 0.2
-duration = 2.0
-[slope]
-angle_deg = 26.0
-depth = 2.0
-[law]
-mu_s0 = 0.6
-[fem]
-lambda = 1e-4
-after = 1.0
-)");
-  const auto scene = scenario::read_field_scene((std::filesystem::path(dir) / "slope.toml").string());
+  const auto scene = scenario::read_field_scene(write_text(dir, "slope.toml", slope_scene(2.0, "after = 1.0\n")));
   const auto r = scenario::run_field_scenario(scene);
   REQUIRE(r.slope);
   const auto& c = *r.slope;
@@ -277,32 +263,8 @@ TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diag
   // shaking weakens the grains fully: there mu_s0 w + (mu_2 - mu_s0) < tan(theta), and the law lets that skin
   // accelerate without bound. The top's slip is then the skin's; the layer's bulk still slides as the block.
   const auto dir = temp_dir("vibrheo-field-skin");
-  write_text(dir, "slope.toml", R"(
-[scenario]
-kind = "seismic_slope"
-[material]
-d = 1e-3
-[site]
-depth_max = 2.0
-depth_points = 11
-[motion]
-a_peak = 2.0
-f = 2.0
-start = 0.2
-duration = 1.0
-[slope]
-angle_deg = 26.0
-depth = 2.0
-[law]
-mu_s0 = 0.6
-[fem]
-grading = 2.0
-lambda = 1e-4
-after = 0.5
-[uncertainty]
-samples = 0
-)");
-  const auto scene = scenario::read_field_scene((std::filesystem::path(dir) / "slope.toml").string());
+  const auto scene = scenario::read_field_scene(
+      write_text(dir, "slope.toml", slope_scene(1.0, "grading = 2.0\nafter = 0.5\n[uncertainty]\nsamples = 0\n")));
   CHECK(scene.fem_grading == 2.0);
   const auto r = scenario::run_field_scenario(scene);
   REQUIRE(r.slope);
