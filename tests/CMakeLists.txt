@@ -12,6 +12,11 @@ if(VIBRHEO_TESTS_USE_GOLD)
   endif()
 endif()
 
+# Helpers shared by the test programs (tests/common/): a scratch folder, the laws of the solvers' regression tests.
+add_library(vibrheo_test_support STATIC common/test_support.cpp)
+target_include_directories(vibrheo_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(vibrheo_test_support PUBLIC vibrheo::rheology PRIVATE vibrheo_warnings)
+
 add_subdirectory(rheology)
 add_subdirectory(dem)
 add_subdirectory(calibration)

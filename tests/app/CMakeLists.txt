@@ -1,6 +1,6 @@
 # Behaviour of the real `vibrheo` executable: outputs, exit codes, messages.
 add_executable(vibrheo_cli_tests test_cli.cpp)
-target_link_libraries(vibrheo_cli_tests PRIVATE Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+target_link_libraries(vibrheo_cli_tests PRIVATE vibrheo_test_support Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
 target_compile_definitions(vibrheo_cli_tests PRIVATE
   VIBRHEO_EXE="$<TARGET_FILE:vibrheo>"
   VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -9,7 +9,7 @@ catch_discover_tests(vibrheo_cli_tests TEST_PREFIX "cli: ")
 
 # The calibration commands (sweep, dataset build) through the executable.
 add_executable(vibrheo_cli_sweep_tests test_cli_sweep.cpp)
-target_link_libraries(vibrheo_cli_sweep_tests PRIVATE Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+target_link_libraries(vibrheo_cli_sweep_tests PRIVATE vibrheo_test_support Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
 target_compile_definitions(vibrheo_cli_sweep_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
 add_dependencies(vibrheo_cli_sweep_tests vibrheo)
 catch_discover_tests(vibrheo_cli_sweep_tests TEST_PREFIX "cli: ")
@@ -17,7 +17,7 @@ catch_discover_tests(vibrheo_cli_sweep_tests TEST_PREFIX "cli: ")
 # `vibrheo fit` through the executable, on a synthetic dataset written with the calibration library.
 add_executable(vibrheo_cli_fit_tests test_cli_fit.cpp)
 target_link_libraries(vibrheo_cli_fit_tests PRIVATE
-  vibrheo::calibration vibrheo::rheology Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
+  vibrheo_test_support vibrheo::calibration vibrheo::rheology Catch2::Catch2WithMain nlohmann_json::nlohmann_json vibrheo_warnings)
 target_compile_definitions(vibrheo_cli_fit_tests PRIVATE VIBRHEO_EXE="$<TARGET_FILE:vibrheo>")
 add_dependencies(vibrheo_cli_fit_tests vibrheo)
 catch_discover_tests(vibrheo_cli_fit_tests TEST_PREFIX "cli: ")

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -33,27 +35,15 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-struct Sandbox {
-  static inline int count = 0;
-  fs::path dir = fs::temp_directory_path() /
-                 ("vibrheo-cli-test-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
-  Sandbox() { fs::create_directories(dir); }
-  ~Sandbox() { fs::remove_all(dir); }
-  fs::path write(const std::string& name, const std::string& content) const {
-    std::ofstream(dir / name) << content;
-    return dir / name;
-  }
-};
-
 Result run(const std::vector<std::string>& args) {
-  static Sandbox box;
+  static vibrheo::test::TempDir box("vibrheo-cli-test");
   std::string cmd = quote(VIBRHEO_EXE);
   // Appends only: GCC 12 warns falsely (-Wrestrict, PR 105329) on "literal" + std::string&&.
   for (const auto& a : args) {
     cmd += ' ';
     cmd += quote(a);
   }
-  const fs::path err = box.dir / "stderr.txt";
+  const fs::path err = box.path() / "stderr.txt";
   cmd += " 2>";
   cmd += quote(err.string());
   Result r;
@@ -111,7 +101,7 @@ TEST_CASE("scenario prints a readable table by default", "[cli]") {
 }
 
 TEST_CASE("config file: values are read, flags override them, unknown keys are refused", "[cli][config]") {
-  Sandbox box;
+  vibrheo::test::TempDir box("vibrheo-cli-test");
   const auto cfg = box.write("scene.toml",
                              "# a soft, shallow, strongly shaken layer\n"
                              "A = 1e-4\nf = 3183.098861837907\nd = 1e-3\nrho = 2500\nE = 1e8\np = 1e3\nen = 0.8\n");
@@ -125,12 +115,12 @@ TEST_CASE("config file: values are read, flags override them, unknown keys are r
 
   expect_bad_input({"scenario", "--config", box.write("typo.toml", "A = 1e-4\nfrequency = 10\n").string()},
                    "frequency", "unknown key");
-  CHECK_THAT(run({"scenario", "--config", (box.dir / "typo.toml").string()}).err, Catch::Contains("typo.toml:2"));
+  CHECK_THAT(run({"scenario", "--config", (box.path() / "typo.toml").string()}).err, Catch::Contains("typo.toml:2"));
   expect_bad_input({"scenario", "--config", box.write("bad.toml", "A = [1,\n").string()}, "config", "malformed TOML");
   expect_bad_input({"scenario", "--config", box.write("str.toml", "E = \"hard\"\n").string()}, "E",
                    "expected a number");
   expect_bad_input({"scenario", "--config", box.write("neg.toml", "E = -7e10\n").string()}, "E", "> 0");
-  expect_bad_input({"scenario", "--config", (box.dir / "missing.toml").string()}, "config", "cannot read");
+  expect_bad_input({"scenario", "--config", (box.path() / "missing.toml").string()}, "config", "cannot read");
 }
 
 TEST_CASE("each bad input gets one clear message and exit code 2", "[cli][errors]") {
@@ -180,8 +170,8 @@ TEST_CASE("depth profile as CSV and JSON", "[cli][depth]") {
 }
 
 TEST_CASE("law file: export, edit, use; a corrupt one is refused", "[cli][law_file]") {
-  Sandbox box;
-  const auto file = (box.dir / "law.json").string();
+  vibrheo::test::TempDir box("vibrheo-cli-test");
+  const auto file = (box.path() / "law.json").string();
   REQUIRE(run({"law", "--out", file}).rc == 0);
   auto with_default = nlohmann::json::parse(run({"scenario", "--A", "3e-5", "--json"}).out);
   auto with_file = nlohmann::json::parse(run({"scenario", "--A", "3e-5", "--law", file, "--json"}).out);
@@ -210,8 +200,8 @@ TEST_CASE("law file: export, edit, use; a corrupt one is refused", "[cli][law_fi
 }
 
 TEST_CASE("dem run: a tiny cell end to end, with its record and JSON summary", "[cli][dem]") {
-  Sandbox box;
-  const auto record = (box.dir / "run.h5").string();
+  vibrheo::test::TempDir box("vibrheo-cli-test");
+  const auto record = (box.path() / "run.h5").string();
   const Result r = run({"dem", "run", "--n-particles", "60", "--L", "4", "--I", "2e-2", "--strain", "0.1", "--out",
                         record, "--json"});
   INFO(r.err);
@@ -265,11 +255,11 @@ std::vector<HistoryRow> read_history(const fs::path& path) {
 }  // namespace
 
 TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there is a reference", "[cli][fem]") {
-  static Sandbox box;
+  static vibrheo::test::TempDir box("vibrheo-cli-test");
   const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
   for (const std::string name : {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge", "fault-gouge-rate"}) {
     INFO(name);
-    const auto out = box.dir / name;
+    const auto out = box.path() / name;
     const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
     INFO("stderr: " << r.err.substr(0, 2000));
     REQUIRE(r.rc == 0);
@@ -315,11 +305,11 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
 
 TEST_CASE("fem: every shipped 2D scene runs and reports its error against the reference where it has one",
           "[cli][fem]") {
-  static Sandbox box;
+  static vibrheo::test::TempDir box("vibrheo-cli-test");
   const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
   for (const std::string name : {"bagnold-2d", "plane-shear-2d", "slope-2d"}) {
     INFO(name);
-    const auto out = box.dir / name;
+    const auto out = box.path() / name;
     const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
     INFO("stderr: " << r.err.substr(0, 2000));
     REQUIRE(r.rc == 0);
@@ -343,7 +333,7 @@ TEST_CASE("fem: every shipped 2D scene runs and reports its error against the re
 }
 
 TEST_CASE("fem: bad 2D scene files are refused with the key", "[cli][fem][errors]") {
-  static Sandbox box;
+  static vibrheo::test::TempDir box("vibrheo-cli-test");
   const std::string strip = "[geometry]\nkind = \"strip\"\nthickness = 0.05\nlength = 0.02\nangle_deg = 10\n";
   expect_bad_input({"fem", "--config", box.write("steady.toml", strip + "[numerics]\nsteady = false\n").string()},
                    "numerics.steady", "the 2D solver is steady");
@@ -364,7 +354,7 @@ TEST_CASE("fem: bad 2D scene files are refused with the key", "[cli][fem][errors
 }
 
 TEST_CASE("fem: bad scene files are refused with the key and its line", "[cli][fem][errors]") {
-  static Sandbox box;
+  static vibrheo::test::TempDir box("vibrheo-cli-test");
   const std::string ok = "[geometry]\nthickness = 0.05\nangle_deg = 10\n";
   expect_bad_input({"fem", "--config", box.write("typo.toml", ok + "[numerics]\ncels = 10\n").string()},
                    "numerics.cels", "allowed in [numerics]");

@@ -13,6 +13,7 @@
 
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 namespace cal = vibrheo::calibration;
@@ -79,9 +80,8 @@ void write_synthetic(const std::string& path, const rh::VibrationLawParameters& 
 }  // namespace
 
 TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fit]") {
-  const auto dir = fs::temp_directory_path() / ("vibrheo-cli-fit-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const vibrheo::test::TempDir tmp("vibrheo-cli-fit");
+  const auto& dir = tmp.path();
   const auto P = rh::VibrationLawParameters::paper_figures();
   const std::string data = (dir / "synthetic.h5").string(), law = (dir / "law.json").string();
   write_synthetic(data, P);
@@ -125,13 +125,11 @@ TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fi
   CHECK(plain.rc == 0);
   CHECK(plain.out.find("vibrheo fit:") != std::string::npos);
   CHECK(run("law --law " + law, dir).rc == 0);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("vibrheo fit refuses a missing or corrupt dataset naming the file", "[cli][fit]") {
-  const auto dir = fs::temp_directory_path() / ("vibrheo-cli-fit-bad-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const vibrheo::test::TempDir tmp("vibrheo-cli-fit-bad");
+  const auto& dir = tmp.path();
   const std::string missing = (dir / "missing.h5").string(), corrupt = (dir / "corrupt.h5").string();
   auto r = run("fit " + missing + " --out " + (dir / "law.json").string(), dir);
   CHECK(r.rc == 2);
@@ -141,5 +139,4 @@ TEST_CASE("vibrheo fit refuses a missing or corrupt dataset naming the file", "[
   CHECK(r.rc == 2);
   CHECK(r.err.find(corrupt) != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "law.json"));
-  fs::remove_all(dir);
 }

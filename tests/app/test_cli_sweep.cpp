@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -18,25 +20,6 @@ namespace {
 struct Result {
   int rc = -1;
   std::string out, err;
-};
-
-struct Sandbox {
-  fs::path dir;
-  Sandbox() {
-    static int count = 0;
-    dir = fs::temp_directory_path() / ("vibrheo-cli-sweep-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Sandbox() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string write(const std::string& name, const std::string& content) const {
-    std::ofstream(dir / name) << content;
-    return (dir / name).string();
-  }
-  std::string path(const std::string& name) const { return (dir / name).string(); }
 };
 
 std::string quoted(const std::string& s) {
@@ -59,13 +42,13 @@ std::string slurp(const fs::path& p) {
 }
 
 // Runs vibrheo with stderr to a file (not a terminal) and stdout captured.
-Result vibrheo(const Sandbox& box, const std::vector<std::string>& args) {
+Result run_vibrheo(const vibrheo::test::TempDir& box, const std::vector<std::string>& args) {
   std::string cmd = quoted(VIBRHEO_EXE);
   for (const auto& a : args) {
     cmd += ' ';
     cmd += quoted(a);
   }
-  const std::string err = box.path("stderr.txt");
+  const std::string err = box.file("stderr.txt");
   cmd += " 2>";
   cmd += quoted(err);
   Result r;
@@ -95,7 +78,7 @@ steps_per_collision = 25
 }  // namespace
 
 TEST_CASE("sweep --dry-run prints the expanded design and its cost and runs nothing", "[cli][sweep]") {
-  Sandbox box;
+  vibrheo::test::TempDir box("vibrheo-cli-sweep");
   const auto file = box.write("s.toml", tiny_cell + R"(
 [[grid]]
 label = "scan"
@@ -104,14 +87,14 @@ Gamma = [30, 300]
 f_tilde = 0.5
 Gamma_window = [30, 300]
 )");
-  const auto r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("out"), "--dry-run"});
+  const auto r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("out"), "--dry-run"});
   INFO(r.err);
   REQUIRE(r.rc == 0);
   CHECK_THAT(r.out, Catch::Contains("total: 3 runs") && Catch::Contains("core-hours") &&
                         Catch::Contains("en0.5_p0.001_I0.01_A0.1_G30_s1_") &&
                         Catch::Contains("crossing f_tilde = 1: 1"));
-  CHECK_FALSE(fs::exists(box.path("out")));
-  const auto j = vibrheo(box, {"sweep", "--config", file, "--dry-run", "--json"});
+  CHECK_FALSE(fs::exists(box.file("out")));
+  const auto j = run_vibrheo(box, {"sweep", "--config", file, "--dry-run", "--json"});
   REQUIRE(j.rc == 0);
   const auto o = nlohmann::json::parse(j.out);
   CHECK(o.at("runs") == 3);
@@ -121,28 +104,28 @@ Gamma_window = [30, 300]
 }
 
 TEST_CASE("sweep: bad sweep files and options get one message naming the key and exit code 2", "[cli][sweep][errors]") {
-  Sandbox box;
+  vibrheo::test::TempDir box("vibrheo-cli-sweep");
   const auto bad = box.write("bad.toml", tiny_cell + "\n[[grid]]\nen = [0.5]\n");
-  auto r = vibrheo(box, {"sweep", "--config", bad, "--out", box.path("out")});
+  auto r = run_vibrheo(box, {"sweep", "--config", bad, "--out", box.file("out")});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::StartsWith("error: grid[0].en: ") && Catch::Contains("bad.toml:13") &&
                         Catch::Contains("unknown key"));
-  CHECK_FALSE(fs::exists(box.path("out")));
+  CHECK_FALSE(fs::exists(box.file("out")));
   const auto range = box.write("range.toml", tiny_cell + "\n[[grid]]\ne_n = 2\n");
-  r = vibrheo(box, {"sweep", "--config", range, "--out", box.path("out")});
+  r = run_vibrheo(box, {"sweep", "--config", range, "--out", box.file("out")});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::Contains("grid[0].e_n") && Catch::Contains("allowed: (0, 1]"));
   const auto good = box.write("good.toml", tiny_cell);
-  r = vibrheo(box, {"sweep", "--config", good, "--out", box.path("out"), "--workers", "0"});
+  r = run_vibrheo(box, {"sweep", "--config", good, "--out", box.file("out"), "--workers", "0"});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::Contains("workers") && Catch::Contains("[1, 4096]"));
-  r = vibrheo(box, {"sweep", "--config", good});
+  r = run_vibrheo(box, {"sweep", "--config", good});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::Contains("out"));
 }
 
 TEST_CASE("sweep --adaptive: its options are checked and a replay repeats the sweep's choice", "[cli][sweep][adaptive]") {
-  Sandbox box;
+  vibrheo::test::TempDir box("vibrheo-cli-sweep");
   const auto file = box.write("adaptive.toml", tiny_cell + R"(p_tilde = 1e-3
 
 [[grid]]
@@ -156,24 +139,24 @@ A2_over_p = [3, 10, 30, 100]
 Gamma = 30
 )");
   // The coarse start: the two unvibrated runs and three of the four amplitude levels.
-  auto r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive", "--budget", "4"});
+  auto r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("a"), "--adaptive", "--budget", "4"});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains(">= 5"));
-  CHECK_FALSE(fs::exists(box.path("a")));
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive"});
+  CHECK_FALSE(fs::exists(box.file("a")));
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("a"), "--adaptive"});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains("missing"));
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--budget", "6"});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("a"), "--budget", "6"});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::StartsWith("error: budget: ") && Catch::Contains("--adaptive"));
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--replay", box.path("x")});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("a"), "--replay", box.file("x")});
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::StartsWith("error: replay: "));
-  r = vibrheo(box, {"sweep", "--config", file, "--dry-run", "--adaptive", "--budget", "6", "--json"});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--dry-run", "--adaptive", "--budget", "6", "--json"});
   REQUIRE(r.rc == 0);
   CHECK(nlohmann::json::parse(r.out).at("adaptive").at("coarse_start") == 5);
 
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("a"), "--adaptive", "--budget", "6", "--workers", "1",
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("a"), "--adaptive", "--budget", "6", "--workers", "1",
                     "--json"});
   REQUIRE(r.rc == 0);
   const auto a = nlohmann::json::parse(r.out);
@@ -182,8 +165,8 @@ Gamma = 30
   CHECK(a.at("adaptive").at("budget_reached") == true);
   CHECK(a.at("widths").contains("log10_A2_star"));
   CHECK(r.err.empty());
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("b"), "--adaptive", "--budget", "6", "--replay",
-                    box.path("a"), "--json"});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("b"), "--adaptive", "--budget", "6", "--replay",
+                    box.file("a"), "--json"});
   REQUIRE(r.rc == 0);
   CHECK(nlohmann::json::parse(r.out).at("adaptive").at("ran") == 6);
   auto chosen = [](const std::string& log) {
@@ -193,10 +176,10 @@ Gamma = 30
       for (const auto& run : round.at("runs")) names.push_back(run.at("name"));
     return names;
   };
-  CHECK(chosen(box.path("a/adaptive.json")).size() == 6);
-  CHECK(chosen(box.path("b/adaptive.json")) == chosen(box.path("a/adaptive.json")));
+  CHECK(chosen(box.file("a/adaptive.json")).size() == 6);
+  CHECK(chosen(box.file("b/adaptive.json")) == chosen(box.file("a/adaptive.json")));
   // The replayed folder is an ordinary sweep folder.
-  r = vibrheo(box, {"sweep", "--config", file, "--out", box.path("b"), "--dry-run", "--json"});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", box.file("b"), "--dry-run", "--json"});
   REQUIRE(r.rc == 0);
   std::size_t done = 0;
   const auto status = nlohmann::json::parse(r.out);
@@ -206,7 +189,7 @@ Gamma = 30
 
 TEST_CASE("sweep and dataset build end to end: quiet off a terminal and failures exit 1 after the others",
           "[cli][sweep][dataset]") {
-  Sandbox box;
+  vibrheo::test::TempDir box("vibrheo-cli-sweep");
   const auto file = box.write("s.toml", tiny_cell + R"(
 [[grid]]
 label = "plain"
@@ -217,8 +200,8 @@ label = "soft"
 p_tilde = 1e-2
 cell = { max_overlap = 0.01 }
 )");
-  const auto out = box.path("out");
-  auto r = vibrheo(box, {"sweep", "--config", file, "--out", out, "--workers", "2", "--json"});
+  const auto out = box.file("out");
+  auto r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--workers", "2", "--json"});
   INFO(r.err);
   CHECK(r.rc == 1);  // the soft run blew up twice
   const auto j = nlohmann::json::parse(r.out);
@@ -232,11 +215,11 @@ cell = { max_overlap = 0.01 }
   CHECK(fs::exists(fs::path(out) / "sweep.json"));
 
   // Again: nothing new to run, the failure still counts.
-  r = vibrheo(box, {"sweep", "--config", file, "--out", out});
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", out});
   CHECK(r.rc == 1);
   CHECK_THAT(r.out, Catch::Contains("0 ran") && Catch::Contains("3 skipped") && Catch::Contains("2 done, 1 failed"));
 
-  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d.h5"), "--json"});
+  r = run_vibrheo(box, {"dataset", "build", out, "--out", box.file("d.h5"), "--json"});
   CHECK(r.rc == 0);
   CHECK(nlohmann::json::parse(r.out).at("rows") == 2);
   CHECK(r.err.empty());
@@ -247,14 +230,14 @@ cell = { max_overlap = 0.01 }
     if (e.path().extension() == ".h5") records.push_back(e.path());
   REQUIRE(records.size() == 2);
   fs::resize_file(records[0], 100);
-  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d2.h5")});
+  r = run_vibrheo(box, {"dataset", "build", out, "--out", box.file("d2.h5")});
   CHECK(r.rc == 0);
   CHECK_THAT(r.out, Catch::Contains("1 rows") && Catch::Contains("1 records refused"));
   CHECK_THAT(r.err, Catch::StartsWith("warning: refused ") && Catch::Contains(records[0].string()));
   // Nothing readable: exit 1, no file.
   fs::resize_file(records[1], 100);
-  r = vibrheo(box, {"dataset", "build", out, "--out", box.path("d3.h5")});
+  r = run_vibrheo(box, {"dataset", "build", out, "--out", box.file("d3.h5")});
   CHECK(r.rc == 1);
   CHECK_THAT(r.err, Catch::Contains("no readable run record"));
-  CHECK_FALSE(fs::exists(box.path("d3.h5")));
+  CHECK_FALSE(fs::exists(box.file("d3.h5")));
 }

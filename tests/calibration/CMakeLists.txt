@@ -4,7 +4,7 @@ add_executable(vibrheo_calibration_tests
   test_fit.cpp
   test_adaptive.cpp)
 target_link_libraries(vibrheo_calibration_tests PRIVATE
-  vibrheo::calibration nlohmann_json::nlohmann_json Catch2::Catch2WithMain vibrheo_warnings)
+  vibrheo_test_support vibrheo::calibration nlohmann_json::nlohmann_json Catch2::Catch2WithMain vibrheo_warnings)
 catch_discover_tests(vibrheo_calibration_tests TEST_PREFIX "calibration: ")
 
 # scripts/plot_calibration.py on synthetic datasets written in the dataset's layout, fitted by `vibrheo fit`

@@ -2,7 +2,6 @@
 // choice of slope points, the priority of parameters not yet identifiable, resuming, the budget's check;
 // and on real tiny cells, the folder source and its replay.
 
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -16,27 +15,13 @@
 
 #include "vibrheo/calibration/adaptive.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "test_support.hpp"
 
 namespace cal = vibrheo::calibration;
 namespace fs = std::filesystem;
 namespace rh = vibrheo::rheology;
 
 namespace {
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    static int count = 0;
-    dir = fs::temp_directory_path() / ("vibrheo-adaptive-test-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string sub(const std::string& name) const { return (dir / name).string(); }
-};
 
 rh::VibrationLawParameters true_law() {
   auto P = rh::VibrationLawParameters::paper_figures();
@@ -265,12 +250,12 @@ TEST_CASE("adaptive sampling reaches the full grid's log10 A*^2 widths with far 
 }
 
 TEST_CASE("resuming an adaptive sweep gives the same sequence", "[adaptive]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-adaptive-test");
   const auto d = decades("1e-4, 1e-3");
   cal::AdaptiveOptions o;
   o.batch = 2;
   o.budget = 14;
-  o.log_path = tmp.sub("whole.json");
+  o.log_path = tmp.file("whole.json");
   cal::SyntheticSource whole_source(d, true_law(), 7);
   const auto whole = cal::run_adaptive(d, whole_source, o);
   CHECK(whole.budget_reached);
@@ -278,7 +263,7 @@ TEST_CASE("resuming an adaptive sweep gives the same sequence", "[adaptive]") {
 
   SECTION("stopped at a smaller budget, then continued") {
     cal::SyntheticSource source(d, true_law(), 7);
-    o.log_path = tmp.sub("parts.json");
+    o.log_path = tmp.file("parts.json");
     o.budget = 11;
     const auto first = cal::run_adaptive(d, source, o);
     CHECK(first.done == 11);
@@ -303,14 +288,14 @@ TEST_CASE("resuming an adaptive sweep gives the same sequence", "[adaptive]") {
     };
     cal::SyntheticSource source(d, true_law(), 7);
     Dying dying(source);
-    o.log_path = tmp.sub("killed.json");
+    o.log_path = tmp.file("killed.json");
     CHECK_THROWS_WITH(cal::run_adaptive(d, dying, o), "killed");
     const auto resumed = cal::run_adaptive(d, source, o);
     CHECK(resumed.done == 14);
     CHECK(sequence(resumed) == sequence(whole));
   }
   // The log: rounds with their runs, criteria and widths, and the final widths.
-  std::ifstream in(tmp.sub("whole.json"));
+  std::ifstream in(tmp.file("whole.json"));
   const auto j = nlohmann::json::parse(in);
   CHECK(j.at("format") == "vibrheo-adaptive-1");
   CHECK(j.at("rounds").at(0).at("kind") == "coarse");
@@ -321,7 +306,7 @@ TEST_CASE("resuming an adaptive sweep gives the same sequence", "[adaptive]") {
 }
 
 TEST_CASE("adaptive sampling runs real tiny cells in a sweep folder and a replay repeats it", "[adaptive][sweep]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-adaptive-test");
   // Tiny cells (100 grains, I = 1e-2, strain 0.2): a fraction of a second each.
   const auto d = cal::parse_sweep(R"(
 [sweep]
@@ -354,8 +339,8 @@ Gamma = 30
   so.workers = 1;
   so.warn = [&](const std::string& m) { messages.push_back(m); };
 
-  so.out_dir = tmp.sub("dem");
-  o.log_path = tmp.sub("dem/adaptive.json");
+  so.out_dir = tmp.file("dem");
+  o.log_path = tmp.file("dem/adaptive.json");
   cal::AdaptiveResult dem;
   {
     cal::SweepFolderSource source(d, so);
@@ -365,8 +350,8 @@ Gamma = 30
   CHECK(dem.done == 6);
   CHECK(dem.budget_reached);
   CHECK(messages.empty());
-  CHECK(fs::exists(tmp.sub("dem/sweep.json")));
-  CHECK_FALSE(fs::exists(tmp.sub("dem/adaptive.lock")));
+  CHECK(fs::exists(tmp.file("dem/sweep.json")));
+  CHECK_FALSE(fs::exists(tmp.file("dem/adaptive.lock")));
   {
     // Run again: nothing left to do within the budget.
     cal::SweepFolderSource source(d, so);
@@ -375,10 +360,10 @@ Gamma = 30
     CHECK(sequence(again) == sequence(dem));
   }
 
-  so.out_dir = tmp.sub("replay");
-  o.log_path = tmp.sub("replay/adaptive.json");
+  so.out_dir = tmp.file("replay");
+  o.log_path = tmp.file("replay/adaptive.json");
   {
-    cal::SweepFolderSource source(d, so, tmp.sub("dem"));
+    cal::SweepFolderSource source(d, so, tmp.file("dem"));
     const auto replay = cal::run_adaptive(d, source, o);
     CHECK(source.ran() == 6);
     CHECK(sequence(replay) == sequence(dem));
@@ -386,7 +371,7 @@ Gamma = 30
   // One run more than the source folder has: the replay names it.
   o.budget = 7;
   {
-    cal::SweepFolderSource source(d, so, tmp.sub("dem"));
+    cal::SweepFolderSource source(d, so, tmp.file("dem"));
     try {
       cal::run_adaptive(d, source, o);
       FAIL("no error");

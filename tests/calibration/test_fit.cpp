@@ -4,11 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
-#include <unistd.h>
 
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "test_support.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -436,8 +436,8 @@ TEST_CASE("least squares holds a held parameter at its start and fits the others
 
 TEST_CASE("a calibrated law file and a written HDF5 dataset round-trip", "[fit]") {
   namespace fs = std::filesystem;
-  const auto dir = fs::temp_directory_path() / ("vibrheo_fit_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const vibrheo::test::TempDir tmp("vibrheo-fit-test");
+  const auto& dir = tmp.path();
   const auto d = synthetic(true_law(), 19, false);
   const std::string path = (dir / "synthetic.h5").string();
   cal::write_dataset(path, d);
@@ -489,7 +489,6 @@ TEST_CASE("a calibrated law file and a written HDF5 dataset round-trip", "[fit]"
   for (auto& u : bad["calibration"]["parameters"])
     if (u["name"] == "gates.Gamma_on") u["value"] = 0.1;
   CHECK_THROWS_WITH(rh::parse_law_json(bad.dump()), Catch::Contains("calibration.parameters["));
-  fs::remove_all(dir);
 }
 
 namespace {

@@ -22,26 +22,12 @@
 #include "vibrheo/calibration/sweep_runner.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "test_support.hpp"
 
 namespace cal = vibrheo::calibration;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    static int count = 0;
-    dir = fs::temp_directory_path() / ("vibrheo-sweep-test-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string sub(const std::string& name) const { return (dir / name).string(); }
-};
 
 // Tiny cells: 100 grains, I = 1e-2, t_c/25; a fraction of a second each.
 std::string tiny(double strain, const std::string& design) {
@@ -78,7 +64,7 @@ void truncate_to_half(const fs::path& file) { fs::resize_file(file, fs::file_siz
 }  // namespace
 
 TEST_CASE("a tiny real sweep goes end to end to a dataset and a second run skips it", "[calibration][sweep]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   const auto design = cal::parse_sweep(tiny(0.2, R"(
 [[grid]]
 label = "scan"
@@ -92,7 +78,7 @@ I = 2e-2
                                        "tiny.toml");
   REQUIRE(design.runs.size() == 3);
   Collected c;
-  const auto out = tmp.sub("sweep");
+  const auto out = tmp.file("sweep");
   const auto r = cal::run_sweep(design, c.options(out));
   INFO(c.messages.size());
   CHECK(r.ran == 3);
@@ -116,7 +102,7 @@ I = 2e-2
   CHECK(j.at("runs")[0].at("state") == "done");
   CHECK(j.at("design").at("sweep_file_text") == design.source_text);
 
-  const auto dataset = tmp.sub("dataset.h5");
+  const auto dataset = tmp.file("dataset.h5");
   const auto report = cal::build_dataset(out, dataset);
   CHECK(report.rows == 3);
   CHECK(report.refused == 0);
@@ -160,15 +146,15 @@ I = 2e-2
 }
 
 TEST_CASE("a sweep killed (SIGKILL) mid-run and restarted yields the same dataset", "[calibration][sweep][resume]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   // Two equal runs (the first in the queue is design run 0), one worker: the kill lands inside run 0.
   const auto design = cal::parse_sweep(tiny(0.8, "[[grid]]\nseed = [1, 2]\n"), "kill.toml");
   REQUIRE(design.runs.size() == 2);
   Collected c;
-  const auto straight = tmp.sub("straight");
+  const auto straight = tmp.file("straight");
   REQUIRE(cal::run_sweep(design, c.options(straight, 1)).ran == 2);
 
-  const auto killed = tmp.sub("killed");
+  const auto killed = tmp.file("killed");
   const fs::path checkpoint = fs::path(killed) / "runs" / (design.runs[0].name + ".checkpoint");
   const fs::path record = fs::path(killed) / "runs" / (design.runs[0].name + ".h5");
   const pid_t child = ::fork();
@@ -206,10 +192,10 @@ TEST_CASE("a sweep killed (SIGKILL) mid-run and restarted yields the same datase
   CHECK(resumed.status.done == 2);
   CHECK_FALSE(fs::exists(checkpoint));
 
-  cal::build_dataset(straight, tmp.sub("straight.h5"));
-  cal::build_dataset(killed, tmp.sub("killed.h5"));
-  const auto a = cal::read_dataset(tmp.sub("straight.h5"));
-  const auto b = cal::read_dataset(tmp.sub("killed.h5"));
+  cal::build_dataset(straight, tmp.file("straight.h5"));
+  cal::build_dataset(killed, tmp.file("killed.h5"));
+  const auto a = cal::read_dataset(tmp.file("straight.h5"));
+  const auto b = cal::read_dataset(tmp.file("killed.h5"));
   REQUIRE(a.rows.size() == 2);
   REQUIRE(b.rows.size() == 2);
   for (std::size_t k = 0; k < 2; ++k) {
@@ -226,10 +212,10 @@ TEST_CASE("a sweep killed (SIGKILL) mid-run and restarted yields the same datase
 
 TEST_CASE("dataset build reports a corrupt record and skips it and refuses to write nothing",
           "[calibration][dataset]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   const auto design = cal::parse_sweep(tiny(0.1, "[[grid]]\nseed = [1, 2, 3]\n"), "corrupt.toml");
   Collected c;
-  const auto out = tmp.sub("sweep");
+  const auto out = tmp.file("sweep");
   REQUIRE(cal::run_sweep(design, c.options(out)).ran == 3);
   const fs::path bad = fs::path(out) / "runs" / (design.runs[1].name + ".h5");
   const double mu_before = vibrheo::dem::read_run_record(bad.string()).summary.mu;
@@ -238,12 +224,12 @@ TEST_CASE("dataset build reports a corrupt record and skips it and refuses to wr
   std::vector<std::string> warnings;
   cal::DatasetOptions options;
   options.warn = [&](const std::string& m) { warnings.push_back(m); };
-  const auto report = cal::build_dataset(out, tmp.sub("d.h5"), options);
+  const auto report = cal::build_dataset(out, tmp.file("d.h5"), options);
   CHECK(report.rows == 2);
   CHECK(report.refused == 1);
   REQUIRE(warnings.size() == 1);
   CHECK_THAT(warnings[0], Catch::Contains(bad.string()));
-  const auto d = cal::read_dataset(tmp.sub("d.h5"));
+  const auto d = cal::read_dataset(tmp.file("d.h5"));
   REQUIRE(d.rows.size() == 2);
   for (const auto& row : d.rows) CHECK(row.name != design.runs[1].name);
 
@@ -256,14 +242,14 @@ TEST_CASE("dataset build reports a corrupt record and skips it and refuses to wr
 
   // Nothing readable: an error, and no file.
   for (const auto& run : design.runs) truncate_to_half(fs::path(out) / "runs" / (run.name + ".h5"));
-  CHECK_THROWS_WITH(cal::build_dataset(out, tmp.sub("none.h5"), options), Catch::Contains("no readable run record"));
-  CHECK_FALSE(fs::exists(tmp.sub("none.h5")));
+  CHECK_THROWS_WITH(cal::build_dataset(out, tmp.file("none.h5"), options), Catch::Contains("no readable run record"));
+  CHECK_FALSE(fs::exists(tmp.file("none.h5")));
   CHECK_THROWS(cal::read_dataset(bad.string() + ".corrupt"));  // a run record is not a dataset
 }
 
 TEST_CASE("a run that blows up is retried once then recorded as failed with its diagnosis while the others finish",
           "[calibration][sweep][failure]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   const auto design = cal::parse_sweep(tiny(0.1, R"(
 [[list]]
 label = "fine"
@@ -276,7 +262,7 @@ cell = { max_overlap = 0.01 }   # soft grains overlap by ~p_tilde d: beyond the 
                                        "blowup.toml");
   REQUIRE(design.runs.size() == 2);
   Collected c;
-  const auto out = tmp.sub("sweep");
+  const auto out = tmp.file("sweep");
   const auto r = cal::run_sweep(design, c.options(out));
   CHECK(r.ran == 1);
   CHECK(r.failed_now == 1);
@@ -311,7 +297,7 @@ cell = { max_overlap = 0.01 }   # soft grains overlap by ~p_tilde d: beyond the 
 
 TEST_CASE("a bed the vibration fluidises is recorded once as fluidised, not retried as a blow-up",
           "[calibration][sweep][failure]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   // A_tilde = 1, Gamma = 100 at p_tilde = 1e-3 (A2/p = 1e3): one throw of the base lifts the lid ~50 d,
   // far above the bed (~6 d); the lid leaves the packing within ~40 000 steps.
   const auto design = cal::parse_sweep(tiny(0.6, R"(
@@ -324,7 +310,7 @@ Gamma = 100
                                        "fluidised.toml");
   REQUIRE(design.runs.size() == 1);
   Collected c;
-  const auto out = tmp.sub("sweep");
+  const auto out = tmp.file("sweep");
   const auto r = cal::run_sweep(design, c.options(out));
   CHECK(r.ran == 0);
   CHECK(r.failed_now == 1);
@@ -363,10 +349,10 @@ TEST_CASE("MPI ranks take disjoint shares and a run locked by another process is
   CHECK_THROWS_WITH(cal::detect_mpi_share(lookup), Catch::Contains("OMPI_COMM_WORLD_SIZE"));
   CHECK(cal::available_cpus() >= 1);
 
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-sweep-test");
   const auto design = cal::parse_sweep(tiny(0.1, "[[grid]]\nseed = [1, 2, 3, 4]\n"), "mpi.toml");
   Collected c;
-  const auto out = tmp.sub("sweep");
+  const auto out = tmp.file("sweep");
   auto rank0 = c.options(out);
   rank0.share = {0, 2, "test"};
   const auto r0 = cal::run_sweep(design, rank0);
@@ -384,7 +370,7 @@ TEST_CASE("MPI ranks take disjoint shares and a run locked by another process is
   CHECK(r1.status.done == 4);
 
   // A run whose lock another process holds is not touched.
-  const auto out2 = tmp.sub("locked");
+  const auto out2 = tmp.file("locked");
   fs::create_directories(fs::path(out2) / "runs");
   const auto lock_path = fs::path(out2) / "runs" / (design.runs[2].name + ".lock");
   const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
@@ -418,12 +404,12 @@ TEST_CASE("one worker runs the longest runs first by default and the sweep file'
   const auto& cheap = design.runs[0].name;
   const auto& longer = design.runs[1].name;
   for (const bool design_order : {false, true}) {
-    TempDir tmp;
+    vibrheo::test::TempDir tmp("vibrheo-sweep-test");
     Collected c;
-    auto options = c.options(tmp.sub("sweep"), 1);
+    auto options = c.options(tmp.file("sweep"), 1);
     options.design_order = design_order;
     REQUIRE(cal::run_sweep(design, options).ran == 2);
-    const fs::path runs = fs::path(tmp.sub("sweep")) / "runs";
+    const fs::path runs = fs::path(tmp.file("sweep")) / "runs";
     const auto t_cheap = fs::last_write_time(runs / (cheap + ".h5"));
     const auto t_long = fs::last_write_time(runs / (longer + ".h5"));
     INFO("design order " << design_order);

@@ -18,28 +18,12 @@
 #include <vector>
 
 #include "vibrheo/dem/hdf5_file.hpp"
+#include "test_support.hpp"
 
 namespace h5 = vibrheo::dem::h5;
 namespace fs = std::filesystem;
 
 namespace {
-
-/// A fresh directory for one test case, removed afterwards.
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    static int count = 0;
-    dir = fs::temp_directory_path() /
-          ("vibrheo-h5-test-" + std::to_string(::getpid()) + "-" + std::to_string(count++));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-};
 
 /// The message of the h5::Error that `f` throws (fails the test if none).
 template <class F>
@@ -110,7 +94,7 @@ void write_sample(const std::string& path) {
 }  // namespace
 
 TEST_CASE("doubles round-trip bit for bit, small and compressed", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("doubles.h5");
   const std::vector<double> special = {1e-300,
                                        -0.0,
@@ -170,7 +154,7 @@ TEST_CASE("doubles round-trip bit for bit, small and compressed", "[hdf5]") {
 }
 
 TEST_CASE("int64 datasets and scalars round-trip", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("ints.h5");
   const std::vector<std::int64_t> small = {0, -1, 1, std::numeric_limits<std::int64_t>::min(),
                                            std::numeric_limits<std::int64_t>::max(),
@@ -215,7 +199,7 @@ TEST_CASE("int64 datasets and scalars round-trip", "[hdf5]") {
 }
 
 TEST_CASE("row-major matrices keep their shape", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("matrix.h5");
   const std::vector<double> m = {1, 2, 3, 4, 5, 6};  // 2 x 3
   std::vector<double> big(300 * 50);
@@ -253,7 +237,7 @@ TEST_CASE("row-major matrices keep their shape", "[hdf5]") {
 }
 
 TEST_CASE("strings are fixed-length UTF-8 and round-trip", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("strings.h5");
   const std::string text = "mu(I) \xC2\xB5 \xE2\x9C\x93 granular";  // UTF-8: µ ✓
   {
@@ -310,7 +294,7 @@ TEST_CASE("strings are fixed-length UTF-8 and round-trip", "[hdf5]") {
 }
 
 TEST_CASE("string columns round-trip, fixed- and variable-length", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("columns.h5");
   const std::vector<std::string> names{"en0.5_p0.001", "", "a longer name \xC2\xB5", "x"};
   {
@@ -349,7 +333,7 @@ TEST_CASE("string columns round-trip, fixed- and variable-length", "[hdf5]") {
 }
 
 TEST_CASE("attributes on groups and datasets", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("attributes.h5");
   {
     h5::File file = h5::File::create(path);
@@ -404,7 +388,7 @@ TEST_CASE("attributes on groups and datasets", "[hdf5]") {
 }
 
 TEST_CASE("nested groups, paths and children", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("groups.h5");
   {
     h5::File file = h5::File::create(path);
@@ -451,7 +435,7 @@ TEST_CASE("nested groups, paths and children", "[hdf5]") {
 }
 
 TEST_CASE("H5MD header and observables are laid out per H5MD 1.1", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("run.h5");
   const std::vector<std::int64_t> step = {0, 100, 200, 300};
   const std::vector<double> time = {0.0, 1e-4, 2e-4, 3e-4};
@@ -508,7 +492,7 @@ TEST_CASE("H5MD header and observables are laid out per H5MD 1.1", "[hdf5]") {
 }
 
 TEST_CASE("missing, garbage and truncated files throw h5::Error naming the path", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string missing = tmp.file("does-not-exist.h5");
   CHECK(error_message([&] { h5::File::open_read(missing); }) == "no such file: " + missing);
 
@@ -537,14 +521,14 @@ TEST_CASE("missing, garbage and truncated files throw h5::Error naming the path"
           "not an HDF5 file or corrupt: " + cut);
   }
 
-  CHECK_THAT(error_message([&] { h5::File::open_read(tmp.dir.string()); }),
-             Catch::Contains(tmp.dir.string()));
+  CHECK_THAT(error_message([&] { h5::File::open_read(tmp.path().string()); }),
+             Catch::Contains(tmp.path().string()));
   CHECK_THAT(error_message([&] { h5::File::create(tmp.file("no/such/dir/x.h5")); }),
              Catch::Contains(tmp.file("no/such/dir/x.h5")));
 }
 
 TEST_CASE("failures print nothing and leave HDF5's error handler as it was", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string garbage = tmp.file("garbage.h5");
   write_bytes(garbage, std::string(4096, 'x'));
   const std::string good = tmp.file("good.h5");
@@ -596,7 +580,7 @@ TEST_CASE("failures print nothing and leave HDF5's error handler as it was", "[h
 }
 
 TEST_CASE("files, groups and datasets are movable RAII handles", "[hdf5]") {
-  TempDir tmp;
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
   const std::string path = tmp.file("raii.h5");
   {
     h5::File created = h5::File::create(path);

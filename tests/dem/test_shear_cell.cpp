@@ -1,6 +1,5 @@
 // The paper's shear cell, in small honest versions: steady state, physics bands, vibration weakening,
 // checkpoint-resume equality, hard cases, the run record.
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
+#include "test_support.hpp"
 
 using namespace vibrheo::dem;
 namespace fs = std::filesystem;
@@ -38,8 +38,10 @@ const ShearCell& reference_cell() {
   return *cell;
 }
 
+// The test program's scratch folder, removed when the program ends.
 fs::path temp_path(const std::string& name) {
-  return fs::temp_directory_path() / ("vibrheo-shear-" + std::to_string(::getpid()) + "-" + name);
+  static const vibrheo::test::TempDir dir("vibrheo-shear");
+  return dir.path() / name;
 }
 
 }  // namespace

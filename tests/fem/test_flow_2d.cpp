@@ -13,6 +13,8 @@
 #include "vibrheo/fem/layer_1d.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
+#include "test_support.hpp"
+
 using namespace vibrheo;
 
 namespace {
@@ -227,12 +229,7 @@ TEST_CASE("2D slope near yield with a JFP law: a Newton stall falls back to Pica
   // face) with the session-7 calibration's static and rate parts and the Barker-Gray branch: on 32 x 8 cells
   // the first Newton step at lambda = 7.7 1/s found no descent and the solve stopped; Picard iterations
   // bring it where Newton converges.
-  auto P = rheology::VibrationLawParameters::paper_figures();
-  P.mu_s0 = 0.108;
-  P.rate.form = "jfp";
-  P.rate.mu_2 = 0.238;
-  P.rate.I_0 = 0.043;
-  const rheology::VibrationLaw jfp(P);
+  const rheology::VibrationLaw jfp(vibrheo::test::session7_jfp_parameters());
   auto s = slope(1.2, 32, 8);
   s.regularisation.kind = fem::RegularisationKind::barker_gray;
   s.refinement_cycles = 0;

@@ -6,10 +6,11 @@
 #include <fstream>
 #include <vector>
 
-#include <unistd.h>
 
 #include "vibrheo/fem/layer_1d.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+
+#include "test_support.hpp"
 
 using namespace vibrheo;
 
@@ -29,14 +30,6 @@ fem::Layer1DScene incline(double angle_deg, unsigned degree, unsigned cells) {
   s.grading = 2.0;
   s.regularisation.lambda = 1e-7;
   return s;
-}
-
-using fs_path = std::filesystem::path;
-
-fs_path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
 }
 
 }  // namespace
@@ -81,12 +74,7 @@ TEST_CASE("a JFP law 11 % above yield: the steady Newton solve finds the Bagnold
   // the near-yield slope of examples/fem/near-yield.toml (tan theta = 0.1201). Its first continuation
   // stage stalled while the line search asked the residual's max norm to fall, which the Newton direction
   // does not promise; on the 2-norm it converges.
-  auto P = rheology::VibrationLawParameters::paper_figures();
-  P.mu_s0 = 0.108;
-  P.rate.form = "jfp";
-  P.rate.mu_2 = 0.238;
-  P.rate.I_0 = 0.043;
-  const rheology::VibrationLaw jfp(P);
+  const rheology::VibrationLaw jfp(vibrheo::test::session7_jfp_parameters());
   auto scene = incline(std::atan(1.001 * 0.12) * 180.0 / M_PI, 2, 32);
   scene.regularisation.lambda = 1e-10;
   fem::Layer1D layer(scene, jfp);
@@ -278,7 +266,8 @@ TEST_CASE("a ground-motion record drives the layer as the equivalent sinusoid do
   sinusoid.shaking.t_start = 0.05;
   sinusoid.shaking.t_end = 0.25;
   // The same window as a record with sharp (1e-6 s) edges.
-  const fs_path dir = temp_dir("vibrheo-record");
+  const vibrheo::test::TempDir tmp("vibrheo-record");
+  const auto& dir = tmp.path();
   const std::string file = (dir / "motion.csv").string();
   {
     std::ofstream out(file);

@@ -1,10 +1,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "test_support.hpp"
 
 using namespace vibrheo::rheology;
 namespace fs = std::filesystem;
@@ -40,12 +40,6 @@ void require_same(const VibrationLawParameters& a, const VibrationLawParameters&
   }
 }
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("vibrheo-law-test-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-};
-
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   const auto pos = text.find(from);
   REQUIRE(pos != std::string::npos);
@@ -73,13 +67,13 @@ TEST_CASE("law file round trip is exact", "[law_file]") {
   P.rate = RatePart{"jfp", 0.0, 1.0, 0.5, 0.279};
   require_same(parse_law_json(to_law_json(P)), P);
 
-  TempDir dir;
-  const auto file = (dir.path / "law.json").string();
+  vibrheo::test::TempDir dir("vibrheo-law-test");
+  const auto file = (dir.path() / "law.json").string();
   write_law_file(file, P);
   require_same(read_law_file(file), P);
   // No temporary file is left behind.
   std::size_t n = 0;
-  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path)) ++n;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path())) ++n;
   CHECK(n == 1);
 }
 

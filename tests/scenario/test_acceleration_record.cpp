@@ -6,23 +6,21 @@
 #include <fstream>
 #include <iomanip>
 #include <numbers>
-#include <unistd.h>
 #include <sstream>
 #include <string>
 
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/scenario/acceleration_record.hpp"
+#include "test_support.hpp"
 
 using namespace vibrheo;
 
 namespace {
 
+// The test program's scratch folder, removed when the program ends.
 std::string write_temp(const std::string& name, const std::string& content) {
-  const auto dir = std::filesystem::temp_directory_path() / ("vibrheo-scenario-tests-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = (dir / name).string();
-  std::ofstream(path) << content;
-  return path;
+  static const vibrheo::test::TempDir dir("vibrheo-scenario-tests");
+  return dir.write(name, content).string();
 }
 
 // `n` rows t = k dt, a = sin(t) (lines 2 .. n+1 after the header on line 1).

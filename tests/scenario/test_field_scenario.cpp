@@ -11,23 +11,17 @@
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
 
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/scenario/field_report.hpp"
 #include "vibrheo/scenario/field_scenario.hpp"
+#include "test_support.hpp"
 
 using namespace vibrheo;
 using scenario::FieldScene;
 
 namespace {
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
 
 std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
   const auto p = (std::filesystem::path(dir) / name).string();
@@ -158,7 +152,8 @@ TEST_CASE("every depth's verdicts are the rheology library's for its weakest sha
 TEST_CASE("the report names the parameters the law's calibration did not determine", "[scenario][field]") {
   // A calibrated law whose fit left the frequency gate undetermined (kept at the paper's value): a verdict that
   // rests on it is the paper's, and the report and summary.json must say so; a determined one is not listed.
-  const auto dir = temp_dir("vibrheo-field-undetermined");
+  const vibrheo::test::TempDir tmp("vibrheo-field-undetermined");
+  const auto dir = tmp.path().string();
   auto P = rheology::VibrationLawParameters::paper_figures();
   rheology::CalibrationRecord rec;
   rec.method = "test";
@@ -180,11 +175,11 @@ TEST_CASE("the report names the parameters the law's calibration did not determi
   const auto summary = nlohmann::json::parse(scenario::field_summary_json(r));
   REQUIRE(summary["law"]["undetermined"].size() == 1);
   CHECK(summary["law"]["undetermined"][0].get<std::string>() == "gates.f_tilde_off = 1");
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("the law's calibrated intervals spread the weakened depth range around the nominal one", "[scenario][field]") {
-  const auto dir = temp_dir("vibrheo-field-unc");
+  const vibrheo::test::TempDir tmp("vibrheo-field-unc");
+  const auto dir = tmp.path().string();
   // A law with a calibration record: beta and A2_over_p_half of each anchor with 95 % intervals.
   auto P = rheology::VibrationLawParameters::paper_figures();
   rheology::CalibrationRecord rec;
@@ -221,11 +216,11 @@ TEST_CASE("the law's calibrated intervals spread the weakened depth range around
   REQUIRE(r.fem.slip_95);
   CHECK(r.fem.slip_95->first <= r.fem.final_slip * 1.001);
   CHECK(r.fem.slip_95->second >= r.fem.final_slip * 0.999);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a seismic slope slides as Newmark's block does when the law sees no weakening", "[scenario][field]") {
-  const auto dir = temp_dir("vibrheo-field-slope");
+  const vibrheo::test::TempDir tmp("vibrheo-field-slope");
+  const auto dir = tmp.path().string();
   const auto scene = scenario::read_field_scene(write_text(dir, "slope.toml", slope_scene(2.0, "after = 1.0\n")));
   const auto r = scenario::run_field_scenario(scene);
   REQUIRE(r.slope);
@@ -254,7 +249,6 @@ TEST_CASE("a seismic slope slides as Newmark's block does when the law sees no w
   CHECK(r.fem.slip_95->first <= r.fem.final_slip * 1.001);
   CHECK(r.fem.slip_95->second >= r.fem.final_slip * 0.999);
   CHECK(r.fem.slip_95->second < 2.0 * c.newmark.final_displacement);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diagnosed, and the bulk is compared",
@@ -262,7 +256,8 @@ TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diag
   // The same slope, its mesh graded toward the surface so that the top points lie where p -> 0 and the
   // shaking weakens the grains fully: there mu_s0 w + (mu_2 - mu_s0) < tan(theta), and the law lets that skin
   // accelerate without bound. The top's slip is then the skin's; the layer's bulk still slides as the block.
-  const auto dir = temp_dir("vibrheo-field-skin");
+  const vibrheo::test::TempDir tmp("vibrheo-field-skin");
+  const auto dir = tmp.path().string();
   const auto scene = scenario::read_field_scene(
       write_text(dir, "slope.toml", slope_scene(1.0, "grading = 2.0\nafter = 0.5\n[uncertainty]\nsamples = 0\n")));
   CHECK(scene.fem_grading == 2.0);
@@ -281,11 +276,11 @@ TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diag
   CHECK(warned);
   CHECK(r.fem.final_slip > 2.0 * r.fem.final_bulk_displacement);
   CHECK(r.fem.final_bulk_displacement == Approx(c.newmark.final_displacement).epsilon(0.1));
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("the report has every section and the data files are written", "[scenario][field]") {
-  const auto dir = temp_dir("vibrheo-field-report");
+  const vibrheo::test::TempDir tmp("vibrheo-field-report");
+  const auto dir = tmp.path().string();
   const auto scene = scenario::parse_field_scene(kShallowScene, "test");
   const auto r = scenario::run_field_scenario(scene);
   const auto files = scenario::write_field_data(r, dir);
@@ -296,7 +291,6 @@ TEST_CASE("the report has every section and the data files are written", "[scena
                               "## Law and validity envelope", "## FEM response", "## What was active and why",
                               "## Figures", "Dijksman", "Melosh", "vibrheo", "![depth-profile.png]"})
     CHECK(md.find(section) != std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("bad scene files are refused with the key and the line", "[scenario][field]") {
@@ -312,7 +306,8 @@ TEST_CASE("bad scene files are refused with the key and the line", "[scenario][f
                     Catch::Contains("slope") && Catch::Contains("shallow_fault"));
   CHECK_THROWS_WITH(scenario::parse_field_scene("[motion\nA = 1\n", "s.toml"), Catch::Contains("malformed TOML"));
   // A record with a NaN is refused by the record reader, naming its line.
-  const auto dir = temp_dir("vibrheo-field-bad");
+  const vibrheo::test::TempDir tmp("vibrheo-field-bad");
+  const auto dir = tmp.path().string();
   write_text(dir, "r.csv", "t_s,a_m_s2\n0,0\n0.01,1\n0.02,nan\n");
   const auto scene_path = write_text(dir, "s.toml", "[motion]\nrecord = \"r.csv\"\n");
   const auto scene = scenario::read_field_scene(scene_path);
@@ -321,12 +316,12 @@ TEST_CASE("bad scene files are refused with the key and the line", "[scenario][f
   const auto steep = scenario::parse_field_scene(
       "[scenario]\nkind = \"seismic_slope\"\n[motion]\na_peak = 1\nf = 2\n[slope]\nangle_deg = 10\n", "s.toml");
   CHECK_THROWS_WITH(scenario::run_field_scenario(steep), Catch::Contains("slope.angle_deg") && Catch::Contains("FS"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a record that ends moving is flagged, and motion.baseline corrects it for everything downstream",
           "[scenario][field][baseline]") {
-  const auto dir = temp_dir("vibrheo-field-baseline");
+  const vibrheo::test::TempDir tmp("vibrheo-field-baseline");
+  const auto dir = tmp.path().string();
   // 4 s of a 5 Hz, 2 m/s^2 tone with a 0.1 m/s^2 offset: the raw ground ends at ~0.4 m/s against a peak of
   // ~0.1 m/s from the tone alone.
   std::string csv = "t_s,a_m_s2\n";
@@ -355,11 +350,11 @@ TEST_CASE("a record that ends moving is flagged, and motion.baseline corrects it
                     Catch::Contains("motion.baseline") && Catch::Contains("sinusoid"));
   CHECK_THROWS_WITH(scenario::read_field_scene(write_text(dir, "bad.toml", "[motion]\nrecord = \"offset.csv\"\nbaseline = \"detrend\"\n")),
                     Catch::Contains("motion.baseline") && Catch::Contains("velocity-linear"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("law draws outside the parameters' ranges are drawn again, counted and reported", "[scenario][field]") {
-  const auto dir = temp_dir("vibrheo-field-trunc");
+  const vibrheo::test::TempDir tmp("vibrheo-field-trunc");
+  const auto dir = tmp.path().string();
   // beta = 0.1 with a 95 % interval reaching below zero (as the first reference calibration's does).
   auto P = rheology::VibrationLawParameters::paper_figures();
   P.anchors[0].beta = 0.1;
@@ -387,7 +382,6 @@ TEST_CASE("law draws outside the parameters' ranges are drawn again, counted and
   CHECK(fraction > 0.15);  // 100 samples: the count of redraws is within ~3 sigma of 26 %
   CHECK(fraction < 0.37);
   for (const auto& w : r.warnings) CHECK(w.find("law draws were valid") == std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("the weakened range under uncertainty says whether the column weakens at all", "[scenario][field]") {

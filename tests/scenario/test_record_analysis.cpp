@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <numbers>
 #include <utility>
-#include <unistd.h>
 
 #include "vibrheo/fem/granular_rheology.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/scenario/record_analysis.hpp"
 #include "vibrheo/scenario/synthetic_record.hpp"
+#include "test_support.hpp"
 
 using namespace vibrheo;
 using std::numbers::pi;
@@ -161,9 +161,8 @@ TEST_CASE("a window series drives fem GroundMotion as its windows say and round-
   // The burst's full-amplitude windows: A = 0.3 g / (2 pi 10 Hz)^2.
   CHECK(windows[2].A == Approx(0.3 * scenario::standard_gravity / std::pow(20.0 * pi, 2)).epsilon(0.01));
   // Written in fem's record format, read by fem's reader: the same rows.
-  const auto dir = std::filesystem::temp_directory_path() / ("vibrheo-scenario-tests-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = (dir / "series.csv").string();
+  const vibrheo::test::TempDir dir("vibrheo-record-analysis");
+  const auto path = dir.file("series.csv");
   scenario::write_shaking_series(path, series, {"from a test"});
   fem::GroundMotion read;
   fem::read_ground_motion_record(path, "shaking.file", read);

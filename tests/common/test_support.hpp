@@ -1,0 +1,36 @@
+// Helpers shared by the test programs: a scratch folder, and the laws several solver tests are run with.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "vibrheo/rheology/vibration_law.hpp"
+
+namespace vibrheo::test {
+
+/// A scratch folder under the system's temporary directory, `<prefix>-<pid>-<n>`, made empty on construction
+/// and removed with its contents on destruction (errors on removal are ignored: a test's result never
+/// depends on its clean-up).
+class TempDir {
+public:
+  explicit TempDir(const std::string& prefix);
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  /// path() / name, as text (for APIs that take a file name).
+  std::string file(const std::string& name) const;
+  /// Writes `content` to path() / name and returns that path.
+  std::filesystem::path write(const std::string& name, const std::string& content) const;
+
+private:
+  std::filesystem::path path_;
+};
+
+/// The session-7 reference calibration's static and rate parts (mu_s0 0.108, JFP mu_2 0.238, I_0 0.043) on
+/// the paper-figures law's vibration terms: the law whose near-yield flows once stalled the 1D and 2D Newton
+/// solves (their regression tests).
+rheology::VibrationLawParameters session7_jfp_parameters();
+
+}  // namespace vibrheo::test
