@@ -39,7 +39,7 @@ trap 'rm -rf "$stage"' EXIT
 "$vibrheo" dataset build "$sweep" --out "$stage/reference-dataset.h5" --series-points 200
 # The fit runs inside the stage, on the dataset's own name, so that the law's "source" names the dataset and not
 # this temporary folder (the law is built into the library as its default).
-(cd "$stage" && "$vibrheo" fit reference-dataset.h5 --out reference-law.json --json --bootstrap 200 --seed 1 \
+(cd "$stage" && "$vibrheo" fit reference-dataset.h5 --out reference-law.json --json --bootstrap 200 --seed 1 --restage 5 \
   > reference-fit.json)
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \

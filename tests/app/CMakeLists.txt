@@ -30,4 +30,17 @@ foreach(scene ${vibrheo_scenes})
   get_filename_component(name ${scene} NAME_WE)
   add_test(NAME "cli: vibrheo run examples/scenarios/${name}.toml"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_scene.sh $<TARGET_FILE:vibrheo> ${scene} ${CMAKE_CURRENT_BINARY_DIR}/run-${name})
+  set_tests_properties("cli: vibrheo run examples/scenarios/${name}.toml" PROPERTIES FIXTURES_SETUP shipped_scene_runs)
+  list(APPEND vibrheo_scene_dirs "${name}=${CMAKE_CURRENT_BINARY_DIR}/run-${name}")
 endforeach()
+
+# scripts/scene_numbers.py (the table docs/scenarios.md shows) on those runs' summaries.
+find_program(VIBRHEO_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(VIBRHEO_PYTHON3 NAMES python3)
+if(VIBRHEO_PYTHON3)
+  add_test(NAME "cli: scene_numbers.py tabulates the shipped scenes' summaries"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scene_numbers_test.py
+                   --script ${PROJECT_SOURCE_DIR}/scripts/scene_numbers.py ${vibrheo_scene_dirs})
+  set_tests_properties("cli: scene_numbers.py tabulates the shipped scenes' summaries"
+                       PROPERTIES FIXTURES_REQUIRED shipped_scene_runs)
+endif()
