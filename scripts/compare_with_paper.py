@@ -63,6 +63,33 @@ def unvibrated_rows(path):
     return rows
 
 
+def local_beta_rows(fit):
+    """beta between each two adjacent pressures with identifiable sigmoids, per e_n: the slope of log10 A*^2
+    against log10 p_tilde. Each A*^2 interval is symmetric in log10 (the sigmoid fits log10 A*^2), so its
+    half-width / 1.96 is a standard error; the slope's interval combines the two. The law's beta is one power
+    law over every pressure; these show whether A*^2 follows one."""
+    rows = []
+    by_en = {}
+    for sg in fit.get("sigmoids") or []:
+        ci = sg.get("A_star_squared_ci")
+        if not (sg.get("identifiable") and sg.get("A_star_squared") and ci and ci[0] and ci[1]):
+            continue
+        by_en.setdefault(sg["en"], []).append(sg)
+    for en in sorted(by_en):
+        pts = sorted(by_en[en], key=lambda g: g["p_tilde"])
+        paper = nearest_paper(en, PAPER_BETA)
+        paper_text = f"{paper[0]:.2f} +- {paper[1]:.2f} (one power law)" if paper else "-"
+        for a, b in zip(pts, pts[1:]):
+            dx = math.log10(b["p_tilde"]) - math.log10(a["p_tilde"])
+            slope = (math.log10(b["A_star_squared"]) - math.log10(a["A_star_squared"])) / dx
+            se = [(math.log10(g["A_star_squared_ci"][1]) - math.log10(g["A_star_squared_ci"][0])) / (2 * 1.96)
+                  for g in (a, b)]
+            half = 1.96 * math.hypot(*se) / dx
+            rows.append(f"| beta between p_tilde = {a['p_tilde']:g} and {b['p_tilde']:g} (the two sigmoids' A*^2) | "
+                        f"{en:g} | {fmt(slope)}{fmt_ci([slope - half, slope + half])} | {paper_text} |")
+    return rows
+
+
 def table(fit, dataset=None):
     out = []
     out.append("| quantity | e_n | this project's DEM (95 %) | paper |")
@@ -123,6 +150,7 @@ def table(fit, dataset=None):
             out.append(f"| {label} | {en:g} | {fmt(sg['A_star_squared'] / p)}{fmt_ci(ci_p)} | {paper_text} |")
         else:
             out.append(f"| {label} | {en:g} | not identifiable (the scans do not reach the transition) | {paper_text} |")
+    out += local_beta_rows(fit)
     gates = fit.get("gates") or {}
     joint = fit.get("joint") or {}
     not_joint = fit.get("values_from") != "joint"

@@ -213,6 +213,16 @@ def main():
             check(len(beta_row) == 1 and f"{e['beta']:.3g}" in beta_row[0],
                   f"compare_with_paper.py: the beta row of e_n = {e['en']:g} shows the fitted {e['beta']:.3g}")
         check("0.76 +- 0.09" in table_text and "0.90 +- 0.02" in table_text, "compare_with_paper.py: the paper's betas")
+        # The local betas between adjacent pressures: the synthetic law is one power law per e_n, so each
+        # slope's interval holds that e_n's true beta.
+        true_beta = {0.2: 0.76, 0.5: 0.92, 0.8: 0.90}
+        local = [l for l in table_text.splitlines() if l.startswith("| beta between p_tilde = ")]
+        check(len(local) >= 3, f"compare_with_paper.py: local beta rows ({len(local)})")
+        for l in local:
+            cells = [c.strip() for c in l.strip("|").split("|")]
+            en, value = float(cells[1]), cells[2]
+            lo, hi = (float(x) for x in value[value.index("[") + 1:value.index("]")].split(","))
+            check(lo <= true_beta[en] <= hi, f"compare_with_paper.py: local beta of e_n {en:g}: {value} holds {true_beta[en]}")
         # The side-by-side table of two laws: the fitted one against the paper-figures law.
         pf = os.path.join(args.work, "paper-figures.json")
         p = subprocess.run([args.vibrheo, "law", "--law", "builtin:paper-figures", "--out", pf], capture_output=True, text=True)
