@@ -318,9 +318,9 @@ def log_smooth_step(x, x0, x1):
 
 class MonotoneCubic:
     """The law's interpolation in e_n (rheology/src/smooth_functions.cpp): Fritsch-Carlson slopes, linear
-    continuation with the end slopes."""
+    continuation with the end slopes, or (hold=True, the law's beta) zero end slopes and the end values held."""
 
-    def __init__(self, x, y):
+    def __init__(self, x, y, hold=False):
         self.x, self.y = list(x), list(y)
         n = len(x)
         self.m = [0.0] * n
@@ -348,6 +348,8 @@ class MonotoneCubic:
         else:
             self.m[0] = end_slope(x[1] - x[0], x[2] - x[1], sec[0], sec[1])
             self.m[-1] = end_slope(x[-1] - x[-2], x[-2] - x[-3], sec[-1], sec[-2])
+        if hold:
+            self.m[0] = self.m[-1] = 0.0
 
     def __call__(self, v):
         x, y, m = self.x, self.y, self.m
@@ -375,7 +377,7 @@ class Law:
         self.weakened_below = weakened_below
         en = [a[0] for a in self.anchors]
         self.log_h = MonotoneCubic(en, [math.log10(a[2]) for a in self.anchors])
-        self.beta = MonotoneCubic(en, [a[1] for a in self.anchors])
+        self.beta = MonotoneCubic(en, [a[1] for a in self.anchors], hold=True)
 
     @staticmethod
     def from_fit_json(j):

@@ -22,8 +22,8 @@ ValueSlope log_smooth_step(double x, double x0, double x1) {
   return {s.value, s.slope / (x * std::log(10.0) * span)};
 }
 
-MonotoneCubic::MonotoneCubic(std::vector<double> x, std::vector<double> y)
-    : x_(std::move(x)), y_(std::move(y)), m_(x_.size(), 0.0) {
+MonotoneCubic::MonotoneCubic(std::vector<double> x, std::vector<double> y, Outside outside)
+    : x_(std::move(x)), y_(std::move(y)), m_(x_.size(), 0.0), outside_(outside) {
   if (x_.empty() || x_.size() != y_.size()) throw std::invalid_argument("MonotoneCubic: bad nodes");
   const std::size_t n = x_.size();
   if (n == 1) return;
@@ -50,11 +50,15 @@ MonotoneCubic::MonotoneCubic(std::vector<double> x, std::vector<double> y)
     m_[0] = end_slope(x_[1] - x_[0], x_[2] - x_[1], secant[0], secant[1]);
     m_[n - 1] = end_slope(x_[n - 1] - x_[n - 2], x_[n - 2] - x_[n - 3], secant[n - 2], secant[n - 3]);
   }
+  // Held outside: flat ends, so the constant continuation joins with a continuous slope (zero end
+  // slopes keep the Fritsch-Carlson monotonicity conditions).
+  if (outside_ == Outside::hold) m_.front() = m_.back() = 0.0;
 }
 
 ValueSlope MonotoneCubic::operator()(double x) const {
   const std::size_t n = x_.size();
   if (n == 1) return {y_[0], 0.0};
+  // With Outside::hold the end slopes are zero, so these are the held end values.
   if (x <= x_.front()) return {y_.front() + m_.front() * (x - x_.front()), m_.front()};
   if (x >= x_.back()) return {y_.back() + m_.back() * (x - x_.back()), m_.back()};
   const std::size_t i =

@@ -21,15 +21,18 @@ ValueSlope smooth_step(double t);
 ValueSlope log_smooth_step(double x, double x0, double x1);
 
 /// Monotone piecewise-cubic Hermite interpolant (Fritsch and Carlson 1980, with the
-/// Fritsch-Butland harmonic-mean slopes), C^1; outside the nodes it continues
-/// linearly with the end slopes, so it stays C^1 everywhere.  One node gives a constant.
+/// Fritsch-Butland harmonic-mean slopes), C^1.  Outside the nodes it either continues
+/// linearly with the end slopes (Outside::linear) or holds the end values, its end slopes
+/// then set to zero so that it stays C^1 (Outside::hold).  One node gives a constant.
 class MonotoneCubic {
 public:
-  MonotoneCubic(std::vector<double> x, std::vector<double> y);
+  enum class Outside { linear, hold };
+  MonotoneCubic(std::vector<double> x, std::vector<double> y, Outside outside = Outside::linear);
   ValueSlope operator()(double x) const;
 
 private:
   std::vector<double> x_, y_, m_;
+  Outside outside_;
 };
 
 }  // namespace vibrheo::rheology::detail

@@ -115,7 +115,11 @@ VibrationLaw::VibrationLaw(VibrationLawParameters parameters) : parameters_(std:
     log_half.push_back(std::log10(a.A2_over_p_half));
     beta.push_back(a.beta);
   }
-  interpolants_ = std::make_unique<Interpolants>(Interpolants{{en, log_half}, {en, beta}});
+  // log10 h continues linearly beyond the anchors (the threshold keeps rising as e_n falls, the paper's
+  // finding); beta is held at its end anchors: its dependence on e_n is not resolved (the paper: "beta near
+  // 1 for all three values of e_n"), and a linear continuation of two fitted values leaves beta's range.
+  interpolants_ = std::make_unique<Interpolants>(
+      Interpolants{{en, log_half}, {en, beta, detail::MonotoneCubic::Outside::hold}});
 }
 
 VibrationLaw::VibrationLaw(const VibrationLaw& other)

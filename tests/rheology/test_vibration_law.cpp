@@ -177,6 +177,36 @@ TEST_CASE("the gates are C^1 across their knots", "[law][smoothness]") {
   CHECK(law.weakening(state(1.0, 0.01, 0.05, 1e-3, 0.5)).d_Gamma < -1e-3);
 }
 
+TEST_CASE("beyond its anchors beta is held and log10 h continues linearly, C^1 at the end anchors", "[law][smoothness]") {
+  // Two anchors as the session-9 calibration has them: a linear continuation of beta would give
+  // 0.1 - 0.2 = -0.1 at e_n 0.8, outside beta's range.
+  auto P = VibrationLawParameters::paper_figures();
+  P.anchors = {{0.2, 0.3, 16.0}, {0.5, 0.1, 2.7}};
+  const VibrationLaw law(P);
+  CHECK(law.beta(0.8) == Approx(0.1));
+  CHECK(law.beta(1.0) == Approx(0.1));
+  CHECK(law.beta(0.1) == Approx(0.3));
+  CHECK(law.beta(0.35) == Approx(0.2));  // the midpoint of a flat-ended cubic between two anchors
+  // The threshold at p_ref keeps its linear trend in log10 h: h(0.8) = 2.7 (2.7 / 16)^(0.3 / 0.3).
+  CHECK(law.A_tilde_star_squared(P.p_tilde_ref, 0.8) / P.p_tilde_ref == Approx(2.7 * 2.7 / 16.0).epsilon(1e-9));
+  // Away from p_ref the held beta shows: at p_tilde 1e-5, (A*)^2 = h p_ref (p / p_ref)^0.1 at e_n 0.8.
+  CHECK(law.A_tilde_star_squared(1e-5, 0.8) ==
+        Approx(2.7 * 2.7 / 16.0 * P.p_tilde_ref * std::pow(1e-5 / P.p_tilde_ref, 0.1)).epsilon(1e-9));
+  // C^1 across the end anchors, with d_e_n checked against a central difference outside.
+  for (double anchor : {0.2, 0.5}) {
+    const double eps = 1e-8;
+    const auto below = law.weakening(state(100.0, 1e-3, 0.03, 1e-5, anchor - eps));
+    const auto above = law.weakening(state(100.0, 1e-3, 0.03, 1e-5, anchor + eps));
+    CHECK(std::abs(below.value - above.value) < 1e-7);
+    CHECK(below.d_e_n == Approx(above.d_e_n).epsilon(1e-5).margin(1e-9));
+  }
+  const double e = 0.7, h = 1e-6;
+  const auto s = law.weakening(state(100.0, 1e-3, 0.03, 1e-5, e));
+  const double fd = (law.weakening(state(100.0, 1e-3, 0.03, 1e-5, e + h)).value -
+                     law.weakening(state(100.0, 1e-3, 0.03, 1e-5, e - h)).value) / (2 * h);
+  CHECK(s.d_e_n == Approx(fd).epsilon(1e-5).margin(1e-9));
+}
+
 TEST_CASE("the rate part is added to the weakened static friction", "[law][rate]") {
   const auto& law = paper_law();
   const auto s = state(100.0, 1e-3, 0.1, 1e-3, 0.8);
