@@ -48,17 +48,7 @@ mkdir "$stage/figures"
 "$python" "$root/scripts/compare_with_paper.py" "$stage/reference-fit.json" --dataset "$stage/reference-dataset.h5" \
   --law "$stage/reference-law.json" --against-law "$stage/paper-figures-law.json" --out "$stage/reference-comparison.md"
 # The table into a copy of docs/calibration.md, between its markers.
-"$python" - "$root/docs/calibration.md" "$stage/reference-comparison.md" "$stage/calibration.md" <<'EOF'
-import sys
-doc, table, out = sys.argv[1], open(sys.argv[2]).read(), sys.argv[3]
-text = open(doc).read()
-begin, end = "<!-- comparison:begin (scripts/reference_calibration.sh) -->", "<!-- comparison:end -->"
-if begin not in text or end not in text:
-    sys.exit(f"error: {doc} lacks the comparison markers")
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-open(out, "w").write(head + begin + "\n" + table + end + tail)
-EOF
+"$python" "$root/scripts/splice_between_markers.py" "$root/docs/calibration.md" "$stage/reference-comparison.md" "$stage/calibration.md" comparison
 # Every step succeeded: into place (each a rename within one file system).
 for f in reference-dataset.h5 reference-law.json reference-fit.json reference-comparison.md; do
   mv -f "$stage/$f" "$root/data/$f"

@@ -33,17 +33,7 @@ for scene in "${scenes[@]}"; do
   args+=("$name=$stage/$name")
 done
 "$python" "$root/scripts/scene_numbers.py" "${args[@]}" --law "$root/data/reference-law.json" --out "$stage/table.md"
-"$python" - "$root/docs/scenarios.md" "$stage/table.md" "$stage/scenarios.md" <<'PY'
-import sys
-doc, table, out = sys.argv[1], open(sys.argv[2]).read(), sys.argv[3]
-text = open(doc).read()
-begin, end = "<!-- scenes:begin (scripts/shipped_scenes.sh) -->", "<!-- scenes:end -->"
-if begin not in text or end not in text:
-    sys.exit(f"error: {doc} lacks the scenes markers")
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-open(out, "w").write(head + begin + "\n" + table + end + tail)
-PY
+"$python" "$root/scripts/splice_between_markers.py" "$root/docs/scenarios.md" "$stage/table.md" "$stage/scenarios.md" scenes
 # The figures the docs show (each a rename within one file system).
 figures=(shallow-fault/phase-diagram.png:readme-phase-diagram.png
          shallow-fault/phase-diagram.png:scenario-shallow-fault-phase-diagram.png

@@ -43,4 +43,8 @@ if(VIBRHEO_PYTHON3)
                    --script ${PROJECT_SOURCE_DIR}/scripts/scene_numbers.py ${vibrheo_scene_dirs})
   set_tests_properties("cli: scene_numbers.py tabulates the shipped scenes' summaries"
                        PROPERTIES FIXTURES_REQUIRED shipped_scene_runs)
+  # The generated tables' splice into docs/ (scripts/reference_calibration.sh, scripts/shipped_scenes.sh).
+  add_test(NAME "cli: splice_between_markers.py replaces only the text between a document's markers"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/splice_between_markers_test.py
+                   --script ${PROJECT_SOURCE_DIR}/scripts/splice_between_markers.py)
 endif()
