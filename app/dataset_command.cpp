@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "vibrheo/calibration/dataset.hpp"
+#include "vibrheo/calibration/sweep_design.hpp"
 
 namespace vibrheo::app {
 namespace {
@@ -21,6 +22,9 @@ public:
     build_->add_option("--series-points", series_points_,
                        "Points of each run's decimated F_tau/F_p series (0: none)")
         ->check(CLI::Range(0, 100000));
+    build_->add_option("--config", config_,
+                       "Sweep file whose labels and known datasets to use (default: DIR/sweep.json's): its runs "
+                       "without a record in DIR that a known dataset holds are merged in");
     build_->add_flag("--json", json_, "Print the result as one JSON object");
   }
 
@@ -30,15 +34,22 @@ public:
     calibration::DatasetOptions options;
     options.series_points = series_points_;
     options.warn = [](const std::string& message) { fmt::print(stderr, "warning: {}\n", message); };
+    std::optional<calibration::SweepDesign> design;
+    if (config_) {
+      design = calibration::read_sweep_file(*config_);
+      options.design = &*design;
+    }
     const auto r = calibration::build_dataset(dir_, out_, options);  // throws when nothing could be read
     if (json_) {
       nlohmann::ordered_json j;
       j["rows"] = r.rows;
       j["refused"] = r.refused;
+      j["known"] = r.known;
       j["output"] = r.output;
       fmt::print("{}\n", j.dump(2));
     } else {
-      fmt::print("vibrheo dataset build: {} rows from {}{} -> {}\n", r.rows, dir_,
+      fmt::print("vibrheo dataset build: {} rows from {}{}{} -> {}\n", r.rows, dir_,
+                 r.known ? fmt::format(" ({} merged from known datasets)", r.known) : "",
                  r.refused ? fmt::format(" ({} records refused, see the warnings)", r.refused) : "", r.output);
     }
     return 0;
@@ -47,6 +58,7 @@ public:
 private:
   CLI::App* build_ = nullptr;
   std::string dir_, out_;
+  std::optional<std::string> config_;
   std::size_t series_points_ = 200;
   bool json_ = false;
 };

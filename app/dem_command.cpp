@@ -152,6 +152,7 @@ public:
     }
     const double n_all = static_cast<double>(cell->simulation().particles().size());
     const double rate = static_cast<double>(cell->shear_steps()) * n_all / cell->shear_wall_seconds();
+    const auto profile = cell->height_profile(s);
     if (json_) {
       nlohmann::ordered_json j;
       j["mu"] = s.mu;
@@ -162,6 +163,10 @@ public:
       j["coordination"] = s.coordination_mean;
       j["steady_start_strain"] = s.steady_start_strain;
       j["steady_state_reached"] = s.steady_state_reached;
+      j["T_bulk"] = profile.T_bulk;  // Theta = rho T / p = T in units d = rho = p = 1
+      j["T_inst_bulk"] = profile.T_inst_bulk;
+      j["profile"] = {{"z", profile.z}, {"T", profile.T}, {"T_inst", profile.T_inst}, {"vx", profile.vx},
+                      {"phi", profile.phi}, {"bin_width", profile.bin_width}, {"snapshots", profile.snapshots}};
       j["n_particles"] = c.n_particles;
       j["n_wall_particles"] = cell->n_wall_particles();
       j["steps"] = cell->shear_steps();
@@ -181,6 +186,9 @@ public:
       fmt::print("  steady state from strain {:.3f}{} ({} samples, tau_int {:.1f})\n", s.steady_start_strain,
                  s.steady_state_reached ? "" : " (NOT reached: MSER hit its limit; run longer)", s.samples_used,
                  s.tau_int_samples);
+      fmt::print("  granular temperature T = Theta = {:.3g} (about the local mean profile; {:.3g} about each "
+                 "snapshot's bin means), {} height bins of {:g} d\n",
+                 profile.T_bulk, profile.T_inst_bulk, profile.z.size(), profile.bin_width);
       fmt::print("  {} steps in {:.1f} s ({:.3g} particle-steps/s); preparation {:.1f} s\n", cell->shear_steps(),
                  cell->shear_wall_seconds(), rate, cell->preparation_wall_seconds());
       for (const auto& line : cell->active_physics()) fmt::print("  {}\n", line);

@@ -1,5 +1,7 @@
 // `vibrheo fit DATASET.h5 --out law.json [--json]`: the calibrated law from a DEM dataset (calibration/fit.hpp).
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
@@ -7,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "vibrheo/calibration/cross_validation.hpp"
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -46,6 +49,9 @@ public:
                      "Passes after the first that read the sigmoids through the previous joint fit's gates (until they settle)")
         ->check(CLI::Range(0, 20));
     cmd_->add_flag("--no-joint", no_joint_, "Skip the joint fit of the whole law (the staged values are written)");
+    cmd_->add_flag("--cross-validate", cross_validate_,
+                   "Leave out each Gamma scan (and each unvibrated group) in turn, refit and predict it: the law's "
+                   "out-of-sample error, in the law file and the output (one refit per group)");
     cmd_->add_flag("--json", json_, "Print the result as one JSON object");
   }
 
@@ -59,7 +65,7 @@ public:
     std::string hash;
     try {
       d = calibration::read_dataset(dataset_);
-      hash = calibration::file_hash(dataset_);
+      hash = calibration::dataset_hash(d);
     } catch (const std::exception& e) {
       throw rheology::InputError("dataset", "cannot read '" + dataset_ + "' as a vibrheo dataset: " + e.what());
     }
@@ -78,10 +84,17 @@ public:
     c.law.calibration->dataset = std::filesystem::path(dataset_).filename().string();
     c.law.calibration->dataset_hash = hash;
     c.law.source = "vibrheo fit of " + dataset_ + " (" + hash + ")";
+    std::optional<calibration::CrossValidation> cv;
+    if (cross_validate_) {
+      cv = cross_validation(d, o);
+      c.law.calibration->cross_validation = cross_validation_record(*cv);
+    }
     rheology::write_law_file(out_, c.law);
 
     if (json_) {
-      fmt::print("{}\n", result_json(c).dump(2));
+      auto j = result_json(c);
+      if (cv) add_cross_validation(j, *cv);
+      fmt::print("{}\n", j.dump(2));
     } else {
       fmt::print("vibrheo fit: {} runs, mu_s0 = {:.4g} (mu(I): {}), {} -> {}\n", c.n_runs, c.law.mu_s0,
                  c.mu_of_I.better.empty() ? "not fitted" : c.mu_of_I.better,
@@ -89,11 +102,65 @@ public:
       for (const auto& a : c.law.anchors)
         fmt::print("  e_n = {:.3g}: beta = {:.4g}, A2_over_p_half(p_ref) = {:.4g}\n", a.e_n, a.beta, a.A2_over_p_half);
       for (const auto& n : c.notes) fmt::print("  note: {}\n", n);
+      if (cv) {
+        fmt::print("  cross-validated |d(mu/mu_s0)|, {} folds ({} failed), {} runs predicted: RMS {:.3f}, max {:.3f}\n",
+                   cv->folds, cv->folds_failed, cv->all.n, cv->all.rms, cv->all.max);
+        for (const auto& g : cv->by_group)
+          fmt::print("    {}: {} runs, RMS {:.3f}, max {:.3f}\n", g.group, g.n, g.rms, g.max);
+        for (const auto& n : cv->notes) fmt::print("  note: {}\n", n);
+      }
     }
     return 0;
   }
 
 private:
+  // Leave-one-group-out with the fit's own options; progress on a terminal.
+  static calibration::CrossValidation cross_validation(const calibration::Dataset& d,
+                                                       const calibration::CalibrationOptions& o) {
+    calibration::CrossValidationOptions cvo;
+    cvo.fit = o;
+    if (::isatty(2))
+      cvo.progress = [](std::size_t done, std::size_t all) {
+        fmt::print(stderr, "\r\x1b[Kcross-validation: fold {}/{}", done, all);
+        if (done == all) fmt::print(stderr, "\n");
+        std::fflush(stderr);
+      };
+    return calibration::cross_validate(d, cvo);
+  }
+
+  static rheology::CrossValidationRecord cross_validation_record(const calibration::CrossValidation& cv) {
+    auto group = [](const calibration::CrossValidationError& e) {
+      return rheology::CrossValidationRecord::Group{e.group, static_cast<long long>(e.n), e.rms, e.max};
+    };
+    rheology::CrossValidationRecord r;
+    r.method = "leave one Gamma scan (or one unvibrated (e_n, p_tilde) group) out, refit, predict; |d(mu/mu_s0)|";
+    r.folds = static_cast<long long>(cv.folds);
+    r.folds_failed = static_cast<long long>(cv.folds_failed);
+    r.all = group(cv.all);
+    for (const auto& g : cv.by_group) r.by_group.push_back(group(g));
+    return r;
+  }
+
+  // cv_rms, cv_max, cv_by_group and every prediction (for the figure).
+  static void add_cross_validation(json& j, const calibration::CrossValidation& cv) {
+    j["cv_rms"] = cv.all.rms;
+    j["cv_max"] = cv.all.max;
+    j["cv_n"] = cv.all.n;
+    j["cv_folds"] = cv.folds;
+    j["cv_folds_failed"] = cv.folds_failed;
+    json groups = json::array();
+    for (const auto& g : cv.by_group) groups.push_back({{"group", g.group}, {"n", g.n}, {"rms", g.rms}, {"max", g.max}});
+    j["cv_by_group"] = groups;
+    json preds = json::array();
+    for (const auto& p : cv.predictions)
+      preds.push_back({{"name", p.name},         {"group", p.group},         {"e_n", p.e_n},
+                       {"p_tilde", p.p_tilde},   {"A2_over_p", p.A2_over_p}, {"Gamma", p.Gamma},
+                       {"f_tilde", p.f_tilde},   {"I", p.I},                 {"measured", p.measured},
+                       {"predicted", p.predicted}, {"stderr", p.stderr_}});
+    j["cv_predictions"] = preds;
+    j["cv_notes"] = cv.notes;
+  }
+
   json result_json(const calibration::Calibration& c) const {
     const auto& P = c.law;
     const bool joint = c.joint.used;
@@ -192,6 +259,7 @@ private:
   std::size_t bootstrap_ = 0;
   std::uint64_t seed_ = 1;
   unsigned int restage_ = 0;
+  bool cross_validate_ = false;
   bool no_joint_ = false;
   bool json_ = false;
 };

@@ -89,8 +89,9 @@ public:
                     {"skipped", r.skipped},  {"failed_now", r.failed_now}, {"failed", failed_mine},
                     {"busy", r.busy},        {"complete", r.share_complete}};
       j["sweep"] = {{"runs", st.runs.size()},      {"done", st.done},
-                    {"failed", st.failed},         {"pending", st.pending},
-                    {"core_seconds", st.core_seconds}, {"particle_steps", st.particle_steps}};
+                    {"known", st.known},           {"failed", st.failed},
+                    {"pending", st.pending},       {"core_seconds", st.core_seconds},
+                    {"particle_steps", st.particle_steps}};
       j["status_file"] = status_file;
       fmt::print("{}\n", j.dump(2));
     } else {
@@ -99,8 +100,9 @@ public:
                  "before), {} failed now, {} busy in another process\n",
                  options.share.size > 1 ? fmt::format(" (rank {} of {})", options.share.rank, options.share.size) : "",
                  r.share_total, r.ran, r.resumed, r.skipped, r.failed_now, r.busy);
-      fmt::print("  the sweep: {} runs: {} done, {} failed, {} pending; {:.3g} core-hours, {:.3g} particle-steps\n",
-                 st.runs.size(), st.done, st.failed, st.pending, st.core_seconds / 3600.0, st.particle_steps);
+      fmt::print("  the sweep: {} runs: {} done ({} from known datasets), {} failed, {} pending; {:.3g} core-hours, "
+                 "{:.3g} particle-steps\n",
+                 st.runs.size(), st.done, st.known, st.failed, st.pending, st.core_seconds / 3600.0, st.particle_steps);
       fmt::print("  status: {}\n", status_file);
       if (failed_mine > 0) fmt::print("  failed runs: see {}/runs/*.failed.json\n", out_);
     }
@@ -249,9 +251,10 @@ private:
       if (!c.below_1_in_window) no_f_below_1.push_back(&s);
       if (c.crosses_1) ++crossing;
     }
+    // The state of every run: from DIR's records when there are any, and from the known datasets.
     std::optional<calibration::SweepStatus> status;
-    if (!out_.empty() && std::filesystem::is_directory(std::filesystem::path(out_) / "runs"))
-      status = calibration::scan_status(d, out_);
+    const bool has_runs = !out_.empty() && std::filesystem::is_directory(std::filesystem::path(out_) / "runs");
+    if (has_runs || !d.settings.known.empty()) status = calibration::scan_status(d, has_runs ? out_ : "");
     if (json_) {
       nlohmann::ordered_json j;
       j["sweep_file"] = d.origin;
@@ -296,8 +299,19 @@ private:
                         {"steps", cost.runs[i].steps},
                         {"particles", cost.runs[i].particles},
                         {"core_seconds", cost.runs[i].core_seconds}});
-        if (status) runs.back()["state"] = calibration::to_string(status->runs[i].state);
+        if (status) {
+          const auto& st = status->runs[i];
+          runs.back()["state"] = calibration::to_string(st.state);
+          runs.back()["known_from"] = st.known_from.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(st.known_from);
+          if (!st.known_mismatch.empty()) runs.back()["known_mismatch"] = st.known_mismatch;
+        }
       }
+      j["known"] = d.settings.known;
+      if (status)
+        j["status"] = {{"done", status->done},
+                       {"known", status->known},
+                       {"failed", status->failed},
+                       {"pending", status->pending}};
       fmt::print("{}\n", j.dump(2));
       return 0;
     }
@@ -313,7 +327,9 @@ private:
       fmt::print("  {:>4}  {:<52} {:>5g} {:>8.3g} {:>8.3g} {:>8.3g} {:>8.3g} {:>8.3g} {:>7.3g} {:>5} {:>9.0f}{}\n",
                  i + 1, r.name, r.config.e_n, r.config.p_tilde, r.config.I, r.config.A_tilde, r.A2_over_p, r.Gamma,
                  r.f_tilde, r.config.seed, cost.runs[i].core_seconds,
-                 status ? fmt::format("  {}", calibration::to_string(status->runs[i].state)) : "");
+                 status ? fmt::format("  {}{}", calibration::to_string(status->runs[i].state),
+                                      status->runs[i].known_from.empty() ? "" : " (known)")
+                        : "");
     }
     fmt::print("  blocks:");
     for (const auto& b : d.blocks) fmt::print(" {} ({}, line {}): {} points;", b.label, b.kind, b.line, b.points);
@@ -334,8 +350,13 @@ private:
                "particle-steps/s per core); about {} of wall time on {} workers\n",
                d.runs.size(), cost.particle_steps, cost.core_seconds / 3600.0, d.settings.particle_steps_per_s,
                duration_text(cost.core_seconds / std::max(workers, 1)), workers);
+    for (std::size_t i = 0; status && i < d.runs.size(); ++i)
+      if (!status->runs[i].known_mismatch.empty())
+        fmt::print("  {}: not taken as known: {}\n", d.runs[i].name, status->runs[i].known_mismatch);
     if (status)
-      fmt::print("  in {}: {} done, {} failed, {} pending\n", out_, status->done, status->failed, status->pending);
+      fmt::print("  in {}{}: {} done ({} from known datasets), {} failed, {} pending\n", has_runs ? out_ : "no folder",
+                 d.settings.known.empty() ? "" : " and " + std::to_string(d.settings.known.size()) + " known dataset(s)",
+                 status->done, status->known, status->failed, status->pending);
     if (adaptive_) {
       const auto coarse = calibration::coarse_start(d, adaptive_options(d, workers));
       std::size_t unvibrated = 0;

@@ -1,8 +1,10 @@
 # vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware, adaptive) and the dataset they make.
 add_library(vibrheo_calibration
   src/adaptive.cpp
+  src/cross_validation.cpp
   src/dataset.cpp
   src/fit.cpp
+  src/known_runs.cpp
   src/least_squares.cpp
   src/record_info.cpp
   src/sweep_design.cpp

@@ -6,6 +6,7 @@ add_library(vibrheo_dem
   src/hdf5_file.cpp
   src/lammps_export.cpp
   src/neighbor_list.cpp
+  src/height_profiles.cpp
   src/particles.cpp
   src/run_record.cpp
   src/shear_cell.cpp

@@ -8,7 +8,9 @@
 # SWEEP_DIR defaults to sweeps/reference, VIBRHEO (the vibrheo executable) to build/app/vibrheo; the Python
 # with matplotlib and h5py is $VIBRHEO_PYTHON, else /usr/bin/python3. A sweep with pending runs is refused
 # unless --allow-pending (an intermediate calibration of what is done). Writes
-#   data/reference-dataset.h5        vibrheo dataset build SWEEP_DIR (summaries + 200-point series per run)
+#   data/reference-dataset.h5        vibrheo dataset build SWEEP_DIR --config data/reference-sweep.toml (summaries
+#                                    + 200-point series per run; the runs SWEEP_DIR has no record of from the
+#                                    committed dataset, data/reference-sweep.toml's `known`)
 #   data/reference-law.json          vibrheo fit (the calibrated law file, with intervals, hash and envelope)
 #   data/reference-fit.json          vibrheo fit --json (every stage, for the figures and the table)
 #   data/reference-comparison.md     scripts/compare_with_paper.py (also copied into docs/calibration.md
@@ -20,7 +22,7 @@ set -euo pipefail
 allow_pending=0
 if [ "${1:-}" = --allow-pending ]; then allow_pending=1; shift; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
-sweep=${1:-$root/sweeps/reference}
+sweep=$(realpath -m "${1:-$root/sweeps/reference}")
 vibrheo=$(realpath -m "${2:-$root/build/app/vibrheo}")
 python=${VIBRHEO_PYTHON:-/usr/bin/python3}
 [ -x "$vibrheo" ] || { echo "error: $vibrheo is not an executable (build the vibrheo target, or give its path as the second argument)" >&2; exit 2; }
@@ -36,7 +38,11 @@ fi
 
 stage=$(mktemp -d "$root/data/.reference-stage.XXXXXX")
 trap 'rm -rf "$stage"' EXIT
-"$vibrheo" dataset build "$sweep" --out "$stage/reference-dataset.h5" --series-points 200
+# The records in SWEEP_DIR and, for the runs it has no record of, the rows of the committed dataset (the sweep
+# file's `known`): a sweep resumed on a fresh clone calibrates on everything done so far. Run from the repository's
+# root so that the rows' origins name data/reference-dataset.h5, not this machine's path.
+(cd "$root" && "$vibrheo" dataset build "$sweep" --config data/reference-sweep.toml \
+  --out "$stage/reference-dataset.h5" --series-points 200)
 # The fit runs inside the stage, on the dataset's own name, so that the law's "source" names the dataset and not
 # this temporary folder (the law is built into the library as its default).
 (cd "$stage" && "$vibrheo" fit reference-dataset.h5 --out reference-law.json --json --bootstrap 200 --seed 1 --restage 5 \

@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -364,13 +365,6 @@ void write_log(const std::string& path, const SweepDesign& d, const AdaptiveOpti
   rheology::write_file_atomically(path, j.dump(2) + "\n");
 }
 
-std::uint64_t fnv1a(const std::string& text, std::uint64_t h = 14695981039346656037ull) {
-  for (const unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 }  // namespace
 
@@ -762,7 +756,11 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
 // Sources.
 
 SweepFolderSource::SweepFolderSource(const SweepDesign& design, SweepOptions options, std::string replay_from)
-    : design_(design), options_(std::move(options)), replay_from_(std::move(replay_from)), rows_(design.runs.size()) {
+    : design_(design),
+      options_(std::move(options)),
+      replay_from_(std::move(replay_from)),
+      known_(design.settings.known),
+      rows_(design.runs.size()) {
   if (options_.out_dir.empty()) throw InputError("out", "missing; allowed: a folder for the sweep");
   const fs::path out(options_.out_dir);
   std::error_code ec;
@@ -805,6 +803,9 @@ std::vector<RunOutcome> SweepFolderSource::outcomes() {
     out[i].state = st.runs[i].state;
     if (out[i].state == RunState::failed && options_.retry_failed) out[i].state = RunState::pending;
     if (out[i].state != RunState::done) continue;
+    if (!rows_[i] && !st.runs[i].known_from.empty()) {
+      if (const auto m = known_.find(design_.runs[i]); m.row) rows_[i] = *m.row;
+    }
     if (!rows_[i]) {
       try {
         rows_[i] = read_run_row((runs / (design_.runs[i].name + ".h5")).string());
@@ -868,7 +869,7 @@ SyntheticSource::SyntheticSource(const SweepDesign& design, rheology::VibrationL
 DatasetRow SyntheticSource::row(std::size_t i) const {
   const auto& spec = design_.runs.at(i);
   const auto& c = spec.config;
-  std::mt19937_64 rng(fnv1a(spec.name, fnv1a(std::to_string(seed_))));
+  std::mt19937_64 rng(rheology::Fnv1a(rheology::Fnv1a().add(std::to_string(seed_)).value()).add(spec.name).value());
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double stderr_ = stderr_lo_ + (stderr_hi_ - stderr_lo_) * uniform(rng);
   std::normal_distribution<double> noise(0.0, stderr_);

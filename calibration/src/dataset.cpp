@@ -6,13 +6,17 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <stdexcept>
 
 #include "record_info.hpp"
+#include "vibrheo/calibration/known_runs.hpp"
+#include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
+#include "vibrheo/rheology/fnv1a.hpp"
 
 namespace vibrheo::calibration {
 
@@ -21,29 +25,35 @@ namespace h5 = dem::h5;
 
 namespace {
 
-constexpr const char* dataset_format = "vibrheo-dataset-1";
+constexpr const char* dataset_format = "vibrheo-dataset-2";
+constexpr const char* dataset_format_v1 = "vibrheo-dataset-1";
 
-// Run name -> the labels of the design blocks, from DIR/sweep.json (empty if there is none).
-std::map<std::string, std::string> labels_from_sweep(const fs::path& dir, const DatasetOptions& options) {
-  std::map<std::string, std::string> labels;
+// What DIR/sweep.json says of each run: the labels of the design blocks that asked for it, and the known
+// dataset it was taken from ("" for none). Empty if there is no sweep.json.
+struct SweepRunInfo {
+  std::string labels, known_from;
+};
+std::map<std::string, SweepRunInfo> runs_from_sweep(const fs::path& dir, const DatasetOptions& options) {
+  std::map<std::string, SweepRunInfo> runs;
   const fs::path file = dir / "sweep.json";
   std::error_code ec;
-  if (!fs::exists(file, ec)) return labels;
+  if (!fs::exists(file, ec)) return runs;
   try {
     std::ifstream in(file);
     const auto j = nlohmann::json::parse(in);
     for (const auto& r : j.at("runs")) {
-      std::string joined;
+      SweepRunInfo info;
       for (const auto& l : r.at("labels")) {
-        if (!joined.empty()) joined += ',';
-        joined += l.get<std::string>();
+        if (!info.labels.empty()) info.labels += ',';
+        info.labels += l.get<std::string>();
       }
-      labels[r.at("name").get<std::string>()] = joined;
+      info.known_from = r.value("known_from", std::string());
+      runs[r.at("name").get<std::string>()] = info;
     }
   } catch (const std::exception& e) {
     if (options.warn) options.warn(file.string() + ": unreadable (" + e.what() + "); the labels column stays empty");
   }
-  return labels;
+  return runs;
 }
 
 }  // namespace
@@ -57,6 +67,8 @@ DatasetRow read_run_row(const std::string& record, std::size_t series_points) {
   row.record = path.filename().string();
   row.name = path.stem().string();
   row.code_version = r.code_version;
+  row.origin = "record " + path.string();
+  row.results_version = r.results_version;
   row.vibration_input = c.A_tilde <= 0.0 ? "none" : c.Gamma ? "Gamma" : c.f_tilde ? "f_tilde" : "none";
   row.I_target = c.I;
   row.p_tilde = c.p_tilde;
@@ -85,6 +97,18 @@ DatasetRow read_run_row(const std::string& record, std::size_t series_points) {
   row.wall_s = r.wall_s;
   row.preparation_wall_s = info.preparation_wall_s;
   if (series_points > 0) detail::read_decimated_series(path.string(), series_points, row.series_strain, row.series_mu);
+  if (r.profile) {
+    const auto& prof = *r.profile;
+    row.has_profile = true;
+    row.T_bulk = prof.T_bulk;
+    row.T_inst_bulk = prof.T_inst_bulk;
+    row.profile_z = prof.z;
+    row.profile_grains = prof.grains;
+    row.profile_vx = prof.vx;
+    row.profile_T = prof.T;
+    row.profile_T_inst = prof.T_inst;
+    row.profile_phi = prof.phi;
+  }
   return row;
 }
 
@@ -127,12 +151,20 @@ const DoubleColumn double_columns[] = {
     {"particle_steps", "", &DatasetRow::particle_steps},
     {"wall_s", "s", &DatasetRow::wall_s},
     {"preparation_wall_s", "s", &DatasetRow::preparation_wall_s},
+    {"T_bulk", "p/rho", &DatasetRow::T_bulk},
+    {"T_inst_bulk", "p/rho", &DatasetRow::T_inst_bulk},
 };
+// Columns format 1 lacks (their defaults stand when reading one).
+bool added_in_format_2(const char* column) {
+  const std::string c(column);
+  return c == "T_bulk" || c == "T_inst_bulk" || c == "results_version" || c == "origin" || c == "has_profile";
+}
 const IntColumn int_columns[] = {
     {"n_particles", &DatasetRow::n_particles},
     {"seed", &DatasetRow::seed},
     {"steps", &DatasetRow::steps},
     {"particles_total", &DatasetRow::particles_total},
+    {"results_version", &DatasetRow::results_version},
 };
 const TextColumn text_columns[] = {
     {"name", &DatasetRow::name},
@@ -140,6 +172,22 @@ const TextColumn text_columns[] = {
     {"labels", &DatasetRow::labels},
     {"code_version", &DatasetRow::code_version},
     {"vibration_input", &DatasetRow::vibration_input},
+    {"origin", &DatasetRow::origin},
+};
+
+// The profile arrays of a row, each once: name and member.
+struct ProfileArray {
+  const char* name;
+  std::vector<double> DatasetRow::*member;
+};
+const ProfileArray profile_arrays[] = {
+    {"z", &DatasetRow::profile_z},       {"grains", &DatasetRow::profile_grains}, {"vx", &DatasetRow::profile_vx},
+    {"T", &DatasetRow::profile_T},       {"T_inst", &DatasetRow::profile_T_inst}, {"phi", &DatasetRow::profile_phi},
+};
+
+const std::pair<const char*, bool DatasetRow::*> flag_columns[] = {
+    {"steady_state_reached", &DatasetRow::steady_state_reached},
+    {"has_profile", &DatasetRow::has_profile},
 };
 
 void write_file(const std::string& path, const Dataset& d, bool with_series) {
@@ -164,10 +212,10 @@ void write_file(const std::string& path, const Dataset& d, bool with_series) {
     for (std::size_t k = 0; k < n; ++k) v[k] = d.rows[k].*col.member;
     table.write(col.name, std::span<const std::int64_t>(v));
   }
-  {
+  for (const auto& [name, member] : flag_columns) {
     std::vector<std::int64_t> v(n);
-    for (std::size_t k = 0; k < n; ++k) v[k] = d.rows[k].steady_state_reached ? 1 : 0;
-    table.write("steady_state_reached", std::span<const std::int64_t>(v));
+    for (std::size_t k = 0; k < n; ++k) v[k] = d.rows[k].*member ? 1 : 0;
+    table.write(name, std::span<const std::int64_t>(v));
   }
   for (const auto& col : text_columns) {
     std::vector<std::string> v(n);
@@ -183,7 +231,75 @@ void write_file(const std::string& path, const Dataset& d, bool with_series) {
       g.write("mu", std::span<const double>(row.series_mu));
     }
   }
+  if (std::any_of(d.rows.begin(), d.rows.end(), [](const DatasetRow& r) { return r.has_profile; })) {
+    auto profiles = root.create_group("profiles");
+    profiles.set_attribute("description", std::string("steady height profiles (dem/height_profiles.hpp): z above the "
+                                                      "bottom wall's inner surface, grains per bin, vx, T, T_inst, phi"));
+    for (const auto& row : d.rows) {
+      if (!row.has_profile) continue;
+      auto g = profiles.create_group(row.name);
+      for (const auto& a : profile_arrays) g.write(a.name, std::span<const double>(row.*a.member));
+    }
+  }
   file.close();
+}
+
+}  // namespace
+
+namespace {
+
+// The runs sweep.json took from known datasets and that have no record here: their rows, copied from those
+// datasets (read once each), labelled as the sweep labels them, their origin naming the dataset. Then the
+// rows in name order.
+std::size_t merge_known_rows(const std::map<std::string, SweepRunInfo>& sweep_runs, const DatasetOptions& options,
+                             Dataset& d) {
+  std::size_t merged = 0;
+  std::set<std::string> have;
+  for (const auto& r : d.rows) have.insert(r.name);
+  std::map<std::string, std::map<std::string, const DatasetRow*>> index;  // dataset -> name -> row
+  std::map<std::string, Dataset> loaded;
+  for (const auto& [name, info] : sweep_runs) {
+    if (info.known_from.empty() || have.count(name)) continue;
+    if (!loaded.count(info.known_from)) {
+      try {
+        auto& k = loaded[info.known_from] = read_dataset(info.known_from);
+        for (const auto& r : k.rows) index[info.known_from][r.name] = &r;
+      } catch (const std::exception& e) {
+        throw std::runtime_error("dataset build: the known dataset " + info.known_from +
+                                 " that sweep.json names is unreadable (" + e.what() + "); nothing written");
+      }
+    }
+    const auto& rows = index[info.known_from];
+    const auto it = rows.find(name);
+    if (it == rows.end())
+      throw std::runtime_error("dataset build: sweep.json takes run " + name + " from " + info.known_from +
+                               ", which has no such row; nothing written");
+    DatasetRow row = *it->second;
+    row.labels = info.labels;
+    if (row.origin.rfind("known ", 0) != 0)
+      row.origin = "known " + info.known_from + (row.origin.empty() ? "" : " (" + row.origin + ")");
+    if (options.series_points == 0) {
+      row.series_strain.clear();
+      row.series_mu.clear();
+    }
+    d.rows.push_back(std::move(row));
+    ++merged;
+  }
+  std::sort(d.rows.begin(), d.rows.end(), [](const DatasetRow& a, const DatasetRow& b) { return a.name < b.name; });
+  return merged;
+}
+
+// What a design says of each run: its labels and the known dataset that holds it.
+std::map<std::string, SweepRunInfo> runs_from_design(const SweepDesign& design) {
+  const KnownRuns known(design.settings.known);
+  std::map<std::string, SweepRunInfo> runs;
+  for (const auto& r : design.runs) {
+    SweepRunInfo info;
+    for (const auto& l : r.labels) info.labels += (info.labels.empty() ? "" : ",") + l;
+    info.known_from = known.find(r).dataset;
+    runs[r.name] = info;
+  }
+  return runs;
 }
 
 }  // namespace
@@ -197,7 +313,7 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
   for (const auto& entry : fs::directory_iterator(runs, ec))
     if (entry.is_regular_file(ec) && entry.path().extension() == ".h5") records.push_back(entry.path());
   std::sort(records.begin(), records.end());
-  const auto labels = labels_from_sweep(base, options);
+  const auto sweep_runs = options.design ? runs_from_design(*options.design) : runs_from_sweep(base, options);
 
   Dataset d;
   d.source = base.string();
@@ -206,13 +322,14 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
   for (const auto& path : records) {
     try {
       DatasetRow row = read_run_row(path.string(), options.series_points);
-      if (const auto it = labels.find(row.name); it != labels.end()) row.labels = it->second;
+      if (const auto it = sweep_runs.find(row.name); it != sweep_runs.end()) row.labels = it->second.labels;
       d.rows.push_back(std::move(row));
     } catch (const std::exception& e) {
       ++report.refused;
       if (options.warn) options.warn("refused " + path.string() + ": " + e.what());
     }
   }
+  report.known = merge_known_rows(sweep_runs, options, d);
   report.rows = d.rows.size();
   if (d.rows.empty())
     throw std::runtime_error("dataset build: no readable run record in " + runs.string() + " (" +
@@ -247,9 +364,11 @@ void write_dataset(const std::string& path, const Dataset& dataset) {
 Dataset read_dataset(const std::string& path) {
   const auto file = h5::File::open_read(path);
   const auto root = file.root();
-  if (!root.has_attribute("format") || root.attribute_string("format") != dataset_format)
+  const std::string format = root.has_attribute("format") ? root.attribute_string("format") : "";
+  if (format != dataset_format && format != dataset_format_v1)
     throw std::runtime_error(path + ": not a vibrheo dataset (no format = \"" + std::string(dataset_format) +
-                             "\" attribute)");
+                             "\" or \"" + dataset_format_v1 + "\" attribute)");
+  const bool v1 = format == dataset_format_v1;
   Dataset d;
   d.source = root.attribute_string("source");
   d.code_version = root.attribute_string("code_version");
@@ -262,25 +381,31 @@ Dataset read_dataset(const std::string& path) {
                                std::to_string(n));
   };
   for (const auto& col : double_columns) {
+    if (v1 && added_in_format_2(col.name)) continue;
     const auto v = table.read_doubles(col.name);
     check(col.name, v.size());
     for (std::size_t k = 0; k < n; ++k) d.rows[k].*col.member = v[k];
   }
   for (const auto& col : int_columns) {
+    if (v1 && added_in_format_2(col.name)) continue;
     const auto v = table.read_ints(col.name);
     check(col.name, v.size());
     for (std::size_t k = 0; k < n; ++k) d.rows[k].*col.member = v[k];
   }
-  {
-    const auto v = table.read_ints("steady_state_reached");
-    check("steady_state_reached", v.size());
-    for (std::size_t k = 0; k < n; ++k) d.rows[k].steady_state_reached = v[k] != 0;
+  for (const auto& [name, member] : flag_columns) {
+    if (v1 && added_in_format_2(name)) continue;
+    const auto v = table.read_ints(name);
+    check(name, v.size());
+    for (std::size_t k = 0; k < n; ++k) d.rows[k].*member = v[k] != 0;
   }
   for (const auto& col : text_columns) {
+    if (v1 && added_in_format_2(col.name)) continue;
     const auto v = table.read_strings(col.name);
     check(col.name, v.size());
     for (std::size_t k = 0; k < n; ++k) d.rows[k].*col.member = v[k];
   }
+  if (v1)  // format 1 has no origin column: its rows came from its source folder's records
+    for (auto& row : d.rows) row.origin = "record " + (fs::path(d.source) / "runs" / row.record).string();
   if (root.has("series")) {
     const auto series = root.open_group("series");
     for (auto& row : d.rows) {
@@ -290,7 +415,50 @@ Dataset read_dataset(const std::string& path) {
       row.series_mu = g.read_doubles("mu");
     }
   }
+  if (root.has("profiles")) {
+    const auto profiles = root.open_group("profiles");
+    for (auto& row : d.rows) {
+      if (!row.has_profile) continue;
+      if (!profiles.has(row.name))
+        throw std::runtime_error(path + ": /profiles/" + row.name + ": missing (the row says it has a profile)");
+      const auto g = profiles.open_group(row.name);
+      for (const auto& a : profile_arrays) row.*a.member = g.read_doubles(a.name);
+    }
+  } else {
+    for (const auto& row : d.rows)
+      if (row.has_profile)
+        throw std::runtime_error(path + ": /profiles: missing (row " + row.name + " says it has a profile)");
+  }
   return d;
+}
+
+std::string dataset_hash(const Dataset& d) {
+  rheology::Fnv1a h;
+  auto bytes = [&h](const void* data, std::size_t size) { h.add(data, size); };
+  auto text = [&](const std::string& s) {
+    const std::uint64_t n = s.size();
+    bytes(&n, sizeof n);
+    bytes(s.data(), s.size());
+  };
+  auto doubles = [&](const std::vector<double>& v) {
+    const std::uint64_t n = v.size();
+    bytes(&n, sizeof n);
+    if (!v.empty()) bytes(v.data(), v.size() * sizeof(double));
+  };
+  for (const auto& row : d.rows) {
+    for (const auto& col : double_columns) bytes(&(row.*col.member), sizeof(double));
+    for (const auto& col : int_columns) bytes(&(row.*col.member), sizeof(std::int64_t));
+    for (const auto& [name, member] : flag_columns) {
+      const std::uint8_t flag = row.*member ? 1 : 0;
+      bytes(&flag, 1);
+    }
+    for (const auto& col : text_columns)
+      if (std::string(col.name) != "origin" && std::string(col.name) != "labels") text(row.*col.member);
+    doubles(row.series_strain);
+    doubles(row.series_mu);
+    for (const auto& a : profile_arrays) doubles(row.*a.member);
+  }
+  return "rows-fnv1a64:" + h.hex();
 }
 
 }  // namespace vibrheo::calibration

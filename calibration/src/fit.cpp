@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -23,7 +24,6 @@ using rheology::Range;
 bool is_unvibrated(const DatasetRow& r) {
   return r.vibration_input == "none" || (r.Gamma <= 0.0 && r.A_tilde <= 0.0);
 }
-double inertial_number(const DatasetRow& r) { return r.I > 0.0 ? r.I : r.I_target; }
 double weight_sigma(const DatasetRow& r, double floor) { return std::max(r.mu_stderr, floor); }
 
 std::string number_text(double x) {
@@ -461,21 +461,18 @@ RestitutionFit fit_restitution(double e_n, const std::vector<SigmoidFit>& sigmoi
   return out;
 }
 
+double inertial_number(const DatasetRow& r) { return r.I > 0.0 ? r.I : r.I_target; }
+
 std::string file_hash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + path + "' to hash it");
-  std::uint64_t h = 0xcbf29ce484222325ULL;
+  rheology::Fnv1a h;
   char buf[65536];
   while (in) {
     in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 0x100000001b3ULL;
-    }
+    h.add(buf, static_cast<std::size_t>(in.gcount()));
   }
-  char out[40];
-  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return out;
+  return "fnv1a64:" + h.hex();
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "vibrheo/rheology/dimensionless_groups.hpp"
+#include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -540,11 +542,7 @@ std::string canonical_text(const dem::ShearCellConfig& c) {
 }
 
 std::string run_name(const dem::ShearCellConfig& c) {
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bits
-  for (const unsigned char ch : canonical_text(c)) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
+  const std::uint64_t h = rheology::Fnv1a().add(canonical_text(c)).value();
   std::string name = "en" + short_number(c.e_n) + "_p" + short_number(c.p_tilde) + "_I" + short_number(c.I) + "_A" +
                      short_number(c.A_tilde);
   if (c.A_tilde > 0.0 && c.Gamma) name += "_G" + short_number(*c.Gamma);
@@ -554,6 +552,42 @@ std::string run_name(const dem::ShearCellConfig& c) {
   std::snprintf(hash, sizeof hash, "%012" PRIx64, static_cast<std::uint64_t>(h & 0xffffffffffffu));
   return name + "_" + hash;
 }
+
+namespace {
+
+// [sweep] known: a dataset file or a list of them, relative to the sweep file's folder, each a regular file.
+std::vector<std::string> known_datasets(const Table& sweep) {
+  std::vector<std::string> out;
+  const toml::node* n = sweep.get("known");
+  if (!n) return out;
+  const std::string allowed = "allowed: a dataset file (vibrheo dataset build) or a list of them, relative to the "
+                              "sweep file's folder";
+  std::vector<std::pair<std::string, const toml::node*>> given;
+  if (n->is_string()) {
+    given.emplace_back(*n->value<std::string>(), n);
+  } else if (const auto* a = n->as_array()) {
+    for (const auto& e : *a) {
+      if (!e.is_string()) throw InputError("sweep.known", line_of(sweep.origin(), e) + ": expected a string; " + allowed);
+      given.emplace_back(*e.value<std::string>(), &e);
+    }
+  } else {
+    throw InputError("sweep.known", sweep.where("known") + ": expected a string or a list of strings; " + allowed);
+  }
+  const std::filesystem::path base = std::filesystem::path(sweep.origin()).parent_path();
+  for (const auto& [file, node] : given) {
+    std::filesystem::path p(file);
+    if (p.is_relative()) p = base / p;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec))
+      throw InputError("sweep.known", line_of(sweep.origin(), *node) + ": '" + p.string() +
+                                          (std::filesystem::exists(p, ec) ? "' is not a regular file; " : "' does not exist; ") +
+                                          allowed);
+    out.push_back(p.lexically_normal().string());
+  }
+  return out;
+}
+
+}  // namespace
 
 SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
   toml::table root;
@@ -580,7 +614,8 @@ SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
   }
 
   const Table sweep(root["sweep"].as_table(), "sweep", origin);
-  sweep.allow({"name", "checkpoint_every", "particle_steps_per_s"});
+  sweep.allow({"name", "checkpoint_every", "particle_steps_per_s", "known"});
+  d.settings.known = known_datasets(sweep);
   d.settings.name = sweep.text("name").value_or("");
   if (const auto v = sweep.number("checkpoint_every")) {
     if (!(*v > 0.0))

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "record_info.hpp"
+#include "vibrheo/calibration/known_runs.hpp"
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
@@ -158,10 +159,11 @@ RunStatus read_status(const RunPaths& p) {
 }
 
 void count(SweepStatus& st) {
-  st.done = st.failed = st.pending = 0;
+  st.done = st.failed = st.pending = st.known = 0;
   st.core_seconds = st.particle_steps = 0.0;
   for (const auto& r : st.runs) {
     if (r.state == RunState::done) ++st.done;
+    if (r.state == RunState::done && !r.known_from.empty()) ++st.known;
     if (r.state == RunState::failed) ++st.failed;
     if (r.state == RunState::pending) ++st.pending;
     st.core_seconds += r.core_seconds;
@@ -219,9 +221,27 @@ const char* kind_of(const std::exception& e) {
 
 SweepStatus scan_status(const SweepDesign& design, const std::string& out_dir) {
   const fs::path runs = fs::path(out_dir) / "runs";
+  const KnownRuns known(design.settings.known);
   SweepStatus st;
   st.runs.reserve(design.runs.size());
-  for (const auto& r : design.runs) st.runs.push_back(read_status(paths_of(runs, r.name)));
+  for (const auto& r : design.runs) {
+    RunStatus s = out_dir.empty() ? RunStatus{} : read_status(paths_of(runs, r.name));
+    if (s.state != RunState::done && !known.empty()) {
+      const auto m = known.find(r);
+      if (m.row) {
+        s = RunStatus{};
+        s.state = RunState::done;
+        s.mu = m.row->mu;
+        s.mu_stderr = m.row->mu_stderr;
+        s.core_seconds = m.row->wall_s + m.row->preparation_wall_s;
+        s.particle_steps = m.row->particle_steps;
+        s.known_from = m.dataset;
+      } else {
+        s.known_mismatch = m.mismatch;
+      }
+    }
+    st.runs.push_back(std::move(s));
+  }
   count(st);
   return st;
 }
@@ -234,8 +254,10 @@ void write_sweep_json(const SweepDesign& design, const SweepStatus& status, cons
   j["code_version"] = dem::code_version();
   j["settings"] = {{"checkpoint_every", design.settings.checkpoint_every},
                    {"particle_steps_per_s", design.settings.particle_steps_per_s}};
+  j["known"] = design.settings.known;
   j["status"] = {{"total", design.runs.size()},
                  {"done", status.done},
+                 {"known", status.known},
                  {"failed", status.failed},
                  {"pending", status.pending},
                  {"core_seconds", status.core_seconds},
@@ -291,7 +313,9 @@ void write_sweep_json(const SweepDesign& design, const SweepStatus& status, cons
       rj["mu"] = s.mu;
       rj["mu_stderr"] = s.mu_stderr;
       rj["core_seconds"] = s.core_seconds;
+      if (!s.known_from.empty()) rj["known_from"] = s.known_from;
     }
+    if (!s.known_mismatch.empty()) rj["known_mismatch"] = s.known_mismatch;
     if (s.state == RunState::pending) rj["checkpoint"] = s.has_checkpoint;
     if (s.state == RunState::failed) rj["diagnosis"] = s.diagnosis;
     runs.push_back(rj);
@@ -410,6 +434,13 @@ private:
   // One run: skip, resume or start it; one retry; the failure record after the second failure.
   void process(std::size_t index, std::size_t slot) {
     const RunSpec& spec = design_.runs[index];
+    {
+      const std::lock_guard g(state_);
+      if (!status_.runs[index].known_from.empty()) {  // done in a known dataset: nothing to run
+        ++result_.skipped;
+        return;
+      }
+    }
     const RunPaths p = paths_of(runs_dir_, spec.name);
     const RunLock lock(p.lock);
     if (!lock.held()) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <span>
 
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
@@ -16,6 +17,8 @@
 namespace vibrheo::dem {
 
 std::string code_version() { return VIBRHEO_VERSION; }
+
+int results_version() { return 1; }
 
 namespace {
 
@@ -66,6 +69,33 @@ void write_parameters(h5::Group& g, const ShearCell& cell) {
   g.set_attribute("H_prepared", cell.H_prepared());
   g.set_attribute("n_wall_particles", static_cast<std::int64_t>(cell.n_wall_particles()));
   g.set_attribute("top_wall_mass", cell.simulation().walls()[1].mass);
+}
+
+void write_profiles(h5::Group& root, const ShearCell& cell, const ShearCellSummary& s) {
+  const auto& blocks = cell.profile_blocks();
+  if (blocks.empty()) return;
+  const HeightProfile prof = cell.height_profile(s);
+  auto g = root.create_group("profiles");
+  g.set_attribute("description", std::string("steady height profiles from the bottom wall's inner surface; T about "
+                                             "the time-averaged local mean, T_inst about each snapshot's bin mean"));
+  g.set_attribute("bin_width", prof.bin_width);
+  g.set_attribute("snapshots", static_cast<std::int64_t>(prof.snapshots));
+  g.set_attribute("T_bulk", prof.T_bulk);
+  g.set_attribute("T_inst_bulk", prof.T_inst_bulk);
+  g.write("z", std::span<const double>(prof.z));
+  g.write("grains", std::span<const double>(prof.grains));
+  g.write("vx", std::span<const double>(prof.vx));
+  g.write("T", std::span<const double>(prof.T));
+  g.write("T_inst", std::span<const double>(prof.T_inst));
+  g.write("phi", std::span<const double>(prof.phi));
+  auto raw = g.create_group("blocks");
+  raw.set_attribute("fields", std::string("N, sum vx, sum vy, sum vz, sum |v|^2, sum |v - v_bin|^2, grain volume"));
+  raw.set_attribute("samples_per_block", static_cast<std::int64_t>(blocks.samples_per_block()));
+  raw.set_attribute("n_bins", static_cast<std::int64_t>(blocks.n_bins()));
+  raw.write_matrix("sums", blocks.blocks().data(), blocks.block_first_sample().size(),
+                   blocks.n_bins() * HeightProfileAccumulator::n_fields);
+  raw.write("first_sample", std::span<const std::int64_t>(blocks.block_first_sample()));
+  raw.write("snapshots", std::span<const std::int64_t>(blocks.block_snapshots()));
 }
 
 }  // namespace
@@ -123,8 +153,11 @@ void write_run_record(const std::string& path, const ShearCell& cell, const Shea
                             : 0.0);
       sum.set_attribute("n_particles_total", static_cast<std::int64_t>(n_all));
 
+      write_profiles(root, cell, s);
+
       auto prov = root.create_group("provenance");
       prov.set_attribute("code_version", code_version());
+      prov.set_attribute("results_version", static_cast<std::int64_t>(results_version()));
       prov.set_attribute("seed", static_cast<std::int64_t>(cell.config().seed));
       std::string active;
       for (const auto& line : cell.active_physics()) active += line + "\n";
@@ -176,7 +209,26 @@ RunRecordSummary read_run_record(const std::string& path) {
   r.steps = sum.attribute_int("steps");
   r.wall_s = sum.attribute_double("wall_s");
   r.particle_steps_per_s = sum.attribute_double("particle_steps_per_s");
-  r.code_version = root.open_group("provenance").attribute_string("code_version");
+  const auto prov = root.open_group("provenance");
+  r.code_version = prov.attribute_string("code_version");
+  if (prov.has_attribute("results_version")) r.results_version = static_cast<int>(prov.attribute_int("results_version"));
+  if (root.has("profiles")) {
+    const auto g = root.open_group("profiles");
+    HeightProfile prof;
+    prof.bin_width = g.attribute_double("bin_width");
+    prof.snapshots = static_cast<std::size_t>(g.attribute_int("snapshots"));
+    prof.T_bulk = g.attribute_double("T_bulk");
+    prof.T_inst_bulk = g.attribute_double("T_inst_bulk");
+    prof.z = g.read_doubles("z");
+    prof.grains = g.read_doubles("grains");
+    prof.vx = g.read_doubles("vx");
+    prof.T = g.read_doubles("T");
+    prof.T_inst = g.read_doubles("T_inst");
+    prof.phi = g.read_doubles("phi");
+    for (const auto* v : {&prof.grains, &prof.vx, &prof.T, &prof.T_inst, &prof.phi})
+      if (v->size() != prof.z.size()) throw h5::Error(path + ": /profiles: the profiles differ in length (corrupt record)");
+    r.profile = std::move(prof);
+  }
   if (!std::isfinite(s.mu) || !std::isfinite(s.mu_stderr))
     throw h5::Error(path + ": /summary: mu is not finite (corrupt record)");
   return r;

@@ -23,6 +23,12 @@ namespace vibrheo::dem {
 namespace {
 
 constexpr double pi = std::numbers::pi;
+
+// Height profiles: bins of one d over twice the prepared gap (grains above go in the last bin), snapshots
+// summed in blocks of 4 samples (~200 blocks over a strain of 2 at the default 400 samples per strain).
+HeightProfileAccumulator profile_accumulator(double H_prepared) {
+  return HeightProfileAccumulator(static_cast<std::size_t>(std::ceil(2.0 * H_prepared)) + 1, 1.0, 4);
+}
 double sphere_mass(double d) { return pi / 6.0 * d * d * d; }  // rho = 1
 
 [[noreturn]] void bad(const std::string& field, const std::string& message) {
@@ -332,6 +338,7 @@ void ShearCell::start_shear() {
   walls[0].t0 = sim.time();
   walls[0].VZ = config_.A_tilde * walls[0].omega;
   sim.refresh();
+  profiles_ = profile_accumulator(H_prep_);
   shear_start_time_ = sim.time();
   shear_started_ = true;
 }
@@ -384,6 +391,7 @@ void ShearCell::run(const ShearRunOptions& options) {
     sample.coordination = Z * inv;
     sample.kinetic_energy = sim.kinetic_energy();
     samples_.push_back(sample);
+    profiles_.add_snapshot(samples_.size() - 1, p, walls[0].Z + bottom_surface_);
     check_health("shear");
     shear_steps_ = done;
     if (options.progress) options.progress(sample.strain, config_.strain, sample.F_tau / F_p());
@@ -433,6 +441,13 @@ ShearCellSummary summarise_samples(const std::vector<ShearSample>& samples, doub
 
 ShearCellSummary ShearCell::summarise() const { return summarise_samples(samples_, F_p(), v_, config_.seed); }
 
+HeightProfile ShearCell::height_profile(const ShearCellSummary& summary) const {
+  // The steady start as a sample index: the first sample at or after the summary's steady strain.
+  std::size_t first = 0;
+  while (first < samples_.size() && samples_[first].strain < summary.steady_start_strain) ++first;
+  return profiles_.steady(first, config_.L);
+}
+
 std::vector<std::string> ShearCell::active_physics() const {
   std::vector<std::string> lines;
   lines.push_back("contact: " + sim_->model().description());
@@ -461,8 +476,10 @@ std::vector<std::string> ShearCell::active_physics() const {
 
 namespace {
 
-// Format 2 adds the particle ids (the engine reorders particles); format 1 files still load.
-constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-2";
+// Format 3 adds the height profiles, format 2 the particle ids (the engine reorders particles); format 1 and 2
+// files still load (their profiles start at the resume).
+constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-3";
+constexpr char checkpoint_magic_v2[] = "VIBRHEO-SHEAR-CHECKPOINT-2";
 constexpr char checkpoint_magic_v1[] = "VIBRHEO-SHEAR-CHECKPOINT-1";
 
 // The configuration as (name, text) pairs, in a fixed order: written to the checkpoint and compared on resume.
@@ -518,6 +535,7 @@ void ShearCell::save_checkpoint(const std::string& path) const {
     binary::put(out, static_cast<std::uint8_t>(prepared_));
     binary::put(out, static_cast<std::uint8_t>(shear_started_));
     binary::put(out, samples_);
+    profiles_.save(out);
     sim_->save(out);
     out.flush();
     if (!out) {
@@ -533,7 +551,8 @@ std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const Shea
   if (!in) throw std::runtime_error("resume: cannot open checkpoint " + path);
   char magic[sizeof checkpoint_magic] = {};
   in.read(magic, sizeof magic);
-  const int format = std::string(magic) == checkpoint_magic ? 2 : std::string(magic) == checkpoint_magic_v1 ? 1 : 0;
+  const std::string m(magic);
+  const int format = m == checkpoint_magic ? 3 : m == checkpoint_magic_v2 ? 2 : m == checkpoint_magic_v1 ? 1 : 0;
   if (!in || format == 0)
     throw std::runtime_error("resume: " + path + " is not a vibrheo shear-cell checkpoint (or is corrupt)");
   try {
@@ -559,7 +578,12 @@ std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const Shea
     cell->prepared_ = prepared != 0;
     cell->shear_started_ = started != 0;
     binary::get(in, cell->samples_);
-    cell->sim_->load(in, format);
+    if (format >= 3) {
+      cell->profiles_.load(in);
+    } else if (cell->shear_started_) {
+      cell->profiles_ = profile_accumulator(cell->H_prep_);
+    }
+    cell->sim_->load(in, std::min(format, 2));
     return cell;
   } catch (const std::exception& e) {
     throw std::runtime_error("resume: checkpoint " + path + ": " + e.what());

@@ -136,10 +136,57 @@ std::string to_law_json(const VibrationLawParameters& P) {
                       {"at_bound", u.at_bound}});
     j["calibration"] = {{"dataset", c.dataset}, {"dataset_hash", c.dataset_hash}, {"n_runs", c.n_runs},
                         {"method", c.method},   {"parameters", pars},            {"notes", c.notes}};
+    if (c.cross_validation) {
+      const auto& cv = *c.cross_validation;
+      auto group = [](const CrossValidationRecord::Group& g) {
+        return json{{"group", g.group}, {"n", g.n}, {"rms", g.rms}, {"max", g.max}};
+      };
+      json groups = json::array();
+      for (const auto& g : cv.by_group) groups.push_back(group(g));
+      j["calibration"]["cross_validation"] = {{"method", cv.method},   {"folds", cv.folds},
+                                              {"folds_failed", cv.folds_failed}, {"all", group(cv.all)},
+                                              {"by_group", groups}};
+    }
   }
   // max_digits10 round trip: nlohmann prints doubles with 17 significant digits where needed.
   return j.dump(2) + "\n";
 }
+
+namespace {
+
+CrossValidationRecord::Group read_cross_validation_group(StrictObject g) {
+  CrossValidationRecord::Group out;
+  out.group = g.string("group");
+  const double n = g.number("n");
+  if (!(n >= 0.0) || n != std::floor(n)) throw InputError(g.name("n"), "expected a whole number >= 0");
+  out.n = static_cast<long long>(n);
+  out.rms = g.number("rms");
+  out.max = g.number("max");
+  if (!(out.rms >= 0.0)) throw InputError(g.name("rms"), "expected a number >= 0");
+  if (!(out.max >= out.rms)) throw InputError(g.name("max"), "expected a number >= rms");
+  g.finish();
+  return out;
+}
+
+CrossValidationRecord read_cross_validation(StrictObject cv) {
+  CrossValidationRecord out;
+  out.method = cv.string("method");
+  const double folds = cv.number("folds"), failed = cv.number("folds_failed");
+  if (!(folds >= 0.0) || folds != std::floor(folds)) throw InputError(cv.name("folds"), "expected a whole number >= 0");
+  if (!(failed >= 0.0 && failed <= folds) || failed != std::floor(failed))
+    throw InputError(cv.name("folds_failed"), "expected a whole number in [0, folds]");
+  out.folds = static_cast<long long>(folds);
+  out.folds_failed = static_cast<long long>(failed);
+  out.all = read_cross_validation_group(cv.object("all"));
+  const json& list = cv.member("by_group");
+  if (!list.is_array()) throw InputError(cv.name("by_group"), "expected a list of group objects");
+  for (std::size_t i = 0; i < list.size(); ++i)
+    out.by_group.push_back(read_cross_validation_group(StrictObject(list[i], cv.name("by_group") + "[" + std::to_string(i) + "]")));
+  cv.finish();
+  return out;
+}
+
+}  // namespace
 
 VibrationLawParameters parse_law_json(const std::string& text, const std::string& origin) {
   json j;
@@ -239,6 +286,7 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
         if (!note.is_string()) throw InputError("calibration.notes", "expected a list of strings");
         rec.notes.push_back(note.get<std::string>());
       }
+      if (c.has("cross_validation")) rec.cross_validation = read_cross_validation(c.object("cross_validation"));
       c.finish();
       P.calibration = std::move(rec);
     }

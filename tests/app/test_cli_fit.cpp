@@ -115,7 +115,7 @@ TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fi
   CHECK(g["n"].get<int>() == 1);
   const auto read = rh::read_law_file(law);
   REQUIRE(read.calibration.has_value());
-  CHECK(read.calibration->dataset_hash.rfind("fnv1a64:", 0) == 0);
+  CHECK(read.calibration->dataset_hash.rfind("rows-fnv1a64:", 0) == 0);
   CHECK(read.calibration->n_runs == 8 + 9 * 8);
   CHECK(read.envelope.p_tilde.lo == Approx(1e-4));
   CHECK(read.envelope.f_tilde.hi == Approx(3.0));

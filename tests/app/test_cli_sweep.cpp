@@ -217,7 +217,7 @@ cell = { max_overlap = 0.01 }
   // Again: nothing new to run, the failure still counts.
   r = run_vibrheo(box, {"sweep", "--config", file, "--out", out});
   CHECK(r.rc == 1);
-  CHECK_THAT(r.out, Catch::Contains("0 ran") && Catch::Contains("3 skipped") && Catch::Contains("2 done, 1 failed"));
+  CHECK_THAT(r.out, Catch::Contains("0 ran") && Catch::Contains("3 skipped") && Catch::Contains("2 done (0 from known datasets), 1 failed"));
 
   r = run_vibrheo(box, {"dataset", "build", out, "--out", box.file("d.h5"), "--json"});
   CHECK(r.rc == 0);

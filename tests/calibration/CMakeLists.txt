@@ -2,9 +2,11 @@ add_executable(vibrheo_calibration_tests
   test_sweep_design.cpp
   test_sweep_runner.cpp
   test_fit.cpp
-  test_adaptive.cpp)
+  test_adaptive.cpp
+  test_known_runs.cpp)
 target_link_libraries(vibrheo_calibration_tests PRIVATE
   vibrheo_test_support vibrheo::calibration nlohmann_json::nlohmann_json Catch2::Catch2WithMain vibrheo_warnings)
+target_compile_definitions(vibrheo_calibration_tests PRIVATE VIBRHEO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 catch_discover_tests(vibrheo_calibration_tests TEST_PREFIX "calibration: ")
 
 # scripts/plot_calibration.py on synthetic datasets written in the dataset's layout, fitted by `vibrheo fit`
@@ -18,6 +20,12 @@ if(VIBRHEO_PYTHON3)
                    --vibrheo $<TARGET_FILE:vibrheo>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/plot_calibration)
   set_tests_properties("calibration: plot_calibration.py draws every figure" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME "calibration: the reference sweep resumes on a fresh clone and reproduces its law"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/reference_resume_test.py
+                   --vibrheo $<TARGET_FILE:vibrheo> --root ${PROJECT_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/reference_resume)
+  set_tests_properties("calibration: the reference sweep resumes on a fresh clone and reproduces its law"
+                       PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 else()
-  message(STATUS "python3 not found: the test of scripts/plot_calibration.py is not registered")
+  message(STATUS "python3 not found: the tests of scripts/plot_calibration.py and the reference resume are not registered")
 endif()

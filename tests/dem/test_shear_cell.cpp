@@ -118,6 +118,9 @@ TEST_CASE("a resumed run ends bit for bit where an uninterrupted one does", "[sh
     CHECK(resumed->samples()[k].H == straight.samples()[k].H);
   }
   CHECK(resumed->summarise().mu == straight.summarise().mu);
+  // The height profiles carry over the checkpoint too.
+  CHECK(resumed->profile_blocks().blocks() == straight.profile_blocks().blocks());
+  CHECK(resumed->height_profile(resumed->summarise()).T_bulk == straight.height_profile(straight.summarise()).T_bulk);
   // A checkpoint for other inputs is refused, naming the field.
   auto other = c;
   other.e_n = 0.6;
@@ -297,6 +300,16 @@ TEST_CASE("the run record holds inputs, groups, series and summary, in the H5MD 
   CHECK(tau.read_doubles("value").size() == cell.samples().size());
   CHECK(tau.dataset("value").attribute_string("unit") == "p d^2");
   CHECK(root.open_group("parameters").attribute_double("p_tilde") == 1e-3);
+  // The results version and the height profiles come back as written.
+  CHECK(back.results_version == results_version());
+  REQUIRE(back.profile);
+  const auto profile = cell.height_profile(s);
+  CHECK(back.profile->T == profile.T);
+  CHECK(back.profile->T_bulk == profile.T_bulk);
+  CHECK(back.profile->T_bulk > 0.0);
+  CHECK(root.open_group("profiles/blocks").shape("sums") ==
+        std::vector<std::size_t>{cell.profile_blocks().block_first_sample().size(),
+                                 cell.profile_blocks().n_bins() * HeightProfileAccumulator::n_fields});
   // A truncated record is refused, naming the file.
   const auto broken = temp_path("broken.h5");
   {

@@ -40,6 +40,7 @@
 
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
+#include "vibrheo/calibration/known_runs.hpp"
 #include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/calibration/sweep_runner.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
@@ -170,6 +171,7 @@ private:
   const SweepDesign& design_;
   SweepOptions options_;
   std::string replay_from_;
+  KnownRuns known_;   // the design's known datasets: their runs are done without a record here
   int lock_fd_ = -1;
   std::vector<std::optional<DatasetRow>> rows_;  // records read so far (a record does not change)
   std::size_t ran_ = 0, failed_now_ = 0, busy_ = 0;

@@ -3,11 +3,13 @@
 /// The calibration dataset: one row per shear-cell run, gathered from a sweep's run records into one
 /// HDF5 file (docs/calibration.md):
 ///
-///   /                 attributes format = "vibrheo-dataset-1", creator, code_version, source, n_rows, units
+///   /                 attributes format = "vibrheo-dataset-2", creator, code_version, source, n_rows, units
 ///   /table/COLUMN     one 1D dataset per column, n_rows long, with a `unit` attribute where there is one
 ///   /series/NAME/{strain, mu}   F_tau/F_p against strain, block-averaged to a few hundred points
+///   /profiles/NAME/{z, grains, vx, T, T_inst, phi}   the steady height profiles, for runs that recorded them
 ///
-/// Units d = rho = p = 1, as in the run records.
+/// Units d = rho = p = 1, as in the run records. Format 1 files (no origin, results_version, T_bulk,
+/// T_inst_bulk, has_profile columns) still load: their rows are results version 1, origin "".
 
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +26,10 @@ struct DatasetRow {
   std::string labels;           ///< the sweep's design blocks that asked for it, comma-separated ("" if unknown)
   std::string code_version;     ///< of the code that ran it
   std::string vibration_input;  ///< "Gamma", "f_tilde" or "none": which group the run was given
+  /// Where the row came from: "record DIR/runs/NAME.h5", or "known FILE (...)" for a row a sweep took
+  /// from a committed dataset (sweep_design.hpp, SweepSettings::known).
+  std::string origin;
+  std::int64_t results_version = 1;  ///< dem::results_version() of the code that ran it
   // Inputs and groups.
   double I_target = 0.0, p_tilde = 0.0, e_n = 0.0, A_tilde = 0.0;
   double Gamma = 0.0, f_tilde = 0.0, A2_over_p = 0.0;  ///< 0 without vibration
@@ -39,8 +45,13 @@ struct DatasetRow {
   std::int64_t particles_total = 0;   ///< flow and wall particles
   double particle_steps = 0.0;  ///< steps x particles_total
   double wall_s = 0.0, preparation_wall_s = 0.0;
+  // Granular temperature (dem/height_profiles.hpp; Theta = T in these units): 0 where not recorded.
+  double T_bulk = 0.0, T_inst_bulk = 0.0;
+  bool has_profile = false;
   // The decimated time series (empty when the dataset was built without it).
   std::vector<double> series_strain, series_mu;
+  // The steady height profiles (empty unless has_profile).
+  std::vector<double> profile_z, profile_grains, profile_vx, profile_T, profile_T_inst, profile_phi;
 };
 
 struct Dataset {
@@ -49,8 +60,13 @@ struct Dataset {
   std::vector<DatasetRow> rows; ///< sorted by name
 };
 
+struct SweepDesign;
+
 struct DatasetOptions {
   std::size_t series_points = 200;  ///< points per decimated series (0: no series)
+  /// The design whose labels and known runs (SweepSettings::known) to use instead of DIR/sweep.json's: every
+  /// run of it without a record in DIR that a known dataset holds is merged in.
+  const SweepDesign* design = nullptr;
   /// Called for each record refused (its file and why), and for other notes.
   std::function<void(const std::string&)> warn;
 };
@@ -58,13 +74,18 @@ struct DatasetOptions {
 struct DatasetReport {
   std::size_t rows = 0;         ///< records read
   std::size_t refused = 0;      ///< corrupt or unreadable records skipped
+  std::size_t known = 0;        ///< of the rows, those merged from known datasets
   std::string output;
 };
 
 /// Gathers DIR/runs/*.h5 (or DIR/*.h5 when DIR has no runs/ folder) into `out`, written atomically; labels
-/// come from DIR/sweep.json when there is one. A record that cannot be read is reported through
-/// options.warn, naming the file, and skipped. Throws std::runtime_error when no record could be read
-/// (nothing is written then).
+/// come from DIR/sweep.json when there is one (or from options.design). The runs DIR/sweep.json (or
+/// options.design) takes from a known dataset, and that have no record in DIR, are merged in from it, their
+/// origin saying so: "known FILE (ORIGIN)" with the row's own origin there (kept as it is when it already
+/// names a known dataset, so that a dataset rebuilt from itself keeps its origins). A record that cannot be
+/// read is reported through options.warn, naming the file, and skipped. Throws std::runtime_error when no
+/// row could be gathered, or a known dataset is unreadable or lacks a run sweep.json names (nothing is
+/// written then).
 DatasetReport build_dataset(const std::string& dir, const std::string& out, const DatasetOptions& options = {});
 
 /// One run record (DIR/runs/NAME.h5) as a dataset row, as build_dataset reads each file (labels empty).
@@ -78,5 +99,10 @@ void write_dataset(const std::string& path, const Dataset& dataset);
 /// Reads a dataset written by build_dataset; throws dem::h5::Error or std::runtime_error (naming the
 /// file and the column) for a file that is not one.
 Dataset read_dataset(const std::string& path);
+
+/// A hash of a dataset's content: every table column but `origin` and `labels` (where a row came from and which
+/// design blocks asked for it do not change what it says), row by row, with the series and profiles ("rows-fnv1a64:0123456789abcdef"). A dataset rebuilt from the
+/// same runs, from records or merged from a known dataset, hashes the same; the law file records it.
+std::string dataset_hash(const Dataset& dataset);
 
 }  // namespace vibrheo::calibration

@@ -200,6 +200,9 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
 /// identifiable amplitude fit.
 Calibration calibrate(const Dataset& dataset, const CalibrationOptions& options = {});
 
+/// The inertial number a fit reads for a row: the measured one, else its target.
+double inertial_number(const DatasetRow& row);
+
 /// FNV-1a (64 bit) of a file's bytes, as "fnv1a64:" and 16 hex digits; throws std::runtime_error
 /// naming the file when it cannot be read.
 std::string file_hash(const std::string& path);

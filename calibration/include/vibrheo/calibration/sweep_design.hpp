@@ -62,6 +62,9 @@ struct SweepSettings {
   /// One core's speed for the cost estimate [particle-steps/s]: the 1000 - 2000-grain rate of
   /// docs/performance.md (224 s for 1.1e10 particle-steps at 1000 grains, t_c/25).
   double particle_steps_per_s = 4.9e7;
+  /// Committed datasets whose runs count as done (known_runs.hpp): `known = "FILE"` or `["FILE", ...]`,
+  /// relative to the sweep file's folder; held here resolved.
+  std::vector<std::string> known;
 };
 
 struct SweepDesign {

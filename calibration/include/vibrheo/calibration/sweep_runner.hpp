@@ -47,15 +47,23 @@ struct RunStatus {
   double core_seconds = 0.0;          ///< done runs: shear and preparation wall time (one thread each)
   double particle_steps = 0.0;        ///< done runs: shear steps x all particles
   std::string diagnosis;              ///< failed runs: the last attempt's message
+  /// Done runs taken from a known dataset (no record in DIR): the dataset's file; "" otherwise.
+  std::string known_from;
+  /// Why a known dataset's row of the run's name does not stand for it ("" if none; known_runs.hpp).
+  std::string known_mismatch;
 };
 
 struct SweepStatus {
   std::vector<RunStatus> runs;        ///< one per SweepDesign::runs entry
   std::size_t done = 0, failed = 0, pending = 0;
+  std::size_t known = 0;              ///< of the done runs, those taken from known datasets
   double core_seconds = 0.0, particle_steps = 0.0;
 };
 
-/// Reads the status of every run of `design` from DIR/runs (records, failure records, checkpoints).
+/// Reads the status of every run of `design` from DIR/runs (records, failure records, checkpoints) and the
+/// design's known datasets (SweepSettings::known): a run with a record is done by it; one without, that a
+/// known row stands for, is done from that dataset; then failed, then pending. `out_dir` "" reads only the
+/// known datasets. Throws rheology::InputError ("sweep.known") for a known file that is not a dataset.
 SweepStatus scan_status(const SweepDesign& design, const std::string& out_dir);
 /// Writes DIR/sweep.json atomically: the design (the sweep file's text, the settings, every run with its
 /// groups and state) and the status summary.

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "vibrheo/dem/contact_model.hpp"
+#include "vibrheo/dem/height_profiles.hpp"
 #include "vibrheo/dem/simulation.hpp"
 
 namespace vibrheo::dem {
@@ -128,6 +129,11 @@ public:
   static std::unique_ptr<ShearCell> resume(const std::string& path, const ShearCellConfig& config);
   /// Steady state, mu with its bootstrap error, I from <H>.
   ShearCellSummary summarise() const;
+  /// The steady height profiles (velocity, solid fraction, granular temperature) from the snapshots at and
+  /// after the summary's steady start (height_profiles.hpp); empty before any shear sample.
+  HeightProfile height_profile(const ShearCellSummary& summary) const;
+  /// The raw profile blocks (what a record keeps).
+  const HeightProfileAccumulator& profile_blocks() const { return profiles_; }
 
   const ShearCellConfig& config() const { return config_; }
   const std::vector<ShearSample>& samples() const { return samples_; }
@@ -171,6 +177,7 @@ private:
   std::int64_t shear_steps_ = 0;
   double shear_wall_s_ = 0.0, prep_wall_s_ = 0.0;
   std::vector<ShearSample> samples_;
+  HeightProfileAccumulator profiles_;
 };
 
 }  // namespace vibrheo::dem

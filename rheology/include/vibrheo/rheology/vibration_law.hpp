@@ -75,13 +75,28 @@ struct ParameterUncertainty {
 };
 
 /// Where a calibrated law comes from (the law file's optional "calibration" object).
+/// The law's out-of-sample error (calibration/cross_validation.hpp): |mu/mu_s0 predicted - measured| of runs
+/// left out of the fit, RMS and max, overall and per group ("e_n 0.2", "p_tilde 0.0001").
+struct CrossValidationRecord {
+  struct Group {
+    std::string group;
+    long long n = 0;
+    double rms = 0.0, max = 0.0;
+  };
+  std::string method;            ///< how the folds were made
+  long long folds = 0, folds_failed = 0;
+  Group all;
+  std::vector<Group> by_group;
+};
+
 struct CalibrationRecord {
   std::string dataset;           ///< the dataset file's name
-  std::string dataset_hash;      ///< e.g. "fnv1a64:0123456789abcdef"
+  std::string dataset_hash;      ///< e.g. "rows-fnv1a64:0123456789abcdef"
   long long n_runs = 0;          ///< rows of the dataset used
   std::string method;            ///< how the values were fitted
   std::vector<ParameterUncertainty> parameters;
   std::vector<std::string> notes;
+  std::optional<CrossValidationRecord> cross_validation;  ///< when the fit was cross-validated
 };
 
 /// Every parameter of the law, in one place: read from and written to the law file.

@@ -1,0 +1,65 @@
+#pragma once
+/// \file cross_validation.hpp
+/// The out-of-sample error of a calibrated law (docs/calibration.md, "Cross-validation"): the runs are split
+/// into groups that are not independent of each other, each group is left out in turn, the law is refitted
+/// (calibrate(), the same options) on the rest, and the left-out runs are predicted.
+///
+///   groups: a vibrated run's Gamma scan (e_n, p_tilde, A_tilde, I_target, seed: neighbours in a scan share
+///           their state and their mu_min); the unvibrated runs of one (e_n, p_tilde) together (one mu_s0 and
+///           mu(I) curve)
+///   error:  d = [mu_predicted - mu_measured] / mu_s0, mu_s0 the refitted law's, per left-out run
+///
+/// RMS and max |d| overall, per e_n and per p_tilde. A fold whose refit fails (the rest cannot determine the
+/// law) predicts nothing; it is counted and named in the notes.
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vibrheo/calibration/dataset.hpp"
+#include "vibrheo/calibration/fit.hpp"
+
+namespace vibrheo::calibration {
+
+struct CrossValidationOptions {
+  CalibrationOptions fit;   ///< the refits' options (bootstrap forced to 0)
+  /// Called after each fold with (folds done, folds in all).
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// One left-out run.
+struct CrossValidationPrediction {
+  std::string name, group;
+  double e_n = 0.0, p_tilde = 0.0, A2_over_p = 0.0, Gamma = 0.0, f_tilde = 0.0, I = 0.0;
+  double measured = 0.0, predicted = 0.0;   ///< mu / mu_s0 (the refitted law's mu_s0)
+  double stderr_ = 0.0;                      ///< of measured, in the same units
+};
+
+/// RMS and max |d| of a set of predictions.
+struct CrossValidationError {
+  std::string group;        ///< "all", "e_n 0.2", "p_tilde 0.0001"
+  std::size_t n = 0;
+  double rms = 0.0, max = 0.0;
+};
+
+struct CrossValidation {
+  std::size_t folds = 0, folds_failed = 0;
+  CrossValidationError all;
+  std::vector<CrossValidationError> by_group;   ///< per e_n, then per p_tilde, each increasing
+  std::vector<CrossValidationPrediction> predictions;
+  std::vector<std::string> notes;
+};
+
+/// The fold group of a row (the keys above, as text: "scan e_n 0.2, p_tilde 0.0001, A_tilde 0.01, I 0.001, seed 1"
+/// or "unvibrated e_n 0.2, p_tilde 0.0001").
+std::string cross_validation_group(const DatasetRow& row);
+
+/// RMS and max of the predictions' |predicted - measured|.
+CrossValidationError cross_validation_error(const std::string& group,
+                                            const std::vector<const CrossValidationPrediction*>& predictions);
+
+/// Leave-one-group-out over the dataset's rows. Throws std::runtime_error for a dataset with fewer than 2 groups.
+CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options);
+
+}  // namespace vibrheo::calibration
