@@ -20,6 +20,12 @@ if(VIBRHEO_PYTHON3)
                    --vibrheo $<TARGET_FILE:vibrheo>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/plot_calibration)
   set_tests_properties("calibration: plot_calibration.py draws every figure" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME "calibration: plot_cross_validation.py draws predicted against measured"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plot_cross_validation_test.py
+                   --script ${PROJECT_SOURCE_DIR}/scripts/plot_cross_validation.py
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/plot_cross_validation)
+  set_tests_properties("calibration: plot_cross_validation.py draws predicted against measured"
+                       PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_test(NAME "calibration: the reference sweep resumes on a fresh clone and reproduces its law"
            COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/reference_resume_test.py
                    --vibrheo $<TARGET_FILE:vibrheo> --root ${PROJECT_SOURCE_DIR}

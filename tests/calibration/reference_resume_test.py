@@ -15,6 +15,7 @@ Exit code 77 (skipped) when python3 lacks h5py.
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -58,12 +59,11 @@ def main():
     not_done = [n for n in names if n in state and (state[n]["state"] != "done" or not state[n]["known_from"])]
     check(not missing, f"every dataset run is in the design ({len(missing)} missing: {missing[:3]})")
     check(not not_done, f"every dataset run is done from the dataset ({len(not_done)} not: {not_done[:3]})")
-    check(dry["status"]["known"] == len(names), f"status.known {dry['status']['known']} == {len(names)} rows")
+    check(dry["status"]["known"] >= len(names), f"status.known {dry['status']['known']} >= the dataset's {len(names)} rows")
 
     # 2. A real resume of part of the design in an empty folder.
     text = open(sweep_file).read()
-    head = text[: text.index("[[grid]]")]
-    head = head.replace('known = "reference-dataset.h5"', f'known = "{dataset}"')
+    head = re.sub(r"(?m)^known = .*$", f'known = "{dataset}"', text[: text.index("[[grid]]")])
     check(f'known = "{dataset}"' in head, "the reference sweep file names its dataset as known")
     part = os.path.join(a.work, "part.toml")
     with open(part, "w") as f:
@@ -79,10 +79,14 @@ def main():
     except subprocess.TimeoutExpired:
         check(False, "the resume ended within 60 s (it ran runs the dataset holds)")
 
-    # 3. dataset build + fit reproduce the committed law.
+    # 3. dataset build + fit reproduce the committed law, from the dataset it was fitted on (the design with that
+    #    one known dataset: runs made since are kept in another, for the next calibration).
     stage = os.path.join(a.work, "stage")
     os.makedirs(stage)
-    subprocess.run([a.vibrheo, "dataset", "build", folder, "--config", sweep_file, "--out",
+    fitted_on = os.path.join(a.work, "fitted-on.toml")
+    with open(fitted_on, "w") as f:
+        f.write(re.sub(r"(?m)^known = .*$", f'known = "{dataset}"', text))
+    subprocess.run([a.vibrheo, "dataset", "build", folder, "--config", fitted_on, "--out",
                     os.path.join(stage, "reference-dataset.h5"), "--series-points", "200"], check=True)
     subprocess.run([a.vibrheo, "fit", "reference-dataset.h5", "--out", "reference-law.json", "--bootstrap", "200",
                     "--seed", "1", "--restage", "5"], check=True, cwd=stage, stdout=subprocess.DEVNULL)

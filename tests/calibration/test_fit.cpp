@@ -4,7 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <set>
 
+#include "vibrheo/calibration/cross_validation.hpp"
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
 #include "vibrheo/rheology/law_file.hpp"
@@ -700,4 +702,36 @@ TEST_CASE("with n = p and known errors, a line through two points gets the propa
   REQUIRE(known.parameters[1].ci_lo.has_value());
   CHECK(*known.parameters[1].ci_hi - 0.5 == Approx(1.96 * sigma_b).epsilon(1e-3));
   CHECK(0.5 - *known.parameters[1].ci_lo == Approx(1.96 * sigma_b).epsilon(1e-3));
+}
+
+TEST_CASE("cross-validation: noise-level error on the law's own data, and the run it cannot predict stands out",
+          "[fit][cv]") {
+  const auto P = gated_true_law();
+  auto d = synthetic(P, 11, true);
+  cal::CrossValidationOptions o;
+  const auto cv = cal::cross_validate(d, o);
+  std::set<std::string> groups;
+  for (const auto& r : d.rows) groups.insert(cal::cross_validation_group(r));
+  CHECK(cv.folds == groups.size());
+  // The mu(I) curve is the only unvibrated group: without it no mu_s0 can be fitted, and the fold says so.
+  CHECK(cv.folds_failed == 1);
+  REQUIRE(cv.notes.size() == 1);
+  CHECK_THAT(cv.notes[0], Catch::Contains("unvibrated e_n 0.5, p_tilde 0.001"));
+  CHECK(cv.predictions.size() == d.rows.size() - 8);
+  // Every left-out run is predicted to within a few noise levels; not better than the noise itself.
+  const double noise = sigma_mu / P.mu_s0;
+  INFO("cv RMS " << cv.all.rms << ", max " << cv.all.max << ", noise " << noise);
+  CHECK(cv.all.rms < 3.0 * noise);
+  CHECK(cv.all.rms > 0.5 * noise);
+  CHECK(cv.by_group.size() == P.anchors.size() + 3);  // per e_n, then the three pressures
+  // One run moved off the law by 0.03: the largest error, at about its offset.
+  std::size_t k = 0;
+  while (!(d.rows[k].A_tilde > 0.0 && d.rows[k].p_tilde == 1e-3)) ++k;
+  d.rows[k].mu += 0.03;
+  const auto bad = cal::cross_validate(d, o);
+  const auto worst = std::max_element(bad.predictions.begin(), bad.predictions.end(), [](const auto& a, const auto& b) {
+    return std::abs(a.predicted - a.measured) < std::abs(b.predicted - b.measured);
+  });
+  CHECK(worst->name == d.rows[k].name);
+  CHECK(bad.all.max == Approx(0.03 / P.mu_s0).epsilon(0.3));
 }

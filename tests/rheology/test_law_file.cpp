@@ -132,3 +132,39 @@ TEST_CASE("the default law is the committed reference calibration", "[law_file][
     CHECK(std::string(e.what()).find("builtin:paper-figures") != std::string::npos);
   }
 }
+
+TEST_CASE("a law file's cross-validation record round-trips, and a bad one is refused by key", "[law_file][cv]") {
+  auto P = VibrationLawParameters::paper_figures();
+  CalibrationRecord rec;
+  rec.dataset = "d.h5";
+  rec.dataset_hash = "rows-fnv1a64:0000000000000001";
+  rec.n_runs = 10;
+  rec.method = "test";
+  CrossValidationRecord cv;
+  cv.method = "leave one scan out";
+  cv.folds = 7;
+  cv.folds_failed = 1;
+  cv.all = {"all", 9, 0.05, 0.12};
+  cv.by_group = {{"e_n 0.2", 4, 0.04, 0.1}, {"p_tilde 0.001", 9, 0.05, 0.12}};
+  rec.cross_validation = cv;
+  P.calibration = rec;
+  const auto text = to_law_json(P);
+  const auto back = parse_law_json(text);
+  REQUIRE(back.calibration);
+  REQUIRE(back.calibration->cross_validation);
+  const auto& b = *back.calibration->cross_validation;
+  CHECK(b.folds == 7);
+  CHECK(b.folds_failed == 1);
+  CHECK(b.all.rms == 0.05);
+  REQUIRE(b.by_group.size() == 2);
+  CHECK(b.by_group[1].group == "p_tilde 0.001");
+  CHECK(b.by_group[0].max == 0.1);
+  CHECK(to_law_json(back) == text);
+  // Without the record (older law files) a calibrated file still loads.
+  P.calibration->cross_validation.reset();
+  CHECK_FALSE(parse_law_json(to_law_json(P)).calibration->cross_validation);
+  CHECK_THAT(error_of(replaced(text, "\"folds_failed\": 1", "\"folds_failed\": 8")),
+             Catch::Contains("calibration.cross_validation.folds_failed"));
+  CHECK_THAT(error_of(replaced(text, "\"max\": 0.1\n", "\"max\": 0.01\n")),
+             Catch::Contains("calibration.cross_validation.by_group[0].max: expected a number >= rms"));
+}
