@@ -15,6 +15,7 @@
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
 #include "vibrheo/dem/snapshot.hpp"
+#include "vibrheo/rheology/file_lock.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::app {
@@ -98,12 +99,27 @@ public:
     if (resume_ && !out) throw InputError("resume", "needs --out (the checkpoint is OUT.checkpoint)");
     const std::string checkpoint = out ? *out + ".checkpoint" : "";
 
+    // Two runs onto one --out would both succeed and the last would silently win: the name is locked.
+    std::optional<rheology::FileLock> lock;
+    if (out) {
+      lock.emplace(*out + ".lock");
+      if (!lock->held())
+        throw InputError("out", lock->error().empty()
+                                    ? "'" + *out + "' is being written by another vibrheo process (" + *out +
+                                          ".lock is held); allowed: another --out, or wait for that run"
+                                    : lock->error());
+    }
     const bool terminal = ::isatty(2) != 0;
     std::unique_ptr<dem::ShearCell> cell;
     if (resume_) {
       if (!std::filesystem::exists(checkpoint))
         throw InputError("resume", "no checkpoint at " + checkpoint + " to resume from");
-      cell = dem::ShearCell::resume(checkpoint, c);
+      try {
+        cell = dem::ShearCell::resume(checkpoint, c);
+      } catch (const std::runtime_error& e) {  // corrupt, for other inputs, or beyond this strain: bad input
+        const std::string why = e.what();
+        throw InputError("resume", why.rfind("resume: ", 0) == 0 ? why.substr(8) : why);
+      }
       set_threads(*cell, threads);
       if (terminal) fmt::print(stderr, "resumed from {} at strain {:.3f}\n", checkpoint,
                                cell->samples().empty() ? 0.0 : cell->samples().back().strain);
@@ -112,6 +128,7 @@ public:
       set_threads(*cell, threads);
       if (terminal) fmt::print(stderr, "preparing {} grains (compression under F_p, relaxation)...\n", c.n_particles);
       cell->prepare();
+      if (every) cell->save_checkpoint(checkpoint);  // a kill from here on keeps the preparation
     }
 
     dem::ShearRunOptions options;

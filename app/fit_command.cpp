@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fmt/core.h>
@@ -44,7 +45,7 @@ public:
     cmd_->add_option("dataset", dataset_, "Dataset file (HDF5) made by 'vibrheo dataset build'")->required();
     cmd_->add_option("--out", out_, "Law file to write (JSON, the rheology library's format), atomically")->required();
     cmd_->add_option("--bootstrap", bootstrap_, "Bootstrap resamples of the runs (0: none)")->check(CLI::Range(0, 100000));
-    cmd_->add_option("--seed", seed_, "Seed of the bootstrap");
+    cmd_->add_option("--seed", seed_text_, "Seed of the bootstrap (an integer >= 0)");
     cmd_->add_option("--restage", restage_,
                      "Passes after the first that read the sigmoids through the previous joint fit's gates (until they settle)")
         ->check(CLI::Range(0, 20));
@@ -58,9 +59,7 @@ public:
   bool selected() const override { return cmd_->parsed(); }
 
   int run() override {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(dataset_, ec))
-      throw rheology::InputError("dataset", "no such file: " + dataset_);
+    rheology::require_readable_file("dataset", dataset_, "dataset (HDF5, vibrheo dataset build)");
     calibration::Dataset d;
     std::string hash;
     try {
@@ -73,7 +72,7 @@ public:
     calibration::CalibrationOptions o;
     o.joint = !no_joint_;
     o.bootstrap = bootstrap_;
-    o.seed = seed_;
+    o.seed = seed();
     o.restage_passes = restage_;
     calibration::Calibration c;
     try {
@@ -257,7 +256,16 @@ private:
   CLI::App* cmd_ = nullptr;
   std::string dataset_, out_;
   std::size_t bootstrap_ = 0;
-  std::uint64_t seed_ = 1;
+  std::string seed_text_ = "1";
+  // --seed as an unsigned integer: CLI11 would wrap "-1" to 2^64 - 1.
+  std::uint64_t seed() const {
+    std::uint64_t v = 0;
+    const char* end = seed_text_.data() + seed_text_.size();
+    const auto [ptr, ec] = std::from_chars(seed_text_.data(), end, v);
+    if (ec != std::errc() || ptr != end)
+      throw rheology::InputError("seed", "got '" + seed_text_ + "'; allowed: an integer in [0, 2^64 - 1]");
+    return v;
+  }
   unsigned int restage_ = 0;
   bool cross_validate_ = false;
   bool no_joint_ = false;

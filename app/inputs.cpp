@@ -79,10 +79,9 @@ const InputField& InputSet::field(const std::string& name) const {
 void InputSet::resolve(const std::string& config_path) {
   toml::table config;
   if (!config_path.empty()) {
-    if (!std::filesystem::is_regular_file(config_path))
-      throw InputError("config", "cannot read '" + config_path + "': no such file");
+    const std::string text = rheology::read_text_file("config", config_path, "config file (TOML)");
     try {
-      config = toml::parse_file(config_path);
+      config = toml::parse(text, config_path);
     } catch (const toml::parse_error& e) {
       throw InputError("config", config_path + ":" + std::to_string(e.source().begin.line) + ":" +
                                      std::to_string(e.source().begin.column) + ": malformed TOML: " +

@@ -36,7 +36,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
+    // An unknown first word is a command the user mistyped: name it (CLI11 says only "A subcommand is required").
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::string names;
+      for (const auto* sub : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + sub->get_name();
+      fmt::print(stderr, "error: unknown command '{}'; allowed: {}\n", argv[1], names);
+    } else {
+      fmt::print(stderr, "error: {}\n", e.what());
+    }
     fmt::print(stderr, "run 'vibrheo --help' or 'vibrheo <command> --help' for the options\n");
     return 2;
   }

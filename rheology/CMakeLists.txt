@@ -18,6 +18,7 @@ add_library(vibrheo_rheology
   ${CMAKE_CURRENT_BINARY_DIR}/default_law.cpp
   src/atomic_write.cpp
   src/criteria.cpp
+  src/file_lock.cpp
   src/fnv1a.cpp
   src/dimensionless_groups.cpp
   src/input_error.cpp

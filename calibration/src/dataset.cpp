@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -16,7 +18,9 @@
 #include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
+#include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
+#include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
 
@@ -307,8 +311,15 @@ std::map<std::string, SweepRunInfo> runs_from_design(const SweepDesign& design) 
 DatasetReport build_dataset(const std::string& dir, const std::string& out, const DatasetOptions& options) {
   const fs::path base(dir);
   std::error_code ec;
-  if (!fs::is_directory(base, ec)) throw std::runtime_error("dataset build: no such folder: " + dir);
+  if (!fs::is_directory(base, ec))
+    throw rheology::InputError("dir", "'" + dir + "' " + (fs::exists(base, ec) ? "is not a folder" : "does not exist") +
+                                          "; allowed: a sweep folder (or a folder of run records)");
   const fs::path runs = fs::is_directory(base / "runs", ec) ? base / "runs" : base;
+  // The dataset must not land among the records it is built from (it would replace one, or be read as one).
+  const fs::path out_dir = fs::weakly_canonical(fs::absolute(fs::path(out)).parent_path(), ec);
+  if (!ec && out_dir == fs::weakly_canonical(fs::absolute(runs), ec))
+    throw rheology::InputError("out", "'" + out + "' is in the folder of the run records it is built from (" +
+                                          runs.string() + "); allowed: a path outside it");
   std::vector<fs::path> records;
   for (const auto& entry : fs::directory_iterator(runs, ec))
     if (entry.is_regular_file(ec) && entry.path().extension() == ".h5") records.push_back(entry.path());
@@ -335,6 +346,7 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
     throw std::runtime_error("dataset build: no readable run record in " + runs.string() + " (" +
                              std::to_string(records.size()) + " .h5 files, " + std::to_string(report.refused) +
                              " refused); nothing written");
+  rheology::remove_stale_temporaries(out);
   const std::string tmp = out + ".tmp." + std::to_string(::getpid());
   try {
     write_file(tmp, d, options.series_points > 0);
@@ -350,6 +362,7 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
 void write_dataset(const std::string& path, const Dataset& dataset) {
   const bool with_series = std::any_of(dataset.rows.begin(), dataset.rows.end(),
                                        [](const DatasetRow& r) { return !r.series_strain.empty(); });
+  rheology::remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   std::error_code ec;
   try {
@@ -430,6 +443,40 @@ Dataset read_dataset(const std::string& path) {
         throw std::runtime_error(path + ": /profiles: missing (row " + row.name + " says it has a profile)");
   }
   return d;
+}
+
+void check_rows(const Dataset& d) {
+  struct Rule {
+    const char* column;
+    double DatasetRow::*member;
+    double lo;
+    bool lo_open;
+    double hi;
+    const char* allowed;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const Rule rules[] = {
+      {"mu", &DatasetRow::mu, -inf, true, inf, "a finite number"},
+      {"mu_stderr", &DatasetRow::mu_stderr, 0.0, false, inf, "a finite number >= 0"},
+      {"p_tilde", &DatasetRow::p_tilde, 0.0, true, inf, "a finite number > 0"},
+      {"e_n", &DatasetRow::e_n, 0.0, true, 1.0, "(0, 1]"},
+      {"I_target", &DatasetRow::I_target, 0.0, true, inf, "a finite number > 0"},
+      {"I", &DatasetRow::I, 0.0, false, inf, "a finite number >= 0"},
+      {"A_tilde", &DatasetRow::A_tilde, 0.0, false, inf, "a finite number >= 0"},
+      {"Gamma", &DatasetRow::Gamma, 0.0, false, inf, "a finite number >= 0"},
+      {"f_tilde", &DatasetRow::f_tilde, 0.0, false, inf, "a finite number >= 0"},
+      {"A2_over_p", &DatasetRow::A2_over_p, 0.0, false, inf, "a finite number >= 0"},
+  };
+  for (std::size_t k = 0; k < d.rows.size(); ++k) {
+    const auto& row = d.rows[k];
+    for (const auto& r : rules) {
+      const double v = row.*r.member;
+      const bool ok = std::isfinite(v) && (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi;
+      if (!ok)
+        throw rheology::InputError("dataset", "row " + std::to_string(k) + " (" + row.name + "): " + r.column + " = " +
+                                                  rheology::format_number(v) + "; allowed: " + r.allowed);
+    }
+  }
 }
 
 std::string dataset_hash(const Dataset& d) {

@@ -797,6 +797,7 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
 }  // namespace
 
 Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
+  check_rows(dataset);
   Calibration c = calibrate_once(dataset, o);
   std::vector<std::string> passes;
   // Stage (b) reads each scan's minimum through gates held fixed (`gates`); the joint fit then finds the

@@ -662,11 +662,7 @@ SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
 }
 
 SweepDesign read_sweep_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config", "cannot read sweep file '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_sweep(buffer.str(), path);
+  return parse_sweep(rheology::read_text_file("config", path, "sweep file (TOML)"), path);
 }
 
 RunCost estimate_cost(const RunSpec& run, double particle_steps_per_s) {

@@ -25,6 +25,7 @@
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/file_lock.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -89,43 +90,8 @@ RunPaths paths_of(const fs::path& runs, const std::string& name) {
           runs / (name + ".lock")};
 }
 
-// An exclusive, non-blocking flock on a run's lock file; the kernel drops it when the process dies.
-class RunLock {
-public:
-  explicit RunLock(const fs::path& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      error_ = "cannot open the lock file " + path.string() + ": " + std::strerror(errno);
-    } else if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      if (errno == EWOULDBLOCK) {  // another process runs it
-        ::close(fd_);
-        fd_ = -1;
-      } else {  // a file system without locks: go on unlocked, and say so
-        unsupported_ = "file locks do not work in " + path.parent_path().string() + " (" + std::strerror(errno) +
-                       "): two sweeps started at once on this folder could run the same run twice";
-      }
-    }
-  }
-  RunLock(const RunLock&) = delete;
-  RunLock& operator=(const RunLock&) = delete;
-  ~RunLock() {
-    if (fd_ < 0) return;
-    // Removed while held: a process that opened the old file finds the run finished once it holds it.
-    std::error_code ec;
-    fs::remove(path_, ec);
-    ::close(fd_);
-  }
-  bool held() const { return fd_ >= 0; }
-  /// Why it is not held, when the reason is not another process holding it.
-  const std::string& error() const { return error_; }
-  /// Set when the file system cannot lock: held() is true but nothing is locked.
-  const std::string& unsupported() const { return unsupported_; }
-
-private:
-  fs::path path_;
-  int fd_ = -1;
-  std::string error_, unsupported_;
-};
+// A run's lock: two processes never run the same run.
+using RunLock = rheology::FileLock;
 
 // The status of one run, read from the directory (the caller serialises HDF5).
 RunStatus read_status(const RunPaths& p) {

@@ -8,6 +8,7 @@
 #include <span>
 
 #include "vibrheo/dem/hdf5_file.hpp"
+#include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 
 #ifndef VIBRHEO_VERSION
@@ -101,6 +102,7 @@ void write_profiles(h5::Group& root, const ShearCell& cell, const ShearCellSumma
 }  // namespace
 
 void write_run_record(const std::string& path, const ShearCell& cell, const ShearCellSummary& s) {
+  rheology::remove_stale_temporaries(path);  // a killed run's NAME.h5.tmp.PID
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   try {
     {

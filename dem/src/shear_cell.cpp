@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <cstdio>
+#include <cstring>
+#include <iterator>
+#include <sstream>
 #include <cstdlib>
 #include <cmath>
 #include <numbers>
@@ -16,6 +19,8 @@
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/dem/statistics.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
+#include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::dem {
@@ -53,11 +58,32 @@ void ShearCellConfig::validate() const {
   rheology::require_in_interval("A-tilde", A_tilde, 0.0, true, 10.0, true);
   if (Gamma && f_tilde) bad("Gamma", "given with f-tilde; allowed: Gamma or f-tilde, not both");
   if (A_tilde > 0.0 && !Gamma && !f_tilde) bad("Gamma", "missing; allowed: Gamma or f-tilde, one of them, with A-tilde > 0");
-  if (Gamma) rheology::require_in_interval("Gamma", *Gamma, 0.0, true, 1e6, true);
-  if (f_tilde) rheology::require_in_interval("f-tilde", *f_tilde, 0.0, true, 10.0, true);
+  if (A_tilde > 0.0) {
+    if (Gamma) rheology::require_in_interval("Gamma", *Gamma, 0.0, false, 1e6, true);
+    if (f_tilde) rheology::require_in_interval("f-tilde", *f_tilde, 0.0, false, 10.0, true);
+  } else {
+    // A frequency group without an amplitude would be silently ignored: refuse it.
+    if (Gamma && *Gamma != 0.0)
+      bad("Gamma", "got " + rheology::format_number(*Gamma) + " with A-tilde = 0 (no vibration); allowed: with A-tilde > 0");
+    if (f_tilde && *f_tilde != 0.0)
+      bad("f-tilde", "got " + rheology::format_number(*f_tilde) + " with A-tilde = 0 (no vibration); allowed: with A-tilde > 0");
+  }
   rheology::require_in_interval("mu-g", mu_g, 0.0, true, 10.0, true);
   if (n_particles < 10 || n_particles > 100000000)
     bad("n-particles", "got " + std::to_string(n_particles) + "; allowed: [10, 1e8]");
+  // Memory, before anything is allocated: ~420 bytes a grain measured (particles, neighbour list, cells; 2000 -
+  // 20 000 grains, skin 0.3 d), 500 taken, against this machine's physical memory.
+  constexpr double bytes_per_grain = 500.0;
+  const double physical = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+  if (physical > 0.0 && static_cast<double>(n_particles) * bytes_per_grain > physical) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "got %zu: needs about %.1f GiB (%.0f bytes a grain), this machine has %.1f GiB; allowed: at most "
+                  "%.3g grains here",
+                  n_particles, static_cast<double>(n_particles) * bytes_per_grain / 1073741824.0, bytes_per_grain,
+                  physical / 1073741824.0, physical / bytes_per_grain);
+    bad("n-particles", msg);
+  }
   rheology::require_in_interval("L", L, 4.0, true, 1e4, true);
   rheology::require_in_interval("strain", strain, 0.0, false, 1e4, true);
   if (contact != "linear" && contact != "hertz") bad("contact", "got \"" + contact + "\"; allowed: \"linear\", \"hertz\"");
@@ -72,6 +98,15 @@ void ShearCellConfig::validate() const {
   rheology::require_in_interval("wall-spacing", wall_spacing, 0.3, true, 1.0, true);
   if (top_wall_mass) rheology::require_in_interval("top-wall-mass", *top_wall_mass, 0.0, false, 1e12, true);
   rheology::require_in_interval("samples-per-strain", samples_per_strain, 10.0, true, 1e6, true);
+  // The summary needs this many samples (steady-state detection and the bootstrap): known before the run.
+  const double samples = strain * samples_per_strain;
+  rheology::require_count_at_most("strain", "got " + rheology::format_number(strain) + " at samples-per-strain " +
+                                                rheology::format_number(samples_per_strain),
+                                  samples, 1e7, "time-series samples");
+  if (samples < 2.0 * static_cast<double>(stats::min_samples))
+    bad("strain", "got " + rheology::format_number(strain) + ": " + rheology::format_number(std::floor(samples)) +
+                      " samples at samples-per-strain " + rheology::format_number(samples_per_strain) +
+                      "; allowed: strain x samples-per-strain >= " + std::to_string(2 * stats::min_samples));
   rheology::require_in_interval("max-overlap", max_overlap, 0.01, true, 1.0, true);
   rheology::require_in_interval("initial-solid-fraction", initial_solid_fraction, 0.01, true, 0.35, true);
   rheology::require_in_interval("preparation-drag", preparation_drag, 0.0, true, 1e3, true);
@@ -476,9 +511,11 @@ std::vector<std::string> ShearCell::active_physics() const {
 
 namespace {
 
-// Format 3 adds the height profiles, format 2 the particle ids (the engine reorders particles); format 1 and 2
-// files still load (their profiles start at the resume).
-constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-3";
+// Format 4 ends with an FNV-1a checksum of everything after the magic (a flipped bit is refused, not resumed);
+// format 3 adds the height profiles, format 2 the particle ids (the engine reorders particles). Formats 1 - 3
+// still load (without a checksum; the profiles of 1 and 2 start at the resume).
+constexpr char checkpoint_magic[] = "VIBRHEO-SHEAR-CHECKPOINT-4";
+constexpr char checkpoint_magic_v3[] = "VIBRHEO-SHEAR-CHECKPOINT-3";
 constexpr char checkpoint_magic_v2[] = "VIBRHEO-SHEAR-CHECKPOINT-2";
 constexpr char checkpoint_magic_v1[] = "VIBRHEO-SHEAR-CHECKPOINT-1";
 
@@ -518,10 +555,10 @@ std::vector<std::pair<std::string, std::string>> config_fields(const ShearCellCo
 }  // namespace
 
 void ShearCell::save_checkpoint(const std::string& path) const {
+  rheology::remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    std::ostringstream out(std::ios::binary);
     const auto fields = config_fields(config_);
     binary::put<std::uint64_t>(out, fields.size());
     for (const auto& [k, v] : fields) {
@@ -537,9 +574,17 @@ void ShearCell::save_checkpoint(const std::string& path) const {
     binary::put(out, samples_);
     profiles_.save(out);
     sim_->save(out);
-    out.flush();
-    if (!out) {
-      std::filesystem::remove(tmp);
+    const std::string body = out.str();
+    const std::uint64_t checksum = rheology::Fnv1a().add(body).value();
+    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
+    file.write(checkpoint_magic, sizeof checkpoint_magic);
+    file.write(body.data(), static_cast<std::streamsize>(body.size()));
+    binary::put(file, checksum);
+    file.flush();
+    if (!file) {
+      file.close();
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
       throw std::runtime_error("cannot write checkpoint " + tmp);
     }
   }
@@ -547,14 +592,29 @@ void ShearCell::save_checkpoint(const std::string& path) const {
 }
 
 std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const ShearCellConfig& config) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("resume: cannot open checkpoint " + path);
-  char magic[sizeof checkpoint_magic] = {};
-  in.read(magic, sizeof magic);
-  const std::string m(magic);
-  const int format = m == checkpoint_magic ? 3 : m == checkpoint_magic_v2 ? 2 : m == checkpoint_magic_v1 ? 1 : 0;
-  if (!in || format == 0)
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw std::runtime_error("resume: cannot open checkpoint " + path);
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string m(bytes.c_str(), std::min(bytes.size(), std::strlen(checkpoint_magic)));
+  const int format = m == checkpoint_magic      ? 4
+                     : m == checkpoint_magic_v3 ? 3
+                     : m == checkpoint_magic_v2 ? 2
+                     : m == checkpoint_magic_v1 ? 1
+                                                : 0;
+  if (format == 0 || bytes.size() < sizeof checkpoint_magic)
     throw std::runtime_error("resume: " + path + " is not a vibrheo shear-cell checkpoint (or is corrupt)");
+  std::string body = bytes.substr(sizeof checkpoint_magic);
+  if (format >= 4) {
+    std::uint64_t stored = 0;
+    if (body.size() < sizeof stored)
+      throw std::runtime_error("resume: checkpoint " + path + " is truncated (no checksum)");
+    std::memcpy(&stored, body.data() + body.size() - sizeof stored, sizeof stored);
+    body.resize(body.size() - sizeof stored);
+    if (rheology::Fnv1a().add(body).value() != stored)
+      throw std::runtime_error("resume: checkpoint " + path +
+                               " fails its checksum (corrupt: a changed or truncated file); delete it to start the run again");
+  }
+  std::istringstream in(body, std::ios::binary);
   try {
     std::uint64_t n = 0;
     binary::get(in, n);
@@ -584,6 +644,13 @@ std::unique_ptr<ShearCell> ShearCell::resume(const std::string& path, const Shea
       cell->profiles_ = profile_accumulator(cell->H_prep_);
     }
     cell->sim_->load(in, std::min(format, 2));
+    if (format >= 4 && in.peek() != std::char_traits<char>::eof())
+      throw std::runtime_error("trailing bytes after the state (corrupt)");
+    // A shorter strain than the checkpoint has done would give a record whose parameters contradict its series.
+    if (!cell->samples_.empty() && cell->samples_.back().strain > config.strain + 1e-12)
+      throw std::runtime_error("it has reached strain " + std::to_string(cell->samples_.back().strain) +
+                               ", beyond this run's strain " + rheology::format_number(config.strain) +
+                               "; allowed: a strain at or above the checkpoint's");
     return cell;
   } catch (const std::exception& e) {
     throw std::runtime_error("resume: checkpoint " + path + ": " + e.what());

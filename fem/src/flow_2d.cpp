@@ -33,6 +33,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
@@ -216,11 +217,12 @@ void SteadyGranularFlow<dim>::make_grid() {
   } else {
     GridIn<dim> grid_in;
     grid_in.attach_triangulation(triangulation);
+    rheology::require_readable_file("geometry.file", s.mesh_file, "Gmsh mesh file (.msh)");
     std::ifstream in(s.mesh_file);
     try {
       grid_in.read_msh(in);
     } catch (const std::exception& e) {
-      throw InputError("geometry.file", "cannot read the Gmsh file '" + s.mesh_file + "': " + e.what());
+      throw InputError("geometry.file", "cannot read the Gmsh file '" + s.mesh_file + "': " + one_line_message(e));
     }
     bool has_base = false;
     for (const auto& cell : triangulation.active_cell_iterators())
@@ -833,7 +835,7 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
       for (unsigned int b = 0; b < bins; ++b)
         if (w[b] > 0.0) o << (b + 0.5) * scene.thickness / bins << ',' << wu[b] / w[b] << '\n';
       const std::string path = dir + "/profile.csv";
-      rheology::write_file_atomically(path, o.str());
+      rheology::write_file_atomically(path, o);
       files.push_back(path);
     }
   }

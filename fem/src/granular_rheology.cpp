@@ -81,8 +81,8 @@ void GroundMotion::validate(const std::string& prefix) const {
 }
 
 void read_ground_motion_record(const std::string& path, const std::string& key, GroundMotion& motion) {
+  rheology::require_readable_file(key, path, "ground-motion record (CSV)");
   std::ifstream in(path);
-  if (!in) throw InputError(key, "cannot read the ground-motion record '" + path + "'");
   std::string line;
   std::size_t number = 0;
   auto where = [&] { return path + ":" + std::to_string(number); };

@@ -55,6 +55,10 @@ void Layer1DScene::validate() const {
   if (!steady) {
     rheology::require_positive("numerics.t_end", t_end, "s");
     rheology::require_positive("numerics.output_every", output_every, "s");
+    rheology::require_count_at_most("numerics.output_every",
+                                    "got " + rheology::format_short(output_every) + " s over t_end = " +
+                                        rheology::format_short(t_end) + " s",
+                                    t_end / output_every, max_outputs, "outputs");
     // IDA chooses its own steps and, in a layer at rest, takes long ones: a shaking window shorter than two
     // output intervals could be stepped over entirely (the output times are where IDA must stop).
     if (shaking.present() && shaking.first_on() < t_end) {
@@ -720,7 +724,7 @@ std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const
     std::ostringstream o;
     data_out.write_vtu(o);
     const std::string path = (std::filesystem::path(dir) / name).string();
-    rheology::write_file_atomically(path, o.str());
+    rheology::write_file_atomically(path, o);
     files.push_back(path);
     records.emplace_back(im.stored[k].first, name);
   }

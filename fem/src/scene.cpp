@@ -209,11 +209,7 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
 }
 
 Scene read_scene_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config", "cannot read scene file '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_scene(buffer.str(), path);
+  return parse_scene(rheology::read_text_file("config", path, "FEM scene file (TOML)"), path);
 }
 
 rheology::VibrationLawParameters scene_law(const Scene& scene) {
@@ -224,7 +220,7 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
                                              const std::string& dir) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;
-  auto put = [&](const std::string& name, const std::string& content) {
+  auto put = [&](const std::string& name, const std::ostringstream& content) {
     const std::string path = (std::filesystem::path(dir) / name).string();
     rheology::write_file_atomically(path, content);
     files.push_back(path);
@@ -238,7 +234,7 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
         o << s.t << ',' << s.z[k] << ',' << s.u[k] << ',' << s.gamma_dot[k] << ',' << s.tau[k] << ',' << s.p[k]
           << ',' << s.mu[k] << ',' << s.I[k] << ',' << s.Gamma[k] << ',' << s.A2_over_p[k] << ',' << s.f_tilde[k]
           << ',' << s.mu_s_ratio[k] << ',' << s.well_posedness[k] << '\n';
-    put("profiles.csv", o.str());
+    put("profiles.csv", o);
   }
   {
     std::ostringstream o;
@@ -247,7 +243,7 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
     for (const auto& r : result.history)
       o << r.t << ',' << r.slip_rate << ',' << r.slip << ',' << r.effective_friction << ',' << r.band_width << ','
         << (r.shaking ? 1 : 0) << ',' << r.bulk_velocity << ',' << r.bulk_displacement << '\n';
-    put("history.csv", o.str());
+    put("history.csv", o);
   }
   for (const auto& f : layer.write_vtu_series(dir)) files.push_back(f);
   return files;

@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <regex>
+#include <sstream>
+
+#include <deal.II/base/exceptions.h>
 
 namespace vibrheo::fem {
 
@@ -129,6 +132,30 @@ std::vector<std::string> condense_solver_messages(const std::vector<std::string>
     char range[96] = "";
     if (g.has_t) std::snprintf(range, sizeof range, " (t = %.4g - %.4g)", g.t_lo, g.t_hi);
     out.push_back(std::to_string(g.count) + " x " + head + range + ": " + body + " (first of them)");
+  }
+  return out;
+}
+
+std::string one_line_message(const std::exception& e) {
+  std::string text;
+  if (const auto* d = dynamic_cast<const dealii::ExceptionBase*>(&e)) {
+    std::ostringstream info;
+    d->print_info(info);
+    text = info.str();
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos) text = d->get_exc_name();
+  } else {
+    text = e.what();
+  }
+  std::string out;
+  bool space = false;
+  for (const char c : text) {
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
   }
   return out;
 }

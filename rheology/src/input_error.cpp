@@ -2,7 +2,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <system_error>
 
 namespace vibrheo::rheology {
@@ -51,6 +56,35 @@ void require_in_interval(const std::string& field, double value, double lo, bool
 
 void require_restitution(const std::string& field, double e_n) {
   require_in_interval(field, e_n, 0.0, false, 1.0, true);
+}
+
+void require_count_at_most(const std::string& field, const std::string& detail, double count, double limit,
+                           const std::string& what) {
+  if (std::isfinite(count) && count <= limit) return;
+  throw InputError(field, detail + ": implies " + format_short(count) + " " + what + "; allowed: at most " +
+                              format_short(limit));
+}
+
+void require_readable_file(const std::string& field, const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  const std::string allowed = "; allowed: a readable " + what;
+  if (path.empty()) throw InputError(field, "no file named" + allowed);
+  if (!fs::exists(status)) throw InputError(field, "'" + path + "' does not exist" + allowed);
+  if (fs::is_directory(status)) throw InputError(field, "'" + path + "' is a directory" + allowed);
+  if (!fs::is_regular_file(status)) throw InputError(field, "'" + path + "' is not a regular file" + allowed);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(field, "cannot read '" + path + "': " + std::strerror(errno) + allowed);
+}
+
+std::string read_text_file(const std::string& field, const std::string& path, const std::string& what) {
+  require_readable_file(field, path, what);
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(field, "cannot read '" + path + "': " + std::strerror(errno));
+  return text.str();
 }
 
 }  // namespace vibrheo::rheology

@@ -195,6 +195,17 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
   } catch (const json::parse_error& e) {
     throw InputError(origin, "not valid JSON at " + line_and_column(text, e.byte == 0 ? 0 : e.byte - 1) +
                                  " (" + std::string(e.what()).substr(std::string(e.what()).find(':') + 2) + ")");
+  } catch (const json::out_of_range& e) {
+    // A number beyond double's range (1e999): nlohmann names the token, not where it is.
+    const std::string what = e.what();
+    const auto q0 = what.find('\''), q1 = q0 == std::string::npos ? q0 : what.find('\'', q0 + 1);
+    const std::string token = q1 == std::string::npos ? "" : what.substr(q0 + 1, q1 - q0 - 1);
+    const auto at = token.empty() ? std::string::npos : text.find(token);
+    throw InputError(origin, "a number out of range" + (token.empty() ? "" : " (" + token + ")") +
+                                 (at == std::string::npos ? "" : " at " + line_and_column(text, at)) +
+                                 "; allowed: finite numbers within double's range (|x| < 1.8e308)");
+  } catch (const json::exception& e) {
+    throw InputError(origin, std::string("not a valid law file: ") + e.what());
   }
   try {
     StrictObject root(j, "");
@@ -299,11 +310,7 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
 }
 
 VibrationLawParameters read_law_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("law", "cannot open law file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_law_json(text.str(), path);
+  return parse_law_json(read_text_file("law", path, "law file (JSON)"), path);
 }
 
 void write_law_file(const std::string& path, const VibrationLawParameters& parameters) {

@@ -110,8 +110,8 @@ void AccelerationRecord::validate(const std::string& key, bool require_uniform, 
 AccelerationRecord read_acceleration_record(const std::string& path, const std::string& key,
                                             const RecordReadOptions& options) {
   rheology::require_in_interval(key + " (sampling tolerance)", options.sampling_tolerance, 0.0, true, 0.5, false);
+  rheology::require_readable_file(key, path, "acceleration record (CSV)");
   std::ifstream in(path);
-  if (!in) throw InputError(key, "cannot read the acceleration record '" + path + "'");
   AccelerationRecord record;
   std::vector<std::size_t> line_of;  // the file line of each sample, for messages after the reading
   std::string line;
@@ -173,7 +173,7 @@ void write_acceleration_record(const std::string& path, const AccelerationRecord
   // (+ 0.0 turns a negative zero into 0, which reads back the same and looks it.)
   for (std::size_t k = 0; k < record.size(); ++k)
     out << rheology::format_number(record.t[k] + 0.0) << ',' << rheology::format_number(record.a[k] + 0.0) << '\n';
-  rheology::write_file_atomically(path, out.str());
+  rheology::write_file_atomically(path, out);
 }
 
 AccelerationRecord resample_uniformly(const std::vector<double>& t, const std::vector<double>& a, double dt) {

@@ -131,7 +131,7 @@ std::string field_summary_json(const FieldResult& r) {
 std::vector<std::string> write_field_data(const FieldResult& r, const std::string& dir) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> out;
-  auto put = [&](const std::string& name, const std::string& text) {
+  auto put = [&](const std::string& name, const auto& text) {  // a string, or a stream checked for failure
     const auto p = (std::filesystem::path(dir) / name).string();
     rheology::write_file_atomically(p, text);
     out.push_back(p);
@@ -149,7 +149,7 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
         << ',' << int(row.dijksman) << ',' << int(row.melosh) << ',' << int(row.vibrheo) << ','
         << csv_number(row.weakened_probability) << ',' << row.controlling_state << '\n';
     }
-    put("column.csv", c.str());
+    put("column.csv", c);
   }
   {
     std::ostringstream c;
@@ -159,14 +159,14 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
         << csv_number(r.fem.friction[i]) << ','
         << csv_number(i < r.fem.mu_s_ratio_min.size() ? r.fem.mu_s_ratio_min[i] : 1.0) << ','
         << csv_number(i < r.fem.bulk_displacement.size() ? r.fem.bulk_displacement[i] : 0.0) << '\n';
-    put("fem.csv", c.str());
+    put("fem.csv", c);
   }
   {
     std::ostringstream c;
     c << "t_s,a_m_s2\n";
     const auto& a = r.motion.acceleration;
     for (std::size_t i = 0; i < a.size(); ++i) c << csv_number(a.t[i]) << ',' << csv_number(a.a[i]) << '\n';
-    put("motion.csv", c.str());
+    put("motion.csv", c);
   }
   {
     // The law's mu_s/mu_s0 over the paper's phase plane (Gamma, A_tilde^2/p_tilde) at the column's median
@@ -195,7 +195,7 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
         const rheology::VibrationState st{Gamma, 0.1, std::sqrt(h * p_tilde), p_tilde, r.scene.e_n};
         c << csv_number(Gamma) << ',' << csv_number(h) << ',' << csv_number(law.weakening(st).value) << '\n';
       }
-    put("phase.csv", c.str());
+    put("phase.csv", c);
   }
   if (r.slope) {
     auto newmark_csv = [&](const NewmarkResult& n) {

@@ -76,6 +76,18 @@ void FieldScene::validate() const {
   rheology::require_positive("fem.lambda", fem_lambda, "1/s");
   rheology::require_non_negative("fem.after", fem_after, "s");
   rheology::require_positive("fem.output_every", fem_output_every, "s");
+  // Sizes, before anything is allocated: the synthesised sinusoid's samples and the FEM's outputs.
+  if (!has_record())
+    rheology::require_count_at_most("motion.duration",
+                                    "got " + rheology::format_short(duration) + " s at 40 samples a cycle of " +
+                                        rheology::format_short(f) + " Hz",
+                                    (start + duration) * 40.0 * f, 1e7, "ground-motion samples");
+  const double t_fem = (has_record() ? 0.0 : start + duration) + fem_after;
+  rheology::require_count_at_most(fem_after > t_fem - fem_after ? "fem.after" : "fem.output_every",
+                                  "the FEM runs " + rheology::format_short(t_fem) +
+                                      " s (the motion, then fem.after) with outputs every " +
+                                      rheology::format_short(fem_output_every) + " s",
+                                  t_fem / fem_output_every, fem::Layer1DScene::max_outputs, "outputs");
   if (law_mu_s0) rheology::require_in_interval("law.mu_s0", *law_mu_s0, 0.0, false, 2.0, true);
   if (samples > 100000) throw InputError("uncertainty.samples", "got " + std::to_string(samples) + "; allowed: 0 - 100000");
 }
@@ -184,11 +196,7 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
 }
 
 FieldScene read_field_scene(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("scene", "cannot read the scene file '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_field_scene(ss.str(), path);
+  return parse_field_scene(rheology::read_text_file("scene", path, "scene file (TOML)"), path);
 }
 
 FieldScene default_field_scene() { return parse_field_scene(default_field_scene_text(), "(embedded default)"); }

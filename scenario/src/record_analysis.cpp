@@ -233,7 +233,7 @@ void write_shaking_series(const std::string& path, const ShakingSeries& series,
   for (std::size_t k = 0; k < series.t.size(); ++k)
     out << rheology::format_number(series.t[k]) << ',' << rheology::format_number(series.A[k]) << ','
         << rheology::format_number(series.f[k]) << '\n';
-  rheology::write_file_atomically(path, out.str());
+  rheology::write_file_atomically(path, out);
 }
 
 }  // namespace vibrheo::scenario

@@ -48,3 +48,11 @@ if(VIBRHEO_PYTHON3)
            COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/splice_between_markers_test.py
                    --script ${PROJECT_SOURCE_DIR}/scripts/splice_between_markers.py)
 endif()
+
+# Every bad input of docs/reliability.md's table: one line, exit 2, nothing on stdout, no file under a final name.
+if(VIBRHEO_PYTHON3)
+  add_test(NAME "cli: every bad input is refused in one line with exit 2 and leaves no file"
+           COMMAND ${VIBRHEO_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs_test.py --vibrheo $<TARGET_FILE:vibrheo>
+                   --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/bad-inputs)
+  set_tests_properties("cli: every bad input is refused in one line with exit 2 and leaves no file" PROPERTIES TIMEOUT 300)
+endif()

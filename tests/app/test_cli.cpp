@@ -120,7 +120,7 @@ TEST_CASE("config file: values are read, flags override them, unknown keys are r
   expect_bad_input({"scenario", "--config", box.write("str.toml", "E = \"hard\"\n").string()}, "E",
                    "expected a number");
   expect_bad_input({"scenario", "--config", box.write("neg.toml", "E = -7e10\n").string()}, "E", "> 0");
-  expect_bad_input({"scenario", "--config", (box.path() / "missing.toml").string()}, "config", "cannot read");
+  expect_bad_input({"scenario", "--config", (box.path() / "missing.toml").string()}, "config", "does not exist");
 }
 
 TEST_CASE("each bad input gets one clear message and exit code 2", "[cli][errors]") {
@@ -143,7 +143,7 @@ TEST_CASE("each bad input gets one clear message and exit code 2", "[cli][errors
   expect_bad_input({"scenario", "--depth", "0:10:1"}, "rho-bulk", "required with --depth");
   expect_bad_input({"scenario", "--depth", "0:10:-1", "--rho-bulk", "1800"}, "depth", "> 0");
   expect_bad_input({"scenario", "--frequency", "10"}, "--frequency", "not expected");
-  expect_bad_input({"scenario", "--law", "/nonexistent/law.json"}, "law", "cannot open");
+  expect_bad_input({"scenario", "--law", "/nonexistent/law.json"}, "law", "does not exist");
 }
 
 TEST_CASE("depth profile as CSV and JSON", "[cli][depth]") {

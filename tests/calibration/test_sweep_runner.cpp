@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -208,6 +209,62 @@ TEST_CASE("a sweep killed (SIGKILL) mid-run and restarted yields the same datase
     CHECK(a.rows[k].series_mu == b.rows[k].series_mu);
   }
   CHECK(a.rows[0].mu != a.rows[1].mu);  // two seeds: two different runs
+}
+
+TEST_CASE("a sweep killed (SIGKILL) at random moments, again and again, ends with the records of an uninterrupted one",
+          "[calibration][sweep][resume][kill]") {
+  vibrheo::test::TempDir tmp("vibrheo-sweep-kill");
+  const auto design = cal::parse_sweep(tiny(0.6, "[[grid]]\nseed = [1, 2, 3]\n"), "kills.toml");
+  REQUIRE(design.runs.size() == 3);
+  Collected c;
+  const auto straight = tmp.file("straight");
+  REQUIRE(cal::run_sweep(design, c.options(straight, 1)).ran == 3);
+
+  const auto killed = tmp.file("killed");
+  std::mt19937 rng(7);  // the moments: seeded, so a failure repeats
+  std::uniform_int_distribution<int> delay_ms(20, 700);
+  int kills = 0;
+  for (int k = 0; k < 6; ++k) {
+    const pid_t child = ::fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+      cal::SweepOptions o;
+      o.out_dir = killed;
+      o.workers = 2;
+      (void)cal::run_sweep(design, o);
+      ::_exit(0);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    if (WIFSIGNALED(status)) ++kills;
+  }
+  INFO(kills << " of 6 attempts were killed before the sweep ended");
+  CHECK(kills >= 3);
+  const auto resumed = cal::run_sweep(design, c.options(killed, 2));
+  CHECK(resumed.status.done == 3);
+  CHECK(resumed.failed_now == 0);
+  // Nothing but the records is left: no checkpoint, lock or temporary file.
+  std::vector<std::string> expected;
+  for (const auto& run : design.runs) expected.push_back(run.name + ".h5");
+  std::sort(expected.begin(), expected.end());
+  CHECK(files_in(fs::path(killed) / "runs") == expected);
+
+  cal::build_dataset(straight, tmp.file("straight.h5"));
+  cal::build_dataset(killed, tmp.file("killed.h5"));
+  const auto a = cal::read_dataset(tmp.file("straight.h5"));
+  const auto b = cal::read_dataset(tmp.file("killed.h5"));
+  REQUIRE(a.rows.size() == 3);
+  REQUIRE(b.rows.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) {
+    INFO(a.rows[k].name);
+    CHECK(a.rows[k].name == b.rows[k].name);
+    CHECK(a.rows[k].steps == b.rows[k].steps);
+    CHECK(a.rows[k].series_mu == b.rows[k].series_mu);
+    CHECK(a.rows[k].mu == Approx(b.rows[k].mu).epsilon(1e-13).margin(0));
+    CHECK(a.rows[k].profile_T == b.rows[k].profile_T);
+  }
 }
 
 TEST_CASE("dataset build reports a corrupt record and skips it and refuses to write nothing",

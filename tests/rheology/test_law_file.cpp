@@ -1,7 +1,11 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
+#include <unistd.h>
 
+#include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "test_support.hpp"
@@ -167,4 +171,32 @@ TEST_CASE("a law file's cross-validation record round-trips, and a bad one is re
              Catch::Contains("calibration.cross_validation.folds_failed"));
   CHECK_THAT(error_of(replaced(text, "\"max\": 0.1\n", "\"max\": 0.01\n")),
              Catch::Contains("calibration.cross_validation.by_group[0].max: expected a number >= rms"));
+}
+
+TEST_CASE("the atomic writer never puts a failed composition under the final name, and clears dead temporaries",
+          "[atomic_write]") {
+  vibrheo::test::TempDir dir("vibrheo-atomic-test");
+  const auto file = (dir.path() / "out.csv").string();
+  write_file_atomically(file, std::string("complete\n"));
+  // A stream that failed while it was filled (here: its failbit, as an allocation failure sets badbit).
+  std::ostringstream broken;
+  broken << "half a li";
+  broken.setstate(std::ios::badbit);
+  CHECK_THROWS_WITH(write_file_atomically(file, broken), Catch::Contains("composing its content failed"));
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(text == "complete\n");
+  // A temporary of a process that is gone is removed by the next write of that name; a live one is kept.
+  const auto dead = (dir.path() / "out.csv.tmp.4194305").string();  // above Linux's largest pid
+  const auto alive = (dir.path() / ("out.csv.tmp." + std::to_string(::getppid()))).string();
+  std::ofstream(dead) << "left by a killed run";
+  std::ofstream(alive) << "being written";
+  std::ostringstream good;
+  good << "again\n";
+  write_file_atomically(file, good);
+  CHECK_FALSE(fs::exists(dead));
+  CHECK(fs::exists(alive));
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path())) ++n;
+  CHECK(n == 2);
 }

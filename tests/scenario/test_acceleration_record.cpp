@@ -92,7 +92,7 @@ TEST_CASE("bad record rows are refused with the file and the line named", "[scen
   for (int k = 11; k < 30; ++k) uneven += std::to_string(0.001 + 0.01 * k) + ",0\n";
   CHECK_THAT(refusal("uneven.csv", uneven), Catch::Contains("uneven.csv:13:") && Catch::Contains("uniform sampling"));
   CHECK_THROWS_WITH(scenario::read_acceleration_record("/nonexistent/x.csv", "shaking.record"),
-                    Catch::Contains("shaking.record") && Catch::Contains("cannot read"));
+                    Catch::Contains("shaking.record") && Catch::Contains("does not exist"));
 }
 
 TEST_CASE("printed times that round off the grid are accepted and a non-uniform record is resampled on request",

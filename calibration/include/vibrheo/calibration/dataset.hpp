@@ -100,6 +100,11 @@ void write_dataset(const std::string& path, const Dataset& dataset);
 /// file and the column) for a file that is not one.
 Dataset read_dataset(const std::string& path);
 
+/// Refuses a dataset a fit cannot trust: rheology::InputError ("dataset") naming the first row (index and
+/// name), its column, the value and what is allowed, for a non-finite or out-of-range input or result (mu finite;
+/// mu_stderr >= 0; p_tilde > 0; e_n in (0, 1]; I_target > 0; I >= 0; A_tilde, Gamma, f_tilde, A2_over_p >= 0).
+void check_rows(const Dataset& dataset);
+
 /// A hash of a dataset's content: every table column but `origin` and `labels` (where a row came from and which
 /// design blocks asked for it do not change what it says), row by row, with the series and profiles ("rows-fnv1a64:0123456789abcdef"). A dataset rebuilt from the
 /// same runs, from records or merged from a known dataset, hashes the same; the law file records it.

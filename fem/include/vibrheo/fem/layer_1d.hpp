@@ -45,6 +45,8 @@ struct Layer1DScene {
   bool steady = true;      ///< steady Newton solve; otherwise time integration (IDA) to t_end
   double t_end = 1.0;
   double output_every = 0.1;  ///< [s] between profile outputs (transient)
+  /// The most profile outputs a transient run keeps (t_end / output_every), checked before the run.
+  static constexpr double max_outputs = 1e5;
   double initial_step = 0.0;  ///< [s], 0 = t_end / 1000
   Regularisation regularisation;
   double newton_tolerance = 1e-10;  ///< relative residual

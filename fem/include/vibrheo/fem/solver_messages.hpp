@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -37,5 +38,9 @@ std::vector<std::string> split_sundials_messages(const std::string& text, std::s
 /// Groups repeated messages (the same text up to its numbers) into one line each, in order of first
 /// appearance: "32 x IDASLS WARNING idaLsPerf (t = 2.48 - 3.1): poor iterative algorithm performance. ...".
 std::vector<std::string> condense_solver_messages(const std::vector<std::string>& messages);
+
+/// A third-party exception as one line for a user: for a deal.II exception its message alone (print_info:
+/// no file, line, condition or stack trace), for others what(); whitespace runs collapsed to one space.
+std::string one_line_message(const std::exception& e);
 
 }  // namespace vibrheo::fem

@@ -37,4 +37,16 @@ void require_in_interval(const std::string& field, double value, double lo, bool
 /// The restitution coefficient must lie in (0, 1].
 void require_restitution(const std::string& field, double e_n);
 
+/// Throws InputError naming `field` when an input implies more than `limit` of something (outputs, samples,
+/// steps) that would be allocated: "<detail>: implies 1e+13 outputs; allowed: at most 1e+05". Checked before
+/// the allocation, so that a typo is a clear refusal rather than std::bad_alloc or a run that never ends.
+void require_count_at_most(const std::string& field, const std::string& detail, double count, double limit,
+                           const std::string& what);
+
+/// Throws InputError naming `field` unless `path` is a regular file this process can read ("'DIR' is a
+/// directory; allowed: a sweep file", "'x.toml' does not exist; ..."). `what` names the kind of file.
+void require_readable_file(const std::string& field, const std::string& path, const std::string& what);
+/// require_readable_file, then the whole file as text.
+std::string read_text_file(const std::string& field, const std::string& path, const std::string& what);
+
 }  // namespace vibrheo::rheology
