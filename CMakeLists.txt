@@ -21,6 +21,10 @@ include(CTest)
 include(GNUInstallDirs)
 
 include(cmake/Warnings.cmake)
+# -DVIBRHEO_SANITIZE=ON: AddressSanitizer + UndefinedBehaviorSanitizer on every target, in a build folder of its
+# own (scripts/sanitizer_tests.sh, docs/reliability.md).
+option(VIBRHEO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (a build folder of its own)" OFF)
+include(cmake/Sanitizers.cmake)
 include(cmake/Dependencies.cmake)
 
 # Static libraries by default (the build's own executables and benchmarks); -DBUILD_SHARED_LIBS=ON builds

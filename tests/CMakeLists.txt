@@ -24,3 +24,9 @@ add_subdirectory(fem)
 add_subdirectory(scenario)
 add_subdirectory(app)
 add_subdirectory(install)
+# Fuzz harnesses of the input parsers, and one seeded random-mutation ctest per parser (tests/fuzz/,
+# docs/reliability.md); -DVIBRHEO_FUZZ_TESTS=OFF leaves them out.
+option(VIBRHEO_FUZZ_TESTS "Build the fuzz harnesses and register their random-mutation tests" ON)
+if(VIBRHEO_FUZZ_TESTS)
+  add_subdirectory(fuzz)
+endif()

@@ -385,8 +385,13 @@ Dataset read_dataset(const std::string& path) {
   Dataset d;
   d.source = root.attribute_string("source");
   d.code_version = root.attribute_string("code_version");
-  const auto n = static_cast<std::size_t>(root.attribute_int("n_rows"));
+  const auto n_rows = root.attribute_int("n_rows");
   const auto table = root.open_group("table");
+  // n_rows must be what the name column holds, checked before anything is sized by it.
+  const auto name_shape = table.shape("name");
+  if (n_rows < 0 || name_shape.size() != 1 || name_shape[0] != static_cast<std::size_t>(n_rows))
+    throw std::runtime_error(path + ": n_rows = " + std::to_string(n_rows) + " does not match /table/name (corrupt)");
+  const auto n = static_cast<std::size_t>(n_rows);
   d.rows.resize(n);
   auto check = [&](const char* name, std::size_t size) {
     if (size != n)

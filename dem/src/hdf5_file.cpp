@@ -194,6 +194,16 @@ struct Source {
 std::size_t element_count(const Source& source, hid_t space) {
   const hssize_t n = H5Sget_simple_extent_npoints(space);
   if (n < 0) raise(source.where, "cannot read the dataspace");
+  // A corrupt dataspace can claim 1e37 elements: refuse what the file cannot hold before allocating for it
+  // (64 elements a byte of the file allows for compression and fill values; the project writes neither).
+  Handle file(H5Iget_file_id(source.id));
+  hsize_t bytes = 0;
+  if (file.valid() && H5Fget_filesize(file.get(), &bytes) >= 0) {
+    const double limit = 64.0 * static_cast<double>(bytes) + 1048576.0;
+    if (static_cast<double>(n) > limit)
+      raise(source.where, "claims " + std::to_string(n) + " elements, more than the file's " + std::to_string(bytes) +
+                              " bytes can hold (corrupt)");
+  }
   return static_cast<std::size_t>(n);
 }
 

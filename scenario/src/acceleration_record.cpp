@@ -142,6 +142,9 @@ AccelerationRecord read_acceleration_record(const std::string& path, const std::
       throw InputError(key, where(number) + "time " + rheology::format_number(values[0]) +
                                 " s is not after the previous row's " + rheology::format_number(record.t.back()) +
                                 " s (times must increase strictly)");
+    if (!std::isfinite(values[1] * scale))
+      throw InputError(key, where(number) + "acceleration " + fields[1] + " in g is " +
+                                rheology::format_number(values[1] * scale) + " m/s^2; allowed: finite in m/s^2");
     record.t.push_back(values[0]);
     record.a.push_back(values[1] * scale);
     line_of.push_back(number);
@@ -180,7 +183,12 @@ AccelerationRecord resample_uniformly(const std::vector<double>& t, const std::v
   rheology::require_positive("resampling step", dt, "s");
   AccelerationRecord out;
   if (t.empty()) return out;
-  const auto n = static_cast<std::size_t>(std::floor((t.back() - t.front()) / dt * (1.0 + 1e-12))) + 1;
+  const double count = std::floor((t.back() - t.front()) / dt * (1.0 + 1e-12)) + 1.0;
+  rheology::require_count_at_most("resampling step",
+                                  "a step of " + rheology::format_short(dt) + " s over " +
+                                      rheology::format_short(t.back() - t.front()) + " s",
+                                  count, 1e7, "samples");
+  const auto n = static_cast<std::size_t>(count);
   out.t.resize(n);
   out.a.resize(n);
   std::size_t j = 0;  // t[j] <= time < t[j + 1]

@@ -1,0 +1,121 @@
+#!/usr/bin/env bash
+# Coverage-guided fuzzing of the input parsers with libFuzzer (clang), AddressSanitizer and UBSan: the harnesses
+# of tests/fuzz/ (docs/reliability.md, "Sanitizers and fuzzing"). The normal test suite runs the same harnesses
+# under a seeded random-mutation driver and needs no clang; this is the deeper search.
+#
+#   scripts/fuzz.sh                          every harness for VIBRHEO_FUZZ_SECONDS (default 60) each
+#   scripts/fuzz.sh law_file sweep_file      those harnesses only
+#
+#   VIBRHEO_FUZZ_BUILD_DIR   the clang build folder (default: build-fuzz/libfuzzer at the top of the checkout)
+#   VIBRHEO_FUZZ_SECONDS     seconds per harness (default 60); a long run: 3600 or more (docs/reliability.md)
+#   VIBRHEO_FUZZ_HARNESSES   the harnesses when none is named (default: all ten)
+#   VIBRHEO_FUZZ_WORKERS     libFuzzer processes per harness (-workers/-jobs; default 1)
+#   VIBRHEO_JOBS             parallel compile jobs (default: nproc)
+#
+# Each harness's corpus grows in BUILD/corpus/NAME/ and is kept, so that the next run goes on from it; the seeds
+# (the shipped example files, tests/fuzz/corpus/, the files the project's writers make) are copied to
+# BUILD/seeds/NAME/ on every run; the regression inputs of tests/fuzz/regressions/NAME/ are read too. A finding
+# (crash-*, leak-*, timeout-*, oom-*: a crash, an abort, a sanitizer report, an uncaught exception other than the
+# expected input errors, a leak, an input slower than 10 s, more than 2 GB) is saved in BUILD/findings/NAME/ and
+# makes the script exit 1 after the other harnesses ran. Reproduce one with BUILD/tests/fuzz/vibrheo_fuzz_NAME FILE.
+#
+# The four harnesses of the scenes and CSV records link the fem and scenario libraries (deal.II): building them
+# the first time takes about 6 minutes more on 2 cores; the others build in about 4.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${VIBRHEO_FUZZ_BUILD_DIR:-$root/build-fuzz/libfuzzer}
+seconds=${VIBRHEO_FUZZ_SECONDS:-60}
+workers=${VIBRHEO_FUZZ_WORKERS:-1}
+jobs=${VIBRHEO_JOBS:-$(nproc 2>/dev/null || echo 2)}
+all=(law_file sweep_file fem_scene field_scene acceleration_record ground_motion_series
+     run_record_bytes dataset_bytes run_record_edits dataset_edits)
+if (($#)); then
+  harnesses=("$@")
+else
+  read -r -a harnesses <<< "${VIBRHEO_FUZZ_HARNESSES:-${all[*]}}"
+fi
+
+# clang and its run-time libraries (libFuzzer, ASan, UBSan for clang) from Debian 12, installed when missing the
+# way scripts/setup.sh installs its packages.
+packages=(clang-14 libclang-rt-14-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  echo "fuzz: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:+$UBSAN_OPTIONS:}print_stacktrace=1"
+export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
+
+# Every vibrheo library and harness with coverage instrumentation (fuzzer-no-link) and the sanitizers; the
+# libFuzzer targets link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt). -O1 -g as in the sanitizer build.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g" \
+  -DVIBRHEO_SANITIZE=ON \
+  "-DVIBRHEO_SANITIZE_FLAGS=-fsanitize=address,undefined,fuzzer-no-link;-fno-sanitize-recover=undefined;-fno-omit-frame-pointer" \
+  -DVIBRHEO_LIBFUZZER=ON >/dev/null
+targets=()
+for h in "${harnesses[@]}"; do targets+=("vibrheo_fuzz_$h"); done
+cmake --build "$build" --parallel "$jobs" --target "${targets[@]}"
+
+# The seeds of each harness: the files tests/fuzz/CMakeLists.txt gives the mutation tests.
+seeds_of() {
+  case "$1" in
+    law_file) echo "$root/data/reference-law.json" ;;
+    sweep_file) echo "$root/data/reference-sweep.toml $root/data/paper-resolution-sweep.toml $root/tests/fuzz/corpus/sweep_file/"* ;;
+    fem_scene) echo "$root/examples/fem/"*.toml "$root/tests/fuzz/corpus/fem_scene/"* ;;
+    field_scene) echo "$root/examples/scenarios/"*.toml ;;
+    acceleration_record) echo "$root/examples/records/"*.csv "$root/tests/fuzz/corpus/acceleration_record/"* ;;
+    ground_motion_series) echo "$root/tests/fuzz/corpus/ground_motion_series/"* ;;
+    dataset_bytes) echo "$root/data/reference-new-runs.h5" ;;
+    *) ;;
+  esac
+}
+
+status=0
+failed=()
+for h in "${harnesses[@]}"; do
+  corpus="$build/corpus/$h" seeds="$build/seeds/$h" findings="$build/findings/$h"
+  mkdir -p "$corpus" "$findings"
+  rm -rf "$seeds" && mkdir -p "$seeds"
+  for f in $(seeds_of "$h"); do cp "$f" "$seeds/"; done
+  dirs=("$corpus" "$seeds")
+  [ -d "$root/tests/fuzz/regressions/$h" ] && dirs+=("$root/tests/fuzz/regressions/$h")
+  # The text formats' tokens help libFuzzer past the syntax.
+  dict=()
+  case "$h" in
+    law_file) dict=(-dict="$root/tests/fuzz/dictionaries/json.dict") ;;
+    sweep_file|fem_scene|field_scene) dict=(-dict="$root/tests/fuzz/dictionaries/toml.dict") ;;
+    acceleration_record|ground_motion_series) dict=(-dict="$root/tests/fuzz/dictionaries/csv.dict") ;;
+  esac
+  parallel=()
+  if [ "$workers" -gt 1 ]; then parallel=(-workers="$workers" -jobs="$workers"); fi
+  echo "fuzz: $h for ${seconds} s (corpus $corpus)"
+  rc=0
+  # VIBRHEO_FUZZ_SEED_DIR: the harness writes the seeds made with the project's writers into $seeds/$h
+  # before libFuzzer reads the corpus folders.
+  VIBRHEO_FUZZ_SEED_DIR="$build/seeds" \
+    "$build/tests/fuzz/vibrheo_fuzz_$h" "${dirs[@]}" "${dict[@]}" "${parallel[@]}" \
+    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$findings/" > "$build/findings/$h.log" 2>&1 || rc=$?
+  grep -E "^(#[0-9]+ +DONE|Done [0-9]+ runs|stat::number_of_executed_units)" "$build/findings/$h.log" | tail -2 || true
+  if [ "$rc" -ne 0 ]; then
+    status=1
+    failed+=("$h")
+    echo "fuzz: FINDING in $h (exit $rc): $(ls "$findings" | head -5 | tr '\n' ' ')" >&2
+    grep -E "FINDING|ERROR: |runtime error|SUMMARY" "$build/findings/$h.log" | head -5 >&2 || true
+  fi
+done
+if ((status)); then
+  echo "fuzz: findings in: ${failed[*]} (inputs in $build/findings/, logs in $build/findings/NAME.log)" >&2
+fi
+exit "$status"
