@@ -6,7 +6,8 @@
 #   scripts/fuzz.sh                          every harness for VIBRHEO_FUZZ_SECONDS (default 60) each
 #   scripts/fuzz.sh law_file sweep_file      those harnesses only
 #
-#   VIBRHEO_FUZZ_BUILD_DIR   the clang build folder (default: build-fuzz/libfuzzer at the top of the checkout)
+#   VIBRHEO_FUZZ_BUILD_DIR   the clang build folder (default: build-fuzz/libfuzzer at the top of the checkout;
+#                            one configured with another compiler is refused by CMake: remove it)
 #   VIBRHEO_FUZZ_SECONDS     seconds per harness (default 60); a long run: 3600 or more (docs/reliability.md)
 #   VIBRHEO_FUZZ_HARNESSES   the harnesses when none is named (default: all ten)
 #   VIBRHEO_FUZZ_WORKERS     libFuzzer processes per harness (-workers/-jobs; default 1)
@@ -37,8 +38,10 @@ else
 fi
 
 # clang and its run-time libraries (libFuzzer, ASan, UBSan for clang) from Debian 12, installed when missing the
-# way scripts/setup.sh installs its packages.
-packages=(clang-14 libclang-rt-14-dev)
+# way scripts/setup.sh installs its packages. clang 16, not Debian's default 14: clang 14 cannot compile a lambda
+# that captures a structured binding (C++20; calibration/src/fit.cpp has one). libomp: SUNDIALS' CMake package
+# asks for OpenMP, which clang takes from LLVM's runtime.
+packages=(clang-16 libclang-rt-16-dev libomp-16-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -52,13 +55,17 @@ if ((${#missing[@]})); then
 fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1"
+# Symbolised stacks in the reports: an llvm-symbolizer of any version (llvm-16's when it is there).
+for s in llvm-symbolizer-16 llvm-symbolizer; do
+  if command -v "$s" >/dev/null; then export ASAN_SYMBOLIZER_PATH="${ASAN_SYMBOLIZER_PATH:-$(command -v "$s")}"; break; fi
+done
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:+$UBSAN_OPTIONS:}print_stacktrace=1"
 export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
 
 # Every vibrheo library and harness with coverage instrumentation (fuzzer-no-link) and the sanitizers; the
 # libFuzzer targets link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt). -O1 -g as in the sanitizer build.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON \
-  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
   "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g" \
   -DVIBRHEO_SANITIZE=ON \
   "-DVIBRHEO_SANITIZE_FLAGS=-fsanitize=address,undefined,fuzzer-no-link;-fno-sanitize-recover=undefined;-fno-omit-frame-pointer" \
