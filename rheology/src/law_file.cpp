@@ -18,7 +18,9 @@ namespace {
 
 using json = nlohmann::ordered_json;
 constexpr const char* format_name = "vibrheo-law";
-constexpr int format_version = 1;
+// Version 2 adds "form" (LawForm) and the keys of the forms beyond the paper's; a version-1 file is the paper's
+// form and still loads.
+constexpr int format_version = 2;
 
 json range_json(const Range& r) { return json::array({r.lo, r.hi}); }
 json optional_range_json(const std::optional<Range>& r) { return r ? range_json(*r) : json(nullptr); }
@@ -105,20 +107,36 @@ std::string to_law_json(const VibrationLawParameters& P) {
   j["version"] = format_version;
   j["label"] = P.label;
   j["source"] = P.source;
+  j["form"] = P.form.name();
   j["mu_s0"] = P.mu_s0;
+  if (P.form.mu_s0 == LawForm::StaticFriction::pressure)
+    j["mu_s0_pressure"] = {{"p_tilde_c", P.mu_s0_p_tilde_c}, {"exponent", P.mu_s0_exponent}};
   j["weakened_below"] = P.weakened_below;
   j["gates"] = {{"Gamma_on", P.Gamma_on},
                 {"Gamma_full", P.Gamma_full},
                 {"f_tilde_full", P.f_tilde_full},
                 {"f_tilde_off", P.f_tilde_off}};
+  if (P.form.gates == LawForm::Gates::shift) {
+    j["gates"]["Gamma_shift"] = P.Gamma_shift;
+    j["gates"]["f_tilde_shift"] = P.f_tilde_shift;
+  }
+  const bool log_linear = P.form.beta == LawForm::Beta::log_linear;
   json by_en = json::array();
-  for (const auto& a : P.anchors)
+  for (const auto& a : P.anchors) {
     by_en.push_back({{"en", a.e_n}, {"beta", a.beta}, {"A2_over_p_half", a.A2_over_p_half}});
-  j["amplitude"] = {{"p_tilde_ref", P.p_tilde_ref}, {"by_en", by_en}};
+    if (log_linear) by_en.back()["beta_slope"] = a.beta_slope;
+  }
+  j["amplitude"] = {{"p_tilde_ref", P.p_tilde_ref}};
+  if (log_linear) j["amplitude"]["beta_p_tilde_range"] = range_json(P.beta_p_tilde_range);
+  j["amplitude"]["by_en"] = by_en;
   if (P.rate.form == "power")
     j["rate"] = {{"form", "power"}, {"b", P.rate.b}, {"a", P.rate.a}};
   else
     j["rate"] = {{"form", P.rate.form}, {"mu_2", P.rate.mu_2}, {"I_0", P.rate.I_0}};
+  if (P.form.rate == LawForm::RateCoupling::fade) {
+    j["rate"]["I_fade"] = P.I_fade;
+    j["rate"]["fade_exponent"] = P.fade_exponent;
+  }
   const auto& e = P.envelope;
   j["envelope"] = {{"Gamma", range_json(e.Gamma)},     {"f_tilde", range_json(e.f_tilde)},
                    {"A_tilde", range_json(e.A_tilde)}, {"p_tilde", range_json(e.p_tilde)},
@@ -211,12 +229,22 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
     StrictObject root(j, "");
     if (root.string("format") != format_name)
       throw InputError("format", "expected \"" + std::string(format_name) + "\"");
-    if (root.number("version") != format_version)
-      throw InputError("version", "this build reads version " + std::to_string(format_version));
+    const double version = root.number("version");
+    if (version != 1 && version != format_version)
+      throw InputError("version", "got " + format_number(version) + "; this build reads versions 1 and " +
+                                      std::to_string(format_version));
     VibrationLawParameters P;
     P.label = root.string("label");
     P.source = root.string("source");
+    // Version 1 has no "form": it is the paper's.
+    if (version >= 2) P.form = LawForm::parse(root.string("form"), "form");
     P.mu_s0 = root.number("mu_s0");
+    if (P.form.mu_s0 == LawForm::StaticFriction::pressure) {
+      StrictObject m = root.object("mu_s0_pressure");
+      P.mu_s0_p_tilde_c = m.number("p_tilde_c");
+      P.mu_s0_exponent = m.number("exponent");
+      m.finish();
+    }
     P.weakened_below = root.number("weakened_below");
     {
       StrictObject g = root.object("gates");
@@ -224,16 +252,23 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
       P.Gamma_full = g.number("Gamma_full");
       P.f_tilde_full = g.number("f_tilde_full");
       P.f_tilde_off = g.number("f_tilde_off");
+      if (P.form.gates == LawForm::Gates::shift) {
+        P.Gamma_shift = g.number("Gamma_shift");
+        P.f_tilde_shift = g.number("f_tilde_shift");
+      }
       g.finish();
     }
     {
+      const bool log_linear = P.form.beta == LawForm::Beta::log_linear;
       StrictObject a = root.object("amplitude");
       P.p_tilde_ref = a.number("p_tilde_ref");
+      if (log_linear) P.beta_p_tilde_range = a.range("beta_p_tilde_range");
       const json& list = a.member("by_en");
       if (!list.is_array()) throw InputError("amplitude.by_en", "expected a list of {en, beta, A2_over_p_half}");
       for (std::size_t i = 0; i < list.size(); ++i) {
         StrictObject entry(list[i], "amplitude.by_en[" + std::to_string(i) + "]");
-        P.anchors.push_back({entry.number("en"), entry.number("beta"), entry.number("A2_over_p_half")});
+        P.anchors.push_back({entry.number("en"), entry.number("beta"), entry.number("A2_over_p_half"),
+                             log_linear ? entry.number("beta_slope") : 0.0});
         entry.finish();
       }
       a.finish();
@@ -249,6 +284,10 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
         P.rate.I_0 = r.number("I_0");
       } else {
         throw InputError("rate.form", "got '" + P.rate.form + "'; allowed: \"power\" or \"jfp\"");
+      }
+      if (P.form.rate == LawForm::RateCoupling::fade) {
+        P.I_fade = r.number("I_fade");
+        P.fade_exponent = r.number("fade_exponent");
       }
       r.finish();
     }
@@ -332,6 +371,12 @@ auto& parameter_slot(Parameters& P, const std::string& key) {
   if (key == "gates.Gamma_full") return P.Gamma_full;
   if (key == "gates.f_tilde_full") return P.f_tilde_full;
   if (key == "gates.f_tilde_off") return P.f_tilde_off;
+  if (key == "gates.Gamma_shift") return P.Gamma_shift;
+  if (key == "gates.f_tilde_shift") return P.f_tilde_shift;
+  if (key == "mu_s0_pressure.p_tilde_c") return P.mu_s0_p_tilde_c;
+  if (key == "mu_s0_pressure.exponent") return P.mu_s0_exponent;
+  if (key == "rate.I_fade") return P.I_fade;
+  if (key == "rate.fade_exponent") return P.fade_exponent;
   const std::string prefix = "amplitude.by_en[";
   const auto close = key.find("].");
   if (key.rfind(prefix, 0) != 0 || close == std::string::npos) throw InputError(key, "not a parameter of the law file");
@@ -346,6 +391,7 @@ auto& parameter_slot(Parameters& P, const std::string& key) {
   const std::string field = key.substr(close + 2);
   if (field == "beta") return P.anchors[i].beta;
   if (field == "A2_over_p_half") return P.anchors[i].A2_over_p_half;
+  if (field == "beta_slope") return P.anchors[i].beta_slope;
   throw InputError(key, "not a parameter of the law file");
 }
 }  // namespace

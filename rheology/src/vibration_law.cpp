@@ -1,7 +1,9 @@
 #include "vibrheo/rheology/vibration_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <iterator>
 #include <limits>
 
 #include "smooth_functions.hpp"
@@ -13,6 +15,85 @@ namespace {
 const double ln10 = std::log(10.0);
 constexpr double infinity = std::numeric_limits<double>::infinity();
 }  // namespace
+
+// ------------------------------------------------------------------ form
+namespace {
+struct FormChoice {
+  const char* key;
+  const char* first;   // the paper's choice
+  const char* second;
+};
+constexpr FormChoice form_choices[] = {
+    {"gates", "multiply", "shift"},
+    {"beta", "constant", "log-linear"},
+    {"mu_s0", "constant", "pressure"},
+    {"rate", "independent", "fade"},
+};
+bool second_choice(const LawForm& f, std::size_t i) {
+  switch (i) {
+    case 0: return f.gates == LawForm::Gates::shift;
+    case 1: return f.beta == LawForm::Beta::log_linear;
+    case 2: return f.mu_s0 == LawForm::StaticFriction::pressure;
+    default: return f.rate == LawForm::RateCoupling::fade;
+  }
+}
+void set_choice(LawForm& f, std::size_t i, bool second) {
+  switch (i) {
+    case 0: f.gates = second ? LawForm::Gates::shift : LawForm::Gates::multiply; break;
+    case 1: f.beta = second ? LawForm::Beta::log_linear : LawForm::Beta::constant; break;
+    case 2: f.mu_s0 = second ? LawForm::StaticFriction::pressure : LawForm::StaticFriction::constant; break;
+    default: f.rate = second ? LawForm::RateCoupling::fade : LawForm::RateCoupling::independent; break;
+  }
+}
+std::string allowed_forms() {
+  std::string a = "\"paper\", \"shifted\", \"shifted-curved\", \"full\", or key=value pairs separated by commas (";
+  for (std::size_t i = 0; i < std::size(form_choices); ++i)
+    a += std::string(i ? "; " : "") + form_choices[i].key + " = " + form_choices[i].first + " | " + form_choices[i].second;
+  return a + ")";
+}
+}  // namespace
+
+std::string LawForm::name() const {
+  std::string n;
+  for (std::size_t i = 0; i < std::size(form_choices); ++i)
+    n += std::string(i ? "," : "") + form_choices[i].key + "=" +
+         (second_choice(*this, i) ? form_choices[i].second : form_choices[i].first);
+  return n;
+}
+
+LawForm LawForm::parse(const std::string& text, const std::string& field) {
+  LawForm f;
+  if (text == "paper") return f;
+  if (text == "shifted" || text == "shifted-curved" || text == "full") {
+    f.gates = Gates::shift;
+    if (text != "shifted") f.beta = Beta::log_linear;
+    if (text == "full") f.mu_s0 = StaticFriction::pressure, f.rate = RateCoupling::fade;
+    return f;
+  }
+  if (text.empty()) throw InputError(field, "empty; allowed: " + allowed_forms());
+  std::vector<bool> seen(std::size(form_choices), false);
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string pair = text.substr(start, comma - start);
+    const std::size_t eq = pair.find('=');
+    bool matched = false;
+    for (std::size_t i = 0; i < std::size(form_choices) && eq != std::string::npos; ++i) {
+      if (pair.substr(0, eq) != form_choices[i].key) continue;
+      const std::string value = pair.substr(eq + 1);
+      if (seen[i]) throw InputError(field, "'" + pair.substr(0, eq) + "' given twice in '" + text + "'");
+      if (value != form_choices[i].first && value != form_choices[i].second)
+        throw InputError(field, "got " + pair + "; allowed: " + form_choices[i].key + " = " + form_choices[i].first +
+                                    " or " + form_choices[i].second);
+      seen[i] = true;
+      set_choice(f, i, value == form_choices[i].second);
+      matched = true;
+    }
+    if (!matched) throw InputError(field, "got '" + text + "'; allowed: " + allowed_forms());
+    start = comma + 1;
+  }
+  return f;
+}
 
 // ------------------------------------------------------------ parameters
 VibrationLawParameters VibrationLawParameters::paper_figures() {
@@ -44,6 +125,27 @@ VibrationLawParameters VibrationLawParameters::paper_figures() {
 
 void VibrationLawParameters::validate() const {
   require_in_interval("mu_s0", mu_s0, 0.0, false, 2.0, true);
+  if (form.mu_s0 == LawForm::StaticFriction::pressure) {
+    require_positive("mu_s0_pressure.p_tilde_c", mu_s0_p_tilde_c);
+    require_in_interval("mu_s0_pressure.exponent", mu_s0_exponent, 0.0, false, 10.0, true);
+  }
+  if (form.gates == LawForm::Gates::shift) {
+    require_in_interval("gates.Gamma_shift", Gamma_shift, 0.0, false, 100.0, true);
+    require_in_interval("gates.f_tilde_shift", f_tilde_shift, 0.0, false, 100.0, true);
+  }
+  if (form.rate == LawForm::RateCoupling::fade) {
+    require_positive("rate.I_fade", I_fade);
+    require_in_interval("rate.fade_exponent", fade_exponent, 1.0, true, 20.0, true);
+  }
+  if (form.beta == LawForm::Beta::log_linear) {
+    require_positive("amplitude.beta_p_tilde_range[0]", beta_p_tilde_range.lo);
+    require_in_interval("amplitude.beta_p_tilde_range[1]", beta_p_tilde_range.hi, beta_p_tilde_range.lo, false,
+                        infinity, false);
+    if (!beta_p_tilde_range.contains(p_tilde_ref))
+      throw InputError("amplitude.p_tilde_ref", "got " + format_number(p_tilde_ref) + "; allowed: inside "
+                       "amplitude.beta_p_tilde_range [" + format_number(beta_p_tilde_range.lo) + ", " +
+                       format_number(beta_p_tilde_range.hi) + "] (beta=log-linear)");
+  }
   require_positive("gates.Gamma_on", Gamma_on);
   require_in_interval("gates.Gamma_full", Gamma_full, Gamma_on, false, infinity, false);
   require_positive("gates.f_tilde_full", f_tilde_full);
@@ -55,6 +157,11 @@ void VibrationLawParameters::validate() const {
     require_restitution(key + ".en", anchors[i].e_n);
     require_in_interval(key + ".beta", anchors[i].beta, 0.0, false, 5.0, true);
     require_positive(key + ".A2_over_p_half", anchors[i].A2_over_p_half);
+    if (form.beta == LawForm::Beta::log_linear)
+      require_in_interval(key + ".beta_slope", anchors[i].beta_slope, -5.0, true, 5.0, true);
+    else if (anchors[i].beta_slope != 0.0)
+      throw InputError(key + ".beta_slope", "got " + format_number(anchors[i].beta_slope) +
+                                                "; allowed: 0 (only the beta=log-linear form has a beta slope)");
     if (i > 0 && !(anchors[i].e_n > anchors[i - 1].e_n))
       throw InputError(key + ".en", "got " + format_number(anchors[i].e_n) +
                                         "; allowed: strictly greater than the previous entry's en (" +
@@ -102,24 +209,57 @@ VibrationState VibrationState::from(const DimensionlessGroups& g) {
 // ------------------------------------------------------------------- law
 struct VibrationLaw::Interpolants {
   detail::MonotoneCubic log10_half;  // log10 A2_over_p_half(e_n) at p_tilde_ref
-  detail::MonotoneCubic beta;        // beta(e_n)
+  detail::MonotoneCubic beta;        // beta(e_n) at p_tilde_ref
+  detail::MonotoneCubic beta_slope;  // c(e_n) = d beta / d log10 p_tilde
 };
 
+namespace {
+
+// The sigmoid's centre in log10 p_tilde, beyond the power law: Q(x) = integral from x_ref to x of
+// [clamp(t, x_lo, x_hi) - x_ref] dt, so that log10 (A*)^2 = ... + beta (x - x_ref) + c Q(x) has the local exponent
+// beta + c [clamp(x) - x_ref], continuous in x (C^1 log10 (A*)^2), held beyond the range.
+detail::ValueSlope pressure_curvature(double x, double x_ref, double x_lo, double x_hi) {
+  const double xc = std::clamp(x, x_lo, x_hi);
+  const double q = 0.5 * (xc - x_ref) * (xc - x_ref) + (xc - x_ref) * (x - xc);
+  return {q, xc - x_ref};
+}
+
+// A gate's shift of the sigmoid's centre, in decades: s(u) = 2 D u^2/(1 - u), 0 for u <= 0 (open), closed for
+// u >= 1 (an infinite shift: no weakening). s(1/2) = D; s'(0) = 0, so s is C^1 where the gate starts to close.
+struct CentreShift {
+  double value = 0.0;
+  double slope = 0.0;  // ds/du
+  bool closed = false;
+};
+CentreShift centre_shift(double u, double D) {
+  if (!(u > 0.0)) return {};
+  if (u >= 1.0) return {0.0, 0.0, true};
+  const double v = 1.0 - u;
+  return {2.0 * D * u * u / v, 2.0 * D * u * (2.0 - u) / (v * v), false};
+}
+
+// Beyond this z, S = (1 - tanh z)/2 is 1 to double precision (1 - S ~ e^(2z) < 1e-34) and its derivatives 0;
+// a centre shift that large is a closed gate (and multiplying a vanishing dS/dz by a huge ds/du is avoided).
+constexpr double z_saturated = -40.0;
+
+}  // namespace
 
 VibrationLaw::VibrationLaw(VibrationLawParameters parameters) : parameters_(std::move(parameters)) {
   parameters_.validate();
   rate_law_ = make_rate_law(parameters_.rate, parameters_.mu_s0);
-  std::vector<double> en, log_half, beta;
+  std::vector<double> en, log_half, beta, slope;
   for (const auto& a : parameters_.anchors) {
     en.push_back(a.e_n);
     log_half.push_back(std::log10(a.A2_over_p_half));
     beta.push_back(a.beta);
+    slope.push_back(a.beta_slope);
   }
   // log10 h continues linearly beyond the anchors (the threshold keeps rising as e_n falls, the paper's
-  // finding); beta is held at its end anchors: its dependence on e_n is not resolved (the paper: "beta near
-  // 1 for all three values of e_n"), and a linear continuation of two fitted values leaves beta's range.
+  // finding); beta and its slope are held at their end anchors: a linear continuation of two fitted values leaves
+  // their range.
+  using Outside = detail::MonotoneCubic::Outside;
   interpolants_ = std::make_unique<Interpolants>(
-      Interpolants{{en, log_half}, {en, beta, detail::MonotoneCubic::Outside::hold}});
+      Interpolants{{en, log_half}, {en, beta, Outside::hold}, {en, slope, Outside::hold}});
 }
 
 VibrationLaw::VibrationLaw(const VibrationLaw& other)
@@ -146,12 +286,41 @@ double VibrationLaw::f_tilde_gate(double f_tilde) const {
 
 double VibrationLaw::beta(double e_n) const { return interpolants_->beta(e_n).value; }
 
-// (A*)^2 = C p^beta with C = h p_ref^(1 - beta), i.e. log10 (A*)^2 = log10 h + log10 p_ref + beta (log10 p - log10 p_ref).
+namespace {
+// log10 (A*)^2 and its partial derivatives in log10 p_tilde (the local beta) and e_n.
+struct CentreValue {
+  double value = 0.0, d_log_p = 0.0, d_e_n = 0.0;
+};
+}  // namespace
+
+// log10 (A*)^2 = log10 h(e) + x_ref + beta(e) (x - x_ref) + c(e) Q(x), x = log10 p_tilde (the header).
+static CentreValue sigmoid_centre(const VibrationLawParameters& P, const detail::MonotoneCubic& log10_half,
+                                  const detail::MonotoneCubic& beta, const detail::MonotoneCubic& slope,
+                                  double p_tilde, double e_n) {
+  const auto h = log10_half(e_n);
+  const auto b = beta(e_n);
+  const double x = std::log10(p_tilde), x_ref = std::log10(P.p_tilde_ref);
+  CentreValue c{h.value + x_ref + b.value * (x - x_ref), b.value, h.slope + b.slope * (x - x_ref)};
+  if (P.form.beta == LawForm::Beta::log_linear) {
+    const auto q = pressure_curvature(x, x_ref, std::log10(P.beta_p_tilde_range.lo), std::log10(P.beta_p_tilde_range.hi));
+    const auto k = slope(e_n);
+    c.value += k.value * q.value;
+    c.d_log_p += k.value * q.slope;
+    c.d_e_n += k.slope * q.value;
+  }
+  return c;
+}
+
+double VibrationLaw::local_beta(double p_tilde, double e_n) const {
+  return sigmoid_centre(parameters_, interpolants_->log10_half, interpolants_->beta, interpolants_->beta_slope, p_tilde,
+                        e_n)
+      .d_log_p;
+}
+
 double VibrationLaw::A_tilde_star_squared(double p_tilde, double e_n) const {
-  const double log_h = interpolants_->log10_half(e_n).value;
-  const double b = beta(e_n);
-  const double log_ref = std::log10(parameters_.p_tilde_ref);
-  return std::pow(10.0, log_h + log_ref + b * (std::log10(p_tilde) - log_ref));
+  return std::pow(10.0, sigmoid_centre(parameters_, interpolants_->log10_half, interpolants_->beta,
+                                       interpolants_->beta_slope, p_tilde, e_n)
+                            .value);
 }
 
 double VibrationLaw::A2_over_p_half(double p_tilde, double e_n) const {
@@ -166,51 +335,89 @@ double VibrationLaw::amplitude_sigmoid(double A_tilde, double p_tilde, double e_
 
 LawValue VibrationLaw::weakening(const VibrationState& s) const {
   const auto& P = parameters_;
-  const auto G = detail::log_smooth_step(s.Gamma, P.Gamma_on, P.Gamma_full);
-  const auto step_f = detail::log_smooth_step(s.f_tilde, P.f_tilde_full, P.f_tilde_off);
-  const double F = 1.0 - step_f.value, dF = -step_f.slope;
-
-  // Amplitude sigmoid S = (1 - tanh z)/2,
-  // z = 2 log10 A - log10 h(e) - log10 p_ref - beta(e) (log10 p - log10 p_ref).
-  double S = 1.0, dS_dA = 0.0, dS_dp = 0.0, dS_de = 0.0;
-  if (s.A_tilde > 0.0) {
-    const auto log_h = interpolants_->log10_half(s.e_n);
-    const auto b = interpolants_->beta(s.e_n);
-    const double log_ref = std::log10(P.p_tilde_ref);
-    const double log_p_rel = std::log10(s.p_tilde) - log_ref;
-    const double z = 2.0 * std::log10(s.A_tilde) - log_h.value - log_ref - b.value * log_p_rel;
-    const double th = std::tanh(z);
-    S = 0.5 * (1.0 - th);
-    const double dS_dz = -0.5 * (1.0 - th * th);
-    dS_dA = dS_dz * 2.0 / (s.A_tilde * ln10);
-    dS_dp = dS_dz * (-b.value / (s.p_tilde * ln10));
-    dS_de = dS_dz * (-log_h.slope - b.slope * log_p_rel);
-  }
-
-  // w = 1 - G F (1 - S).
   LawValue w;
-  const double open = G.value * F;
-  w.value = 1.0 - open * (1.0 - S);
-  w.d_Gamma = -G.slope * F * (1.0 - S);
-  w.d_f_tilde = -G.value * dF * (1.0 - S);
-  w.d_A_tilde = open * dS_dA;
-  w.d_p_tilde = open * dS_dp;
-  w.d_e_n = open * dS_de;
+  w.value = 1.0;
+  if (!(s.A_tilde > 0.0)) return w;  // no amplitude: no weakening, every derivative zero
+
+  // The amplitude sigmoid's argument z0 = 2 log10 A - log10 (A*)^2(p, e) and its derivatives.
+  const auto c = sigmoid_centre(P, interpolants_->log10_half, interpolants_->beta, interpolants_->beta_slope, s.p_tilde,
+                                s.e_n);
+  const double z0 = 2.0 * std::log10(s.A_tilde) - c.value;
+  const double dz_dA = 2.0 / (s.A_tilde * ln10), dz_dp = -c.d_log_p / (s.p_tilde * ln10), dz_de = -c.d_e_n;
+
+  if (P.form.gates == LawForm::Gates::multiply) {
+    // w = 1 - G F (1 - S), S = (1 - tanh z0)/2.
+    const auto G = detail::log_smooth_step(s.Gamma, P.Gamma_on, P.Gamma_full);
+    const auto step_f = detail::log_smooth_step(s.f_tilde, P.f_tilde_full, P.f_tilde_off);
+    const double F = 1.0 - step_f.value, dF = -step_f.slope;
+    const double th = std::tanh(z0);
+    const double S = 0.5 * (1.0 - th), dS_dz = -0.5 * (1.0 - th * th);
+    const double open = G.value * F;
+    w.value = 1.0 - open * (1.0 - S);
+    w.d_Gamma = -G.slope * F * (1.0 - S);
+    w.d_f_tilde = -G.value * dF * (1.0 - S);
+    w.d_A_tilde = open * dS_dz * dz_dA;
+    w.d_p_tilde = open * dS_dz * dz_dp;
+    w.d_e_n = open * dS_dz * dz_de;
+  } else {
+    // w = S(z), z = z0 - s_G(u_G) - s_f(u_f): u_G = 0 at Gamma_full, 1 at Gamma_on; u_f = 0 at f_tilde_full, 1 at f_tilde_off.
+    if (!(s.Gamma > 0.0) || !(s.f_tilde > 0.0)) return w;
+    const double span_G = std::log10(P.Gamma_full / P.Gamma_on), span_f = std::log10(P.f_tilde_off / P.f_tilde_full);
+    const double u_G = std::log10(P.Gamma_full / s.Gamma) / span_G, u_f = std::log10(s.f_tilde / P.f_tilde_full) / span_f;
+    const auto sG = centre_shift(u_G, P.Gamma_shift), sf = centre_shift(u_f, P.f_tilde_shift);
+    if (sG.closed || sf.closed) return w;
+    const double z = z0 - sG.value - sf.value;
+    if (z < z_saturated) return w;
+    const double th = std::tanh(z);
+    const double dS_dz = -0.5 * (1.0 - th * th);
+    w.value = 0.5 * (1.0 - th);
+    // du_G/dGamma = -1/(Gamma ln10 span_G), du_f/df = 1/(f ln10 span_f).
+    w.d_Gamma = dS_dz * sG.slope / (s.Gamma * ln10 * span_G);
+    w.d_f_tilde = -dS_dz * sf.slope / (s.f_tilde * ln10 * span_f);
+    w.d_A_tilde = dS_dz * dz_dA;
+    w.d_p_tilde = dS_dz * dz_dp;
+    w.d_e_n = dS_dz * dz_de;
+  }
   // Closed gates give exact zeros; "+ 0.0" turns a -0.0 into +0.0 for the reports.
   for (double* d : {&w.d_Gamma, &w.d_f_tilde, &w.d_A_tilde, &w.d_p_tilde, &w.d_e_n}) *d += 0.0;
   return w;
 }
 
+namespace {
+// mu_s0(p) = mu_s0 / [1 + (p/p_c)^m] and d/dp (mu_s0=pressure); mu_s0 and 0 otherwise.
+detail::ValueSlope static_friction_of(const VibrationLawParameters& P, double p_tilde) {
+  if (P.form.mu_s0 == LawForm::StaticFriction::constant || !(p_tilde > 0.0)) return {P.mu_s0, 0.0};
+  const double r = std::pow(p_tilde / P.mu_s0_p_tilde_c, P.mu_s0_exponent), d = 1.0 + r;
+  return {P.mu_s0 / d, -P.mu_s0 * P.mu_s0_exponent * r / (p_tilde * d * d)};
+}
+// R(I) = 1/[1 + (I/I_fade)^n] and dR/dI (rate=fade); 1 and 0 otherwise.
+detail::ValueSlope survival_of(const VibrationLawParameters& P, double I) {
+  if (P.form.rate == LawForm::RateCoupling::independent || !(I > 0.0)) return {1.0, 0.0};
+  const double r = std::pow(I / P.I_fade, P.fade_exponent), d = 1.0 + r;
+  return {1.0 / d, -P.fade_exponent * r / (I * d * d)};
+}
+}  // namespace
+
+double VibrationLaw::static_friction(double p_tilde) const { return static_friction_of(parameters_, p_tilde).value; }
+double VibrationLaw::weakening_survival(double I) const { return survival_of(parameters_, I).value; }
+
 LawValue VibrationLaw::mu_s(const VibrationState& s) const {
-  LawValue w = weakening(s);
-  const double m = parameters_.mu_s0;
-  return {m * w.value, 0.0, m * w.d_Gamma, m * w.d_f_tilde, m * w.d_A_tilde, m * w.d_p_tilde, m * w.d_e_n};
+  const LawValue w = weakening(s);
+  const auto m = static_friction_of(parameters_, s.p_tilde);
+  return {m.value * w.value, 0.0, m.value * w.d_Gamma, m.value * w.d_f_tilde, m.value * w.d_A_tilde,
+          m.value * w.d_p_tilde + m.slope * w.value, m.value * w.d_e_n};
 }
 
+// mu = mu_s0(p) w_I + [mu_0(I) - mu_s0], w_I = 1 - (1 - w) R(I).
 LawValue VibrationLaw::mu(double I, const VibrationState& s) const {
-  LawValue result = mu_s(s);
-  result.value += rate_part(I);
-  result.d_I = rate_law_->dmu_dI(I);
+  const LawValue w = weakening(s);
+  const auto m = static_friction_of(parameters_, s.p_tilde);
+  const auto R = survival_of(parameters_, I);
+  const double w_I = 1.0 - (1.0 - w.value) * R.value;
+  const double k = m.value * R.value;  // d mu / d w
+  LawValue result{m.value * w_I + rate_part(I), 0.0, k * w.d_Gamma, k * w.d_f_tilde, k * w.d_A_tilde,
+                  k * w.d_p_tilde + m.slope * w_I, k * w.d_e_n};
+  result.d_I = rate_law_->dmu_dI(I) - m.value * (1.0 - w.value) * R.slope;
   return result;
 }
 

@@ -2,6 +2,7 @@ add_executable(vibrheo_rheology_tests
   test_dimensionless_groups.cpp
   test_mu_of_i.cpp
   test_vibration_law.cpp
+  test_law_forms.cpp
   test_law_file.cpp
   test_scenario.cpp
   test_well_posedness.cpp)

@@ -86,7 +86,7 @@ TEST_CASE("bad law files are refused with the key or the line", "[law_file][erro
   CHECK(error_of(good).empty());
   // Malformed JSON: line and column.
   const std::string broken = replaced(good, "\"mu_s0\": 0.12,", "\"mu_s0\": 0.12,,");
-  CHECK_THAT(error_of(broken), Catch::Contains("not valid JSON at line 6"));
+  CHECK_THAT(error_of(broken), Catch::Contains("not valid JSON at line 7"));
   CHECK_THAT(error_of(""), Catch::Contains("not valid JSON"));
   // Unknown key, missing key, wrong type, out of range: the key path.
   CHECK_THAT(error_of(replaced(good, "\"gates\": {", "\"gates\": {\n    \"Gamma_of\": 1,")),
@@ -98,7 +98,7 @@ TEST_CASE("bad law files are refused with the key or the line", "[law_file][erro
              Catch::Contains("amplitude.by_en[1].beta: got -0.92; allowed: (0, 5]"));
   CHECK_THAT(error_of(replaced(good, "\"format\": \"vibrheo-law\"", "\"format\": \"other\"")),
              Catch::Contains("format"));
-  CHECK_THAT(error_of(replaced(good, "\"version\": 1", "\"version\": 7")), Catch::Contains("version"));
+  CHECK_THAT(error_of(replaced(good, "\"version\": 2", "\"version\": 7")), Catch::Contains("version"));
   CHECK_THAT(error_of("[1, 2]"), Catch::Contains("expected a JSON object"));
   // Every message starts with the file's name.
   CHECK_THAT(error_of(replaced(good, "\"mu_s0\": 0.12,", "")), Catch::StartsWith("law.json: "));

@@ -1,7 +1,8 @@
 #pragma once
 /// \file law_file.hpp
 /// The law file: every parameter of the vibration-weakening law in one JSON
-/// document (format "vibrheo-law", version 1; docs/law-file.md documents each key).
+/// document (format "vibrheo-law", version 2; version 1, the paper's form only, still loads; docs/law-file.md documents
+/// each key).
 ///
 /// Reading is strict: malformed JSON is reported with its line and column, an
 /// unknown or missing key and a value out of range are reported by their key path
@@ -21,7 +22,9 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
 VibrationLawParameters read_law_file(const std::string& path);
 /// Sets the parameter named by its law-file key (the names of "calibration.parameters": "mu_s0",
 /// "rate.b", "rate.a", "rate.mu_2", "rate.I_0", "gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full",
-/// "gates.f_tilde_off", "amplitude.by_en[i].beta", "amplitude.by_en[i].A2_over_p_half"); throws InputError
+/// "gates.f_tilde_off", "gates.Gamma_shift", "gates.f_tilde_shift", "mu_s0_pressure.p_tilde_c",
+/// "mu_s0_pressure.exponent", "rate.I_fade", "rate.fade_exponent", "amplitude.by_en[i].beta",
+/// "amplitude.by_en[i].A2_over_p_half", "amplitude.by_en[i].beta_slope"); throws InputError
 /// naming the key when there is no such parameter. Does not validate the result.
 void set_law_parameter(VibrationLawParameters& parameters, const std::string& key, double value);
 /// The value of the parameter named by its law-file key (the keys of set_law_parameter); InputError if none.

@@ -2,30 +2,37 @@
 /// \file vibration_law.hpp
 /// The vibration-weakening law: the static friction of a sheared, vibrated
 /// granular layer as a function of the paper's groups, with analytic derivatives.
+/// docs/theory.md ("Law forms") derives each form; the form is one of the law file's keys.
 ///
-///   mu_s(Gamma, f_tilde, A_tilde, p_tilde, e_n) = mu_s0 * w,
-///   w = 1 - G(Gamma) F(f_tilde) [1 - S(A_tilde, p_tilde, e_n)]
+///   mu_s(Gamma, f_tilde, A_tilde, p_tilde, e_n) = mu_s0(p_tilde) * w
 ///
-/// - G, the acceleration gate: 0 for Gamma <= Gamma_on (contacts are not broken:
-///   no weakening), 1 for Gamma >= Gamma_full, a quintic smooth step in log10 Gamma
-///   between (C^2, hence C^1 as the finite-element Newton solvers need).
-/// - F, the frequency gate: 1 for f_tilde <= f_tilde_full, 0 for f_tilde >= f_tilde_off
-///   (above the grains' elastic frequency vibration does not weaken), the same step in log10 f_tilde.
-/// - S, the paper's amplitude sigmoid: S = (1 - tanh z)/2 with z = log10[A_tilde^2 / (A_tilde*)^2],
-///   (A_tilde*)^2 = C(e_n) p_tilde^beta(e_n).  The law is parametrised by beta(e_n) and by
-///   h(e_n) = A_tilde^2/p_tilde at the half point at the reference pressure p_tilde_ref,
-///   so C = h p_ref^(1 - beta); log10 h and beta are monotone-cubic (C^1) interpolants of
-///   the law file's per-e_n anchors, extended linearly outside them.
-/// With Gamma >= Gamma_full and f_tilde <= f_tilde_full, mu_s reduces exactly to the paper's
-///   mu_min = mu_s0/2 {1 - tanh[log10 (A_tilde/A_tilde*)^2]}.
+/// The amplitude sigmoid, common to every form: S(z) = (1 - tanh z)/2, z = log10[A_tilde^2 / (A_tilde*)^2],
+///   log10 (A_tilde*)^2 = log10 h(e_n) + x_ref + beta(e_n) (x - x_ref) + c(e_n) Q(x),   x = log10 p_tilde,
+/// h = A_tilde^2/p_tilde at the half point at p_tilde_ref (x_ref = log10 p_tilde_ref). With the "constant" beta form
+/// c = 0 and (A_tilde*)^2 = C p_tilde^beta, the paper's power law; with "log-linear" the local exponent
+/// d log10 (A*)^2 / dx = beta + c (x - x_ref) varies linearly in log10 p_tilde inside beta_p_tilde_range and is
+/// held at its end values outside (Q is the integral of that clamped line). log10 h, beta and c are monotone-cubic
+/// (C^1) interpolants of the per-e_n anchors (log10 h extended linearly beyond them, beta and c held).
 ///
-/// The full law adds the rate part of an unvibrated mu(I) law (power or JFP) to the
-/// weakened static part: mu(I, ...) = mu_s0 w + [mu_0(I) - mu_s0].
+/// The gates (no weakening for Gamma <= Gamma_on, none for f_tilde >= f_tilde_off):
+/// - "multiply" (the paper's, separable): w = 1 - G(Gamma) F(f_tilde) [1 - S(z)], G and 1 - F quintic smooth
+///   steps in log10 Gamma (Gamma_on -> Gamma_full) and log10 f_tilde (f_tilde_full -> f_tilde_off).
+/// - "shift": the gates move the sigmoid's centre instead, w = S(z - s_G(Gamma) - s_f(f_tilde)), with
+///   s(u) = 2 D u^2 / (1 - u) decades (D the shift at the gate's middle, u its position, 0 at the open end and 1
+///   at the closed end, s infinite beyond): a stronger shaking (larger A_tilde^2) reaches closer to the closed end.
 ///
-/// The inputs are treated as independent variables: the derivatives are partial
-/// derivatives in (I, Gamma, f_tilde, A_tilde, p_tilde, e_n).  A caller whose state
-/// moves along a physical path (e.g. pressure changing at fixed A and f changes Gamma
-/// and p_tilde together) applies the chain rule.
+/// mu_s0(p_tilde): "constant", or "pressure": mu_s0 / [1 + (p_tilde/p_tilde_c)^m] (softer contacts at large
+/// p_tilde, lower static friction).
+///
+/// The full law adds the rate part of an unvibrated mu(I) law (power or JFP):
+///   mu(I, ...) = mu_s0(p_tilde) [1 - (1 - w) R(I)] + [mu_0(I) - mu_s0],
+/// R = 1 ("independent": the rate part does not feel the vibration) or R = 1/[1 + (I/I_fade)^n] ("fade": the
+/// weakening fades as I rises, the paper's Fig. 1(c)).
+///
+/// Every form is C^1 in every input, monotone (non-increasing) in A_tilde, and gives w = 1 as Gamma -> 0 and for
+/// f_tilde >= f_tilde_off. The inputs are treated as independent variables: the derivatives are partial
+/// derivatives in (I, Gamma, f_tilde, A_tilde, p_tilde, e_n).  A caller whose state moves along a physical path
+/// (e.g. pressure changing at fixed A and f changes Gamma and p_tilde together) applies the chain rule.
 
 #include <memory>
 #include <optional>
@@ -40,8 +47,32 @@ namespace vibrheo::rheology {
 /// The law's values at one restitution coefficient.
 struct RestitutionAnchor {
   double e_n = 0.0;              ///< restitution coefficient of this anchor, in (0, 1]
-  double beta = 1.0;             ///< exponent of (A_tilde*)^2 = C p_tilde^beta
+  double beta = 1.0;             ///< exponent of (A_tilde*)^2 = C p_tilde^beta (at p_tilde_ref)
   double A2_over_p_half = 1.0;   ///< A_tilde^2/p_tilde where mu_s = mu_s0/2, at p_tilde_ref
+  double beta_slope = 0.0;       ///< d beta / d log10 p_tilde (the "log-linear" beta form; 0 otherwise)
+};
+
+/// The law's form: four independent choices (the file header above). Its name, e.g.
+/// "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade", is how the law file and `vibrheo fit --form` give it.
+struct LawForm {
+  enum class Gates { multiply, shift };
+  enum class Beta { constant, log_linear };
+  enum class StaticFriction { constant, pressure };
+  enum class RateCoupling { independent, fade };
+  Gates gates = Gates::multiply;
+  Beta beta = Beta::constant;
+  StaticFriction mu_s0 = StaticFriction::constant;
+  RateCoupling rate = RateCoupling::independent;
+
+  /// The paper's form (every choice its first): the law file version 1's only form.
+  static LawForm paper() { return {}; }
+  /// "gates=...,beta=...,mu_s0=...,rate=..." (every key, in this order).
+  std::string name() const;
+  /// Reads a name: comma-separated key=value pairs (keys left out keep the paper's choice), or a shorthand:
+  /// "paper", "shifted" (gates=shift), "shifted-curved" (and beta=log-linear), "full" (every second choice).
+  /// Throws InputError naming `field` and the allowed values.
+  static LawForm parse(const std::string& text, const std::string& field = "form");
+  bool operator==(const LawForm&) const = default;
 };
 
 /// A closed interval of a group over which the law has data behind it.
@@ -103,14 +134,22 @@ struct CalibrationRecord {
 struct VibrationLawParameters {
   std::string label;             ///< e.g. "paper figures"
   std::string source;            ///< where the values come from
-  double mu_s0 = 0.12;           ///< static friction without vibration
+  LawForm form;                  ///< which form the parameters below belong to
+  double mu_s0 = 0.12;           ///< static friction without vibration (its p_tilde -> 0 value with mu_s0=pressure)
+  double mu_s0_p_tilde_c = 1.0;  ///< mu_s0=pressure: mu_s0 / [1 + (p_tilde/p_tilde_c)^m]
+  double mu_s0_exponent = 1.0;   ///< mu_s0=pressure: m
   double Gamma_on = 0.1;         ///< acceleration gate: no weakening at or below
   double Gamma_full = 10.0;      ///< acceleration gate: fully open at or above
   double f_tilde_full = 0.3;     ///< frequency gate: fully open at or below
   double f_tilde_off = 1.0;      ///< frequency gate: closed (no weakening) at or above
+  double Gamma_shift = 1.0;      ///< gates=shift: decades the centre moves at the acceleration gate's middle
+  double f_tilde_shift = 1.0;    ///< gates=shift: the same for the frequency gate
   double p_tilde_ref = 1e-3;     ///< reference pressure of the anchors' A2_over_p_half
+  Range beta_p_tilde_range{1e-5, 1e-2};  ///< beta=log-linear: beta varies inside, is held outside
   std::vector<RestitutionAnchor> anchors;  ///< strictly increasing in e_n
   RatePart rate;
+  double I_fade = 1.0;           ///< rate=fade: R(I) = 1/[1 + (I/I_fade)^n]
+  double fade_exponent = 2.0;    ///< rate=fade: n (>= 1: C^1 at I = 0)
   ValidityEnvelope envelope;
   double weakened_below = 0.5;   ///< verdict: weakened when mu_s/mu_s0 < this
   std::optional<CalibrationRecord> calibration;  ///< present in calibrated law files
@@ -155,8 +194,12 @@ public:
   LawValue weakening(const VibrationState& s) const;
   /// mu_s = mu_s0 w and its derivatives.
   LawValue mu_s(const VibrationState& s) const;
-  /// The full law mu(I, ...) = mu_s0 w + [mu_0(I) - mu_s0] and its derivatives.
+  /// The full law mu(I, ...) = mu_s0(p_tilde) [1 - (1 - w) R(I)] + [mu_0(I) - mu_s0] and its derivatives.
   LawValue mu(double I, const VibrationState& s) const;
+  /// mu_s0(p_tilde), the unvibrated static friction (mu_s0 itself with mu_s0=constant).
+  double static_friction(double p_tilde) const;
+  /// R(I): the share of the weakening that survives at inertial number I (1 with rate=independent).
+  double weakening_survival(double I) const;
   /// The rate part mu_0(I) - mu_s0 of the full law.
   double rate_part(double I) const;
 
@@ -164,9 +207,11 @@ public:
   double Gamma_gate(double Gamma) const;
   double f_tilde_gate(double f_tilde) const;
   double amplitude_sigmoid(double A_tilde, double p_tilde, double e_n) const;
-  /// beta(e_n), interpolated.
+  /// beta(e_n) at p_tilde_ref, interpolated.
   double beta(double e_n) const;
-  /// (A_tilde*)^2 = C(e_n) p_tilde^beta(e_n).
+  /// The local exponent d log10 (A_tilde*)^2 / d log10 p_tilde at (p_tilde, e_n).
+  double local_beta(double p_tilde, double e_n) const;
+  /// (A_tilde*)^2 at (p_tilde, e_n): C(e_n) p_tilde^beta(e_n) with the constant beta form.
   double A_tilde_star_squared(double p_tilde, double e_n) const;
   /// A_tilde^2/p_tilde at the sigmoid's half point, (A_tilde*)^2 / p_tilde.
   double A2_over_p_half(double p_tilde, double e_n) const;
