@@ -120,6 +120,8 @@ void InputSet::resolve(const std::string& config_path) {
       } else {
         if (const auto v = node->value<double>(); v && node->is_number())
           f.value = *v;
+        else if (node->is_integer())
+          throw rheology::inexact_integer_error(f.name, where, *node->value<std::int64_t>());
         else
           throw InputError(f.name, where + ": expected a number" + (f.unit.empty() ? "" : " in " + f.unit));
       }

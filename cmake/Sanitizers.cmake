@@ -11,7 +11,7 @@
 #                                       that a test cannot pass with a UBSan report in its output
 #   -fno-omit-frame-pointer             whole stack traces in every report
 #
-# Use it in a build folder of its own (scripts/sanitizer_tests.sh: build-asan, RelWithDebInfo-like -O1 -g);
+# Use it in a build folder of its own (scripts/sanitizer_tests.sh: build-asan at -O1 -g1);
 # the system libraries (deal.II, HDF5, Open MPI, Highway, ...) are not instrumented, only vibrheo's code is.
 # Highway's run-time dispatch is unaffected (it picks the best target the CPU has; every target is compiled
 # with the same sanitizer flags). Leaks inside Open MPI / HDF5 at exit are filtered by

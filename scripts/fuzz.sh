@@ -41,7 +41,7 @@ fi
 # way scripts/setup.sh installs its packages. clang 16, not Debian's default 14: clang 14 cannot compile a lambda
 # that captures a structured binding (C++20; calibration/src/fit.cpp has one). libomp: SUNDIALS' CMake package
 # asks for OpenMP, which clang takes from LLVM's runtime.
-packages=(clang-16 libclang-rt-16-dev libomp-16-dev)
+packages=(clang-16 libclang-rt-16-dev libomp-16-dev lld)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -54,7 +54,9 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1"
+# allocator_may_return_null: HDF5 asks malloc for sizes read from a corrupted file (281 TB) and handles NULL; a
+# throwing operator new of a huge size (vibrheo's own containers) is still reported.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1:allocator_may_return_null=1"
 # Symbolised stacks in the reports: an llvm-symbolizer of any version (llvm-16's when it is there).
 for s in llvm-symbolizer-16 llvm-symbolizer; do
   if command -v "$s" >/dev/null; then export ASAN_SYMBOLIZER_PATH="${ASAN_SYMBOLIZER_PATH:-$(command -v "$s")}"; break; fi
@@ -63,13 +65,14 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:+$UBSAN_OPTIONS:}print_stacktrace=1"
 export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
 
 # Every vibrheo library and harness with coverage instrumentation (fuzzer-no-link) and the sanitizers; the
-# libFuzzer targets link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt). -O1 -g as in the sanitizer build.
+# libFuzzer targets link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt). -O1 -g1 as in the sanitizer build; lld
+# (gold warns about every ASan symbol clang's run-time exports, and is slower).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON \
   -DCMAKE_C_COMPILER=clang-16 -DCMAKE_CXX_COMPILER=clang++-16 \
-  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g" \
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g1" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g1" \
   -DVIBRHEO_SANITIZE=ON \
   "-DVIBRHEO_SANITIZE_FLAGS=-fsanitize=address,undefined,fuzzer-no-link;-fno-sanitize-recover=undefined;-fno-omit-frame-pointer" \
-  -DVIBRHEO_LIBFUZZER=ON >/dev/null
+  -DVIBRHEO_LIBFUZZER=ON -DVIBRHEO_TESTS_USE_GOLD=OFF -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld >/dev/null
 targets=()
 for h in "${harnesses[@]}"; do targets+=("vibrheo_fuzz_$h"); done
 cmake --build "$build" --parallel "$jobs" --target "${targets[@]}"

@@ -7,19 +7,21 @@
 #   VIBRHEO_ASAN_BUILD_DIR   the build folder (default: build-asan at the top of the checkout)
 #   VIBRHEO_JOBS             parallel compile jobs and ctest processes (default: nproc)
 #   VIBRHEO_ASAN_FULL=1      every test of those executables, the slow DEM and sweep ones too (~3x longer)
-#   VIBRHEO_FUZZ_SECONDS=S   then run scripts/fuzz.sh (libFuzzer, clang) for S seconds per harness (default 0:
-#                            not at all; .ci/run asks for a short run)
+#   VIBRHEO_FUZZ_SECONDS=S   then, when every test passed, scripts/fuzz.sh (libFuzzer, clang-16) for S seconds
+#                            per harness (default 0: not at all; .ci/run asks for 30 s of the six harnesses that
+#                            need no deal.II, VIBRHEO_FUZZ_HARNESSES)
 #
 # What it builds: the four fast library test programs (rheology, dem, calibration, scenario) and the fuzz
 # driver, with -DVIBRHEO_SANITIZE=ON (cmake/Sanitizers.cmake: -fsanitize=address,undefined,float-cast-overflow,
-# -fno-sanitize-recover=undefined, -fno-omit-frame-pointer, _GLIBCXX_ASSERTIONS) at -O1 -g. Left out: the FEM
+# -fno-sanitize-recover=undefined, -fno-omit-frame-pointer, _GLIBCXX_ASSERTIONS) at -O1 -g1. Left out: the FEM
 # tests (vibrheo_fem_tests, vibrheo_flow_2d_tests: deal.II's solvers take minutes under ASan, and the 2D ones
 # need MPI + PETSc set-up), the CLI tests (they run the `vibrheo` command, whose own code is covered by the
 # library tests) and the install test. What it runs: every test of those programs but the slow ones named in
 # slow_tests below (long shear-cell runs and sweeps), and the ten fuzz ctests with a tenth of their mutations.
 #
 # Runtime options: ASAN_OPTIONS detect_leaks=1 (LeakSanitizer at exit), UBSAN_OPTIONS print_stacktrace=1;
-# LSAN_OPTIONS suppressions=tests/fuzz/lsan.supp: leaks inside HDF5 (on corrupted files) and Open MPI only.
+# LSAN_OPTIONS suppressions=tests/fuzz/lsan.supp: leaks inside HDF5 (on corrupted files), Open MPI and deal.II's
+# SUNDIALS IDA wrapper only.
 # Options already in the environment are kept, the ones here added after them.
 #
 # Measured on the project's 2-core machine (shared with a running sweep): about 12 minutes from an empty build
@@ -52,11 +54,12 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$root/tests/fuz
 # Open MPI as root (the CI container) in the tests that initialise MPI.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-# -O1 -g: the sanitizers' usual level (a readable stack, a build about as fast as -O0, tests much faster).
+# -O1: the sanitizers' usual level (tests much faster than at -O0); -g1: line tables, enough for file:line in
+# every report, and 27 - 30 % less compile time than -g (deal.II's and Catch2's templates).
 # Release keeps deal.II's release libraries and NDEBUG for the FEM module (fem/CMakeLists.txt); the other
 # modules have no assert() and build without NDEBUG here.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON -DVIBRHEO_SANITIZE=ON \
-  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g" \
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g1" "-DCMAKE_C_FLAGS_RELEASE=-O1 -g1" \
   -DVIBRHEO_FUZZ_PERCENT=10 -DVIBRHEO_FUZZ_TIME_BUDGET=30 >/dev/null
 
 targets=(vibrheo_rheology_tests vibrheo_dem_tests vibrheo_calibration_tests vibrheo_scenario_tests vibrheo_fuzz_mutations)

@@ -28,6 +28,12 @@ std::string short_number(double v) {
   return b;
 }
 
+// A number node's value; an integer that no double holds exactly is refused by field (toml++ declines it).
+double number_of(const toml::node& n, const std::string& field, const std::string& where) {
+  if (const auto v = n.value<double>()) return *v;
+  throw rheology::inexact_integer_error(field, where, *n.value<std::int64_t>());
+}
+
 std::string line_of(const std::string& origin, const toml::node& n) {
   return origin + ":" + std::to_string(n.source().begin.line);
 }
@@ -77,7 +83,7 @@ public:
     const toml::node* n = get(key);
     if (!n) return std::nullopt;
     if (!n->is_number()) throw InputError(field(key), where(key) + ": expected a number");
-    const double v = *n->value<double>();
+    const double v = number_of(*n, field(key), where(key));
     if (!std::isfinite(v)) throw InputError(field(key), where(key) + ": expected a finite number");
     return v;
   }
@@ -201,13 +207,13 @@ Axis read_axis(const Table& t, const char* key) {
   axis.where = t.where(key);
   const std::string field = t.field(key);
   if (n->is_number()) {
-    axis.values.push_back(*n->value<double>());
+    axis.values.push_back(number_of(*n, field, axis.where));
   } else if (const toml::array* a = n->as_array()) {
     if (a->empty()) throw InputError(field, axis.where + ": empty list; allowed: one or more numbers");
     for (const auto& e : *a) {
       if (!e.is_number())
         throw InputError(field, line_of(t.origin(), e) + ": expected a number in the list");
-      axis.values.push_back(*e.value<double>());
+      axis.values.push_back(number_of(e, field, line_of(t.origin(), e)));
     }
   } else if (const toml::table* r = n->as_table()) {
     const Table range(r, field, t.origin());
@@ -283,7 +289,8 @@ public:
       const toml::array* a = w->as_array();
       if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
         throw InputError(t.field("Gamma_window"), t.where("Gamma_window") + ": expected [low, high]");
-      const double lo = *(*a)[0].value<double>(), hi = *(*a)[1].value<double>();
+      const double lo = number_of((*a)[0], t.field("Gamma_window"), t.where("Gamma_window")),
+                   hi = number_of((*a)[1], t.field("Gamma_window"), t.where("Gamma_window"));
       if (!(lo > 0.0 && hi > lo && std::isfinite(hi)))
         throw InputError(t.field("Gamma_window"), t.where("Gamma_window") + ": got [" + rheology::format_number(lo) +
                                                       ", " + rheology::format_number(hi) +

@@ -33,7 +33,9 @@ void TomlTableReader::number(const char* key, double& out) const {
   if (!table_) return;
   if (const toml::node* n = table_->get(key)) {
     if (!n->is_number()) throw InputError(name_ + "." + key, where(*n) + ": expected a number");
-    out = *n->value<double>();
+    const auto v = n->value<double>();  // empty for an integer no double holds exactly
+    if (!v) throw rheology::inexact_integer_error(name_ + "." + key, where(*n), *n->value<std::int64_t>());
+    out = *v;
   }
 }
 

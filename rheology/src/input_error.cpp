@@ -87,4 +87,10 @@ std::string read_text_file(const std::string& field, const std::string& path, co
   return text.str();
 }
 
+InputError inexact_integer_error(const std::string& field, const std::string& where, long long value) {
+  return InputError(field, where + ": got the integer " + std::to_string(value) +
+                               ", which no double holds exactly; allowed: integers within +-2^53 (9007199254740992) "
+                               "or a floating-point number");
+}
+
 }  // namespace vibrheo::rheology

@@ -37,6 +37,11 @@ void require_in_interval(const std::string& field, double value, double lo, bool
 /// The restitution coefficient must lie in (0, 1].
 void require_restitution(const std::string& field, double e_n);
 
+/// The error for an integer given where a number is expected that no double holds exactly (|n| > 2^53 and not a
+/// multiple of the spacing there, e.g. 9007199254740993): the TOML readers call it when toml++ declines the
+/// conversion, so that such a value is refused by field instead of read as garbage. `where` is "file:line".
+InputError inexact_integer_error(const std::string& field, const std::string& where, long long value);
+
 /// Throws InputError naming `field` when an input implies more than `limit` of something (outputs, samples,
 /// steps) that would be allocated: "<detail>: implies 1e+13 outputs; allowed: at most 1e+05". Checked before
 /// the allocation, so that a typo is a clear refusal rather than std::bad_alloc or a run that never ends.
