@@ -82,6 +82,7 @@ slow_tests=(
   'dem: ?e_n = 1: energy is conserved'
   'dem: ?a lid thrown off the bed'
   'calibration: ?cross-validation: noise-level error'
+  'calibration: ?cross-validation gives the same folds'
   'calibration: ?a sweep killed'
   'calibration: ?adaptive sampling runs real tiny cells'
   'calibration: ?MPI ranks take disjoint shares'
