@@ -53,6 +53,16 @@ public:
     cmd_->add_flag("--cross-validate", cross_validate_,
                    "Leave out each Gamma scan (and each unvibrated group) in turn, refit and predict it: the law's "
                    "out-of-sample error, in the law file and the output (one refit per group)");
+    cmd_->add_option("--form", form_text_,
+                     "The law's form (docs/calibration.md, \"Law forms\"): paper (the default), shifted, shifted-curved, "
+                     "full, or key=value pairs: gates=multiply|shift, beta=constant|log-linear, mu_s0=constant|pressure, "
+                     "rate=independent|fade");
+    cmd_->add_flag("--anchor-single-pressure", anchor_single_pressure_,
+                   "Give every e_n with an identifiable sigmoid an anchor, even at one pressure only (the joint fit "
+                   "determines its beta or holds it)");
+    cmd_->add_flag("--compare-forms", compare_forms_,
+                   "Cross-validate the candidate forms on the same folds and write the best (fewer parameters win a "
+                   "tie); implies --cross-validate; --form is then not allowed");
     cmd_->add_flag("--json", json_, "Print the result as one JSON object");
   }
 
@@ -74,6 +84,15 @@ public:
     o.bootstrap = bootstrap_;
     o.seed = seed();
     o.restage_passes = restage_;
+    o.anchor_single_pressure = anchor_single_pressure_;
+    if (!form_text_.empty()) o.form = rheology::LawForm::parse(form_text_, "--form");
+    if (compare_forms_ && !form_text_.empty())
+      throw rheology::InputError("--form", "not allowed with --compare-forms (which chooses the form)");
+    std::optional<calibration::FormComparison> comparison;
+    if (compare_forms_) {
+      comparison = compare(d, o);
+      o.form = comparison->scores[comparison->best].form;
+    }
     calibration::Calibration c;
     try {
       c = calibration::calibrate(d, o);
@@ -84,19 +103,36 @@ public:
     c.law.calibration->dataset_hash = hash;
     c.law.source = "vibrheo fit of " + dataset_ + " (" + hash + ")";
     std::optional<calibration::CrossValidation> cv;
-    if (cross_validate_) {
+    if (comparison) {
+      cv = comparison->scores[comparison->best].cv;
+      c.law.calibration->notes.push_back(comparison_note(*comparison));
+    } else if (cross_validate_) {
       cv = cross_validation(d, o);
-      c.law.calibration->cross_validation = cross_validation_record(*cv);
     }
+    if (cv) c.law.calibration->cross_validation = cross_validation_record(*cv);
     rheology::write_law_file(out_, c.law);
 
     if (json_) {
       auto j = result_json(c);
+      j["law_predictions"] = law_predictions(d, c.law);
       if (cv) add_cross_validation(j, *cv);
+      if (comparison) j["forms"] = comparison_json(*comparison);
       fmt::print("{}\n", j.dump(2));
     } else {
-      fmt::print("vibrheo fit: {} runs, mu_s0 = {:.4g} (mu(I): {}), {} -> {}\n", c.n_runs, c.law.mu_s0,
-                 c.mu_of_I.better.empty() ? "not fitted" : c.mu_of_I.better,
+      if (comparison) {
+        fmt::print("vibrheo fit: law forms, cross-validated on the same {} folds (|d(mu/mu_s0)|):\n",
+                   comparison->scores[comparison->best].cv.folds);
+        for (std::size_t k = 0; k < comparison->scores.size(); ++k) {
+          const auto& sc = comparison->scores[k];
+          if (sc.fitted)
+            fmt::print("  {} {}: {} parameters, RMS {:.3f}, max {:.3f}\n", k == comparison->best ? "*" : " ",
+                       sc.form.name(), sc.n_parameters, sc.cv.all.rms, sc.cv.all.max);
+          else
+            fmt::print("    {}: not fitted ({})\n", sc.form.name(), sc.why_not);
+        }
+      }
+      fmt::print("vibrheo fit: {} runs, form {}, mu_s0 = {:.4g} (mu(I): {}), {} -> {}\n", c.n_runs, c.law.form.name(),
+                 c.law.mu_s0, c.mu_of_I.better.empty() ? "not fitted" : c.mu_of_I.better,
                  c.joint.used ? "joint fit" : "staged fits", out_);
       for (const auto& a : c.law.anchors)
         fmt::print("  e_n = {:.3g}: beta = {:.4g}, A2_over_p_half(p_ref) = {:.4g}\n", a.e_n, a.beta, a.A2_over_p_half);
@@ -113,6 +149,78 @@ public:
   }
 
 private:
+  // Every candidate form cross-validated; progress on a terminal.
+  static calibration::FormComparison compare(const calibration::Dataset& d, const calibration::CalibrationOptions& o) {
+    calibration::CrossValidationOptions cvo;
+    cvo.fit = o;
+    std::string current;
+    const bool tty = ::isatty(2);
+    if (tty)
+      cvo.progress = [&current](std::size_t done, std::size_t all) {
+        fmt::print(stderr, "\r\x1b[K{}: fold {}/{}", current, done, all);
+        if (done == all) fmt::print(stderr, "\n");
+        std::fflush(stderr);
+      };
+    auto on_form = [&current, tty](std::size_t k, std::size_t n, const std::string& name) {
+      current = "form " + std::to_string(k + 1) + "/" + std::to_string(n) + " (" + name + ")";
+      if (tty) fmt::print(stderr, "\r\x1b[K{}\n", current);
+    };
+    return calibration::compare_forms(d, calibration::candidate_forms(), cvo, on_form);
+  }
+
+  static std::string comparison_note(const calibration::FormComparison& fc) {
+    std::string n = "form chosen by cross-validated RMS |d(mu/mu_s0)| on the same folds (fewer parameters win within " +
+                    rheology::format_short(fc.tie) + "):";
+    for (std::size_t k = 0; k < fc.scores.size(); ++k) {
+      const auto& sc = fc.scores[k];
+      n += std::string(k ? ";" : "") + " " + sc.form.name() +
+           (sc.fitted ? " " + std::to_string(sc.n_parameters) + " parameters, RMS " + fmt::format("{:.3f}", sc.cv.all.rms) +
+                            ", max " + fmt::format("{:.3f}", sc.cv.all.max)
+                      : " not fitted") +
+           (k == fc.best ? " (chosen)" : "");
+    }
+    return n;
+  }
+
+  static json comparison_json(const calibration::FormComparison& fc) {
+    json forms = json::array();
+    for (std::size_t k = 0; k < fc.scores.size(); ++k) {
+      const auto& sc = fc.scores[k];
+      json groups = json::array();
+      for (const auto& g : sc.cv.by_group) groups.push_back({{"group", g.group}, {"n", g.n}, {"rms", g.rms}, {"max", g.max}});
+      json preds = json::array();
+      for (const auto& p : sc.cv.predictions)
+        preds.push_back({{"name", p.name}, {"e_n", p.e_n}, {"p_tilde", p.p_tilde}, {"measured", p.measured},
+                         {"predicted", p.predicted}, {"stderr", p.stderr_}});
+      forms.push_back({{"form", sc.form.name()},
+                       {"chosen", k == fc.best},
+                       {"fitted", sc.fitted},
+                       {"why_not", sc.why_not},
+                       {"n_parameters", sc.n_parameters},
+                       {"cv_rms", sc.cv.all.rms},
+                       {"cv_max", sc.cv.all.max},
+                       {"cv_n", sc.cv.all.n},
+                       {"cv_folds_failed", sc.cv.folds_failed},
+                       {"cv_by_group", groups},
+                       {"cv_predictions", preds}});
+    }
+    return forms;
+  }
+
+  // The fitted law at every run's state (mu/mu_s0, the law's mu_s0), beside the measured value: for the figures.
+  static json law_predictions(const calibration::Dataset& d, const rheology::VibrationLawParameters& P) {
+    const rheology::VibrationLaw law(P);
+    json out = json::array();
+    for (const auto& r : d.rows) {
+      const rheology::VibrationState st{r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n};
+      const double I = calibration::inertial_number(r);
+      out.push_back({{"name", r.name}, {"e_n", r.e_n}, {"p_tilde", r.p_tilde}, {"A2_over_p", r.A2_over_p},
+                     {"Gamma", r.Gamma}, {"f_tilde", r.f_tilde}, {"I", I}, {"measured", r.mu / P.mu_s0},
+                     {"stderr", r.mu_stderr / P.mu_s0}, {"predicted", law.mu(I, st).value / P.mu_s0}});
+    }
+    return out;
+  }
+
   // Leave-one-group-out with the fit's own options; progress on a terminal.
   static calibration::CrossValidation cross_validation(const calibration::Dataset& d,
                                                        const calibration::CalibrationOptions& o) {
@@ -169,6 +277,7 @@ private:
     j["n_runs"] = c.n_runs;
     j["law_file"] = out_;
     j["values_from"] = joint ? "joint" : "staged";
+    j["form"] = P.form.name();
     j["mu_s0"] = P.mu_s0;
     for (const auto& u : P.calibration->parameters)
       if (u.name == "mu_s0") j["mu_s0_ci"] = u.ci95 ? json::array({u.ci95->lo, u.ci95->hi}) : json(nullptr);
@@ -191,6 +300,7 @@ private:
       e["C_ci"] = nullptr;
       e["A2_over_p_half"] = a.A2_over_p_half;
       e["A2_over_p_half_ci"] = nullptr;
+      if (P.form.beta == rheology::LawForm::Beta::log_linear) e["beta_slope"] = a.beta_slope;
       const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
       for (const auto& u : P.calibration->parameters) {
         if (u.name == key + ".beta" && u.ci95) e["beta_ci"] = json::array({u.ci95->lo, u.ci95->hi});
@@ -207,6 +317,14 @@ private:
     j["by_en"] = by_en;
     j["gates"] = {{"Gamma_on", P.Gamma_on}, {"Gamma_full", P.Gamma_full},
                   {"f_tilde_full", P.f_tilde_full}, {"f_tilde_off", P.f_tilde_off}};
+    if (P.form.gates == rheology::LawForm::Gates::shift) {
+      j["gates"]["Gamma_shift"] = P.Gamma_shift;
+      j["gates"]["f_tilde_shift"] = P.f_tilde_shift;
+    }
+    if (P.form.mu_s0 == rheology::LawForm::StaticFriction::pressure)
+      j["mu_s0_pressure"] = {{"p_tilde_c", P.mu_s0_p_tilde_c}, {"exponent", P.mu_s0_exponent}};
+    if (P.form.rate == rheology::LawForm::RateCoupling::fade)
+      j["rate_fade"] = {{"I_fade", P.I_fade}, {"exponent", P.fade_exponent}};
     json mu_i;
     mu_i["n"] = c.mu_of_I.n;
     mu_i["better"] = c.mu_of_I.better;
@@ -254,7 +372,8 @@ private:
   }
 
   CLI::App* cmd_ = nullptr;
-  std::string dataset_, out_;
+  std::string dataset_, out_, form_text_;
+  bool anchor_single_pressure_ = false, compare_forms_ = false;
   std::size_t bootstrap_ = 0;
   std::string seed_text_ = "1";
   // --seed as an unsigned integer: CLI11 would wrap "-1" to 2^64 - 1.

@@ -45,8 +45,10 @@ trap 'rm -rf "$stage"' EXIT
   --out "$stage/reference-dataset.h5" --series-points 200)
 # The fit runs inside the stage, on the dataset's own name, so that the law's "source" names the dataset and not
 # this temporary folder (the law is built into the library as its default).
+# --compare-forms: the law's form is the candidate with the lowest cross-validated error (docs/calibration.md,
+# "Law forms"; about 10 - 20 minutes on two cores), its cross-validation recorded in the law file.
 (cd "$stage" && "$vibrheo" fit reference-dataset.h5 --out reference-law.json --json --bootstrap 200 --seed 1 --restage 5 \
-  > reference-fit.json)
+  --anchor-single-pressure --compare-forms > reference-fit.json)
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
   --out-dir "$stage/figures" --prefix calibration-

@@ -1,6 +1,10 @@
 #include "vibrheo/calibration/cross_validation.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -50,9 +54,17 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
   fit.note = nullptr;
   CrossValidation cv;
   cv.folds = folds.size();
-  std::size_t done = 0;
-  for (const auto& [group, rows] : folds) {
-    // Refit without the group.
+  // Each fold's refit and predictions, made on `threads` threads (the folds are independent), kept in fold order
+  // so that the result does not depend on the thread count.
+  struct FoldResult {
+    std::vector<CrossValidationPrediction> predictions;
+    std::optional<std::string> failure;
+  };
+  std::vector<const std::pair<const std::string, std::vector<std::size_t>>*> order;
+  for (const auto& f : folds) order.push_back(&f);
+  std::vector<FoldResult> results(order.size());
+  auto run_fold = [&](std::size_t k) {
+    const auto& [group, rows] = *order[k];
     Dataset train;
     train.source = dataset.source;
     train.code_version = dataset.code_version;
@@ -79,14 +91,37 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
         p.measured = r.mu / mu_s0;
         p.predicted = law.mu(p.I, st).value / mu_s0;
         p.stderr_ = r.mu_stderr / mu_s0;
-        cv.predictions.push_back(p);
+        results[k].predictions.push_back(p);
       }
     } catch (const std::exception& e) {
-      ++cv.folds_failed;
-      cv.notes.push_back("fold '" + group + "' (" + std::to_string(rows.size()) + " runs): the refit failed (" +
-                         e.what() + "); its runs are not predicted");
+      results[k].failure = "fold '" + group + "' (" + std::to_string(rows.size()) + " runs): the refit failed (" +
+                           e.what() + "); its runs are not predicted";
     }
-    if (options.progress) options.progress(++done, folds.size());
+  };
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < order.size();) {
+      run_fold(k);
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (options.progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        options.progress(d, order.size());
+      }
+    }
+  };
+  const std::size_t threads =
+      std::clamp<std::size_t>(options.threads ? options.threads : std::thread::hardware_concurrency(), 1, order.size());
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (auto& r : results) {
+    if (r.failure) {
+      ++cv.folds_failed;
+      cv.notes.push_back(*r.failure);
+    }
+    for (auto& p : r.predictions) cv.predictions.push_back(std::move(p));
   }
   // The errors: all, per e_n, per p_tilde.
   std::vector<const CrossValidationPrediction*> all;
@@ -100,6 +135,56 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
   for (const auto& [e, v] : by_en) cv.by_group.push_back(cross_validation_error("e_n " + short_number(e), v));
   for (const auto& [p, v] : by_p) cv.by_group.push_back(cross_validation_error("p_tilde " + short_number(p), v));
   return cv;
+}
+
+std::vector<rheology::LawForm> candidate_forms() {
+  using rheology::LawForm;
+  std::vector<LawForm> forms;
+  for (const char* name : {"paper", "gates=shift", "gates=shift,beta=log-linear", "gates=shift,mu_s0=pressure",
+                           "gates=shift,beta=log-linear,mu_s0=pressure",
+                           "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade"})
+    forms.push_back(LawForm::parse(name));
+  return forms;
+}
+
+FormComparison compare_forms(const Dataset& dataset, const std::vector<rheology::LawForm>& forms,
+                             const CrossValidationOptions& options,
+                             const std::function<void(std::size_t, std::size_t, const std::string&)>& on_form) {
+  FormComparison out;
+  out.tie = form_tie_rms;
+  for (std::size_t k = 0; k < forms.size(); ++k) {
+    if (on_form) on_form(k, forms.size(), forms[k].name());
+    CrossValidationOptions o = options;
+    o.fit.form = forms[k];
+    o.fit.bootstrap = 0;
+    o.fit.note = nullptr;
+    FormScore score;
+    score.form = forms[k];
+    try {
+      const Calibration c = calibrate(dataset, o.fit);
+      score.fitted = c.joint.used;
+      if (!c.joint.used) score.why_not = "its joint fit was not used: " + c.joint.why_not;
+      if (c.joint.fit)
+        for (const auto& e : c.joint.fit->parameters) score.n_parameters += e.held ? 0 : 1;
+      score.cv = cross_validate(dataset, o);
+    } catch (const std::exception& e) {
+      score.fitted = false;
+      score.why_not = e.what();
+    }
+    out.scores.push_back(std::move(score));
+  }
+  // The best: walk the fitted forms from the fewest parameters up; a form replaces the current best only when its
+  // RMS is lower by more than the tie.
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < out.scores.size(); ++k)
+    if (out.scores[k].fitted && out.scores[k].cv.all.n > 0) order.push_back(k);
+  if (order.empty()) throw std::runtime_error("compare forms: no form could be fitted and cross-validated");
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return out.scores[a].n_parameters < out.scores[b].n_parameters; });
+  out.best = order.front();
+  for (std::size_t k : order)
+    if (out.scores[k].cv.all.rms < out.scores[out.best].cv.all.rms - out.tie) out.best = k;
+  return out;
 }
 
 }  // namespace vibrheo::calibration

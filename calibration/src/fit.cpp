@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "vibrheo/rheology/fnv1a.hpp"
+#include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -216,36 +217,89 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
 
 namespace {
 
-// Stage (d): the parameter vector of the whole law and its mapping to VibrationLawParameters.
+// Stage (d): the parameter vector of the whole law in its form, and its mapping to VibrationLawParameters.
+// Fitted in the scales the optimiser handles well (logarithms of scales, widths of gates); `outputs` maps them
+// back to law-file keys for the calibration record.
 struct JointLayout {
+  struct Output {
+    std::string key;              // law-file key
+    std::size_t i = 0;            // fitted parameter
+    std::optional<std::size_t> plus;  // the law's value is x[i] + x[plus] (a gate's far end: near end + width)
+    bool log10_param = false;     // the law's value is 10^(...)
+  };
   std::vector<FitParameter> parameters;
-  std::string form;
+  std::vector<Output> outputs;
   std::vector<double> e_n;
   rheology::VibrationLawParameters base;
 
+  std::size_t add(const std::string& name, double start, double lo, double hi) {
+    parameters.push_back({name, std::clamp(start, lo, hi), lo, hi});
+    return parameters.size() - 1;
+  }
+  void output(const std::string& key, std::size_t i, bool log10_param, std::optional<std::size_t> plus = std::nullopt) {
+    outputs.push_back({key, i, plus, log10_param});
+  }
+
   rheology::VibrationLawParameters law(std::span<const double> x) const {
     auto P = base;
-    std::size_t k = 0;
-    P.mu_s0 = x[k++];
-    if (form == "power") {
-      P.rate = {"power", x[k], x[k + 1], 0.0, 1.0};
-    } else {
-      P.rate = {"jfp", 0.0, 1.0, P.mu_s0 + x[k], std::pow(10.0, x[k + 1])};
+    P.anchors.assign(e_n.size(), {});
+    for (std::size_t k = 0; k < e_n.size(); ++k) P.anchors[k].e_n = e_n[k];
+    for (const auto& o : outputs) {
+      double v = x[o.i] + (o.plus ? x[*o.plus] : 0.0);
+      if (o.log10_param) v = std::pow(10.0, v);
+      rheology::set_law_parameter(P, o.key, v);
     }
-    k += 2;
-    P.Gamma_on = std::pow(10.0, x[k]);
-    P.Gamma_full = std::pow(10.0, x[k] + x[k + 1]);
-    P.f_tilde_full = std::pow(10.0, x[k + 2]);
-    P.f_tilde_off = std::pow(10.0, x[k + 2] + x[k + 3]);
-    k += 4;
-    P.anchors.clear();
-    for (double en : e_n) {
-      P.anchors.push_back({en, x[k], std::pow(10.0, x[k + 1])});
-      k += 2;
-    }
+    if (P.rate.form == "jfp") P.rate.mu_2 += P.mu_s0;  // fitted as mu_2 - mu_s0 >= 0
     return P;
   }
 };
+
+// The layout of a form, started from the staged law P (its gates, anchors and rate part).
+JointLayout joint_layout(const rheology::VibrationLawParameters& P) {
+  using rheology::LawForm;
+  JointLayout L;
+  L.base = P;
+  const auto& form = P.form;
+  L.output("mu_s0", L.add("mu_s0", P.mu_s0, 1e-3, 2.0), false);
+  if (P.rate.form == "power") {
+    L.output("rate.b", L.add("rate.b", P.rate.b, 0.0, 20.0), false);
+    L.output("rate.a", L.add("rate.a", P.rate.a, 0.05, 3.0), false);
+  } else {
+    L.output("rate.mu_2", L.add("rate.mu_2_minus_mu_s0", P.rate.mu_2 - P.mu_s0, 0.0, 3.0), false);
+    L.output("rate.I_0", L.add("rate.log10_I_0", std::log10(P.rate.I_0), -6.0, 1.0), true);
+  }
+  const std::size_t g_on = L.add("gates.log10_Gamma_on", std::log10(P.Gamma_on), -3.0, 3.0);
+  const std::size_t g_w = L.add("gates.log10_Gamma_full_over_on", std::log10(P.Gamma_full / P.Gamma_on), 0.05, 4.0);
+  const std::size_t f_full = L.add("gates.log10_f_tilde_full", std::log10(P.f_tilde_full), -3.0, 1.0);
+  const std::size_t f_w = L.add("gates.log10_f_tilde_off_over_full", std::log10(P.f_tilde_off / P.f_tilde_full), 0.05, 3.0);
+  L.output("gates.Gamma_on", g_on, true);
+  L.output("gates.Gamma_full", g_on, true, g_w);
+  L.output("gates.f_tilde_full", f_full, true);
+  L.output("gates.f_tilde_off", f_full, true, f_w);
+  if (form.gates == LawForm::Gates::shift) {
+    L.output("gates.Gamma_shift", L.add("gates.Gamma_shift", P.Gamma_shift, 0.02, 20.0), false);
+    L.output("gates.f_tilde_shift", L.add("gates.f_tilde_shift", P.f_tilde_shift, 0.02, 20.0), false);
+  }
+  if (form.mu_s0 == LawForm::StaticFriction::pressure) {
+    L.output("mu_s0_pressure.p_tilde_c",
+             L.add("mu_s0_pressure.log10_p_tilde_c", std::log10(P.mu_s0_p_tilde_c), -5.0, 1.0), true);
+    L.output("mu_s0_pressure.exponent", L.add("mu_s0_pressure.exponent", P.mu_s0_exponent, 0.2, 5.0), false);
+  }
+  if (form.rate == LawForm::RateCoupling::fade) {
+    L.output("rate.I_fade", L.add("rate.log10_I_fade", std::log10(P.I_fade), -4.0, 0.5), true);
+    L.output("rate.fade_exponent", L.add("rate.fade_exponent", P.fade_exponent, 1.0, 8.0), false);
+  }
+  for (std::size_t i = 0; i < P.anchors.size(); ++i) {
+    L.e_n.push_back(P.anchors[i].e_n);
+    const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+    L.output(key + ".beta", L.add(key + ".beta", P.anchors[i].beta, 0.01, 5.0), false);
+    L.output(key + ".A2_over_p_half",
+             L.add(key + ".log10_A2_over_p_half", std::log10(P.anchors[i].A2_over_p_half), -6.0, 8.0), true);
+    if (form.beta == LawForm::Beta::log_linear)
+      L.output(key + ".beta_slope", L.add(key + ".beta_slope", P.anchors[i].beta_slope, -2.0, 2.0), false);
+  }
+  return L;
+}
 
 }  // namespace
 
@@ -493,6 +547,38 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
   std::vector<const RestitutionFit*> good;
   for (const auto& r : c.by_en)
     if (r.identifiable) good.push_back(&r);
+  // An e_n whose sigmoid is identifiable at one pressure only has no stage-(c) line; with
+  // anchor_single_pressure it gets an anchor all the same, started at the other anchors' mean beta and the
+  // half point its sigmoids give, for the joint fit to determine (or hold, where the data cannot).
+  std::vector<RestitutionFit> single_pressure;
+  if (o.anchor_single_pressure && o.joint) {
+    double beta_sum = 0.0;
+    for (const auto* r : good) beta_sum += r->beta;
+    const double beta0 = good.empty() ? 0.5 : beta_sum / static_cast<double>(good.size());
+    std::map<long long, std::vector<const SigmoidFit*>> by_en;
+    for (const auto& sg : c.sigmoids)
+      if (sg.identifiable) by_en[std::llround(sg.e_n * 1e5)].push_back(&sg);
+    const double x_ref = std::log10(o.p_tilde_ref);
+    for (const auto& [key, fits] : by_en) {
+      const bool anchored = std::any_of(good.begin(), good.end(), [&](const auto* r) { return std::llround(r->e_n * 1e5) == key; });
+      if (anchored) continue;
+      RestitutionFit r;
+      r.e_n = fits.front()->e_n;
+      r.n_pressures = fits.size();
+      r.beta = beta0;
+      double sum = 0.0;
+      // log10 h = log10 A*^2 - x_ref - beta (x - x_ref), averaged over the e_n's sigmoids.
+      for (const auto* f : fits)
+        sum += f->fit.parameters[0].value - x_ref - beta0 * (std::log10(f->p_tilde) - x_ref);
+      r.log10_h = sum / static_cast<double>(fits.size());
+      single_pressure.push_back(r);
+      c.notes.push_back("e_n = " + number_text(r.e_n) + ": an identifiable sigmoid at " + std::to_string(fits.size()) +
+                        " pressure(s), no C p_tilde^beta line; an anchor started at beta = " + number_text(beta0) +
+                        " (the other anchors' mean) for the joint fit");
+    }
+    for (const auto& r : single_pressure) good.push_back(&r);
+    std::sort(good.begin(), good.end(), [](const auto* a, const auto* b) { return a->e_n < b->e_n; });
+  }
   if (good.empty()) {
     // Say what the data gave, group by group, so that the user sees which scans are missing.
     std::string groups;
@@ -517,6 +603,14 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
   P.mu_s0 = s.mu_s0;
   P.rate = s.rate;
   P.p_tilde_ref = o.p_tilde_ref;
+  // The form, and the starts of its pieces beyond the paper's (docs/calibration.md, "Law forms").
+  P.form = o.form;
+  P.Gamma_shift = 1.0;
+  P.f_tilde_shift = 1.0;
+  P.mu_s0_p_tilde_c = 0.05;
+  P.mu_s0_exponent = 1.0;
+  P.I_fade = 0.03;
+  P.fade_exponent = 2.0;
   P.anchors.clear();
   for (const auto* r : good) P.anchors.push_back({r->e_n, std::clamp(r->beta, 1e-3, 5.0), std::pow(10.0, r->log10_h)});
   // The envelope: the ranges the data covered.
@@ -579,12 +673,14 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
     b.value = r->beta;
     b.ci_lo = r->beta_lo;
     b.ci_hi = r->beta_hi;
-    b.at_bound = r->fit->parameters[1].at_bound;
+    b.at_bound = r->fit && r->fit->parameters[1].at_bound;
+    b.identifiable = r->identifiable;
     add(key + ".beta", b, false);
     ParameterEstimate h;
     h.value = r->log10_h;
     h.ci_lo = r->log10_h_lo;
     h.ci_hi = r->log10_h_hi;
+    h.identifiable = r->identifiable;
     add(key + ".A2_over_p_half", h, true);
   }
   for (const char* g : {"gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full", "gates.f_tilde_off"}) {
@@ -598,35 +694,14 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
 
   // (d) The joint fit of the whole law.
   if (o.joint) {
-    JointLayout L;
-    L.base = P;
-    L.form = P.rate.form;
-    const double lg_on = std::log10(P.Gamma_on), lg_w = std::log10(P.Gamma_full / P.Gamma_on);
-    const double lf_full = std::log10(P.f_tilde_full), lf_w = std::log10(P.f_tilde_off / P.f_tilde_full);
-    L.parameters.push_back({"mu_s0", P.mu_s0, 1e-3, 2.0});
-    if (L.form == "power") {
-      L.parameters.push_back({"rate.b", std::clamp(P.rate.b, 0.0, 20.0), 0.0, 20.0});
-      L.parameters.push_back({"rate.a", std::clamp(P.rate.a, 0.05, 3.0), 0.05, 3.0});
-    } else {
-      L.parameters.push_back({"rate.mu_2_minus_mu_s0", std::clamp(P.rate.mu_2 - P.mu_s0, 0.0, 3.0), 0.0, 3.0});
-      L.parameters.push_back({"rate.log10_I_0", std::clamp(std::log10(P.rate.I_0), -6.0, 1.0), -6.0, 1.0});
-    }
-    L.parameters.push_back({"gates.log10_Gamma_on", lg_on, -3.0, 3.0});
-    L.parameters.push_back({"gates.log10_Gamma_full_over_on", lg_w, 0.05, 4.0});
-    L.parameters.push_back({"gates.log10_f_tilde_full", lf_full, -3.0, 1.0});
-    L.parameters.push_back({"gates.log10_f_tilde_off_over_full", lf_w, 0.05, 3.0});
-    for (std::size_t i = 0; i < P.anchors.size(); ++i) {
-      L.e_n.push_back(P.anchors[i].e_n);
-      const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
-      L.parameters.push_back({key + ".beta", P.anchors[i].beta, 0.01, 5.0});
-      L.parameters.push_back({key + ".log10_A2_over_p_half", std::log10(P.anchors[i].A2_over_p_half), -6.0, 8.0});
-    }
+    const JointLayout L = joint_layout(P);
     const auto& rows = dataset.rows;
     // As in stage (b), a vibrated run of a (p_tilde, e_n) with unvibrated runs at its I has the static
     // friction of its group: mu = k mu_s0 w + [mu_0(I) - mu_s0], k = mu_s0(p_tilde, e_n)/mu_s0 of stage (a),
     // held fixed; k = 1 elsewhere and for the unvibrated runs (the law's single mu_s0 and rate part).
+    // A law whose mu_s0 falls with p_tilde carries the groups' differences itself: k = 1 for every run.
     std::vector<double> k_group(rows.size(), 1.0);
-    if (o.mu_s0_by_group && s.mu_s0 > 0.0)
+    if (o.mu_s0_by_group && s.mu_s0 > 0.0 && P.form.mu_s0 == rheology::LawForm::StaticFriction::constant)
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const auto& row = rows[i];
         if (is_unvibrated(row) || row.p_tilde <= 0.0) continue;
@@ -681,16 +756,49 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
       return weak;
     };
     std::vector<std::string> weak = undetermined(*c.joint.fit);
+    std::string held_where = "at the staged values (the paper's, for gates)";
     if (!weak.empty() && o.joint_hold_undetermined && weak.size() < problem.parameters.size()) {
       // The data do not reach some parameters (typically a gate whose side no run lies on): hold those at their
       // staged values and fit the rest jointly. Used only if that determines every other parameter.
-      LeastSquaresProblem held_problem = problem;
-      for (auto& par : held_problem.parameters)
-        par.held = std::find(weak.begin(), weak.end(), par.name) != weak.end();
-      auto refit = least_squares(held_problem, lso);
-      if (undetermined(refit).empty()) {
-        c.joint.held = weak;
-        c.joint.fit = std::move(refit);
+      // Holding some can leave others undetermined (a gate's width once its onset is held, say): hold those too,
+      // a few rounds at most, while something is left to fit.
+      auto hold_rounds = [&](LeastSquaresProblem held_problem) -> std::optional<std::pair<LeastSquaresResult, std::vector<std::string>>> {
+        std::vector<std::string> held = weak;
+        for (int round = 0; round < 4; ++round) {
+          std::size_t free = 0;
+          for (auto& par : held_problem.parameters) {
+            par.held = std::find(held.begin(), held.end(), par.name) != held.end();
+            free += par.held ? 0 : 1;
+          }
+          if (free == 0) break;
+          auto refit = least_squares(held_problem, lso);
+          const auto more = undetermined(refit);
+          if (more.empty()) return std::pair{std::move(refit), held};
+          held.insert(held.end(), more.begin(), more.end());
+        }
+        return std::nullopt;
+      };
+      // Held at their staged values (the paper's, for gates), or where the first pass left them: a parameter
+      // the data leave locally flat there (a gate's closed side, say) may still have been moved by them, and
+      // holding it back at the paper's value would undo that. The first pass's values are kept only when they
+      // fit better by more than 4 in the weighted RSS (2 standard errors); a truly unconstrained parameter
+      // stays at its staged value.
+      auto at_staged = hold_rounds(problem);
+      LeastSquaresProblem from_first = problem;
+      for (std::size_t k = 0; k < from_first.parameters.size(); ++k) {
+        auto& par = from_first.parameters[k];
+        par.start = std::clamp(c.joint.fit->parameters[k].value, par.lo, par.hi);
+      }
+      auto at_first = hold_rounds(from_first);
+      auto& chosen = (at_first && (!at_staged || at_first->first.rss < at_staged->first.rss - 4.0)) ? at_first : at_staged;
+      if (chosen) {
+        if (&chosen == &at_first)
+          c.notes.push_back("joint fit: the parameters it does not determine held where its first pass left them (a "
+                            "weighted RSS " + number_text(at_first->first.rss) + " against " +
+                            (at_staged ? number_text(at_staged->first.rss) : std::string("no fit")) + " at the staged values)");
+        c.joint.held = chosen->second;
+        c.joint.fit = std::move(chosen->first);
+        held_where = &chosen == &at_first ? "where the first pass left them" : "at the staged values (the paper's, for gates)";
         weak.clear();
       }
     }
@@ -718,32 +826,20 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
         e.ci_hi = sum.hi;
         add(key, e, log10_param);
       };
-      add("mu_s0", jf.parameters[0], false);
-      if (L.form == "power") {
-        add("rate.b", jf.parameters[1], false);
-        add("rate.a", jf.parameters[2], false);
-      } else {
-        add_sum("rate.mu_2", 0, 1, false);
-        add("rate.I_0", jf.parameters[2], true);
-      }
-      add("gates.Gamma_on", jf.parameters[3], true);
-      add_sum("gates.Gamma_full", 3, 4, true);
-      add("gates.f_tilde_full", jf.parameters[5], true);
-      add_sum("gates.f_tilde_off", 5, 6, true);
-      for (std::size_t i = 0; i < L.e_n.size(); ++i) {
-        const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
-        add(key + ".beta", jf.parameters[7 + 2 * i], false);
-        add(key + ".A2_over_p_half", jf.parameters[8 + 2 * i], true);
+      for (const auto& out : L.outputs) {
+        if (out.plus) add_sum(out.key, out.i, *out.plus, out.log10_param);
+        else if (out.key == "rate.mu_2") add_sum(out.key, out.i, 0, false);  // mu_2 = mu_s0 + (mu_2 - mu_s0)
+        else add(out.key, jf.parameters[out.i], out.log10_param);
       }
       std::string held;
       for (const auto& h : c.joint.held) held += (held.empty() ? "" : ", ") + h;
       method = "joint LN_BOBYQA fit of the whole law from the staged estimates" +
                std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") +
-               (held.empty() ? std::string() : ", with " + held + " held at the staged values (not determined by the data)") +
+               (held.empty() ? std::string() : ", with " + held + " held " + held_where + " (not determined by the data)") +
                "; linearised 95 % intervals";
       if (!held.empty())
-        c.notes.push_back("joint fit: " + held + " not determined by the data; held at the staged values (the paper's, "
-                          "for gates) while the other parameters were fitted jointly");
+        c.notes.push_back("joint fit: " + held + " not determined by the data; held " + held_where +
+                          " while the other parameters were fitted jointly");
     }
   }
 

@@ -217,7 +217,6 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
   const double dI_dp = floored ? 0.0 : -0.5 * I / pe;
   double mu = 0.0, dmu_dI = 0.0, dmu_dp_direct = 0.0;
   double mu_s_local = law_.parameters().mu_s0;
-  const auto& rate = law_.rate_law();
   const bool shaken = A > 0.0 && f > 0.0;
   if (shaken) {
     rheology::VibrationState s;
@@ -236,22 +235,32 @@ Viscosity GranularRheology::viscosity(double gamma_dot, double p, double A, doub
     v.f_tilde = s.f_tilde;
     v.p_tilde = s.p_tilde;
     v.mu_s_ratio = law_.weakening(s).value;
-    mu_s_local = law_.parameters().mu_s0 * v.mu_s_ratio;
+    mu_s_local = law_.static_friction(s.p_tilde) * v.mu_s_ratio;
   } else {
-    mu = rate.mu(I);
-    dmu_dI = rate.dmu_dI(I);
-    v.p_tilde = rheology::p_tilde(pe, m.E);
+    // Unshaken: mu_0(I) with the law's static friction at this pressure (mu_s0(p_tilde) with mu_s0=pressure,
+    // else mu_s0 itself), the same value the shaken branch reaches as A -> 0.
+    rheology::VibrationState s;
+    s.p_tilde = rheology::p_tilde(pe, m.E);
+    s.e_n = m.e_n;
+    const auto value = law_.mu(I, s);
+    mu = value.value;
+    dmu_dI = value.d_I;
+    if (!floored) dmu_dp_direct = value.d_p_tilde / m.E;
+    v.p_tilde = s.p_tilde;
+    mu_s_local = law_.static_friction(s.p_tilde);
   }
   if (regularisation_.kind == RegularisationKind::barker_gray) {
     // Below the local curve's lower well-posed bound, the Barker-Gray branch. Its constant follows mu_s,
     // which moves with p under shaking: d mu/d mu_s by a central difference of two branch constructions.
-    auto branch_at = [&](double ms) { return branch_for(ms, shaken); };
+    // (A static friction other than mu_s0 without shaking: a pressure-dependent mu_s0, read like a shaken one.)
+    const bool own_mu_s = shaken || mu_s_local != law_.parameters().mu_s0;
+    auto branch_at = [&](double ms) { return branch_for(ms, own_mu_s); };
     const auto branch = branch_at(mu_s_local);
     if (branch && I < branch->I_1N) {
       v.regularised_branch = true;
       const double mu_b = branch->mu(I);
       double dmu_dmu_s = 0.0;
-      if (shaken && dmu_dp_direct != 0.0) {
+      if (own_mu_s && dmu_dp_direct != 0.0) {
         const double h = 1e-6 * std::max(mu_s_local, 1e-3);
         const auto up = branch_at(mu_s_local + h), down = branch_at(mu_s_local - h);
         if (up && down && I < up->I_1N && I < down->I_1N) dmu_dmu_s = (up->mu(I) - down->mu(I)) / (2.0 * h);

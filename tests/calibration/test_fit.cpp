@@ -735,3 +735,32 @@ TEST_CASE("cross-validation: noise-level error on the law's own data, and the ru
   CHECK(worst->name == d.rows[k].name);
   CHECK(bad.all.max == Approx(0.03 / P.mu_s0).epsilon(0.3));
 }
+
+TEST_CASE("cross-validation gives the same folds on any number of threads; the law's own form wins a comparison",
+          "[fit][cv][forms]") {
+  // Data made by the paper's (multiplied-gates) form: refitting in that form predicts them to the noise, the
+  // shifted-gates form cannot beat it by more than the tie, so the comparison keeps the form with fewer parameters.
+  const auto P = gated_true_law();
+  const auto d = synthetic(P, 11, true);
+  cal::CrossValidationOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const auto a = cal::cross_validate(d, one);
+  const std::vector<vibrheo::rheology::LawForm> forms{vibrheo::rheology::LawForm::paper(),
+                                                      vibrheo::rheology::LawForm::parse("gates=shift")};
+  const auto fc = cal::compare_forms(d, forms, two);
+  REQUIRE(fc.scores.size() == 2);
+  // The paper form's folds on two threads are those on one, prediction for prediction.
+  const auto& b = fc.scores[0].cv;
+  REQUIRE(a.predictions.size() == b.predictions.size());
+  for (std::size_t i = 0; i < a.predictions.size(); ++i) {
+    CHECK(a.predictions[i].name == b.predictions[i].name);
+    CHECK(a.predictions[i].predicted == b.predictions[i].predicted);
+  }
+  CHECK(a.notes == b.notes);
+  INFO("paper: " << fc.scores[0].n_parameters << " parameters, RMS " << fc.scores[0].cv.all.rms << "; shifted: "
+                 << fc.scores[1].n_parameters << " parameters, RMS " << fc.scores[1].cv.all.rms);
+  CHECK(fc.scores[0].fitted);
+  CHECK(fc.scores[0].cv.all.rms < fc.scores[1].cv.all.rms);
+  CHECK(fc.best == 0);
+}

@@ -24,8 +24,10 @@ namespace vibrheo::calibration {
 
 struct CrossValidationOptions {
   CalibrationOptions fit;   ///< the refits' options (bootstrap forced to 0)
-  /// Called after each fold with (folds done, folds in all).
+  /// Called after each fold with (folds done, folds in all), one call at a time.
   std::function<void(std::size_t, std::size_t)> progress;
+  /// Folds refitted at once (0: one per hardware thread); the result does not depend on it.
+  std::size_t threads = 0;
 };
 
 /// One left-out run.
@@ -61,5 +63,36 @@ CrossValidationError cross_validation_error(const std::string& group,
 
 /// Leave-one-group-out over the dataset's rows. Throws std::runtime_error for a dataset with fewer than 2 groups.
 CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options);
+
+/// One law form's score: its cross-validated error on the folds every form shares, and the parameters its fit to
+/// every run determines (the joint fit's, less those held).
+struct FormScore {
+  rheology::LawForm form;
+  std::size_t n_parameters = 0;
+  bool fitted = false;            ///< the fit to every run succeeded and its joint fit was used
+  std::string why_not;            ///< when not fitted
+  CrossValidation cv;
+};
+
+/// The forms compared and the one chosen: the lowest cross-validated RMS, except that a form with more parameters
+/// must beat one with fewer by more than `tie` (fewer parameters win a tie).
+struct FormComparison {
+  std::vector<FormScore> scores;
+  std::size_t best = 0;
+  double tie = 0.0;
+};
+
+/// The forms `vibrheo fit --compare-forms` compares (docs/calibration.md, "Law forms"): the paper's; the shifted
+/// gates; and the shifted gates with, in turn, a log-linear beta, a pressure-dependent mu_s0 and the rate fade.
+std::vector<rheology::LawForm> candidate_forms();
+
+/// The cross-validated RMS within which two forms tie.
+inline constexpr double form_tie_rms = 0.005;
+
+/// Cross-validates each form on the same folds (options.fit with its form replaced); `on_form(i, n, name)` is
+/// called before each. The best is chosen among the fitted forms (std::runtime_error when none is).
+FormComparison compare_forms(const Dataset& dataset, const std::vector<rheology::LawForm>& forms,
+                             const CrossValidationOptions& options,
+                             const std::function<void(std::size_t, std::size_t, const std::string&)>& on_form = {});
 
 }  // namespace vibrheo::calibration

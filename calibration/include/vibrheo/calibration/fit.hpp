@@ -58,6 +58,12 @@ struct CalibrationOptions {
   double p_tilde_ref = 1e-3;       ///< where A2_over_p_half is given
   double min_stderr = 1e-4;        ///< floor on a run's mu_stderr (weights)
   bool joint = true;               ///< run stage (d)
+  /// The law's form (vibration_law.hpp): stage (d) fits its parameters; stages (a) - (c) are the paper's and
+  /// give the starts.
+  rheology::LawForm form;
+  /// Stage (d): an e_n whose sigmoid is identifiable at one pressure only (no stage-(c) line) gets an anchor,
+  /// started at the other anchors' mean beta; false: only e_n with a stage-(c) line are anchors.
+  bool anchor_single_pressure = false;
   /// Stage (d) again with the parameters its first pass could not determine held at their staged values
   /// (the paper's, for gates the data do not reach), when that leaves every other parameter determined.
   bool joint_hold_undetermined = true;
