@@ -379,8 +379,20 @@ class Law:
         self.log_h = MonotoneCubic(en, [math.log10(a[2]) for a in self.anchors])
         self.beta = MonotoneCubic(en, [a[1] for a in self.anchors], hold=True)
 
+    PAPER_FORM = "gates=multiply,beta=constant,mu_s0=constant,rate=independent"
+
+    @staticmethod
+    def other_form(j):
+        """The law's form when it is not the paper's (the only one this script draws), else None."""
+        form = j.get("form", Law.PAPER_FORM)
+        return None if form == Law.PAPER_FORM else form
+
     @staticmethod
     def from_fit_json(j):
+        if Law.other_form(j):
+            raise ValueError(f"the law's form is {Law.other_form(j)}: this script draws the paper's form only "
+                             "(the fitted law at every run is in the fit's law_predictions: plot_gate_scans.py, "
+                             "plot_law_forms.py)")
         g = j["gates"]
         anchors = [(float(a["en"]), float(a["beta"]), float(a["A2_over_p_half"])) for a in j["by_en"]]
         if not anchors:
@@ -391,6 +403,10 @@ class Law:
 
     @staticmethod
     def from_law_file(j, path):
+        """The law, or None (with a note) when its form is not the paper's."""
+        if Law.other_form(j):
+            note(f"{path}: the law's form is {Law.other_form(j)}; this script draws the paper's form only: no law curves")
+            return None
         try:
             g, a = j["gates"], j["amplitude"]
             anchors = [(float(b["en"]), float(b["beta"]), float(b["A2_over_p_half"])) for b in a["by_en"]]

@@ -140,7 +140,7 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
 std::vector<rheology::LawForm> candidate_forms() {
   using rheology::LawForm;
   std::vector<LawForm> forms;
-  for (const char* name : {"paper", "gates=shift", "gates=shift,beta=log-linear", "gates=shift,mu_s0=pressure",
+  for (const char* name : {"paper", "gates=shift", "mu_s0=pressure", "gates=shift,mu_s0=pressure",
                            "gates=shift,beta=log-linear,mu_s0=pressure",
                            "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade"})
     forms.push_back(LawForm::parse(name));

@@ -898,7 +898,12 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   std::vector<std::string> passes;
   // Stage (b) reads each scan's minimum through gates held fixed (`gates`); the joint fit then finds the
   // data's own. Where they differ, the sigmoids were read through the wrong gates: refit with the joint fit's.
-  for (unsigned int pass = 1; pass <= o.restage_passes && c.joint.used; ++pass) {
+  // Only the paper's form multiplies the sigmoid by the gates as stage (b) reads it: with shifted gates the joint
+  // fit's gates are not stage (b)'s, and restaging would read the sigmoids through the wrong model.
+  const bool restage = o.form.gates == rheology::LawForm::Gates::multiply;
+  if (o.restage_passes > 0 && !restage)
+    c.notes.push_back("restaging skipped: the form's gates shift the sigmoid (stage (b) reads it through multiplied gates)");
+  for (unsigned int pass = 1; restage && pass <= o.restage_passes && c.joint.used; ++pass) {
     CalibrationOptions next_o = o;
     next_o.gates = {c.law.Gamma_on, c.law.Gamma_full, c.law.f_tilde_full, c.law.f_tilde_off};
     Calibration next = calibrate_once(dataset, next_o);

@@ -83,7 +83,8 @@ struct FormComparison {
 };
 
 /// The forms `vibrheo fit --compare-forms` compares (docs/calibration.md, "Law forms"): the paper's; the shifted
-/// gates; and the shifted gates with, in turn, a log-linear beta, a pressure-dependent mu_s0 and the rate fade.
+/// gates; a pressure-dependent mu_s0 alone and with the shifted gates; and these with a log-linear beta, then with
+/// the rate fade as well.
 std::vector<rheology::LawForm> candidate_forms();
 
 /// The cross-validated RMS within which two forms tie.
