@@ -15,7 +15,9 @@
 #   data/reference-fit.json          vibrheo fit --json (every stage, for the figures and the table)
 #   data/reference-comparison.md     scripts/compare_with_paper.py (also copied into docs/calibration.md
 #                                    between its "comparison" markers)
-#   docs/figures/calibration-*.png   scripts/plot_calibration.py (the paper's figures from the dataset)
+#   docs/figures/calibration-*.png   scripts/plot_calibration.py (the paper's figures from the dataset), and
+#                                    plot_cross_validation.py, plot_law_forms.py, plot_gate_scans.py,
+#                                    plot_vibrated_mu_of_I.py (from the fit's JSON)
 # Everything is made in a temporary folder first and moved into place only when every step succeeded, so a
 # failing step (a fit the data cannot support, say) leaves the previous outputs as they were, consistent.
 set -euo pipefail
@@ -52,6 +54,12 @@ trap 'rm -rf "$stage"' EXIT
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
   --out-dir "$stage/figures" --prefix calibration-
+# The cross-validation's figures, from the numbers the fit wrote (docs/calibration.md, "Cross-validation",
+# "Law forms", "Vibration and shear rate", "The paper's experimental anchor").
+"$python" "$root/scripts/plot_cross_validation.py" "$stage/reference-fit.json" --out "$stage/figures/calibration-cross-validation.png"
+"$python" "$root/scripts/plot_law_forms.py" "$stage/reference-fit.json" --out "$stage/figures/calibration-law-forms.png"
+"$python" "$root/scripts/plot_gate_scans.py" "$stage/reference-fit.json" --out "$stage/figures/calibration-gate-scans.png"
+"$python" "$root/scripts/plot_vibrated_mu_of_I.py" "$stage/reference-fit.json" --out "$stage/figures/calibration-vibrated-mu-of-I.png"
 "$vibrheo" law --law builtin:paper-figures --out "$stage/paper-figures-law.json" 2>/dev/null
 "$python" "$root/scripts/compare_with_paper.py" "$stage/reference-fit.json" --dataset "$stage/reference-dataset.h5" \
   --law "$stage/reference-law.json" --against-law "$stage/paper-figures-law.json" --out "$stage/reference-comparison.md"

@@ -29,7 +29,7 @@ std::filesystem::path TempDir::write(const std::string& name, const std::string&
   return p;
 }
 
-rheology::VibrationLawParameters session7_jfp_parameters() {
+rheology::VibrationLawParameters near_yield_jfp_parameters() {
   auto P = rheology::VibrationLawParameters::paper_figures();
   P.mu_s0 = 0.108;
   P.rate.form = "jfp";

@@ -28,9 +28,9 @@ private:
   std::filesystem::path path_;
 };
 
-/// The session-7 reference calibration's static and rate parts (mu_s0 0.108, JFP mu_2 0.238, I_0 0.043) on
-/// the paper-figures law's vibration terms: the law whose near-yield flows once stalled the 1D and 2D Newton
-/// solves (their regression tests).
-rheology::VibrationLawParameters session7_jfp_parameters();
+/// A calibrated law's static and rate parts (mu_s0 0.108, JFP mu_2 0.238, I_0 0.043) on the paper-figures
+/// law's vibration terms: a law whose near-yield flows stall a plain Newton solve, used by the 1D and 2D
+/// solvers' near-yield tests.
+rheology::VibrationLawParameters near_yield_jfp_parameters();
 
 }  // namespace vibrheo::test

@@ -226,10 +226,10 @@ TEST_CASE("2D well-posedness: the slope's slow margins are ill posed, and Barker
 
 TEST_CASE("2D slope near yield with a JFP law: a Newton stall falls back to Picard and converges", "[fem][flow2d]") {
   // The shipped slope-2d geometry unshaken (face 5.7 degrees, tan = 0.1 < mu_s0 = 0.108 but yielding near the
-  // face) with the session-7 calibration's static and rate parts and the Barker-Gray branch: on 32 x 8 cells
-  // the first Newton step at lambda = 7.7 1/s found no descent and the solve stopped; Picard iterations
-  // bring it where Newton converges.
-  const rheology::VibrationLaw jfp(vibrheo::test::session7_jfp_parameters());
+  // face) with a calibrated law's static and rate parts (near_yield_jfp_parameters) and the Barker-Gray
+  // branch: on 32 x 8 cells the first Newton step at lambda = 7.7 1/s finds no descent; Picard iterations
+  // bring the solve where Newton converges.
+  const rheology::VibrationLaw jfp(vibrheo::test::near_yield_jfp_parameters());
   auto s = slope(1.2, 32, 8);
   s.regularisation.kind = fem::RegularisationKind::barker_gray;
   s.refinement_cycles = 0;

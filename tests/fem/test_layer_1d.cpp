@@ -70,11 +70,11 @@ TEST_CASE("the bulk velocity is the mass median of u: the Bagnold profile's valu
 }
 
 TEST_CASE("a JFP law 11 % above yield: the steady Newton solve finds the Bagnold flow", "[fem][layer1d]") {
-  // The session-7 reference calibration's static and rate parts (mu_s0 0.108, mu_2 0.238, I_0 0.043) on
-  // the near-yield slope of examples/fem/near-yield.toml (tan theta = 0.1201). Its first continuation
-  // stage stalled while the line search asked the residual's max norm to fall, which the Newton direction
-  // does not promise; on the 2-norm it converges.
-  const rheology::VibrationLaw jfp(vibrheo::test::session7_jfp_parameters());
+  // A calibrated law's static and rate parts (mu_s0 0.108, mu_2 0.238, I_0 0.043) on the near-yield slope
+  // of examples/fem/near-yield.toml (tan theta = 0.1201). A line search that asks the residual's max norm to
+  // fall stalls in the continuation, since the Newton direction does not promise that; the solver's line
+  // search asks it of the 2-norm, and the solve converges.
+  const rheology::VibrationLaw jfp(vibrheo::test::near_yield_jfp_parameters());
   auto scene = incline(std::atan(1.001 * 0.12) * 180.0 / M_PI, 2, 32);
   scene.regularisation.lambda = 1e-10;
   fem::Layer1D layer(scene, jfp);

@@ -178,7 +178,7 @@ TEST_CASE("the gates are C^1 across their knots", "[law][smoothness]") {
 }
 
 TEST_CASE("beyond its anchors beta is held and log10 h continues linearly, C^1 at the end anchors", "[law][smoothness]") {
-  // Two anchors as the session-9 calibration has them: a linear continuation of beta would give
+  // Two anchors as the reference calibration has them: a linear continuation of beta would give
   // 0.1 - 0.2 = -0.1 at e_n 0.8, outside beta's range.
   auto P = VibrationLawParameters::paper_figures();
   P.anchors = {{0.2, 0.3, 16.0}, {0.5, 0.1, 2.7}};
