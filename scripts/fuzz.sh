@@ -25,6 +25,8 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck source=scripts/install_packages.sh
+source "$root/scripts/install_packages.sh"
 build=${VIBRHEO_FUZZ_BUILD_DIR:-$root/build-fuzz/libfuzzer}
 seconds=${VIBRHEO_FUZZ_SECONDS:-60}
 workers=${VIBRHEO_FUZZ_WORKERS:-1}
@@ -42,17 +44,7 @@ fi
 # that captures a structured binding (C++20; calibration/src/fit.cpp has one). libomp: SUNDIALS' CMake package
 # asks for OpenMP, which clang takes from LLVM's runtime.
 packages=(clang-16 libclang-rt-16-dev libomp-16-dev lld)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-  echo "fuzz: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+install_packages fuzz "${packages[@]}"
 
 # allocator_may_return_null: HDF5 asks malloc for sizes read from a corrupted file (281 TB) and handles NULL; a
 # throwing operator new of a huge size (vibrheo's own containers) is still reported.

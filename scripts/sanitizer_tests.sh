@@ -29,23 +29,15 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck source=scripts/install_packages.sh
+source "$root/scripts/install_packages.sh"
 build=${VIBRHEO_ASAN_BUILD_DIR:-$root/build-asan}
 jobs=${VIBRHEO_JOBS:-$(nproc 2>/dev/null || echo 2)}
 start=$(date +%s)
 
 # GCC's sanitizer run-times come with g++ (build-essential, scripts/setup.sh); installed here only when missing.
 packages=(libasan8 libubsan1)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-  echo "sanitizer_tests: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+install_packages sanitizer_tests "${packages[@]}"
 
 # The sanitizers' options, for the test runs and for the test listing that catch_discover_tests runs at build time.
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1:check_initialization_order=1:strict_init_order=1"
