@@ -19,6 +19,7 @@ add_library(vibrheo_rheology
   src/atomic_write.cpp
   src/criteria.cpp
   src/file_lock.cpp
+  src/fft.cpp
   src/fnv1a.cpp
   src/dimensionless_groups.cpp
   src/input_error.cpp

@@ -1,5 +1,7 @@
 #include "vibrheo/dem/statistics.hpp"
 
+#include "vibrheo/rheology/fft.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -90,47 +92,17 @@ MserResult mser_search(std::span<const double> x, std::size_t batch, double max_
   return r;
 }
 
-/// In-place iterative radix-2 FFT (forward, e^{-2 pi i jk/N}); a.size() is a power of 2.
-void fft(std::vector<std::complex<double>>& a) {
-  const std::size_t n = a.size();
-  for (std::size_t i = 1, j = 0; i < n; ++i) {  // bit-reversal permutation
-    std::size_t bit = n >> 1;
-    for (; j & bit; bit >>= 1) j ^= bit;
-    j ^= bit;
-    if (i < j) std::swap(a[i], a[j]);
-  }
-  // Twiddles computed directly (not by recurrence) for accuracy.
-  std::vector<std::complex<double>> w(n / 2);
-  for (std::size_t i = 0; i < n / 2; ++i) {
-    const double angle = -2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
-    w[i] = {std::cos(angle), std::sin(angle)};
-  }
-  for (std::size_t len = 2; len <= n; len <<= 1) {
-    const std::size_t half = len / 2;
-    const std::size_t stride = n / len;
-    for (std::size_t start = 0; start < n; start += len) {
-      for (std::size_t i = 0; i < half; ++i) {
-        const std::complex<double> u = a[start + i];
-        const std::complex<double> v = a[start + i + half] * w[i * stride];
-        a[start + i] = u + v;
-        a[start + i + half] = u - v;
-      }
-    }
-  }
-}
-
 /// All autocovariance sums S(k) = sum_{t=0}^{n-1-k} y_t y_{t+k}, k = 0..n-1,
 /// of the (centred) series y, by zero-padded FFT: S = IFFT(|FFT(y)|^2).
 std::vector<double> autocovariance_sums_fft(const std::vector<double>& y) {
   const std::size_t n = y.size();
-  std::size_t size = 1;
-  while (size < 2 * n) size <<= 1;
+  const std::size_t size = rheology::next_power_of_two(2 * n);
   std::vector<std::complex<double>> a(size);
   for (std::size_t i = 0; i < n; ++i) a[i] = y[i];
-  fft(a);
+  rheology::fft(a);
   for (auto& v : a) v = std::norm(v);
   // |FFT(y)|^2 is real and even, so its forward transform equals N times the inverse.
-  fft(a);
+  rheology::fft(a);
   std::vector<double> s(n);
   for (std::size_t k = 0; k < n; ++k) s[k] = a[k].real() / static_cast<double>(size);
   return s;

@@ -1,19 +1,18 @@
 #pragma once
-// Private to vibrheo::scenario: a small radix-2 FFT and the direct evaluation of a sampled signal's Fourier sum,
-// for the record analysis (windowed spectra, octave bands) and the synthetic records (spectral shaping).
+// Private to vibrheo::scenario: the direct evaluation of a sampled signal's Fourier sum,
+// and a zero-phase filter (on rheology::fft), for the record analysis (windowed spectra, octave bands) and the
+// synthetic records (spectral shaping).
 
 #include <complex>
 #include <cstddef>
 #include <vector>
 
+#include "vibrheo/rheology/fft.hpp"
+
 namespace vibrheo::scenario::detail {
 
-/// The smallest power of two >= n (n >= 1).
-std::size_t next_power_of_two(std::size_t n);
-
-/// In-place discrete Fourier transform X_k = sum_n x_n exp(-+2 pi i k n / N) (minus sign forward), N a power of
-/// two; the inverse divides by N, so fft(fft(x), inverse) = x.
-void fft(std::vector<std::complex<double>>& x, bool inverse = false);
+using rheology::fft;
+using rheology::next_power_of_two;
 
 /// |sum_n x_n exp(-2 pi i f n dt)|: the amplitude of the Fourier sum of the samples x at any frequency f [Hz].
 double fourier_amplitude(const std::vector<double>& x, double dt, double f);
