@@ -25,6 +25,7 @@ add_library(vibrheo_rheology
   src/input_error.cpp
   src/law_file.cpp
   src/mu_of_i.cpp
+  src/order_statistics.cpp
   src/scenario.cpp
   src/smooth_functions.cpp
   src/vibration_law.cpp

@@ -22,6 +22,7 @@
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/order_statistics.hpp"
 
 namespace vibrheo::calibration {
 
@@ -258,12 +259,6 @@ double predict_restitution(const Model& m, const EnInfo& en, const std::vector<G
   return std::log(std::max(w_beta, 1e-12)) + std::log(std::max(w_h, 1e-12));
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::optional<double> width_of(const std::optional<double>& lo, const std::optional<double>& hi) {
   if (!lo || !hi) return std::nullopt;
   return *hi - *lo;
@@ -466,7 +461,7 @@ Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outco
   }
   auto variance_of = [&](std::size_t i) {
     const auto it = by_p.find(key_p(d.runs[i].config.p_tilde));
-    const double s = it != by_p.end() ? median(it->second) : all.empty() ? o.fit.min_stderr : median(all);
+    const double s = it != by_p.end() ? rheology::median(it->second) : all.empty() ? o.fit.min_stderr : rheology::median(all);
     const double sigma = std::max(s, o.fit.min_stderr);
     return sigma * sigma;
   };

@@ -13,6 +13,7 @@
 
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/rheology/order_statistics.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::calibration {
@@ -869,9 +870,7 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
       }
     }
     for (auto& [name, v] : samples) {
-      std::sort(v.begin(), v.end());
-      auto q = [&](double p) { return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5))]; };
-      BootstrapInterval bi{name, v.size(), q(0.025), q(0.975)};
+      BootstrapInterval bi{name, v.size(), rheology::quantile(v, 0.025), rheology::quantile(v, 0.975)};
       c.bootstrap.push_back(bi);
       for (auto& u : unc)
         if (u.name == name && u.identifiable && v.size() >= 10) u.bootstrap95 = Range{bi.lo, bi.hi};

@@ -14,6 +14,7 @@
 #include "vibrheo/fem/toml_table_reader.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/rheology/order_statistics.hpp"
 #include "vibrheo/scenario/synthetic_record.hpp"
 
 namespace vibrheo::scenario {
@@ -556,10 +557,7 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     for (std::size_t i = 0; i < r.column.size(); ++i)
       r.column[i].weakened_probability = valid ? static_cast<double>(count[i]) / valid : 0.0;
     r.uncertainty.weakened_fraction = valid ? static_cast<double>(weakened) / valid : 0.0;
-    auto q = [](std::vector<double> v, double p) {
-      std::sort(v.begin(), v.end());
-      return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5))];
-    };
+    const auto q = rheology::quantile;
     if (!tops.empty()) {
       r.uncertainty.top_lo = q(tops, 0.025);
       r.uncertainty.top_hi = q(tops, 0.975);

@@ -4,6 +4,7 @@ add_executable(vibrheo_rheology_tests
   test_vibration_law.cpp
   test_law_forms.cpp
   test_fft.cpp
+  test_order_statistics.cpp
   test_law_file.cpp
   test_scenario.cpp
   test_well_posedness.cpp)
