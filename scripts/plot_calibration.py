@@ -65,7 +65,7 @@ P_TILDE_REF = 1e-3
 # The gates stage (b) holds fixed in its model of the scan minima (calibration::GateParameters defaults, the paper
 # law's): mu_min = mu_s0 {1 - G(Gamma) F(f_tilde) [1 - S]}. Not the fit JSON's `gates` (the final law's).
 STAGE_B_GATES = (0.1, 10.0, 0.3, 1.0)  # Gamma_on, Gamma_full, f_tilde_full, f_tilde_off
-DATASET_FORMAT = "vibrheo-dataset-1"
+DATASET_FORMATS = ("vibrheo-dataset-1", "vibrheo-dataset-2")  # format 2 adds columns this script does not read
 
 REQUIRED_COLUMNS = ("name", "vibration_input", "p_tilde", "e_n", "A_tilde", "Gamma", "f_tilde", "mu", "mu_stderr")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
@@ -111,8 +111,9 @@ class Dataset:
             fmt_attr = f.attrs.get("format")
             if isinstance(fmt_attr, bytes):
                 fmt_attr = fmt_attr.decode()
-            if fmt_attr != DATASET_FORMAT:
-                raise InputError(f"{path}: not a vibrheo dataset (no format = \"{DATASET_FORMAT}\" attribute)")
+            if fmt_attr not in DATASET_FORMATS:
+                raise InputError(f"{path}: not a vibrheo dataset (format attribute {fmt_attr!r}; allowed: "
+                                 f"{', '.join(DATASET_FORMATS)})")
             if "table" not in f:
                 raise InputError(f"{path}: no /table group")
             t = f["table"]

@@ -39,7 +39,9 @@ if [ "${pending:-0}" != 0 ] && [ $allow_pending = 0 ]; then
 fi
 
 stage=$(mktemp -d "$root/data/.reference-stage.XXXXXX")
-trap 'rm -rf "$stage"' EXIT
+# On success the stage is emptied into place and removed; on a failure it is kept (the fit alone takes tens of
+# minutes) and its path printed: rerun the failed step by hand from it.
+trap 'if [ -n "$stage" ] && [ -d "$stage" ]; then echo "reference_calibration: a step failed; its outputs so far are in $stage" >&2; fi' EXIT
 # The records in SWEEP_DIR and, for the runs it has no record of, the rows of the committed dataset (the sweep
 # file's `known`): a sweep resumed on a fresh clone calibrates on everything done so far. Run from the repository's
 # root so that the rows' origins name data/reference-dataset.h5, not this machine's path.
@@ -71,4 +73,6 @@ for f in reference-dataset.h5 reference-law.json reference-fit.json reference-co
 done
 for f in "$stage"/figures/*.png; do mv -f "$f" "$root/docs/figures/$(basename "$f")"; done
 mv -f "$stage/calibration.md" "$root/docs/calibration.md"
+rm -rf "$stage"
+stage=""
 echo "reference calibration: data/reference-{dataset.h5,law.json,fit.json,comparison.md}, docs/figures/calibration-*.png, docs/calibration.md"
