@@ -63,6 +63,19 @@ def unvibrated_rows(path):
     return rows
 
 
+def cost_line(path):
+    """What the dataset's runs cost, summed from their records' wall times and particle-steps."""
+    import h5py  # only for --dataset (unvibrated_rows has checked it)
+    with h5py.File(path, "r") as f:
+        t = f["table"]
+        shear = float(sum(t["wall_s"][:]))
+        prep = float(sum(t["preparation_wall_s"][:]))
+        steps = float(sum(t["particle_steps"][:]))
+        n = len(t["wall_s"])
+    return (f"The dataset's {n} runs cost {(shear + prep) / 3600:.1f} core-hours ({shear / 3600:.1f} of shear, "
+            f"{prep / 3600:.1f} of preparation: their records' wall times) and {steps:.3g} particle-steps.\n")
+
+
 def local_beta_rows(fit):
     """beta between each two adjacent pressures with identifiable sigmoids, per e_n: the slope of log10 A*^2
     against log10 p_tilde. Each A*^2 interval is symmetric in log10 (the sigmoid fits log10 A*^2), so its
@@ -220,6 +233,47 @@ def law_table(law, other, law_name, other_name):
     return "\n".join(out) + "\n"
 
 
+def short_form(name):
+    """The choices of a form name that differ from the paper's, or 'paper'."""
+    paper = {"gates": "multiply", "beta": "constant", "mu_s0": "constant", "rate": "independent"}
+    parts = [kv for kv in name.split(",") if "=" in kv and kv.split("=", 1)[1] != paper.get(kv.split("=", 1)[0])]
+    return ", ".join(parts) if parts else "paper"
+
+
+def group_cell(groups, name):
+    g = next((g for g in groups if g.get("group") == name), None)
+    return f"{g['rms']:.3f} / {g['max']:.3f}" if g and g.get("n") else "-"
+
+
+def forms_table(fit):
+    """The candidate forms of `vibrheo fit --compare-forms` on the same folds, and the chosen form's error per
+    group (the fit's own numbers)."""
+    forms = fit.get("forms") or []
+    if not forms:
+        return ""
+    names = sorted({g["group"] for f in forms for g in f.get("cv_by_group", [])})
+    def value(n):
+        try:
+            return float(n.split()[-1])
+        except ValueError:
+            return math.inf
+    en = sorted((n for n in names if n.startswith("e_n")), key=value)
+    pt = sorted((n for n in names if n.startswith("p_tilde")), key=value)
+    out = ["", "The law forms, cross-validated on the same folds (|d(mu/mu_s0)| of the left-out runs, RMS / max; "
+           "`vibrheo fit --compare-forms`):", "",
+           "| form | parameters | runs | RMS | max | " + " | ".join(en + pt) + " |",
+           "|---|---|---|---|---|" + "---|" * (len(en) + len(pt))]
+    for f in forms:
+        label = short_form(f["form"]) + (" **(chosen)**" if f.get("chosen") else "")
+        if not f.get("fitted"):
+            out.append(f"| {label} | - | - | not fitted: {f.get('why_not', '')} | |" + " |" * (len(en) + len(pt)))
+            continue
+        cells = [group_cell(f.get("cv_by_group", []), n) for n in en + pt]
+        out.append(f"| {label} | {f['n_parameters']} | {f['cv_n']} | {f['cv_rms']:.3f} | {f['cv_max']:.3f} | "
+                   + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("fit", help="output of `vibrheo fit ... --json`")
@@ -237,7 +291,9 @@ def main():
         sys.exit(f"error: {a.fit}: not a readable fit JSON ({e})")
     if not isinstance(fit, dict) or "by_en" not in fit:
         sys.exit(f"error: {a.fit}: not the output of `vibrheo fit --json` (no by_en)")
-    text = table(fit, a.dataset)
+    text = table(fit, a.dataset) + forms_table(fit)
+    if a.dataset:
+        text += "\n" + cost_line(a.dataset)
     if a.law:
         laws = []
         for path in (a.law, a.against_law):
