@@ -394,17 +394,9 @@ void replace_mu_s0(rheology::VibrationLawParameters& P, double mu_s0) {
   P.mu_s0 = mu_s0;
 }
 
-}  // namespace
-
-FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& m) {
-    if (progress) progress(m);
-  };
-  scene.validate();
-  FieldResult r;
-  r.scene = scene;
-  // The law.
+// The law: the scene's law file (or the default), with the scene's mu_s0 in its place when it gives one.
+// Returns the law as its file gives it (the uncertainty draws start from it); r.law is the law the scene uses.
+rheology::VibrationLawParameters load_scene_law(const FieldScene& scene, FieldResult& r) {
   r.law = rheology::load_law(scene.law_file);
   const rheology::VibrationLawParameters calibrated = r.law;  // as its file gives it: the draws start from it
   r.law_origin = rheology::law_origin(scene.law_file);
@@ -415,16 +407,11 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
                        rheology::format_short(r.law.mu_s0) + "; the law's weakening ratios mu_s/mu_s0 are kept");
     replace_mu_s0(r.law, *scene.law_mu_s0);
   }
-  const rheology::VibrationLaw law(r.law);
+  return calibrated;
+}
 
-  say("ground motion");
-  r.motion = prepare_ground_motion(scene);
-  for (const auto& note : r.motion.notes) r.warnings.push_back("motion: " + note);
-  r.active.push_back("ground motion: " + r.motion.description + "; " + std::to_string(r.motion.states.size()) +
-                     " shaking state(s); a depth weakens when it weakens in at least one");
-
-  // The column: groups and verdicts at every depth, in every state.
-  say("depth column");
+// The column: groups and verdicts at every depth, in every shaking state.
+void evaluate_column(const FieldScene& scene, const rheology::VibrationLaw& law, FieldResult& r) {
   const auto z = column_depths(scene);
   for (double zi : z) {
     ColumnRow row;
@@ -449,37 +436,42 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     }
     r.column.push_back(std::move(row));
   }
-  // The validity envelope: the law says which groups of each depth lie outside it (ScenarioPoint's notes);
-  // the report gives, per group, how many depths and the column's span.
-  {
-    std::map<std::string, std::size_t> outside;
-    for (const auto& row : r.column)
-      for (const auto& note : row.point.envelope_notes) ++outside[note.substr(0, note.find(" = "))];
-    using G = rheology::DimensionlessGroups;
-    const std::map<std::string, std::pair<double (*)(const G&), const rheology::Range*>> groups{
-        {"Gamma", {[](const G& g) { return g.Gamma; }, &r.law.envelope.Gamma}},
-        {"f_tilde", {[](const G& g) { return g.f_tilde; }, &r.law.envelope.f_tilde}},
-        {"A_tilde", {[](const G& g) { return g.A_tilde; }, &r.law.envelope.A_tilde}},
-        {"p_tilde", {[](const G& g) { return g.p_tilde; }, &r.law.envelope.p_tilde}},
-        {"A_tilde^2/p_tilde", {[](const G& g) { return g.A2_over_p; }, &r.law.envelope.A2_over_p}},
-        {"e_n", {[](const G& g) { return g.e_n; }, &r.law.envelope.e_n}}};
-    for (const auto& [name, count] : outside) {
-      std::string span;
-      if (const auto it = groups.find(name); it != groups.end()) {
-        double lo = INFINITY, hi = -INFINITY;
-        for (const auto& row : r.column) {
-          const double v = it->second.first(row.point.groups);
-          lo = std::min(lo, v);
-          hi = std::max(hi, v);
-        }
-        span = ": the column spans " + rheology::format_short(lo) + " - " + rheology::format_short(hi) +
-               ", the law's envelope is [" + rheology::format_short(it->second.second->lo) + ", " +
-               rheology::format_short(it->second.second->hi) + "]";
+}
+
+// The validity envelope: the law says which groups of each depth lie outside it (ScenarioPoint's notes);
+// the report gives, per group, how many depths and the column's span.
+void note_envelope(FieldResult& r) {
+  std::map<std::string, std::size_t> outside;
+  for (const auto& row : r.column)
+    for (const auto& note : row.point.envelope_notes) ++outside[note.substr(0, note.find(" = "))];
+  using G = rheology::DimensionlessGroups;
+  const std::map<std::string, std::pair<double (*)(const G&), const rheology::Range*>> groups{
+      {"Gamma", {[](const G& g) { return g.Gamma; }, &r.law.envelope.Gamma}},
+      {"f_tilde", {[](const G& g) { return g.f_tilde; }, &r.law.envelope.f_tilde}},
+      {"A_tilde", {[](const G& g) { return g.A_tilde; }, &r.law.envelope.A_tilde}},
+      {"p_tilde", {[](const G& g) { return g.p_tilde; }, &r.law.envelope.p_tilde}},
+      {"A_tilde^2/p_tilde", {[](const G& g) { return g.A2_over_p; }, &r.law.envelope.A2_over_p}},
+      {"e_n", {[](const G& g) { return g.e_n; }, &r.law.envelope.e_n}}};
+  for (const auto& [name, count] : outside) {
+    std::string span;
+    if (const auto it = groups.find(name); it != groups.end()) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& row : r.column) {
+        const double v = it->second.first(row.point.groups);
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
       }
-      r.envelope_notes.push_back(name + span + "; outside at " + std::to_string(count) + " of " +
-                                 std::to_string(r.column.size()) + " depths");
+      span = ": the column spans " + rheology::format_short(lo) + " - " + rheology::format_short(hi) +
+             ", the law's envelope is [" + rheology::format_short(it->second.second->lo) + ", " +
+             rheology::format_short(it->second.second->hi) + "]";
     }
+    r.envelope_notes.push_back(name + span + "; outside at " + std::to_string(count) + " of " +
+                               std::to_string(r.column.size()) + " depths");
   }
+}
+
+// The weakened depth ranges of the three frameworks, and the column's line in "what was active".
+void summarise_column(const FieldScene& scene, FieldResult& r) {
   std::vector<double> zs;
   for (const auto& row : r.column) zs.push_back(row.z);
   r.dijksman = intervals_of(zs, [&](std::size_t i) { return r.column[i].dijksman; });
@@ -492,9 +484,13 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
                      (scene.pore_pressure == "hydrostatic" ? " below " + rheology::format_short(scene.water_table) + " m"
                       : scene.pore_pressure == "ratio"     ? " (r_u = " + rheology::format_short(scene.pore_pressure_ratio) + ")"
                                                            : std::string()));
+}
 
-  // The law's uncertainty carried to the weakened depth range.
-  say("uncertainty");
+// The law's uncertainty carried to the weakened depth range: the calibrated parameters drawn from their
+// intervals (redrawn outside their allowed ranges), each draw's weakened depths. Returns the valid draws.
+std::vector<rheology::VibrationLawParameters> draw_laws(const FieldScene& scene,
+                                                        const rheology::VibrationLawParameters& calibrated,
+                                                        FieldResult& r) {
   auto draws = drawable_parameters(calibrated);
   if (scene.law_mu_s0)
     std::erase_if(draws, [](const Draw& d) { return d.name == "mu_s0"; });
@@ -578,8 +574,12 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
     }
   }
 
-  // The 1D FEM response.
-  say("fem");
+  return drawn_laws;
+}
+
+// The 1D FEM scene: a pre-stressed gouge layer (shallow fault) or an infinite slope with its Newmark and
+// Jibson comparison (r.slope).
+fem::Layer1DScene fem_layer_scene(const FieldScene& scene, FieldResult& r) {
   fem::Layer1DScene L;
   L.material.d = scene.d;
   L.material.rho_s = scene.rho_s;
@@ -647,89 +647,99 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
                   ", a_c = " + rheology::format_short(c.critical_acceleration) + " m/s^2), the record as its base's "
                   "slope-parallel acceleration";
   }
-  // The regularisation's creep floor: the same layer under its static load alone (no shaking, no base
-  // acceleration), solved steady; a regularised yield law creeps there at a rate set by lambda, and that rate
-  // over the run is the slip a locked layer shows. Slip of that size is no slip.
-  {
-    auto still = L;
-    still.steady = true;
-    still.shaking = fem::GroundMotion{};
-    still.base_acceleration_t.clear();
-    still.base_acceleration.clear();
-    still.resolution_check = false;
-    fem::Layer1D rest(still, law);
-    const auto res = rest.run();
-    if (res.converged && !res.history.empty())
-      r.fem.creep_floor = std::abs(res.history.back().slip_rate) * L.t_end;
-    else
-      r.warnings.push_back("the creep floor (the layer at rest, steady) was not found: " + in_field_keys(res.diagnosis));
+  return L;
+}
+
+// The regularisation's creep floor: the same layer under its static load alone (no shaking, no base
+// acceleration), solved steady; a regularised yield law creeps there at a rate set by lambda, and that rate
+// over the run is the slip a locked layer shows. Slip of that size is no slip.
+void find_creep_floor(const fem::Layer1DScene& L, const rheology::VibrationLaw& law, FieldResult& r) {
+
+  auto still = L;
+  still.steady = true;
+  still.shaking = fem::GroundMotion{};
+  still.base_acceleration_t.clear();
+  still.base_acceleration.clear();
+  still.resolution_check = false;
+  fem::Layer1D rest(still, law);
+  const auto res = rest.run();
+  if (res.converged && !res.history.empty())
+    r.fem.creep_floor = std::abs(res.history.back().slip_rate) * L.t_end;
+  else
+    r.warnings.push_back("the creep floor (the layer at rest, steady) was not found: " + in_field_keys(res.diagnosis));
+}
+
+// The nominal law's FEM run: histories, the weakened fraction, and a slope's unbounded surface skin.
+void run_nominal_fem(const fem::Layer1DScene& L, const rheology::VibrationLaw& law, double t_motion_end, FieldResult& r) {
+
+  fem::Layer1D layer(L, law);
+  const auto res = layer.run();
+  r.fem.ran = true;
+  r.fem.converged = res.converged;
+  r.fem.diagnosis = in_field_keys(res.diagnosis);
+  r.fem.active = res.active;
+  r.fem.wall_s = res.wall_s;
+  for (const auto& m : res.solver_messages) r.fem.solver_messages.push_back("nominal law: " + m);
+  double slip_at_end = 0.0;
+  for (const auto& h : res.history) {
+    r.fem.t.push_back(h.t);
+    r.fem.slip.push_back(h.slip);
+    r.fem.slip_rate.push_back(h.slip_rate);
+    r.fem.bulk_displacement.push_back(h.bulk_displacement);
+    r.fem.bulk_velocity.push_back(h.bulk_velocity);
+    r.fem.friction.push_back(h.effective_friction);
+    if (h.t <= t_motion_end + 1e-12) slip_at_end = h.slip;
   }
-  {
-    fem::Layer1D layer(L, law);
-    const auto res = layer.run();
-    r.fem.ran = true;
-    r.fem.converged = res.converged;
-    r.fem.diagnosis = in_field_keys(res.diagnosis);
-    r.fem.active = res.active;
-    r.fem.wall_s = res.wall_s;
-    for (const auto& m : res.solver_messages) r.fem.solver_messages.push_back("nominal law: " + m);
-    double slip_at_end = 0.0;
-    for (const auto& h : res.history) {
-      r.fem.t.push_back(h.t);
-      r.fem.slip.push_back(h.slip);
-      r.fem.slip_rate.push_back(h.slip_rate);
-      r.fem.bulk_displacement.push_back(h.bulk_displacement);
-      r.fem.bulk_velocity.push_back(h.bulk_velocity);
-      r.fem.friction.push_back(h.effective_friction);
-      if (h.t <= t_motion_end + 1e-12) slip_at_end = h.slip;
+  for (const auto& snap : res.snapshots) {
+    double m = 1.0, weakened = 0.0, total = 0.0;
+    for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q) {
+      m = std::min(m, snap.mu_s_ratio[q]);
+      total += snap.weight[q];
+      if (law.is_weakened(snap.mu_s_ratio[q])) weakened += snap.weight[q];
     }
+    r.fem.mu_s_ratio_min.push_back(m);
+    if (!snap.mu_s_ratio.empty()) r.fem.base_mu_s_ratio_min = std::min(r.fem.base_mu_s_ratio_min, snap.mu_s_ratio.front());
+    if (total > 0.0) r.fem.weakened_fraction_max = std::max(r.fem.weakened_fraction_max, weakened / total);
+  }
+  r.fem.final_slip = res.history.empty() ? 0.0 : res.history.back().slip;
+  r.fem.final_bulk_displacement = res.history.empty() ? 0.0 : res.history.back().bulk_displacement;
+  // A shaken slope's surface skin, where p -> 0 and Gamma is large, can weaken so far that even the rate
+  // part's largest friction cannot hold it on the slope: mu_s0 w + sup_I [mu_0(I) - mu_s0] < tan(theta).
+  const double rate_sup = law.rate_part(1e12), tan_theta = std::tan(L.angle);
+  if (L.angle > 0.0)
     for (const auto& snap : res.snapshots) {
-      double m = 1.0, weakened = 0.0, total = 0.0;
-      for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q) {
-        m = std::min(m, snap.mu_s_ratio[q]);
-        total += snap.weight[q];
-        if (law.is_weakened(snap.mu_s_ratio[q])) weakened += snap.weight[q];
-      }
-      r.fem.mu_s_ratio_min.push_back(m);
-      if (!snap.mu_s_ratio.empty()) r.fem.base_mu_s_ratio_min = std::min(r.fem.base_mu_s_ratio_min, snap.mu_s_ratio.front());
-      if (total > 0.0) r.fem.weakened_fraction_max = std::max(r.fem.weakened_fraction_max, weakened / total);
-    }
-    r.fem.final_slip = res.history.empty() ? 0.0 : res.history.back().slip;
-    r.fem.final_bulk_displacement = res.history.empty() ? 0.0 : res.history.back().bulk_displacement;
-    // A shaken slope's surface skin, where p -> 0 and Gamma is large, can weaken so far that even the rate
-    // part's largest friction cannot hold it on the slope: mu_s0 w + sup_I [mu_0(I) - mu_s0] < tan(theta).
-    const double rate_sup = law.rate_part(1e12), tan_theta = std::tan(L.angle);
-    if (L.angle > 0.0)
-      for (const auto& snap : res.snapshots) {
-        double skin = 0.0, w_min = 1.0;
-        for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q)
-          if (r.law.mu_s0 * snap.mu_s_ratio[q] + rate_sup < tan_theta) {
-            skin += snap.weight[q];
-            w_min = std::min(w_min, snap.mu_s_ratio[q]);
-          }
-        if (skin > r.fem.unbounded_skin) {
-          r.fem.unbounded_skin = skin;
-          r.fem.unbounded_skin_w = w_min;
+      double skin = 0.0, w_min = 1.0;
+      for (std::size_t q = 0; q < snap.mu_s_ratio.size(); ++q)
+        if (r.law.mu_s0 * snap.mu_s_ratio[q] + rate_sup < tan_theta) {
+          skin += snap.weight[q];
+          w_min = std::min(w_min, snap.mu_s_ratio[q]);
         }
+      if (skin > r.fem.unbounded_skin) {
+        r.fem.unbounded_skin = skin;
+        r.fem.unbounded_skin_w = w_min;
       }
-    if (r.fem.unbounded_skin > 0.0)
-      r.warnings.push_back(
-          "fem: the top " + rheology::format_short(r.fem.unbounded_skin) + " m of the layer, weakened by the shaking to "
-          "mu_s/mu_s0 = " + rheology::format_short(r.fem.unbounded_skin_w) + ", has no friction left that can hold it on "
-          "the slope (mu_s0 w + the rate part's limit " + rheology::format_short(rate_sup) + " < tan(theta) = " +
-          rheology::format_short(tan_theta) + "): the law lets it accelerate without bound while shaken (beyond its "
-          "calibrated I and Gamma), so the top's slip (" + rheology::format_short(r.fem.final_slip) +
-          " m) is that skin's; the layer's bulk moves " + rheology::format_short(r.fem.final_bulk_displacement) + " m");
-    r.fem.slip_during = slip_at_end;
-    r.fem.slip_after = r.fem.final_slip - slip_at_end;
-    if (!res.converged)
-      r.warnings.push_back("the 1D FEM did not finish: " + r.fem.diagnosis);
-  }
-  // The law's uncertainty carried to the FEM: the draws ranked by the friction they give at the layer's base in
-  // its weakest shaking state, at the inertial number of the nominal run's fastest slip (mu_s0 w plus the rate
-  // part there: the static part alone ties every draw where the base is not weakened, as on a deep slip surface,
-  // and the rate part then decides the slip); the FEM runs again with the 2.5 % and 97.5 % draws, whose slips
-  // bound the nominal one's 95 % range.
+    }
+  if (r.fem.unbounded_skin > 0.0)
+    r.warnings.push_back(
+        "fem: the top " + rheology::format_short(r.fem.unbounded_skin) + " m of the layer, weakened by the shaking to "
+        "mu_s/mu_s0 = " + rheology::format_short(r.fem.unbounded_skin_w) + ", has no friction left that can hold it on "
+        "the slope (mu_s0 w + the rate part's limit " + rheology::format_short(rate_sup) + " < tan(theta) = " +
+        rheology::format_short(tan_theta) + "): the law lets it accelerate without bound while shaken (beyond its "
+        "calibrated I and Gamma), so the top's slip (" + rheology::format_short(r.fem.final_slip) +
+        " m) is that skin's; the layer's bulk moves " + rheology::format_short(r.fem.final_bulk_displacement) + " m");
+  r.fem.slip_during = slip_at_end;
+  r.fem.slip_after = r.fem.final_slip - slip_at_end;
+  if (!res.converged)
+    r.warnings.push_back("the 1D FEM did not finish: " + r.fem.diagnosis);
+}
+
+// The law's uncertainty carried to the FEM: the draws ranked by the friction they give at the layer's base in
+// its weakest shaking state, at the inertial number of the nominal run's fastest slip (mu_s0 w plus the rate
+// part there: the static part alone ties every draw where the base is not weakened, as on a deep slip surface,
+// and the rate part then decides the slip); the FEM runs again with the 2.5 % and 97.5 % draws, whose slips
+// bound the nominal one's 95 % range.
+void run_fem_draws(const FieldScene& scene, const fem::Layer1DScene& L,
+                   const std::vector<rheology::VibrationLawParameters>& drawn_laws, FieldResult& r) {
   if (!drawn_laws.empty() && r.fem.converged) {
     const double p_base = L.pressure(0.0);
     // The peak rate of the slipping mass: the top for a gouge layer, the bulk for a slope (whose surface skin
@@ -780,6 +790,10 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
                            rheology::format_short(pick(0.025).first) + " - " + rheology::format_short(pick(0.975).first) + ")";
     }
   }
+}
+
+// A slope's FEM against Newmark's block: why they differ.
+void explain_slope_departure(FieldResult& r) {
   if (r.slope) {
     auto& c = *r.slope;
     // The layer's bulk is what Newmark's block stands for (fem::LayerHistoryRow::bulk_displacement); the
@@ -806,6 +820,43 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
                   rheology::format_short(D_n) + " m (" +
                   (D_n > 0.0 ? rheology::format_short(D_f / D_n) + "x" : std::string("Newmark does not slide")) + "): " + why;
   }
+}
+
+}  // namespace
+
+// The field scenario as a sequence of named stages; the report's text is field_report.cpp's.
+FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  scene.validate();
+  FieldResult r;
+  r.scene = scene;
+  const rheology::VibrationLawParameters calibrated = load_scene_law(scene, r);
+  const rheology::VibrationLaw law(r.law);
+
+  say("ground motion");
+  r.motion = prepare_ground_motion(scene);
+  for (const auto& note : r.motion.notes) r.warnings.push_back("motion: " + note);
+  r.active.push_back("ground motion: " + r.motion.description + "; " + std::to_string(r.motion.states.size()) +
+                     " shaking state(s); a depth weakens when it weakens in at least one");
+
+  say("depth column");
+  evaluate_column(scene, law, r);
+  note_envelope(r);
+  summarise_column(scene, r);
+
+  say("uncertainty");
+  const auto drawn_laws = draw_laws(scene, calibrated, r);
+
+  say("fem");
+  const fem::Layer1DScene L = fem_layer_scene(scene, r);
+  const double t_motion_end = r.motion.acceleration.t.back();
+  find_creep_floor(L, law, r);
+  run_nominal_fem(L, law, t_motion_end, r);
+  run_fem_draws(scene, L, drawn_laws, r);
+  explain_slope_departure(r);
   r.active.push_back("fem: 1D depth-resolved layer (laterally uniform), " + r.fem.setup);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
