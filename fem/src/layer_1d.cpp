@@ -105,46 +105,85 @@ double Layer1DScene::pressure(double z) const {
   return sigma_top + material.phi * material.rho_s * gravity * std::cos(angle) * (thickness - z);
 }
 
-double plane_shear_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
-  const auto& m = s.material;
-  const double tau = s.top_value, rho_b = m.phi * m.rho_s;
+namespace {
+
+// The unshaken law's inertial number at friction mu and pressure p: mu = mu_s0(p_tilde) + [mu_0(I) - mu_s0]
+// (a pressure-dependent mu_s0 shifts the whole mu(I) curve), so I = mu_0^-1(mu - mu_s0(p_tilde) + mu_s0); 0 at
+// or below the static friction.
+double unshaken_I(const rheology::VibrationLaw& law, double mu, double p, double E) {
   const auto& rate = law.rate_law();
-  auto gamma_dot = [&](double zz) {
-    const double p = s.sigma_top + rho_b * s.gravity * (s.thickness - zz);
-    if (!(p > 0.0)) return 0.0;
-    const double I = rate.I_of_mu(tau / p);
-    return I * std::sqrt(p / m.rho_s) / m.d;
-  };
-  // The yield height z_c (p(z_c) = tau / mu_s): a plug below, and gamma_dot rises from 0 above it.
-  const double mu_s = rate.mu_s();
-  double z_c = 0.0;
-  if (mu_s > 0.0 && s.gravity > 0.0)
-    z_c = std::clamp(s.thickness - (tau / mu_s - s.sigma_top) / (rho_b * s.gravity), 0.0, s.thickness);
-  else if (mu_s > 0.0 && tau <= mu_s * s.sigma_top)
-    z_c = s.thickness;
-  if (z <= z_c) return 0.0;
-  // Five-point Gauss-Legendre on 400 panels of [z_c, z].
+  return rate.I_of_mu(mu - law.static_friction(p / E) + rate.mu_s());
+}
+
+// u(z) = int_z0^z gamma_dot by five-point Gauss-Legendre on 400 panels.
+template <class Rate>
+double integrate_shear_rate(Rate&& gamma_dot, double z0, double z) {
   static constexpr double x5[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640, 0.9061798459386640};
   static constexpr double w5[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665, 0.2369268850561891,
                                    0.2369268850561891};
   const int panels = 400;
-  const double hp = (z - z_c) / panels;
+  const double hp = (z - z0) / panels;
   double u = 0.0;
   for (int k = 0; k < panels; ++k) {
-    const double mid = z_c + (k + 0.5) * hp;
+    const double mid = z0 + (k + 0.5) * hp;
     for (int q = 0; q < 5; ++q) u += 0.5 * hp * w5[q] * gamma_dot(mid + 0.5 * hp * x5[q]);
   }
   return u;
 }
 
+}  // namespace
+
+double plane_shear_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
+  const auto& m = s.material;
+  const double tau = s.top_value, rho_b = m.phi * m.rho_s;
+  auto pressure = [&](double zz) { return s.sigma_top + rho_b * s.gravity * (s.thickness - zz); };
+  auto gamma_dot = [&](double zz) {
+    const double p = pressure(zz);
+    if (!(p > 0.0)) return 0.0;
+    return unshaken_I(law, tau / p, p, m.E) * std::sqrt(p / m.rho_s) / m.d;
+  };
+  // The yield height z_c, where tau / p = mu_s0(p_tilde): a plug below, and gamma_dot rises from 0 above it.
+  // tau / p rises with z (p falls) faster than mu_s0(p_tilde) can, so the excess is monotone: bisection.
+  auto excess = [&](double zz) {
+    const double p = pressure(zz);
+    return p > 0.0 ? tau / p - law.static_friction(p / m.E) : 1.0;
+  };
+  double z_c = 0.0;
+  if (excess(0.0) < 0.0) {
+    if (excess(s.thickness) <= 0.0) {
+      z_c = s.thickness;
+    } else {
+      double lo = 0.0, hi = s.thickness;
+      for (int k = 0; k < 200 && hi - lo > 1e-15 * s.thickness; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (excess(mid) < 0.0 ? lo : hi) = mid;
+      }
+      z_c = 0.5 * (lo + hi);
+    }
+  }
+  if (z <= z_c) return 0.0;
+  return integrate_shear_rate(gamma_dot, z_c, z);
+}
+
 double bagnold_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law, double z) {
   const auto& m = s.material;
   const double tan_theta = std::tan(s.angle);
-  const double I_theta = law.rate_law().I_of_mu(tan_theta);
-  if (!(I_theta > 0.0) || !std::isfinite(I_theta)) return 0.0;
   const double h = s.thickness;
-  return 2.0 / 3.0 * I_theta / m.d * std::sqrt(m.phi * s.gravity * std::cos(s.angle)) *
-         (std::pow(h, 1.5) - std::pow(std::max(0.0, h - z), 1.5));
+  if (law.parameters().form.mu_s0 == rheology::LawForm::StaticFriction::constant) {
+    // The closed form: I_theta is the same at every depth.
+    const double I_theta = law.rate_law().I_of_mu(tan_theta);
+    if (!(I_theta > 0.0) || !std::isfinite(I_theta)) return 0.0;
+    return 2.0 / 3.0 * I_theta / m.d * std::sqrt(m.phi * s.gravity * std::cos(s.angle)) *
+           (std::pow(h, 1.5) - std::pow(std::max(0.0, h - z), 1.5));
+  }
+  // mu_s0(p_tilde): I(z) solves mu(I, p(z)) = tan theta at each depth, gamma_dot = I sqrt(p / rho_s) / d.
+  auto gamma_dot = [&](double zz) {
+    const double p = m.phi * m.rho_s * s.gravity * std::cos(s.angle) * std::max(0.0, h - zz);
+    if (!(p > 0.0)) return 0.0;
+    const double I = unshaken_I(law, tan_theta, p, m.E);
+    return std::isfinite(I) ? I * std::sqrt(p / m.rho_s) / m.d : 0.0;
+  };
+  return integrate_shear_rate(gamma_dot, 0.0, std::min(z, h));
 }
 
 // ---------------------------------------------------------------------------------------------------------

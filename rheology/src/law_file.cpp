@@ -172,12 +172,17 @@ std::string to_law_json(const VibrationLawParameters& P) {
 
 namespace {
 
+// A count read from a JSON number: a whole number in [0, 2^53] (every such number converts to long long exactly;
+// a larger one, 9223372036854775807 read as the double 2^63, would not).
+long long whole_count(double v, const std::string& field, const char* what = "expected a whole number in [0, 2^53]") {
+  if (!(v >= 0.0 && v <= 9007199254740992.0) || v != std::floor(v)) throw InputError(field, what);
+  return static_cast<long long>(v);
+}
+
 CrossValidationRecord::Group read_cross_validation_group(StrictObject g) {
   CrossValidationRecord::Group out;
   out.group = g.string("group");
-  const double n = g.number("n");
-  if (!(n >= 0.0) || n != std::floor(n)) throw InputError(g.name("n"), "expected a whole number >= 0");
-  out.n = static_cast<long long>(n);
+  out.n = whole_count(g.number("n"), g.name("n"));
   out.rms = g.number("rms");
   out.max = g.number("max");
   if (!(out.rms >= 0.0)) throw InputError(g.name("rms"), "expected a number >= 0");
@@ -189,12 +194,9 @@ CrossValidationRecord::Group read_cross_validation_group(StrictObject g) {
 CrossValidationRecord read_cross_validation(StrictObject cv) {
   CrossValidationRecord out;
   out.method = cv.string("method");
-  const double folds = cv.number("folds"), failed = cv.number("folds_failed");
-  if (!(folds >= 0.0) || folds != std::floor(folds)) throw InputError(cv.name("folds"), "expected a whole number >= 0");
-  if (!(failed >= 0.0 && failed <= folds) || failed != std::floor(failed))
-    throw InputError(cv.name("folds_failed"), "expected a whole number in [0, folds]");
-  out.folds = static_cast<long long>(folds);
-  out.folds_failed = static_cast<long long>(failed);
+  out.folds = whole_count(cv.number("folds"), cv.name("folds"));
+  out.folds_failed = whole_count(cv.number("folds_failed"), cv.name("folds_failed"), "expected a whole number in [0, folds]");
+  if (out.folds_failed > out.folds) throw InputError(cv.name("folds_failed"), "expected a whole number in [0, folds]");
   out.all = read_cross_validation_group(cv.object("all"));
   const json& list = cv.member("by_group");
   if (!list.is_array()) throw InputError(cv.name("by_group"), "expected a list of group objects");
@@ -307,10 +309,7 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
       CalibrationRecord rec;
       rec.dataset = c.string("dataset");
       rec.dataset_hash = c.string("dataset_hash");
-      const double n_runs = c.number("n_runs");
-      if (!(n_runs >= 0.0) || n_runs != std::floor(n_runs))
-        throw InputError("calibration.n_runs", "expected a whole number >= 0");
-      rec.n_runs = static_cast<long long>(n_runs);
+      rec.n_runs = whole_count(c.number("n_runs"), "calibration.n_runs");
       rec.method = c.string("method");
       const json& list = c.member("parameters");
       if (!list.is_array()) throw InputError("calibration.parameters", "expected a list of parameter objects");

@@ -86,7 +86,10 @@ def main():
     write(os.path.join(w, "mesh.toml"), mesh_scene)
     case(exe, w, "a corrupt Gmsh file", ["fem", "--config", "mesh.toml", "--out", "F"], "geometry.file", ["F"])
     law = open(os.path.join(root, "data", "reference-law.json")).read()
-    write(os.path.join(w, "huge.json"), law.replace('"mu_s0": 0.11164136652088379', '"mu_s0": 1e999', 1))
+    huge = re.sub(r'"mu_s0": [-+0-9.eE]+', '"mu_s0": 1e999', law, count=1)
+    if huge == law:
+        sys.exit("FAILED: data/reference-law.json has no \"mu_s0\": number to overflow")
+    write(os.path.join(w, "huge.json"), huge)
     case(exe, w, "a law file with 1e999", ["law", "--law", "huge.json"], "out of range (1e999) at line")
     # 6. Flags that would be ignored.
     case(exe, w, "Gamma without A-tilde", ["dem", "run", "--Gamma", "10"], "Gamma")

@@ -322,7 +322,9 @@ TEST_CASE("fem: every shipped 2D scene runs and reports its error against the re
     if (name == "slope-2d") {
       CHECK(!j.contains("l2_error"));
       CHECK(j["max_speed"].get<double>() > 1e-2);          // the shaken slope flows ...
-      CHECK(j["ill_posed_flowing_fraction"] == 0.0);       // ... well posed under Barker-Gray
+      // ... well posed under Barker-Gray but for a sliver: with the default law's pressure-dependent mu_s0
+      // 0.02 % of the flowing area is ill posed (docs/fem.md, "Known limits").
+      CHECK(j["ill_posed_flowing_fraction"].get<double>() < 1e-3);
       CHECK(j["cycles"].size() == 4);                      // 2 adaptive cycles + the check
     } else {
       REQUIRE(j.contains("l2_error"));

@@ -72,10 +72,11 @@ std::string write_calibrated_law(const std::string& dir, rheology::VibrationLawP
 
 // A seismic slope of dry sand at 26 deg, 2 m deep, mu_s0 = 0.6, under a 2 m/s^2, 2 Hz sine of `duration`
 // seconds from t = 0.2 s; `fem_tail` ends the [fem] table (after lambda = 1e-4) and may add tables.
-std::string slope_scene(double duration, const std::string& fem_tail) {
+std::string slope_scene(double duration, const std::string& fem_tail, const std::string& law_file = "") {
   return "[scenario]\nkind = \"seismic_slope\"\n[material]\nd = 1e-3\n[site]\ndepth_max = 2.0\ndepth_points = 11\n"
          "[motion]\na_peak = 2.0\nf = 2.0\nstart = 0.2\nduration = " + std::to_string(duration) +
-         "\n[slope]\nangle_deg = 26.0\ndepth = 2.0\n[law]\nmu_s0 = 0.6\n[fem]\nlambda = 1e-4\n" + fem_tail;
+         "\n[slope]\nangle_deg = 26.0\ndepth = 2.0\n[law]\nmu_s0 = 0.6\n" +
+         (law_file.empty() ? std::string() : "file = \"" + law_file + "\"\n") + "[fem]\nlambda = 1e-4\n" + fem_tail;
 }
 
 }  // namespace
@@ -232,7 +233,10 @@ TEST_CASE("a seismic slope slides as Newmark's block does when the law sees no w
   // No weakening where the layer slides (Gamma ~ 1e-4 at its base): the layer slides when the block does, a
   // little less for the rate part of mu(I), a little more for the creep.
   CHECK(r.fem.base_mu_s_ratio_min == Approx(1.0));
-  CHECK(r.fem.final_slip == Approx(c.newmark.final_displacement).epsilon(0.15));
+  // The surface moves more, by the shear of the shaken surface skin over the layer (p -> 0, Gamma large: the
+  // law weakens the grains there), which the block does not have.
+  CHECK(r.fem.final_slip >= r.fem.final_bulk_displacement);
+  CHECK(r.fem.final_slip - r.fem.final_bulk_displacement < 0.5 * c.newmark.final_displacement);
   // The layer's bulk is the block's analogue: it rides on the basal band and slides as the block does.
   CHECK(r.fem.final_bulk_displacement == Approx(c.newmark.final_displacement).epsilon(0.1));
   CHECK(r.fem.final_bulk_displacement <= r.fem.final_slip * (1.0 + 1e-9));
@@ -256,10 +260,19 @@ TEST_CASE("a shaken slope's weakened surface skin that no friction holds is diag
   // The same slope, its mesh graded toward the surface so that the top points lie where p -> 0 and the
   // shaking weakens the grains fully: there mu_s0 w + (mu_2 - mu_s0) < tan(theta), and the law lets that skin
   // accelerate without bound. The top's slip is then the skin's; the layer's bulk still slides as the block.
+  // The skin needs a rate part with a bound: the default law with a JFP rate part of mu_2 - mu_s0 = 0.13 (a power
+  // law's rate part grows without bound, and some shear rate then holds every skin).
   const vibrheo::test::TempDir tmp("vibrheo-field-skin");
   const auto dir = tmp.path().string();
-  const auto scene = scenario::read_field_scene(
-      write_text(dir, "slope.toml", slope_scene(1.0, "grading = 2.0\nafter = 0.5\n[uncertainty]\nsamples = 0\n")));
+  auto bounded = rheology::default_law();
+  bounded.rate.form = "jfp";
+  bounded.rate.mu_2 = bounded.mu_s0 + 0.13;
+  bounded.rate.I_0 = 0.043;
+  bounded.calibration.reset();
+  const std::string law_path = (tmp.path() / "bounded-rate-law.json").string();
+  rheology::write_law_file(law_path, bounded);
+  const auto scene = scenario::read_field_scene(write_text(
+      dir, "slope.toml", slope_scene(1.0, "grading = 2.0\nafter = 0.5\n[uncertainty]\nsamples = 0\n", law_path)));
   CHECK(scene.fem_grading == 2.0);
   const auto r = scenario::run_field_scenario(scene);
   REQUIRE(r.slope);
