@@ -23,6 +23,8 @@ import math
 import os
 import sys
 
+from law_form_name import changed_choices
+
 PAPER_BETA = {0.2: (0.76, 0.09), 0.5: (0.92, 0.13), 0.8: (0.90, 0.02)}
 PAPER_COLLAPSE = {0.2: 1e2, 0.5: 1e1, 0.8: 1e0}
 PAPER_MU_S0 = 0.12
@@ -235,9 +237,7 @@ def law_table(law, other, law_name, other_name):
 
 def short_form(name):
     """The choices of a form name that differ from the paper's, or 'paper'."""
-    paper = {"gates": "multiply", "beta": "constant", "mu_s0": "constant", "rate": "independent"}
-    parts = [kv for kv in name.split(",") if "=" in kv and kv.split("=", 1)[1] != paper.get(kv.split("=", 1)[0])]
-    return ", ".join(parts) if parts else "paper"
+    return ", ".join(changed_choices(name)) or "paper"
 
 
 def group_cell(groups, name):

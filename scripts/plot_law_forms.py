@@ -19,12 +19,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from law_form_name import changed_choices  # noqa: E402
+
 
 def short(form):
     """The choices that differ from the paper's, or 'paper'."""
-    paper = {"gates": "multiply", "beta": "constant", "mu_s0": "constant", "rate": "independent"}
-    parts = [kv for kv in form.split(",") if kv.split("=")[1] != paper.get(kv.split("=")[0])]
-    return ", ".join(parts) if parts else "paper (separable gates, power law)"
+    return ", ".join(changed_choices(form)) or "paper (separable gates, power law)"
 
 
 def main():
