@@ -6,7 +6,9 @@ add_executable(vibrheo
   scenario_command.cpp
   law_command.cpp
   dem_command.cpp
+  dem_profile_command.cpp
   fem_command.cpp
+  predict_command.cpp
   sweep_command.cpp
   dataset_command.cpp
   fit_command.cpp

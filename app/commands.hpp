@@ -22,6 +22,9 @@ public:
 std::unique_ptr<Command> make_scenario_command(CLI::App& app);
 std::unique_ptr<Command> make_law_command(CLI::App& app);
 std::unique_ptr<Command> make_dem_command(CLI::App& app);
+/// `vibrheo dem profile` (registers under `dem`: after make_dem_command).
+std::unique_ptr<Command> make_dem_profile_command(CLI::App& app);
+std::unique_ptr<Command> make_predict_command(CLI::App& app);
 std::unique_ptr<Command> make_fem_command(CLI::App& app);
 std::unique_ptr<Command> make_sweep_command(CLI::App& app);
 std::unique_ptr<Command> make_dataset_command(CLI::App& app);

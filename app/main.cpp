@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
   commands.push_back(vibrheo::app::make_scenario_command(app));
   commands.push_back(vibrheo::app::make_law_command(app));
   commands.push_back(vibrheo::app::make_dem_command(app));
+  commands.push_back(vibrheo::app::make_dem_profile_command(app));
   commands.push_back(vibrheo::app::make_fem_command(app));
+  commands.push_back(vibrheo::app::make_predict_command(app));
   commands.push_back(vibrheo::app::make_sweep_command(app));
   commands.push_back(vibrheo::app::make_dataset_command(app));
   commands.push_back(vibrheo::app::make_fit_command(app));

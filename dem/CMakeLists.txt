@@ -7,6 +7,7 @@ add_library(vibrheo_dem
   src/lammps_export.cpp
   src/neighbor_list.cpp
   src/height_profiles.cpp
+  src/profile_analysis.cpp
   src/particles.cpp
   src/run_record.cpp
   src/shear_cell.cpp

@@ -18,7 +18,9 @@
 # BUILD/seeds/NAME/ on every run; the regression inputs of tests/fuzz/regressions/NAME/ are read too. A finding
 # (crash-*, leak-*, timeout-*, oom-*: a crash, an abort, a sanitizer report, an uncaught exception other than the
 # expected input errors, a leak, an input slower than 10 s, more than 2 GB) is saved in BUILD/findings/NAME/ and
-# makes the script exit 1 after the other harnesses ran. Reproduce one with BUILD/tests/fuzz/vibrheo_fuzz_NAME FILE.
+# makes the script exit 1 after the other harnesses ran; a timeout inside HDF5's own code is set aside in
+# BUILD/findings/third_party/NAME/ and the harness goes on (timeout_inside_hdf5 below). Reproduce one with
+# BUILD/tests/fuzz/vibrheo_fuzz_NAME FILE.
 #
 # The four harnesses of the scenes and CSV records link the fem and scenario libraries (deal.II): building them
 # the first time takes about 6 minutes more on 2 cores; the others build in about 4.
@@ -83,10 +85,28 @@ seeds_of() {
   esac
 }
 
+# Whether the finding in libFuzzer log $1 is a timeout that interrupted HDF5 itself: in the stack libFuzzer
+# prints, the frames after its alarm handler's libc trampoline (and any libc frames below it) are the code that
+# was running, and the first of them is in libhdf5. HDF5 1.10.8 loops inside one call on some corrupted files;
+# vibrheo guards the loops it knows (the global heap's, docs/reliability.md "Findings", kept as regressions),
+# and an unknown one is set aside as third-party and reported, not failed on. Anything else (a crash or a
+# sanitizer report anywhere, a leak, a timeout in vibrheo's code or in libc called from it) is a finding.
+timeout_inside_hdf5() {
+  awk '/ERROR: libFuzzer: timeout/ { on = 1; next }
+       on && /^ *#[0-9]+ / {
+         if (!seen_libc) { if ($0 ~ /libc\.so/) seen_libc = 1; next }
+         if ($0 ~ /libc\.so/) next
+         found = ($0 ~ /libhdf5/) ? 1 : 0; exit }
+       on && /SUMMARY/ { exit }
+       END { exit found ? 0 : 1 }' "$1"
+}
+
 status=0
 failed=()
+third_party=()
 for h in "${harnesses[@]}"; do
   corpus="$build/corpus/$h" seeds="$build/seeds/$h" findings="$build/findings/$h"
+  log="$build/findings/$h.log" held="$build/findings/third_party/$h"
   mkdir -p "$corpus" "$findings"
   rm -rf "$seeds" && mkdir -p "$seeds"
   for f in $(seeds_of "$h"); do cp "$f" "$seeds/"; done
@@ -102,21 +122,44 @@ for h in "${harnesses[@]}"; do
   parallel=()
   if [ "$workers" -gt 1 ]; then parallel=(-workers="$workers" -jobs="$workers"); fi
   echo "fuzz: $h for ${seconds} s (corpus $corpus)"
-  rc=0
-  # VIBRHEO_FUZZ_SEED_DIR: the harness writes the seeds made with the project's writers into $seeds/$h
-  # before libFuzzer reads the corpus folders.
-  VIBRHEO_FUZZ_SEED_DIR="$build/seeds" \
-    "$build/tests/fuzz/vibrheo_fuzz_$h" "${dirs[@]}" "${dict[@]}" "${parallel[@]}" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$findings/" > "$build/findings/$h.log" 2>&1 || rc=$?
-  grep -E "^(#[0-9]+ +DONE|Done [0-9]+ runs|stat::number_of_executed_units)" "$build/findings/$h.log" | tail -2 || true
-  if [ "$rc" -ne 0 ]; then
+  : > "$log"
+  left=$seconds
+  # One libFuzzer run for the harness's time; a timeout inside HDF5 stops it, is set aside, and the harness
+  # goes on for the time left (from the corpus grown so far).
+  while :; do
+    rc=0
+    t0=$(date +%s)
+    # VIBRHEO_FUZZ_SEED_DIR: the harness writes the seeds made with the project's writers into $seeds/$h
+    # before libFuzzer reads the corpus folders.
+    VIBRHEO_FUZZ_SEED_DIR="$build/seeds" \
+      "$build/tests/fuzz/vibrheo_fuzz_$h" "${dirs[@]}" "${dict[@]}" "${parallel[@]}" \
+      -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$findings/" > "$log.run" 2>&1 || rc=$?
+    cat "$log.run" >> "$log"
+    grep -E "^(#[0-9]+ +DONE|Done [0-9]+ runs|stat::number_of_executed_units)" "$log.run" | tail -2 || true
+    ((rc == 0)) && break
+    unit=$(sed -n 's/^.*Test unit written to //p' "$log.run" | tail -1)
+    if [ -n "$unit" ] && [ -f "$unit" ] && [[ "$(basename "$unit")" == timeout-* ]] && timeout_inside_hdf5 "$log.run"; then
+      mkdir -p "$held"
+      cp "$log.run" "$held/$(basename "$unit").log"
+      mv "$unit" "$held/"
+      third_party+=("$h")
+      echo "fuzz: $h: an input on which HDF5 itself loops (third-party, set aside, not failed on): $held/$(basename "$unit")" >&2
+      left=$((left - ($(date +%s) - t0)))
+      ((left >= 5)) && continue
+      break
+    fi
     status=1
     failed+=("$h")
     echo "fuzz: FINDING in $h (exit $rc): $(ls "$findings" | head -5 | tr '\n' ' ')" >&2
-    grep -E "FINDING|ERROR: |runtime error|SUMMARY" "$build/findings/$h.log" | head -5 >&2 || true
-  fi
+    grep -E "FINDING|ERROR: |runtime error|SUMMARY" "$log.run" | head -5 >&2 || true
+    break
+  done
+  rm -f "$log.run"
 done
+if ((${#third_party[@]})); then
+  echo "fuzz: timeouts inside HDF5 set aside in $build/findings/third_party/ (reproduce and report them) from: ${third_party[*]}" >&2
+fi
 if ((status)); then
   echo "fuzz: findings in: ${failed[*]} (inputs in $build/findings/, logs in $build/findings/NAME.log)" >&2
 fi

@@ -382,8 +382,11 @@ Dataset read_dataset(const std::string& path) {
     throw std::runtime_error(path + ": not a vibrheo dataset (no format = \"" + std::string(dataset_format) +
                              "\" or \"" + dataset_format_v1 + "\" attribute)");
   const bool v1 = format == dataset_format_v1;
+  // Format 1 stored its source folder as a variable-length string; format 2 has fixed-length strings only,
+  // and a variable-length one there is refused before HDF5 reads its global heap (h5::VariableLength).
+  const auto vlen = v1 ? h5::VariableLength::accepted : h5::VariableLength::refused;
   Dataset d;
-  d.source = root.attribute_string("source");
+  d.source = root.attribute_string("source", vlen);
   d.code_version = root.attribute_string("code_version");
   const auto n_rows = root.attribute_int("n_rows");
   const auto table = root.open_group("table");
@@ -418,7 +421,7 @@ Dataset read_dataset(const std::string& path) {
   }
   for (const auto& col : text_columns) {
     if (v1 && added_in_format_2(col.name)) continue;
-    const auto v = table.read_strings(col.name);
+    const auto v = table.read_strings(col.name, vlen);
     check(col.name, v.size());
     for (std::size_t k = 0; k < n; ++k) d.rows[k].*col.member = v[k];
   }

@@ -3,10 +3,13 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <type_traits>
+#include <vector>
 
 namespace vibrheo::dem::h5 {
 
@@ -229,8 +232,70 @@ T read_one_number(const Source& source, hid_t mem_type, bool accept_float) {
   return values.front();
 }
 
-/// One string, fixed-length (any padding) or variable-length.
-std::string read_one_string(const Source& source) {
+/// Little-endian unsigned integer of `n` bytes at `p`.
+std::uint64_t little_endian(const unsigned char* p, int n) {
+  std::uint64_t v = 0;
+  for (int k = n - 1; k >= 0; --k) v = (v << 8) | p[k];
+  return v;
+}
+
+/// Checks every global heap collection of the file behind `source` the way HDF5 1.10.8 parses one
+/// (H5HG__cache_heap_deserialize), before HDF5 reads a variable-length string from it: that parser trusts the
+/// sizes it reads, so an object of size 0 in the free-space slot never advances (an endless loop) and an object
+/// larger than its collection is copied out of bounds (docs/reliability.md, "Findings"). A collection is
+/// "GCOL", version 1, three reserved bytes, its size (8 bytes, header included); then objects of a 16-byte
+/// header (index 2, reference count 2, reserved 4, size 8) and their data padded to 8 bytes; index 0 is the
+/// free space, whose size is the whole rest. Offsets and lengths are 8 bytes in every file vibrheo reads
+/// (HDF5's default); a file with other sizes has no collection this scan recognises, and HDF5 reads it alone.
+void require_sound_global_heaps(const Source& source) {
+  Handle file(H5Iget_file_id(source.id));
+  if (!file.valid()) raise(source.where, "cannot find the file of the string");
+  const ssize_t name_length = H5Fget_name(file.get(), nullptr, 0);
+  if (name_length <= 0) raise(source.where, "cannot find the file of the string");
+  std::string name(static_cast<std::size_t>(name_length) + 1, '\0');
+  H5Fget_name(file.get(), name.data(), name.size());
+  name.resize(static_cast<std::size_t>(name_length));
+  std::ifstream in(name, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) raise(source.where, "cannot read the file to check its global heap");
+  const std::size_t n = bytes.size();
+  auto corrupt = [&](std::size_t at, const std::string& what) {
+    raise(source.where, "a variable-length string whose global heap is corrupt (the collection at byte " +
+                            std::to_string(at) + ": " + what + "); HDF5 would loop or read out of bounds on it");
+  };
+  for (std::size_t at = 0; at + 16 <= n; ++at) {
+    if (bytes[at] != 'G' || bytes[at + 1] != 'C' || bytes[at + 2] != 'O' || bytes[at + 3] != 'L') continue;
+    if (bytes[at + 4] != 1) continue;  // not a version-1 collection header
+    const std::uint64_t size = little_endian(&bytes[at + 8], 8);
+    if (size < 16 || size > n - at) corrupt(at, "its size, " + std::to_string(size) + " bytes, overruns the file");
+    std::uint64_t p = 16;
+    while (p < size) {
+      if (p + 16 > size) break;  // a tail too short for an object header: free space
+      const std::uint64_t index = little_endian(&bytes[at + p], 2);
+      const std::uint64_t object = little_endian(&bytes[at + p + 8], 8);
+      if (object > size) corrupt(at, "an object of " + std::to_string(object) + " bytes in a collection of " +
+                                         std::to_string(size));
+      const std::uint64_t need = index > 0 ? 16 + ((object + 7) / 8) * 8 : object;
+      if (need == 0) corrupt(at, "an empty free-space object at offset " + std::to_string(p));
+      if (need > size - p)
+        corrupt(at, "object " + std::to_string(index) + " at offset " + std::to_string(p) + " runs past its end");
+      p += need;
+    }
+  }
+}
+
+/// Refuses a variable-length string source unless `vlen` accepts it, before HDF5 reads its global heap; an
+/// accepted one is read only from a file whose global heap collections are sound.
+void check_variable_length(const Source& source, htri_t variable, VariableLength vlen) {
+  if (variable <= 0) return;
+  if (vlen == VariableLength::refused)
+    raise(source.where, "a variable-length string " + source.kind() +
+                            "; vibrheo writes fixed-length strings only (corrupt, or not a file vibrheo wrote)");
+  require_sound_global_heaps(source);
+}
+
+/// One string, fixed-length (any padding) or variable-length (when `vlen` accepts it).
+std::string read_one_string(const Source& source, VariableLength vlen) {
   const Handle type = source.type();
   if (H5Tget_class(type.get()) != H5T_STRING) raise(source.where, "not a string " + source.kind());
   const Handle space = source.space();
@@ -242,6 +307,7 @@ std::string read_one_string(const Source& source) {
   if (variable < 0 || !memory.valid() ||
       H5Tset_cset(memory.get(), cset == H5T_CSET_ERROR ? H5T_CSET_ASCII : cset) < 0)
     raise(source.where, "cannot read the string type");
+  check_variable_length(source, variable, vlen);
 
   if (variable > 0) {
     char* text = nullptr;
@@ -272,8 +338,8 @@ std::string read_one_string(const Source& source) {
   return out;
 }
 
-/// Every string of a string source (fixed-length with any padding, or variable-length).
-std::vector<std::string> read_all_strings(const Source& source) {
+/// Every string of a string source (fixed-length with any padding, or variable-length when `vlen` accepts it).
+std::vector<std::string> read_all_strings(const Source& source, VariableLength vlen) {
   const Handle type = source.type();
   if (H5Tget_class(type.get()) != H5T_STRING) raise(source.where, "not a string " + source.kind());
   const Handle space = source.space();
@@ -284,6 +350,7 @@ std::vector<std::string> read_all_strings(const Source& source) {
   if (variable < 0 || !memory.valid() ||
       H5Tset_cset(memory.get(), cset == H5T_CSET_ERROR ? H5T_CSET_ASCII : cset) < 0)
     raise(source.where, "cannot read the string type");
+  check_variable_length(source, variable, vlen);
   std::vector<std::string> out;
   if (n == 0) return out;
   out.reserve(n);
@@ -437,10 +504,10 @@ std::int64_t Object::attribute_int(const std::string& name) const {
                                        H5T_NATIVE_INT64, false);
 }
 
-std::string Object::attribute_string(const std::string& name) const {
+std::string Object::attribute_string(const std::string& name, VariableLength vlen) const {
   const QuietErrors quiet;
   const Handle attribute = open_attribute(*this, name);
-  return read_one_string({attribute.get(), true, attribute_where(*this, name)});
+  return read_one_string({attribute.get(), true, attribute_where(*this, name)}, vlen);
 }
 
 std::vector<double> Object::attribute_doubles(const std::string& name) const {
@@ -591,16 +658,16 @@ std::vector<std::size_t> Group::shape(const std::string& name) const {
   return {dims.begin(), dims.end()};
 }
 
-std::string Group::read_string(const std::string& name) const {
+std::string Group::read_string(const std::string& name, VariableLength vlen) const {
   const QuietErrors quiet;
   const Dataset d = dataset(name);
-  return read_one_string({d.native_handle(), false, file_path_ + ": " + d.path()});
+  return read_one_string({d.native_handle(), false, file_path_ + ": " + d.path()}, vlen);
 }
 
-std::vector<std::string> Group::read_strings(const std::string& name) const {
+std::vector<std::string> Group::read_strings(const std::string& name, VariableLength vlen) const {
   const QuietErrors quiet;
   const Dataset d = dataset(name);
-  return read_all_strings({d.native_handle(), false, file_path_ + ": " + d.path()});
+  return read_all_strings({d.native_handle(), false, file_path_ + ": " + d.path()}, vlen);
 }
 
 double Group::read_scalar_double(const std::string& name) const {

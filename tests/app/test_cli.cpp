@@ -214,6 +214,51 @@ TEST_CASE("dem run: a tiny cell end to end, with its record and JSON summary", "
   CHECK(fs::exists(record));
   CHECK_FALSE(fs::exists(record + ".checkpoint"));
   CHECK(r.err.empty());  // not a terminal: no progress output
+
+  // dem profile reads the same record back: the run's numbers, and the profile with its shear rate.
+  const Result p = run({"dem", "profile", record, "--json"});
+  INFO(p.err);
+  REQUIRE(p.rc == 0);
+  const auto all = nlohmann::json::parse(p.out);
+  REQUIRE(all.size() == 1);
+  const auto& q = all.at(0);
+  CHECK(q.at("mu").get<double>() == Approx(j.at("mu").get<double>()));
+  CHECK(q.at("H_mean").get<double>() == Approx(j.at("H_mean").get<double>()));
+  const auto& profile = q.at("profile");
+  const auto bins = profile.at("z").size();
+  CHECK(bins > 3);
+  for (const char* key : {"vx", "gamma_dot", "phi", "T", "T_inst", "grains"}) CHECK(profile.at(key).size() == bins);
+  for (const char* key : {"lower_half_share", "T_decay", "T_inst_decay", "v_top", "Gamma", "f_tilde"})
+    CHECK(q.contains(key));
+  expect_bad_input({"dem", "profile", (box.path() / "none.h5").string()}, "records", "does not exist");
+}
+
+TEST_CASE("predict shear-cell: the FEM's cell with dem run's flags, localised by a decaying vibration",
+          "[cli][predict]") {
+  const Result r = run({"predict", "shear-cell", "--json", "--strain", "2", "--seed", "3", "--threads", "2"});
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("mu").get<double>() > 0.05);
+  CHECK(j.at("vibration").get<std::string>().find("none") != std::string::npos);
+  CHECK(j.at("lower_half_share").get<double>() == Approx(0.5).epsilon(1e-6));
+  for (const char* key : {"z", "u", "I", "mu", "A_tilde", "Gamma", "f_tilde", "A2_over_p", "mu_s_ratio"})
+    CHECK(j.at("profile").contains(key));
+
+  const Result d = run({"predict", "shear-cell", "--A-tilde", "0.316", "--Gamma", "64.6", "--H", "80",
+                        "--decay-length", "5", "--json"});
+  INFO(d.err);
+  REQUIRE(d.rc == 0);
+  const auto k = nlohmann::json::parse(d.out);
+  CHECK(k.at("lower_half_share").get<double>() > 0.9);
+  CHECK(k.at("vibration").get<std::string>().find("exp(-z / 5 d)") != std::string::npos);
+  const auto& Gamma = k.at("profile").at("Gamma");
+  CHECK(Gamma.back().get<double>() < 1e-3 * Gamma.front().get<double>());
+
+  expect_bad_input({"predict", "shear-cell", "--Gamma", "10"}, "Gamma", "with A-tilde > 0");
+  expect_bad_input({"predict", "shear-cell", "--H", "20", "--n-particles", "1000"}, "H", "one of them");
+  expect_bad_input({"predict", "shear-cell", "--mu-g", "0.5"}, "mu-g", "allowed: 0");
+  expect_bad_input({"predict", "shear-cell", "--en", "2"}, "en", "allowed");
 }
 
 TEST_CASE("dem run: bad inputs get one message and exit code 2", "[cli][dem][errors]") {

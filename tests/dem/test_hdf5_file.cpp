@@ -6,6 +6,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -272,8 +273,14 @@ TEST_CASE("strings are fixed-length UTF-8 and round-trip", "[hdf5]") {
   CHECK(root.read_string("empty").empty());
   CHECK(root.attribute_string("note") == text);
   CHECK(root.attribute_string("blank").empty());
-  CHECK(root.read_string("vlen") == "variable length");
-  CHECK(root.attribute_string("vlen_attr") == "variable length");
+  // Variable-length strings live in HDF5's global heap: read only when the caller accepts them, refused
+  // (before HDF5 touches the heap) by default, naming the object.
+  CHECK(root.read_string("vlen", h5::VariableLength::accepted) == "variable length");
+  CHECK(root.attribute_string("vlen_attr", h5::VariableLength::accepted) == "variable length");
+  CHECK_THAT(error_message([&] { root.read_string("vlen"); }),
+             Catch::Contains("/vlen") && Catch::Contains("variable-length string dataset"));
+  CHECK_THAT(error_message([&] { root.attribute_string("vlen_attr"); }),
+             Catch::Contains("vlen_attr") && Catch::Contains("variable-length string attribute"));
   CHECK(root.shape("text").empty());
   CHECK_FALSE(root.has("nul"));
 
@@ -291,6 +298,72 @@ TEST_CASE("strings are fixed-length UTF-8 and round-trip", "[hdf5]") {
              Catch::Contains("/text") && Catch::Contains("not a numeric"));
   CHECK_THAT(error_message([&] { root.read_string("empty_group_is_not_here"); }),
              Catch::Contains("no such dataset"));
+}
+
+namespace {
+
+// A file with one variable-length string attribute "vlen_attr" on the root (its text in the global heap).
+void write_vlen_attribute(const std::string& path, const char* text) {
+  h5::File file = h5::File::create(path);
+  const hid_t vtype = H5Tcopy(H5T_C_S1);
+  H5Tset_size(vtype, H5T_VARIABLE);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(file.root().native_handle(), "vlen_attr", vtype, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  REQUIRE(H5Awrite(a, vtype, &text) >= 0);
+  H5Aclose(a);
+  H5Sclose(scalar);
+  H5Tclose(vtype);
+}
+
+std::vector<char> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void put_le64(std::vector<char>& bytes, std::size_t at, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) bytes[at + static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xff);
+}
+
+}  // namespace
+
+TEST_CASE("a corrupt global heap is refused before HDF5 reads a variable-length string from it", "[hdf5]") {
+  // HDF5 1.10.8 trusts the sizes in a global heap collection: a free-space object of size 0 makes it loop for
+  // ever, an object larger than its collection is copied out of bounds. The reader checks the collections
+  // first (docs/reliability.md, "Findings").
+  vibrheo::test::TempDir tmp("vibrheo-h5-test");
+  const std::string path = tmp.file("vlen.h5");
+  const char* text = "variable length";  // 15 bytes + NUL: object 1 holds 16 bytes of data
+  write_vlen_attribute(path, text);
+  const std::vector<char> good = file_bytes(path);
+  const std::string signature = "GCOL";
+  const auto it = std::search(good.begin(), good.end(), signature.begin(), signature.end());
+  REQUIRE(it != good.end());
+  const auto gcol = static_cast<std::size_t>(it - good.begin());
+  {
+    h5::File file = h5::File::open_read(path);
+    CHECK(file.root().attribute_string("vlen_attr", h5::VariableLength::accepted) == text);
+  }
+  // Object 1's header follows the 16-byte collection header; its size field is 8 bytes into it.
+  const std::size_t object_1 = gcol + 16;
+  auto corrupted = [&](std::size_t at, std::uint64_t value, const std::string& name) {
+    std::vector<char> bytes = good;
+    put_le64(bytes, at, value);
+    const std::string bad = tmp.file(name);
+    std::ofstream(bad, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    h5::File file = h5::File::open_read(bad);
+    return error_message([&] { file.root().attribute_string("vlen_attr", h5::VariableLength::accepted); });
+  };
+  CHECK_THAT(corrupted(object_1 + 8, 1ull << 40, "overrun.h5"),
+             Catch::Contains("vlen_attr") && Catch::Contains("global heap is corrupt") &&
+                 Catch::Contains("an object of 1099511627776 bytes"));
+  // The free-space object (index 0) after object 1 (16-byte header + 16 bytes of data).
+  const std::size_t free_space = object_1 + 16 + 16;
+  REQUIRE(good[free_space] == 0);
+  REQUIRE(good[free_space + 1] == 0);
+  CHECK_THAT(corrupted(free_space + 8, 0, "empty-free-space.h5"),
+             Catch::Contains("global heap is corrupt") && Catch::Contains("empty free-space object"));
+  // The collection's own size beyond the file.
+  CHECK_THAT(corrupted(gcol + 8, 1ull << 40, "collection-overrun.h5"), Catch::Contains("overruns the file"));
 }
 
 TEST_CASE("string columns round-trip, fixed- and variable-length", "[hdf5]") {
@@ -320,7 +393,8 @@ TEST_CASE("string columns round-trip, fixed- and variable-length", "[hdf5]") {
   CHECK(root.read_strings("names") == names);
   CHECK(root.shape("names") == std::vector<std::size_t>{4});
   CHECK(root.read_strings("none").empty());
-  CHECK(root.read_strings("vlen") == std::vector<std::string>{"first", "second one"});
+  CHECK(root.read_strings("vlen", h5::VariableLength::accepted) == std::vector<std::string>{"first", "second one"});
+  CHECK_THAT(error_message([&] { root.read_strings("vlen"); }), Catch::Contains("fixed-length strings only"));
   CHECK_FALSE(root.has("nul"));
   const hid_t type = H5Dget_type(root.dataset("names").native_handle());
   CHECK(H5Tget_size(type) == names[2].size());  // the longest string

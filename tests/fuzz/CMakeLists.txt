@@ -53,9 +53,10 @@ set(fuzz_field_scene 30000 --field-scene-origin ${PROJECT_SOURCE_DIR}/examples/s
 set(fuzz_acceleration_record 8000 ${fuzz_records} ${fuzz_corpus}/acceleration_record)
 set(fuzz_ground_motion_series 30000 ${fuzz_corpus}/ground_motion_series)
 set(fuzz_run_record_bytes 8000)
-# Not tests/calibration/data/dataset-format-1.h5 as bytes: its one variable-length string lives in HDF5's global
-# heap, whose reader in HDF5 1.10.8 hangs or reads out of bounds on a corrupted heap (regressions/third_party/);
-# the dataset_edits harness reads that file's layout (format 1) instead.
+# Not tests/calibration/data/dataset-format-1.h5 as bytes: HDF5 1.10.8's contiguous read dereferences a null
+# source on some corruptions of that file's layout (regressions/third_party/, docs/reliability.md); the
+# dataset_edits harness reads that file's layout (format 1) instead. Its global heap, which HDF5 also
+# mishandles when corrupted, is guarded by the reader (regressions/dataset_bytes/global-heap-*.h5).
 set(fuzz_dataset_bytes 4000 ${PROJECT_SOURCE_DIR}/data/reference-new-runs.h5)
 set(fuzz_run_record_edits 3000)
 set(fuzz_dataset_edits 3000 --dataset-model ${PROJECT_SOURCE_DIR}/tests/calibration/data/dataset-format-1.h5)

@@ -154,7 +154,7 @@ Value read_attribute_value(const dem::h5::Object& object, const std::string& nam
     v.i = object.attribute_ints(name);
   } else {
     v.type = Type::str;
-    v.s = {object.attribute_string(name)};
+    v.s = {object.attribute_string(name, dem::h5::VariableLength::accepted)};  // a model file: well formed
     v.dims.clear();
   }
   if (v.size() != 1 || !v.dims.empty()) v.reshape_1d(v.size());
@@ -176,7 +176,7 @@ Value read_dataset_value(const dem::h5::Group& group, const std::string& name) {
     v.i = group.read_ints(name);
   } else {
     v.type = Type::str;
-    v.s = group.read_strings(name);
+    v.s = group.read_strings(name, dem::h5::VariableLength::accepted);
   }
   v.dims = shape;
   if (v.dims.size() > 2) v.reshape_1d(v.size());

@@ -58,6 +58,13 @@ private:
 
 /// What groups and datasets share: a path in a file, and attributes.
 /// Setting an attribute that exists replaces it.
+/// How the string readers treat variable-length strings. HDF5 keeps those in the file's global heap, whose
+/// reader in HDF5 1.10.8 loops forever or reads out of bounds on a corrupted heap (docs/reliability.md,
+/// "Findings"); vibrheo's writers write fixed-length strings only, so the readers of its formats refuse them
+/// (a corrupt file, or not one of vibrheo's) and only a reader that must read another writer's files (dataset
+/// format 1, the tests of the wrapper) accepts them.
+enum class VariableLength { refused, accepted };
+
 class Object {
 public:
   /// Absolute path inside the file, e.g. "/observables/mu".
@@ -85,7 +92,7 @@ public:
   /// ints readers take any number); integer attributes convert to double.
   double attribute_double(const std::string& name) const;
   std::int64_t attribute_int(const std::string& name) const;
-  std::string attribute_string(const std::string& name) const;
+  std::string attribute_string(const std::string& name, VariableLength vlen = VariableLength::refused) const;
   std::vector<double> attribute_doubles(const std::string& name) const;
   std::vector<std::int64_t> attribute_ints(const std::string& name) const;
 
@@ -156,10 +163,10 @@ public:
   std::vector<std::int64_t> read_ints(const std::string& name) const;
   /// Dimensions of a dataset; empty for a scalar.
   std::vector<std::size_t> shape(const std::string& name) const;
-  /// A string dataset holding one string (fixed- or variable-length).
-  std::string read_string(const std::string& name) const;
-  /// All strings of a string dataset of any shape (fixed- or variable-length), in row-major order.
-  std::vector<std::string> read_strings(const std::string& name) const;
+  /// A string dataset holding one string (fixed-length, or variable-length when `vlen` accepts it).
+  std::string read_string(const std::string& name, VariableLength vlen = VariableLength::refused) const;
+  /// All strings of a string dataset of any shape, in row-major order (variable-length ones as for read_string).
+  std::vector<std::string> read_strings(const std::string& name, VariableLength vlen = VariableLength::refused) const;
   /// A dataset holding exactly one number.
   double read_scalar_double(const std::string& name) const;
   std::int64_t read_scalar_int(const std::string& name) const;

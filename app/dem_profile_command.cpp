@@ -1,0 +1,109 @@
+// `vibrheo dem profile RECORD...`: the steady height profiles of finished shear-cell runs, with where the cell
+// shears and how far the shaking reaches (dem/profile_analysis.hpp).
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "vibrheo/dem/profile_analysis.hpp"
+#include "vibrheo/dem/run_record.hpp"
+#include "vibrheo/rheology/input_error.hpp"
+
+namespace vibrheo::app {
+namespace {
+
+nlohmann::json decay_json(const dem::ExponentialDecay& d) {
+  return {{"resolved", d.resolved}, {"length", d.length}, {"far", d.far}, {"excess", d.excess},
+          {"rms", d.rms},           {"points", d.points}, {"note", d.note}};
+}
+
+class DemProfileCommand final : public Command {
+public:
+  explicit DemProfileCommand(CLI::App& app) {
+    CLI::App* dem = app.get_subcommand("dem");
+    sub_ = dem->add_subcommand("profile", "Steady height profiles of run records: shear rate, solid fraction, "
+                                          "granular temperature, where the cell shears, the temperature's decay "
+                                          "length from the vibrated wall (units d = rho = p = 1)");
+    sub_->add_option("records", records_, "Run records (vibrheo dem run --out, or a sweep's runs/*/record.h5)")
+        ->required();
+    sub_->add_option("--wall-layer", wall_layer_, "Grains next to each wall left out of the decay fits [d]")
+        ->capture_default_str();
+    sub_->add_flag("--json", json_, "Print one JSON object per record, in an array");
+  }
+  bool selected() const override { return sub_->parsed(); }
+
+  int run() override {
+    rheology::require_in_interval("wall-layer", wall_layer_, 0.0, true, 20.0, true);
+    nlohmann::json all = nlohmann::json::array();
+    std::string table = fmt::format("{:<52} {:>6} {:>6} {:>8} {:>7} {:>7} {:>7} {:>9} {:>7}  {}\n", "record", "grains",
+                                    "H", "Gamma", "f~", "mu", "+-", "low half", "ell_T", "T decay");
+    // Every record is read and analysed before anything is printed: a bad one among them prints nothing.
+    for (const auto& path : records_) {
+      rheology::require_readable_file("records", path, "run record (HDF5, vibrheo dem run --out)");
+      dem::RunRecordSummary r;
+      try {
+        r = dem::read_run_record(path);
+      } catch (const std::runtime_error& e) {  // corrupt, or not a run record: bad input, named
+        throw rheology::InputError("records", e.what());
+      }
+      if (!r.profile || r.profile->z.empty())
+        throw rheology::InputError("records", path + ": the record holds no height profile (made before profiles "
+                                               "were recorded, or no steady samples)");
+      const double H = r.summary.H_mean;
+      const double v_top = r.summary.I * H;  // I = v d sqrt(rho/p) / <H>
+      const auto a = dem::analyse_profile(*r.profile, H, v_top, wall_layer_);
+      const auto& p = *r.profile;
+      if (json_) {
+        all.push_back({{"record", path},
+                       {"e_n", r.config.e_n},
+                       {"p_tilde", r.config.p_tilde},
+                       {"I_target", r.config.I},
+                       {"A_tilde", r.config.A_tilde},
+                       {"Gamma", r.Gamma},
+                       {"f_tilde", r.f_tilde},
+                       {"A2_over_p", r.A2_over_p},
+                       {"n_particles", r.config.n_particles},
+                       {"L", r.config.L},
+                       {"H_mean", H},
+                       {"I", r.summary.I},
+                       {"mu", r.summary.mu},
+                       {"mu_stderr", r.summary.mu_stderr},
+                       {"steady_state_reached", r.summary.steady_state_reached},
+                       {"wall_s", r.wall_s},
+                       {"v_top", v_top},
+                       {"lower_half_share", a.lower_half_share},
+                       {"fit_from", a.fit_from},
+                       {"fit_to", a.fit_to},
+                       {"T_decay", decay_json(a.T_decay)},
+                       {"T_inst_decay", decay_json(a.T_inst_decay)},
+                       {"T_bulk", p.T_bulk},
+                       {"profile",
+                        {{"z", p.z}, {"grains", p.grains}, {"vx", p.vx}, {"gamma_dot", a.gamma_dot}, {"phi", p.phi},
+                         {"T", p.T}, {"T_inst", p.T_inst}, {"bin_width", p.bin_width}, {"snapshots", p.snapshots}}}});
+      } else {
+        table += fmt::format("{:<52} {:>6} {:>6.1f} {:>8.3g} {:>7.3g} {:>7.4f} {:>7.4f} {:>9.3f} {:>7}  {}\n", path,
+                   r.config.n_particles, H, r.Gamma, r.f_tilde, r.summary.mu, r.summary.mu_stderr, a.lower_half_share,
+                   a.T_decay.resolved ? fmt::format("{:.2f}", a.T_decay.length) : "-",
+                   a.T_decay.resolved ? "" : a.T_decay.note);
+      }
+    }
+    if (json_)
+      fmt::print("{}\n", all.dump());
+    else
+      fmt::print("{}", table);
+    return 0;
+  }
+
+private:
+  CLI::App* sub_ = nullptr;
+  std::vector<std::string> records_;
+  double wall_layer_ = 2.0;
+  bool json_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_dem_profile_command(CLI::App& app) { return std::make_unique<DemProfileCommand>(app); }
+
+}  // namespace vibrheo::app
