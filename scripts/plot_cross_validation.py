@@ -8,14 +8,13 @@ cv_by_group). One panel per e_n, the points coloured by p_tilde, with the run's 
 prediction and the band |d| <= 0.1; the title gives the RMS and max of every group. Needs python3-matplotlib.
 """
 import argparse
-import json
-import math
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from fit_json import load_fit  # noqa: E402
 
 
 def main():
@@ -24,14 +23,9 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--title", default="")
     a = ap.parse_args()
-    try:
-        with open(a.fit_json) as f:
-            fit = json.load(f)
-        predictions = fit["cv_predictions"]
-        groups = {g["group"]: g for g in fit["cv_by_group"]}
-        rms, worst = fit["cv_rms"], fit["cv_max"]
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"error: {a.fit_json}: not the JSON of `vibrheo fit --cross-validate --json` ({e})")
+    _, (predictions, by_group, rms, worst) = load_fit(
+        a.fit_json, ["cv_predictions", "cv_by_group", "cv_rms", "cv_max"], "`vibrheo fit --cross-validate --json`")
+    groups = {g["group"]: g for g in by_group}
     if not predictions:
         sys.exit(f"error: {a.fit_json}: no left-out run was predicted")
     ens = sorted({p["e_n"] for p in predictions})

@@ -12,13 +12,13 @@ weakly vibrated beds) find mu_s ~ 0 for Gamma > 1 (as the paper reports it; the 
 its text): shown as the shaded region Gamma > 1. Needs python3-matplotlib.
 """
 import argparse
-import json
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from fit_json import load_fit  # noqa: E402
 
 
 def main():
@@ -27,11 +27,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--f-tilde-max", type=float, default=0.2)
     a = ap.parse_args()
-    try:
-        with open(a.fit_json) as f:
-            rows = json.load(f)["law_predictions"]
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"error: {a.fit_json}: not the JSON of `vibrheo fit --json` ({e})")
+    _, (rows,) = load_fit(a.fit_json, ["law_predictions"])
     pts = [r for r in rows if 0.0 < r["f_tilde"] <= a.f_tilde_max and 0.0 < r["Gamma"] < 30.0]
     if not pts:
         sys.exit(f"error: {a.fit_json}: no run with 0 < f_tilde <= {a.f_tilde_max} and Gamma < 30")

@@ -10,7 +10,6 @@ count, cv_rms, cv_max and cv_predictions). Points coloured by e_n, the line of p
 Needs python3-matplotlib.
 """
 import argparse
-import json
 import math
 import sys
 
@@ -20,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from law_form_name import changed_choices  # noqa: E402
+from fit_json import load_fit  # noqa: E402
 
 
 def short(form):
@@ -32,11 +32,7 @@ def main():
     ap.add_argument("fit_json")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    try:
-        with open(a.fit_json) as f:
-            forms = json.load(f)["forms"]
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"error: {a.fit_json}: not the JSON of `vibrheo fit --compare-forms --json` ({e})")
+    _, (forms,) = load_fit(a.fit_json, ["forms"], "`vibrheo fit --compare-forms --json`")
     forms = [f for f in forms if f["fitted"] and f["cv_predictions"]]
     if not forms:
         sys.exit(f"error: {a.fit_json}: no form was fitted and cross-validated")

@@ -10,13 +10,13 @@ and span at least N (default 3) distinct I: points measured (with the run's erro
 runs. The script computes nothing but the grouping. Needs python3-matplotlib.
 """
 import argparse
-import json
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from fit_json import load_fit  # noqa: E402
 
 
 def key(r):
@@ -29,12 +29,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--min-points", type=int, default=3)
     a = ap.parse_args()
-    try:
-        with open(a.fit_json) as f:
-            j = json.load(f)
-        rows = j["law_predictions"]
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"error: {a.fit_json}: not the JSON of `vibrheo fit --json` ({e})")
+    j, (rows,) = load_fit(a.fit_json, ["law_predictions"])
     groups = {}
     for r in rows:
         groups.setdefault(key(r), []).append(r)

@@ -7,10 +7,14 @@
 
 namespace vibrheo::rheology {
 
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) throw std::invalid_argument("quantile: an empty sample");
+std::size_t quantile_rank(std::size_t n, double p) {
+  if (n == 0) throw std::invalid_argument("quantile: an empty sample");
   if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument("quantile: p outside [0, 1]");
-  const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5));
+  return static_cast<std::size_t>(std::floor(p * static_cast<double>(n - 1) + 0.5));
+}
+
+double quantile(std::vector<double> v, double p) {
+  const std::size_t k = quantile_rank(v.size(), p);
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }

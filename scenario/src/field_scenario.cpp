@@ -760,9 +760,7 @@ void run_fem_draws(const FieldScene& scene, const fem::Layer1DScene& L,
       ranked.emplace_back(dl.mu(I_peak, state).value, i);
     }
     std::sort(ranked.begin(), ranked.end());
-    const auto pick = [&](double q) {
-      return ranked[static_cast<std::size_t>(std::floor(q * static_cast<double>(ranked.size() - 1) + 0.5))];
-    };
+    const auto pick = [&](double q) { return ranked[rheology::quantile_rank(ranked.size(), q)]; };
     std::vector<double> slips, bulks;
     for (const double q : {0.025, 0.975}) {
       const auto [friction, index] = pick(q);

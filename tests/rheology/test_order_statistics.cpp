@@ -29,4 +29,11 @@ TEST_CASE("quantile and median of shuffled samples are the sorted sample's ranks
   CHECK_THROWS_AS(quantile({}, 0.5), std::invalid_argument);
   CHECK_THROWS_AS(quantile({1.0}, 1.5), std::invalid_argument);
   CHECK_THROWS_AS(median({}), std::invalid_argument);
+  // The rank itself, for callers that need which element (the field scenario's law draws).
+  CHECK(quantile_rank(41, 0.025) == 1);
+  CHECK(quantile_rank(41, 0.975) == 39);
+  CHECK(quantile_rank(2, 0.5) == 1);  // round(0.5): halves up
+  CHECK(quantile_rank(1, 0.3) == 0);
+  CHECK_THROWS_AS(quantile_rank(0, 0.5), std::invalid_argument);
+  CHECK_THROWS_AS(quantile_rank(5, -0.1), std::invalid_argument);
 }
