@@ -46,6 +46,11 @@ public:
     inputs_.add_number(*sub_, "steps-per-collision", "", "dt = t_c / this", d.steps_per_collision);
     inputs_.add_number(*sub_, "skin", "d", "Verlet skin", d.skin);
     inputs_.add_number(*sub_, "samples-per-strain", "", "Time-series resolution", d.samples_per_strain);
+    inputs_.add_number(*sub_, "preparation-drag", "",
+                       "Drag rate on the grains while the lid compresses them [sqrt(p/rho)/d] (tall cells: 0.03)",
+                       d.preparation_drag);
+    inputs_.add_number(*sub_, "preparation-max-time", "", "Give up compressing after this time [d sqrt(rho/p)]",
+                       d.preparation_max_time);
     inputs_.add_text(*sub_, "threads",
                      "Threads inside the run: auto (by cell size and the cores this process may use) | 1 - 64",
                      std::string("auto"));
@@ -79,6 +84,8 @@ public:
     c.steps_per_collision = *inputs_.number("steps-per-collision");
     c.skin = *inputs_.number("skin");
     c.samples_per_strain = *inputs_.number("samples-per-strain");
+    c.preparation_drag = *inputs_.number("preparation-drag");
+    c.preparation_max_time = *inputs_.number("preparation-max-time");
     const std::string threads_text = *inputs_.text("threads");
     int threads = 0;  // auto
     if (threads_text != "auto") {

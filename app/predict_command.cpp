@@ -42,7 +42,8 @@ public:
     inputs_.add_number(*sub_, "mu-g", "", "Grain friction (the law is calibrated for frictionless grains: 0)", 0.0);
     inputs_.add_text(*sub_, "contact", "Normal contact model (the law's calibration: linear)", std::string("linear"));
     // The DEM run's numerics: accepted so that a `dem run` command line predicts unchanged, not used here.
-    for (const char* name : {"strain", "seed", "steps-per-collision", "skin", "samples-per-strain"})
+    for (const char* name : {"strain", "seed", "steps-per-collision", "skin", "samples-per-strain", "preparation-drag",
+                             "preparation-max-time", "checkpoint-every", "snapshot-every"})
       inputs_.add_number(*sub_, name, "", "DEM numerics (accepted, not used by the prediction)");
     for (const char* name : {"threads", "damping", "out"})
       inputs_.add_text(*sub_, name, "DEM option (accepted, not used by the prediction)");

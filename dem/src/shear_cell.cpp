@@ -110,6 +110,7 @@ void ShearCellConfig::validate() const {
   rheology::require_in_interval("max-overlap", max_overlap, 0.01, true, 1.0, true);
   rheology::require_in_interval("initial-solid-fraction", initial_solid_fraction, 0.01, true, 0.35, true);
   rheology::require_in_interval("preparation-drag", preparation_drag, 0.0, true, 1e3, true);
+  rheology::require_in_interval("preparation-max-time", preparation_max_time, 1.0, true, 1e6, true);
 }
 
 ShearCell::ShearCell(ShearCellConfig config) : config_(std::move(config)) {
@@ -345,7 +346,11 @@ void ShearCell::prepare() {
     if (t > config_.preparation_max_time)
       throw std::runtime_error("preparation: the packing did not settle within preparation-max-time = " +
                                std::to_string(config_.preparation_max_time) + " (H = " + std::to_string(H) +
-                               ", kinetic energy per grain " + std::to_string(ke) + ")");
+                               ", kinetic energy per grain " + std::to_string(ke) +
+                               "); the lid compresses the loose grains against the drag of every grain ahead of "
+                               "it, a time growing as n-particles x height: for a tall cell lower "
+                               "preparation-drag (0.03 settles a 160 d cell in a few hundred time units) or raise "
+                               "preparation-max-time");
     H_previous = H;
   }
   // Relaxation without drag.

@@ -280,6 +280,20 @@ TEST_CASE("bad shear-cell inputs are refused by name", "[shear_cell][errors]") {
   c = small_cell();
   c.steps_per_collision = 1.5;  // dt = t_c / 1.5 is above the stability limit of velocity Verlet (~t_c / 1.95)
   expect(c, "steps-per-collision");
+  c = small_cell();
+  c.preparation_max_time = 0.0;
+  expect(c, "preparation-max-time");
+}
+
+TEST_CASE("a packing that does not settle in time says which setting to change", "[shear_cell][errors]") {
+  // Drag-limited compression: the lid pushes the loose grains against the drag of every grain ahead of it.
+  // With a heavy drag and two time units it cannot settle; the message names both settings.
+  auto c = small_cell();
+  c.preparation_drag = 30.0;
+  c.preparation_max_time = 2.0;
+  ShearCell cell(c);
+  CHECK_THROWS_WITH(cell.prepare(), Catch::Contains("did not settle within preparation-max-time") &&
+                                        Catch::Contains("lower preparation-drag"));
 }
 
 TEST_CASE("the run record holds inputs, groups, series and summary, in the H5MD layout", "[shear_cell][record]") {
