@@ -2,6 +2,8 @@
 // shears and how far the shaking reaches (dem/profile_analysis.hpp).
 
 #include <CLI/CLI.hpp>
+#include <optional>
+#include <vector>
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
@@ -14,7 +16,7 @@ namespace vibrheo::app {
 namespace {
 
 nlohmann::json decay_json(const dem::ExponentialDecay& d) {
-  return {{"resolved", d.resolved}, {"length", d.length}, {"far", d.far}, {"excess", d.excess},
+  return {{"resolved", d.resolved}, {"significant", d.significant}, {"length", d.length}, {"far", d.far}, {"excess", d.excess},
           {"rms", d.rms},           {"points", d.points}, {"note", d.note}};
 }
 
@@ -36,8 +38,9 @@ public:
   int run() override {
     rheology::require_in_interval("wall-layer", wall_layer_, 0.0, true, 20.0, true);
     nlohmann::json all = nlohmann::json::array();
-    std::string table = fmt::format("{:<52} {:>6} {:>6} {:>8} {:>7} {:>7} {:>7} {:>9} {:>7}  {}\n", "record", "grains",
-                                    "H", "Gamma", "f~", "mu", "+-", "low half", "ell_T", "T decay");
+    std::string table =
+        fmt::format("{:<52} {:>6} {:>6} {:>8} {:>7} {:>7} {:>7} {:>9} {:>13} {:>7} {:>13}  {}\n", "record", "grains",
+                    "H", "Gamma", "f~", "mu", "+-", "low half", "(halves)", "ell_T", "(halves)", "T decay");
     // Every record is read and analysed before anything is printed: a bad one among them prints nothing.
     for (const auto& path : records_) {
       rheology::require_readable_file("records", path, "run record (HDF5, vibrheo dem run --out)");
@@ -54,6 +57,17 @@ public:
       const double v_top = r.summary.I * H;  // I = v d sqrt(rho/p) / <H>
       const auto a = dem::analyse_profile(*r.profile, H, v_top, wall_layer_);
       const auto& p = *r.profile;
+      // The steady window's two halves, analysed alike: their spread is the sampling error of the numbers.
+      nlohmann::json halves = nlohmann::json::array();
+      std::vector<dem::ProfileAnalysis> half;
+      if (r.profile_blocks)
+        if (const auto first = r.profile_blocks->first_sample_of_last(p.snapshots))
+          for (const auto& part : r.profile_blocks->steady_parts(*first, r.config.L, 2)) {
+            half.push_back(dem::analyse_profile(part, H, v_top, wall_layer_));
+            halves.push_back({{"snapshots", part.snapshots},
+                              {"lower_half_share", half.back().lower_half_share},
+                              {"T_decay", decay_json(half.back().T_decay)}});
+          }
       if (json_) {
         all.push_back({{"record", path},
                        {"e_n", r.config.e_n},
@@ -78,14 +92,25 @@ public:
                        {"T_decay", decay_json(a.T_decay)},
                        {"T_inst_decay", decay_json(a.T_inst_decay)},
                        {"T_bulk", p.T_bulk},
+                       {"halves", halves},
                        {"profile",
                         {{"z", p.z}, {"grains", p.grains}, {"vx", p.vx}, {"gamma_dot", a.gamma_dot}, {"phi", p.phi},
                          {"T", p.T}, {"T_inst", p.T_inst}, {"bin_width", p.bin_width}, {"snapshots", p.snapshots}}}});
       } else {
-        table += fmt::format("{:<52} {:>6} {:>6.1f} {:>8.3g} {:>7.3g} {:>7.4f} {:>7.4f} {:>9.3f} {:>7}  {}\n", path,
-                   r.config.n_particles, H, r.Gamma, r.f_tilde, r.summary.mu, r.summary.mu_stderr, a.lower_half_share,
-                   a.T_decay.resolved ? fmt::format("{:.2f}", a.T_decay.length) : "-",
-                   a.T_decay.resolved ? "" : a.T_decay.note);
+        auto pair = [&](auto value) {
+          if (half.size() != 2) return std::string("-");
+          const auto a0 = value(half[0]), a1 = value(half[1]);
+          return a0 && a1 ? fmt::format("{:.3g} {:.3g}", *a0, *a1) : std::string("-");
+        };
+        const auto share = [](const dem::ProfileAnalysis& x) { return std::optional<double>(x.lower_half_share); };
+        const auto ell = [](const dem::ProfileAnalysis& x) {
+          return x.T_decay.resolved ? std::optional<double>(x.T_decay.length) : std::nullopt;
+        };
+        table += fmt::format("{:<52} {:>6} {:>6.1f} {:>8.3g} {:>7.3g} {:>7.4f} {:>7.4f} {:>9.3f} {:>13} {:>7} {:>13}  {}\n",
+                             path, r.config.n_particles, H, r.Gamma, r.f_tilde, r.summary.mu, r.summary.mu_stderr,
+                             a.lower_half_share, pair(share),
+                             a.T_decay.resolved ? fmt::format("{:.2f}", a.T_decay.length) : "-", pair(ell),
+                             a.T_decay.resolved ? "" : a.T_decay.note);
       }
     }
     if (json_)

@@ -77,7 +77,10 @@ def main():
         name = os.path.splitext(os.path.basename(r["record"]))[0]
         uniform = predict(a.vibrheo, r, 0.0)
         decay = None
-        ell_T = r["T_decay"]["length"] if r["T_decay"]["resolved"] else None
+        # The decay length when the temperature does fall away from the wall within the gap (a decay shorter
+        # than one bin is kept: its length is then an upper bound, and the table says so).
+        d = r["T_decay"]
+        ell_T = d["length"] if d["significant"] and d["length"] < 0.5 * (r["fit_to"] - r["fit_from"]) else None
         if r["A_tilde"] > 0 and ell_T:
             decay = predict(a.vibrheo, r, 2.0 * ell_T)
         for kind, p in (("uniform", uniform), ("decay", decay)):
@@ -115,7 +118,9 @@ def write_table(rows, path):
         mu_d, err_d = cell(x["decay"], r["mu"], r["mu_stderr"])
         share_d = f"{x['decay']['lower_half_share']:.2f}" if x["decay"] else "-"
         steady = "" if r["steady_state_reached"] else " (no steady state)"
-        ell = f"{x['ell_T']:.1f}" if x["ell_T"] else "-"
+        ell = "-"
+        if x["ell_T"]:
+            ell = f"{x['ell_T']:.1f}" + ("" if r["T_decay"]["resolved"] else " (< 1 bin)")
         lines.append(f"| {x['state']} | {r['n_particles']} | {r['H_mean']:.1f} | {r['mu']:.4f} +- "
                      f"{r['mu_stderr']:.4f}{steady} | {r['lower_half_share']:.2f} | {ell} | {mu_u} {err_u} | "
                      f"{mu_d} {err_d} | {share_d} | {r['wall_s'] / 3600:.2f} |")

@@ -58,11 +58,55 @@ void HeightProfileAccumulator::add_snapshot(std::size_t sample, const ParticleSy
 }
 
 HeightProfile HeightProfileAccumulator::steady(std::size_t first_sample, double L) const {
+  std::size_t begin = 0;
+  while (begin < block_first_.size() && static_cast<std::size_t>(block_first_[begin]) < first_sample) ++begin;
+  return sum_blocks(begin, block_first_.size(), L);
+}
+
+std::vector<HeightProfile> HeightProfileAccumulator::steady_parts(std::size_t first_sample, double L,
+                                                                  std::size_t parts) const {
+  std::size_t begin = 0;
+  while (begin < block_first_.size() && static_cast<std::size_t>(block_first_[begin]) < first_sample) ++begin;
+  const std::size_t n = block_first_.size() - begin;
+  parts = std::min(parts, n);
+  std::vector<HeightProfile> out;
+  for (std::size_t k = 0; k < parts; ++k)
+    out.push_back(sum_blocks(begin + k * n / parts, begin + (k + 1) * n / parts, L));
+  return out;
+}
+
+std::optional<std::size_t> HeightProfileAccumulator::first_sample_of_last(std::size_t snapshots) const {
+  std::size_t total = 0;
+  for (std::size_t b = block_first_.size(); b-- > 0;) {
+    total += static_cast<std::size_t>(block_count_[b]);
+    if (total == snapshots) return static_cast<std::size_t>(block_first_[b]);
+    if (total > snapshots) break;
+  }
+  return std::nullopt;
+}
+
+HeightProfileAccumulator HeightProfileAccumulator::from_blocks(std::size_t n_bins, double bin_width,
+                                                               std::size_t samples_per_block, std::vector<double> sums,
+                                                               std::vector<std::int64_t> first_sample,
+                                                               std::vector<std::int64_t> snapshots) {
+  if (n_bins == 0 || !(bin_width > 0.0) || samples_per_block == 0 || first_sample.size() != snapshots.size() ||
+      sums.size() != first_sample.size() * n_bins * n_fields)
+    throw std::runtime_error("height profile blocks: sizes disagree (corrupt)");
+  for (std::size_t b = 0; b < first_sample.size(); ++b)
+    if (first_sample[b] < 0 || snapshots[b] < 0 || (b > 0 && first_sample[b] <= first_sample[b - 1]))
+      throw std::runtime_error("height profile blocks: a negative or unordered block (corrupt)");
+  HeightProfileAccumulator a(n_bins, bin_width, samples_per_block);
+  a.sums_ = std::move(sums);
+  a.block_first_ = std::move(first_sample);
+  a.block_count_ = std::move(snapshots);
+  return a;
+}
+
+HeightProfile HeightProfileAccumulator::sum_blocks(std::size_t begin, std::size_t end, double L) const {
   HeightProfile out;
   out.bin_width = bin_width_;
   std::vector<double> total(n_bins_ * n_fields, 0.0);
-  for (std::size_t b = 0; b < block_first_.size(); ++b) {
-    if (static_cast<std::size_t>(block_first_[b]) < first_sample) continue;
+  for (std::size_t b = begin; b < end; ++b) {
     out.snapshots += static_cast<std::size_t>(block_count_[b]);
     const double* s = &sums_[b * n_bins_ * n_fields];
     for (std::size_t k = 0; k < total.size(); ++k) total[k] += s[k];

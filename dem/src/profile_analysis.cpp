@@ -99,10 +99,14 @@ ExponentialDecay fit_exponential_decay(const std::vector<double>& z_all, const s
   out.excess = best.excess;
   out.rms = std::sqrt(best.sse / static_cast<double>(z.size()));
   const double spacing = range / static_cast<double>(z.size() - 1);
+  // Significant: the excess stands above three times the scatter at the second point too (one point alone
+  // can always be fitted by a decay shorter than a bin).
+  out.significant = best.excess > 0.0 && best.excess * std::exp(-spacing / best_length) > 3.0 * out.rms;
   if (!(best.excess > 0.0))
     out.note = "no excess next to the wall (the profile does not fall away from it)";
-  else if (!(best.excess > 3.0 * out.rms))
-    out.note = "the excess next to the wall is within three times the fit's scatter (no decay above the noise)";
+  else if (!out.significant)
+    out.note = "the excess next to the wall is within three times the fit's scatter past the first bin (no decay "
+               "above the noise)";
   else if (!(best_length >= spacing))
     out.note = "the decay is shorter than one bin (not resolved by the profile)";
   else if (!(best_length < 0.5 * range))

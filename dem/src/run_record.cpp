@@ -230,6 +230,20 @@ RunRecordSummary read_run_record(const std::string& path) {
     for (const auto* v : {&prof.grains, &prof.vx, &prof.T, &prof.T_inst, &prof.phi})
       if (v->size() != prof.z.size()) throw h5::Error(path + ": /profiles: the profiles differ in length (corrupt record)");
     r.profile = std::move(prof);
+    if (g.has("blocks")) {
+      const auto raw = g.open_group("blocks");
+      const std::int64_t n_bins = raw.attribute_int("n_bins"), per_block = raw.attribute_int("samples_per_block");
+      if (n_bins < 1 || n_bins > 10000000 || per_block < 1)
+        throw h5::Error(path + ": /profiles/blocks: n_bins or samples_per_block out of range (corrupt record)");
+      try {
+        r.profile_blocks = HeightProfileAccumulator::from_blocks(
+            static_cast<std::size_t>(n_bins), r.profile->bin_width, static_cast<std::size_t>(per_block),
+            raw.read_doubles("sums"), raw.read_ints("first_sample"), raw.read_ints("snapshots"));
+      } catch (const std::runtime_error& e) {
+        if (dynamic_cast<const h5::Error*>(&e)) throw;
+        throw h5::Error(path + ": /profiles/blocks: " + e.what());
+      }
+    }
   }
   if (!std::isfinite(s.mu) || !std::isfinite(s.mu_stderr))
     throw h5::Error(path + ": /summary: mu is not finite (corrupt record)");

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "vibrheo/dem/height_profiles.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
@@ -56,6 +57,33 @@ TEST_CASE("height profiles separate the local mean from the fluctuations, in tim
   // The pre-steady block counts when asked for.
   CHECK(acc.steady(0, L).T_bulk > 100.0);
   CHECK(acc.steady(6, L).z.empty());
+
+  // The steady window in halves: block 2-3 (the coherent bin 0) and block 4-5 (bin 1 only).
+  const auto halves = acc.steady_parts(2, L, 2);
+  REQUIRE(halves.size() == 2);
+  CHECK(halves[0].snapshots == 2);
+  CHECK(halves[0].vx[0] == Approx(2.0));
+  CHECK(halves[1].z.size() == 2);
+  CHECK(halves[1].vx[1] == Approx(1.0));
+  CHECK(acc.steady_parts(2, L, 5).size() == 2);  // no more parts than blocks
+  // The steady start found back from a recorded snapshot count (4: the last two blocks), and a count no run
+  // of last blocks holds.
+  CHECK(acc.first_sample_of_last(4) == std::optional<std::size_t>(2));
+  CHECK(acc.first_sample_of_last(6) == std::optional<std::size_t>(0));
+  CHECK_FALSE(acc.first_sample_of_last(3).has_value());
+  // A record's raw blocks rebuild the same accumulator; inconsistent ones are refused.
+  const auto copy = HeightProfileAccumulator::from_blocks(acc.n_bins(), acc.bin_width(), acc.samples_per_block(),
+                                                           acc.blocks(), acc.block_first_sample(),
+                                                           acc.block_snapshots());
+  CHECK(copy.steady(2, L).T_inst_bulk == steady.T_inst_bulk);
+  auto short_sums = acc.blocks();
+  short_sums.pop_back();
+  CHECK_THROWS_AS(HeightProfileAccumulator::from_blocks(acc.n_bins(), 1.0, 2, short_sums, acc.block_first_sample(),
+                                                        acc.block_snapshots()),
+                  std::runtime_error);
+  CHECK_THROWS_AS(HeightProfileAccumulator::from_blocks(acc.n_bins(), 1.0, 2, acc.blocks(), {4, 2, 0},
+                                                        acc.block_snapshots()),
+                  std::runtime_error);
 }
 
 TEST_CASE("a vibrated wall heats the grains next to it: T falls with the distance from it", "[profiles][vibration]") {

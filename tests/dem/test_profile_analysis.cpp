@@ -40,6 +40,7 @@ TEST_CASE("the decay fit recovers a known length, level and excess through noise
   }
   const auto fit = fit_exponential_decay(z, y, 2.0, 58.0);
   CHECK(fit.resolved);
+  CHECK(fit.significant);
   CHECK(fit.length == Approx(4.5).epsilon(0.03));
   CHECK(fit.far == Approx(0.3).epsilon(0.03));
   CHECK(fit.excess == Approx(2.0).epsilon(0.03));
@@ -55,10 +56,18 @@ TEST_CASE("a flat or rising profile has no resolved decay, and says why", "[prof
   }
   const auto f = fit_exponential_decay(z, flat, 2.0, 28.0);
   CHECK_FALSE(f.resolved);
+  CHECK_FALSE(f.significant);
   CHECK_FALSE(f.note.empty());
   const auto r = fit_exponential_decay(z, rising, 2.0, 28.0);
   CHECK_FALSE(r.resolved);
   CHECK_FALSE(fit_exponential_decay(z, flat, 2.0, 4.0).resolved);  // too few bins
+  // A sharp decay (0.4 d) on 1 d bins: significant, but shorter than a bin, so not resolved.
+  std::vector<double> sharp;
+  for (double h : z) sharp.push_back(1.0 + 5.0 * std::exp(-(h - 2.5) / 0.4));
+  const auto s = fit_exponential_decay(z, sharp, 2.5, 28.0);
+  CHECK(s.significant);
+  CHECK_FALSE(s.resolved);
+  CHECK_THAT(s.note, Catch::Contains("shorter than one bin"));
 }
 
 TEST_CASE("uniform shear: the local rate is the mean rate and the lower half takes half the jump", "[profiles]") {

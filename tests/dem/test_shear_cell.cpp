@@ -324,6 +324,12 @@ TEST_CASE("the run record holds inputs, groups, series and summary, in the H5MD 
   CHECK(root.open_group("profiles/blocks").shape("sums") ==
         std::vector<std::size_t>{cell.profile_blocks().block_first_sample().size(),
                                  cell.profile_blocks().n_bins() * HeightProfileAccumulator::n_fields});
+  // The raw blocks come back too, and sum again to the recorded profile from its steady start.
+  REQUIRE(back.profile_blocks);
+  CHECK(back.profile_blocks->blocks() == cell.profile_blocks().blocks());
+  const auto first = back.profile_blocks->first_sample_of_last(back.profile->snapshots);
+  REQUIRE(first);
+  CHECK(back.profile_blocks->steady(*first, cell.config().L).T == back.profile->T);
   // A truncated record is refused, naming the file.
   const auto broken = temp_path("broken.h5");
   {

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <vector>
 
 #include "vibrheo/dem/particles.hpp"
@@ -53,6 +54,17 @@ public:
   /// The steady profile from the blocks that start at or after `first_sample`, over a cell of side L.
   /// Empty (no bins) when no block qualifies.
   HeightProfile steady(std::size_t first_sample, double L) const;
+  /// The same blocks split into `parts` runs of consecutive blocks (as equal in count as they divide), one
+  /// profile each: their spread is the profile's sampling error. Fewer parts when there are fewer blocks.
+  std::vector<HeightProfile> steady_parts(std::size_t first_sample, double L, std::size_t parts) const;
+  /// The first sample of the last blocks that hold `snapshots` snapshots together (the steady start a
+  /// recorded profile was summed from); nullopt when no run of last blocks holds exactly that many.
+  std::optional<std::size_t> first_sample_of_last(std::size_t snapshots) const;
+  /// An accumulator from a record's raw blocks (n_blocks x n_bins x n_fields sums, each block's first sample
+  /// and snapshot count); std::runtime_error when the sizes disagree or a count is negative.
+  static HeightProfileAccumulator from_blocks(std::size_t n_bins, double bin_width, std::size_t samples_per_block,
+                                              std::vector<double> sums, std::vector<std::int64_t> first_sample,
+                                              std::vector<std::int64_t> snapshots);
 
   bool empty() const { return block_first_.empty(); }
   std::size_t n_bins() const { return n_bins_; }
@@ -67,6 +79,8 @@ public:
   void load(std::istream& in);
 
 private:
+  /// The profile of blocks [begin, end) (indices into the blocks).
+  HeightProfile sum_blocks(std::size_t begin, std::size_t end, double L) const;
   std::size_t n_bins_ = 0, per_block_ = 1;
   double bin_width_ = 1.0;
   std::vector<double> sums_;

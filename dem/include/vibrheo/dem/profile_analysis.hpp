@@ -17,8 +17,10 @@ namespace vibrheo::dem {
 /// [z_min, z_max]: for each trial length (log-spaced, then refined by golden section) far and excess are the
 /// linear least-squares pair; the length with the smallest residual wins.
 struct ExponentialDecay {
-  /// A decay inside the fitted range: excess above three times the residual scatter, length between one bin
-  /// and half the range.
+  /// An excess next to the wall above three times the residual scatter still one bin further out (the
+  /// profile does fall away, over more than its first point).
+  bool significant = false;
+  /// Significant, and its length between one bin and half the range (a decay the profile resolves).
   bool resolved = false;
   double length = 0.0;     ///< [d]
   double far = 0.0;        ///< the level far from the wall

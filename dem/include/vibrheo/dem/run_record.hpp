@@ -42,6 +42,8 @@ struct RunRecordSummary {
   std::string code_version;
   int results_version = 1;                 ///< 1 for records that predate the attribute
   std::optional<HeightProfile> profile;    ///< absent in records that predate the profiles
+  /// The raw blocks the profile sums (for its sampling error: HeightProfileAccumulator::steady_parts).
+  std::optional<HeightProfileAccumulator> profile_blocks;
 };
 
 /// Writes the record of a finished run.
