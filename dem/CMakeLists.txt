@@ -8,6 +8,7 @@ add_library(vibrheo_dem
   src/neighbor_list.cpp
   src/height_profiles.cpp
   src/profile_analysis.cpp
+  src/packing.cpp
   src/particles.cpp
   src/run_record.cpp
   src/shear_cell.cpp

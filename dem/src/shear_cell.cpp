@@ -16,6 +16,7 @@
 
 #include "binary_io.hpp"
 #include "clock.hpp"
+#include "packing.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/dem/statistics.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
@@ -34,19 +35,11 @@ constexpr double pi = std::numbers::pi;
 HeightProfileAccumulator profile_accumulator(double H_prepared) {
   return HeightProfileAccumulator(static_cast<std::size_t>(std::ceil(2.0 * H_prepared)) + 1, 1.0, 4);
 }
-double sphere_mass(double d) { return pi / 6.0 * d * d * d; }  // rho = 1
+using packing::draw_diameter;
+using packing::sphere_mass;
 
 [[noreturn]] void bad(const std::string& field, const std::string& message) {
   throw std::invalid_argument(field + ": " + message);
-}
-
-// Truncated normal diameters: mean 1, sd `sd`, within 1 +- cut sd (rejection sampling).
-double draw_diameter(std::mt19937_64& rng, double sd, double cut) {
-  std::normal_distribution<double> normal(1.0, sd);
-  for (;;) {
-    const double d = normal(rng);
-    if (std::abs(d - 1.0) <= cut * sd) return d;
-  }
 }
 
 }  // namespace
@@ -125,40 +118,17 @@ std::size_t ShearCell::n_wall_particles() const {
 void ShearCell::build() {
   const auto& c = config_;
   std::mt19937_64 rng(c.seed);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double d_max = 1.0 + c.diameter_cut * c.polydispersity;
   const double d_min = 1.0 - c.diameter_cut * c.polydispersity;
   const PeriodicBox box{c.L, c.L};
 
   // --- Walls: two square-lattice layers each, the outer one offset by half a cell so that it
   // covers the inner layer's holes; diameters from the flow's distribution. ---
-  const int m = std::max(3, static_cast<int>(std::lround(c.L / c.wall_spacing)));
-  const double s = c.L / m;
-  struct WallParticle {
-    double ox, oy, oz, d;
-  };
-  auto make_wall = [&](double inner_sign) {
-    std::vector<WallParticle> w;
-    for (int layer = 0; layer < 2; ++layer)
-      for (int a = 0; a < m; ++a)
-        for (int b = 0; b < m; ++b) {
-          const double shift = layer == 0 ? 0.0 : 0.5 * s;
-          w.push_back({(a + 0.5) * s + shift, (b + 0.5) * s + shift, -inner_sign * layer * 0.5 * s,
-                       draw_diameter(rng, c.polydispersity, c.diameter_cut)});
-        }
-    return w;
-  };
-  const auto bottom = make_wall(+1.0);  // inner layer at z = 0, outer below
-  const auto top = make_wall(-1.0);     // inner layer at z = 0, outer above
+  const auto bottom = packing::rough_wall(rng, c.L, c.wall_spacing, c.polydispersity, c.diameter_cut, -1.0);
+  const auto top = packing::rough_wall(rng, c.L, c.wall_spacing, c.polydispersity, c.diameter_cut, +1.0);
   // Inner surfaces: mean of (centre +- radius) over the inner layer.
-  bottom_surface_ = 0.0;
-  top_surface_ = 0.0;
-  for (int k = 0; k < m * m; ++k) {
-    bottom_surface_ += 0.5 * bottom[k].d;
-    top_surface_ -= 0.5 * top[k].d;
-  }
-  bottom_surface_ /= m * m;
-  top_surface_ /= m * m;
+  bottom_surface_ = packing::inner_surface(bottom, -1.0);
+  top_surface_ = packing::inner_surface(top, +1.0);
 
   // --- Flow particles: random sequential addition at the initial solid fraction. ---
   std::vector<double> diameters(c.n_particles);
@@ -171,45 +141,11 @@ void ShearCell::build() {
   std::sort(diameters.begin(), diameters.end(), std::greater<>());
   const double z_lo = bottom_surface_ + 0.5 * d_max;  // clear of the bottom wall's bumps
   const double height = volume / (c.initial_solid_fraction * c.L * c.L);
-  // Grid of cells >= d_max for the overlap test.
-  const int gx = std::max(1, static_cast<int>(c.L / d_max));
-  const int gz = std::max(1, static_cast<int>(height / d_max)) + 1;
-  const double hx = c.L / gx, hz = height / (gz - 1 > 0 ? gz - 1 : 1);
-  std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(gx) * gx * (gz + 1));
   ParticleSystem p;
-  auto cell_of = [&](double x, double y, double z) {
-    const int ix = std::min(gx - 1, static_cast<int>(x / hx)), iy = std::min(gx - 1, static_cast<int>(y / hx));
-    const int iz = std::clamp(static_cast<int>((z - z_lo) / hz), 0, gz);
-    return std::array<int, 3>{ix, iy, iz};
-  };
-  for (const double d : diameters) {
-    bool placed = false;
-    for (int attempt = 0; attempt < 100000 && !placed; ++attempt) {
-      const double x = c.L * uniform(rng), y = c.L * uniform(rng), z = z_lo + height * uniform(rng);
-      const auto cc = cell_of(x, y, z);
-      bool free = true;
-      for (int dz = -1; dz <= 1 && free; ++dz) {
-        const int iz = cc[2] + dz;
-        if (iz < 0 || iz > gz) continue;
-        for (int dy = -1; dy <= 1 && free; ++dy)
-          for (int dx = -1; dx <= 1 && free; ++dx) {
-            const int ix = (cc[0] + dx + gx) % gx, iy = (cc[1] + dy + gx) % gx;
-            for (const std::size_t j : grid[(static_cast<std::size_t>(iz) * gx + iy) * gx + ix]) {
-              const double ddx = box.wrap_dx(x - p.x[j]), ddy = box.wrap_dy(y - p.y[j]), ddz = z - p.z[j];
-              const double reach = 0.5 * d + p.radius[j];
-              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
-                free = false;
-                break;
-              }
-            }
-          }
-      }
-      if (!free) continue;
-      const std::size_t i = p.add(x, y, z, 0.5 * d, sphere_mass(d), -1);
-      grid[(static_cast<std::size_t>(cc[2]) * gx + cc[1]) * gx + cc[0]].push_back(i);
-      placed = true;
-    }
-    if (!placed) throw std::runtime_error("shear cell: could not place the grains loosely; lower initial-solid-fraction");
+  try {
+    packing::place_loose(rng, box, diameters, z_lo, height, d_max, p);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("shear cell: ") + e.what());
   }
 
   // --- Wall particles and bodies. ---
