@@ -96,6 +96,14 @@ def main():
     case(exe, w, "f-tilde without A-tilde", ["dem", "run", "--f-tilde", "0.5"], "f-tilde")
     case(exe, w, "A-tilde with Gamma 0", ["dem", "run", "--A-tilde", "0.1", "--Gamma", "0"], "Gamma")
     case(exe, w, "a strain too short for the statistics", ["dem", "run", "--strain", "0.01"], "strain")
+    case(exe, w, "predict with Gamma and no A-tilde", ["predict", "shear-cell", "--Gamma", "10"], "Gamma")
+    case(exe, w, "predict with both H and n-particles", ["predict", "shear-cell", "--H", "20", "--n-particles",
+                                                         "1000"], "one of them")
+    case(exe, w, "predict a frictional cell with the frictionless law", ["predict", "shear-cell", "--mu-g", "0.5"],
+         "allowed: 0")
+    case(exe, w, "dem profile of a directory", ["dem", "profile", "adir"], "is a directory")
+    case(exe, w, "dem profile of a law file", ["dem", "profile", os.path.join(root, "data", "reference-law.json")],
+         "not an HDF5 file")
     # 7. Checkpoints and records.
     small = ["dem", "run", "--n-particles", "200", "--L", "5", "--I", "1e-2", "--steps-per-collision", "25",
              "--threads", "1"]
