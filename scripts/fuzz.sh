@@ -48,9 +48,11 @@ fi
 packages=(clang-16 libclang-rt-16-dev libomp-16-dev lld)
 install_packages fuzz "${packages[@]}"
 
-# allocator_may_return_null: HDF5 asks malloc for sizes read from a corrupted file (281 TB) and handles NULL; a
-# throwing operator new of a huge size (vibrheo's own containers) is still reported.
-export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1:allocator_may_return_null=1"
+# allocator_may_return_null with max_allocation_size_mb=2048: HDF5 asks malloc for sizes read from a corrupted
+# file (9.5 GB for an object header, 281 TB) and handles NULL, which malloc returns beyond 2 GB (below that
+# limit libFuzzer's -malloc_limit_mb would report HDF5's request as an out-of-memory finding); a throwing
+# operator new of more than 2 GB (vibrheo's own containers) is still reported.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=1:allocator_may_return_null=1:max_allocation_size_mb=2048"
 # Symbolised stacks in the reports: an llvm-symbolizer of any version (llvm-16's when it is there).
 for s in llvm-symbolizer-16 llvm-symbolizer; do
   if command -v "$s" >/dev/null; then export ASAN_SYMBOLIZER_PATH="${ASAN_SYMBOLIZER_PATH:-$(command -v "$s")}"; break; fi

@@ -164,7 +164,8 @@ def plot_profiles(rows, path, what):
         for k, x in enumerate(xs):
             r, c = x["dem"], f"C{k}"
             p = r["profile"]
-            keep = [i for i, n in enumerate(p["grains"]) if n > 0]
+            # The gap's bins only (the last bin also counts the grains caged in the top wall's layer).
+            keep = [i for i, n in enumerate(p["grains"]) if n > 0 and p["z"][i] <= r["H_mean"]]
             z = [p["z"][i] for i in keep]
             if what == "velocity":
                 v = r["v_top"]
