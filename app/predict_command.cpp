@@ -9,7 +9,9 @@
 
 #include "commands.hpp"
 #include "inputs.hpp"
+#include "vibrheo/dem/shear_cell.hpp"
 #include "vibrheo/fem/shear_cell_prediction.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 
@@ -75,7 +77,7 @@ public:
       throw InputError("A-tilde", "given without --Gamma or --f-tilde; allowed: with one of them");
     if (f_tilde) {
       rheology::require_positive("f-tilde", *f_tilde);
-      s.Gamma = s.A_tilde * *f_tilde * *f_tilde / s.p_tilde;  // Gamma = A_tilde f_tilde^2 / p_tilde
+      s.Gamma = rheology::Gamma_from_groups(*f_tilde, s.A_tilde, s.p_tilde);
     } else if (Gamma) {
       s.Gamma = *Gamma;
     }
@@ -103,7 +105,7 @@ public:
                        {"e_n", s.e_n},
                        {"A_tilde", s.A_tilde},
                        {"Gamma", s.Gamma},
-                       {"f_tilde", shaken ? std::sqrt(s.Gamma * s.p_tilde / s.A_tilde) : 0.0},
+                       {"f_tilde", shaken ? rheology::f_tilde_from_groups(s.Gamma, s.A_tilde, s.p_tilde) : 0.0},
                        {"decay_length", s.decay_length},
                        {"vibration", vibration},
                        {"lower_half_share", r.lower_half_share},
@@ -133,7 +135,8 @@ public:
     if (shaken)
       fmt::print("  the base: A_tilde = {:.3g}, Gamma = {:.3g}, f_tilde = {:.3g}, A2/p = {:.3g}; the law sees Gamma = "
                  "{:.3g} at z = {:.2g} d and {:.3g} at z = {:.4g} d\n",
-                 s.A_tilde, s.Gamma, std::sqrt(s.Gamma * s.p_tilde / s.A_tilde), s.A_tilde * s.A_tilde / s.p_tilde,
+                 s.A_tilde, s.Gamma, rheology::f_tilde_from_groups(s.Gamma, s.A_tilde, s.p_tilde),
+                 rheology::A2_over_p(s.A_tilde, s.p_tilde),
                  r.Gamma.front(), r.z.front(), r.Gamma.back(), r.z.back());
     fmt::print("  mu = tau/p = {:.4f} (the wall friction); lower half takes {:.3f} of the velocity jump\n", r.mu,
                r.lower_half_share);
@@ -143,8 +146,8 @@ public:
 
 private:
   // H from --H, or from the grain count: n grains of mean volume (pi/6) <d^3>, <d^3> = 1 + 3 s^2 for the DEM's
-  // diameters (mean 1, standard deviation s = 0.2; the truncation at 2.5 s changes it by under 0.1 %), packed
-  // at phi in an L x L box.
+  // diameters (mean 1, standard deviation s, the shear cell's polydispersity; the truncation at 2.5 s changes
+  // it by under 0.1 %), packed at phi in an L x L box.
   double h_of_inputs() const {
     if (const auto H = inputs_.number("H")) {
       if (inputs_.field("n-particles").origin == Origin::flag)
@@ -155,7 +158,7 @@ private:
     rheology::require_in_interval("n-particles", n, 10.0, true, 1e8, true);
     rheology::require_positive("L", L, "d");
     rheology::require_in_interval("phi", phi, 0.0, false, 0.75, true);
-    const double sd = 0.2;
+    const double sd = dem::ShearCellConfig{}.polydispersity;
     return n * std::numbers::pi / 6.0 * (1.0 + 3.0 * sd * sd) / (phi * L * L);
   }
 

@@ -57,16 +57,19 @@ void HeightProfileAccumulator::add_snapshot(std::size_t sample, const ParticleSy
   ++block_count_.back();
 }
 
-HeightProfile HeightProfileAccumulator::steady(std::size_t first_sample, double L) const {
+std::size_t HeightProfileAccumulator::first_block_from(std::size_t first_sample) const {
   std::size_t begin = 0;
   while (begin < block_first_.size() && static_cast<std::size_t>(block_first_[begin]) < first_sample) ++begin;
-  return sum_blocks(begin, block_first_.size(), L);
+  return begin;
+}
+
+HeightProfile HeightProfileAccumulator::steady(std::size_t first_sample, double L) const {
+  return sum_blocks(first_block_from(first_sample), block_first_.size(), L);
 }
 
 std::vector<HeightProfile> HeightProfileAccumulator::steady_parts(std::size_t first_sample, double L,
                                                                   std::size_t parts) const {
-  std::size_t begin = 0;
-  while (begin < block_first_.size() && static_cast<std::size_t>(block_first_[begin]) < first_sample) ++begin;
+  const std::size_t begin = first_block_from(first_sample);
   const std::size_t n = block_first_.size() - begin;
   parts = std::min(parts, n);
   std::vector<HeightProfile> out;

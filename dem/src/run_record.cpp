@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <span>
+#include <utility>
 
 #include "vibrheo/dem/hdf5_file.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
@@ -235,12 +236,14 @@ RunRecordSummary read_run_record(const std::string& path) {
       const std::int64_t n_bins = raw.attribute_int("n_bins"), per_block = raw.attribute_int("samples_per_block");
       if (n_bins < 1 || n_bins > 10000000 || per_block < 1)
         throw h5::Error(path + ": /profiles/blocks: n_bins or samples_per_block out of range (corrupt record)");
+      auto sums = raw.read_doubles("sums");
+      auto first = raw.read_ints("first_sample");
+      auto snapshots = raw.read_ints("snapshots");
       try {
         r.profile_blocks = HeightProfileAccumulator::from_blocks(
             static_cast<std::size_t>(n_bins), r.profile->bin_width, static_cast<std::size_t>(per_block),
-            raw.read_doubles("sums"), raw.read_ints("first_sample"), raw.read_ints("snapshots"));
-      } catch (const std::runtime_error& e) {
-        if (dynamic_cast<const h5::Error*>(&e)) throw;
+            std::move(sums), std::move(first), std::move(snapshots));
+      } catch (const std::runtime_error& e) {  // inconsistent sizes or order: the record is corrupt
         throw h5::Error(path + ": /profiles/blocks: " + e.what());
       }
     }

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::fem {
@@ -51,10 +51,9 @@ ShearCellPrediction predict_shear_cell(const ShearCellState& state, const rheolo
   scene.material.E = p_si / state.p_tilde;
   scene.material.e_n = state.e_n;
   if (state.A_tilde > 0.0) {
-    // Gamma = A omega^2 rho d / p  ->  omega = sqrt(Gamma p / (A rho d)).
     const double A = state.A_tilde * d_si;
     scene.shaking.A = A;
-    scene.shaking.f = std::sqrt(state.Gamma * p_si / (A * rho_si * d_si)) / (2.0 * std::numbers::pi);
+    scene.shaking.f = rheology::frequency_from_Gamma(state.Gamma, A, rho_si, d_si, p_si);
     scene.shaking.attenuation_length = state.decay_length * d_si;
   }
   // Cells: at least 32, and four a decay length where the vibration decays inside the gap.
@@ -88,7 +87,7 @@ ShearCellPrediction predict_shear_cell(const ShearCellState& state, const rheolo
     out.Gamma.push_back(s.Gamma[q]);
     out.f_tilde.push_back(s.f_tilde[q]);
     out.A2_over_p.push_back(s.A2_over_p[q]);
-    out.A_tilde.push_back(std::sqrt(std::max(0.0, s.A2_over_p[q]) * state.p_tilde));
+    out.A_tilde.push_back(rheology::A_tilde_from_A2_over_p(std::max(0.0, s.A2_over_p[q]), state.p_tilde));
     out.mu_s_ratio.push_back(s.mu_s_ratio[q]);
   }
   out.lower_half_share = solver.velocity(0.5 * scene.thickness) / scene.top_value;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "vibrheo/fem/shear_cell_prediction.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 
@@ -41,7 +42,7 @@ TEST_CASE("a uniformly shaken cell is the law at the base's groups, whatever its
   s.Gamma = 64.633040701;
   vibrheo::rheology::VibrationState v;
   v.Gamma = s.Gamma;
-  v.f_tilde = std::sqrt(s.Gamma * s.p_tilde / s.A_tilde);
+  v.f_tilde = vibrheo::rheology::f_tilde_from_groups(s.Gamma, s.A_tilde, s.p_tilde);
   v.A_tilde = s.A_tilde;
   v.p_tilde = s.p_tilde;
   v.e_n = s.e_n;

@@ -79,6 +79,8 @@ public:
   void load(std::istream& in);
 
 private:
+  /// The index of the first block that starts at or after `first_sample` (the block count when none does).
+  std::size_t first_block_from(std::size_t first_sample) const;
   /// The profile of blocks [begin, end) (indices into the blocks).
   HeightProfile sum_blocks(std::size_t begin, std::size_t end, double L) const;
   std::size_t n_bins_ = 0, per_block_ = 1;
