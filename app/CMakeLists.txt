@@ -16,7 +16,7 @@ add_executable(vibrheo
   fit_command.cpp
   run_command.cpp)
 target_link_libraries(vibrheo PRIVATE
-  vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem vibrheo::scenario CLI11::CLI11 tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+  vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem vibrheo::scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
   vibrheo_warnings)
 # `vibrheo run` finds scripts/plot_scenario.py in the source tree it was built from, or installed.
 target_compile_definitions(vibrheo PRIVATE VIBRHEO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,9 +5,10 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <toml++/toml.h>
+#include <set>
 
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/toml_table.hpp"
 
 namespace vibrheo::app {
 
@@ -78,29 +79,13 @@ const InputField& InputSet::field(const std::string& name) const {
 
 void InputSet::resolve(const std::string& config_path) {
   toml::table config;
-  if (!config_path.empty()) {
-    const std::string text = rheology::read_text_file("config", config_path, "config file (TOML)");
-    try {
-      config = toml::parse(text, config_path);
-    } catch (const toml::parse_error& e) {
-      throw InputError("config", config_path + ":" + std::to_string(e.source().begin.line) + ":" +
-                                     std::to_string(e.source().begin.column) + ": malformed TOML: " +
-                                     std::string(e.description()));
-    } catch (const std::exception& e) {
-      throw InputError("config", "cannot read '" + config_path + "': " + e.what());
-    }
-    for (const auto& [key, node] : config) {
-      const std::string k(key.str());
-      bool known = false;
-      for (const auto& f : fields_) known = known || f.name == k;
-      if (!known) {
-        std::string allowed;
-        for (const auto& f : fields_) allowed += (allowed.empty() ? "" : ", ") + f.name;
-        throw InputError(k, config_path + ":" + std::to_string(node.source().begin.line) +
-                                ": unknown key in config file; allowed keys: " + allowed);
-      }
-    }
-  }
+  if (!config_path.empty())
+    config = rheology::parse_toml(rheology::read_text_file("config", config_path, "config file (TOML)"), config_path,
+                                  "config");
+  const rheology::TomlTable table(&config, "", config_path, "the config file");
+  std::set<std::string> names;
+  for (const auto& f : fields_) names.insert(f.name);
+  table.allow(names);
   for (auto& f : fields_) {
     const std::string flag = "--" + f.name;
     if (f.option != nullptr && f.option->count() > 0) {
@@ -111,19 +96,15 @@ void InputSet::resolve(const std::string& config_path) {
         f.value = parse_number(flag, f.flag_text);
       continue;
     }
-    if (const toml::node* node = config.get(f.name)) {
+    if (const toml::node* node = table.get(f.name.c_str())) {
       f.origin = Origin::config;
-      const std::string where = config_path + ":" + std::to_string(node->source().begin.line);
       if (f.is_text) {
-        if (!node->is_string()) throw InputError(f.name, where + ": expected a string");
-        f.text_value = node->as_string()->get();
+        f.text_value = table.text(f.name.c_str());
       } else {
-        if (const auto v = node->value<double>(); v && node->is_number())
-          f.value = *v;
-        else if (node->is_integer())
-          throw rheology::inexact_integer_error(f.name, where, *node->value<std::int64_t>());
-        else
-          throw InputError(f.name, where + ": expected a number" + (f.unit.empty() ? "" : " in " + f.unit));
+        if (!node->is_number())
+          throw InputError(f.name, table.where(f.name.c_str()) + ": expected a number" +
+                                       (f.unit.empty() ? "" : " in " + f.unit));
+        f.value = table.number(f.name.c_str());
       }
       continue;
     }

@@ -6,8 +6,7 @@ add_library(vibrheo_fem
   src/scene.cpp
   src/shear_cell_prediction.cpp
   src/incline_prediction.cpp
-  src/solver_messages.cpp
-  src/toml_table_reader.cpp)
+  src/solver_messages.cpp)
 add_library(vibrheo::fem ALIAS vibrheo_fem)
 target_include_directories(vibrheo_fem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -19,5 +18,5 @@ target_include_directories(vibrheo_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(vibrheo_fem PRIVATE ${DEAL_II_USER_DEFINITIONS} $<$<CONFIG:Release>:NDEBUG>)
 target_compile_features(vibrheo_fem PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_fem
-  PUBLIC vibrheo::rheology tomlplusplus::tomlplusplus
+  PUBLIC vibrheo::rheology
   PRIVATE ${DEAL_II_LIBRARIES_RELEASE} $<BUILD_INTERFACE:vibrheo_warnings>)

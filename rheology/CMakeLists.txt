@@ -28,6 +28,7 @@ add_library(vibrheo_rheology
   src/order_statistics.cpp
   src/golden_section.cpp
   src/scenario.cpp
+  src/toml_table.cpp
   src/smooth_functions.cpp
   src/vibration_law.cpp
   src/well_posedness.cpp)
@@ -38,5 +39,6 @@ target_include_directories(vibrheo_rheology PUBLIC
 target_include_directories(vibrheo_rheology PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(vibrheo_rheology PUBLIC cxx_std_20)
 target_link_libraries(vibrheo_rheology
+  PUBLIC tomlplusplus::tomlplusplus
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vibrheo_warnings>)
 set_target_properties(vibrheo_rheology PROPERTIES OUTPUT_NAME vibrheo_rheology)

@@ -15,6 +15,7 @@
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/toml_table.hpp"
 
 namespace vibrheo::calibration {
 
@@ -34,15 +35,8 @@ double number_of(const toml::node& n, const std::string& field, const std::strin
   throw rheology::inexact_integer_error(field, where, *n.value<std::int64_t>());
 }
 
-std::string line_of(const std::string& origin, const toml::node& n) {
-  return origin + ":" + std::to_string(n.source().begin.line);
-}
-
-std::string join_keys(const std::set<std::string>& keys) {
-  std::string list;
-  for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
-  return list;
-}
+using rheology::TomlTable;
+std::string line_of(const std::string& origin, const toml::node& n) { return rheology::toml_line(origin, n); }
 
 // A number written with at most 12 significant digits, so that generated grids give 0.1, not
 // 0.10000000000000002 (the names and the report stay readable; the values stay exact to 1e-12).
@@ -51,63 +45,6 @@ double round12(double v) {
   std::snprintf(b, sizeof b, "%.12g", v);
   return std::strtod(b, nullptr);
 }
-
-// ---------------------------------------------------------------------------------------------
-// Typed, strict access to one table: unknown keys and wrong types are refused with key and line.
-class Table {
-public:
-  Table(const toml::table* table, std::string name, std::string origin)
-      : table_(table), name_(std::move(name)), origin_(std::move(origin)) {}
-
-  void allow(const std::set<std::string>& keys) const {
-    if (!table_) return;
-    for (const auto& [key, node] : *table_) {
-      const std::string k(key.str());
-      if (!keys.count(k))
-        throw InputError(field(k.c_str()), line_of(origin_, node) + ": unknown key; allowed in " + name_ + ": " +
-                                               join_keys(keys));
-    }
-  }
-  const toml::node* get(const char* key) const { return table_ ? table_->get(key) : nullptr; }
-  bool has(const char* key) const { return get(key) != nullptr; }
-  std::string field(const char* key) const { return name_ + "." + key; }
-  std::string where(const char* key) const {
-    const toml::node* n = get(key);
-    return n ? line_of(origin_, *n) : origin_;
-  }
-  std::string where() const { return table_ ? line_of(origin_, *table_) : origin_; }
-  const std::string& name() const { return name_; }
-  const std::string& origin() const { return origin_; }
-
-  std::optional<double> number(const char* key) const {
-    const toml::node* n = get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_number()) throw InputError(field(key), where(key) + ": expected a number");
-    const double v = number_of(*n, field(key), where(key));
-    if (!std::isfinite(v)) throw InputError(field(key), where(key) + ": expected a finite number");
-    return v;
-  }
-  std::optional<std::int64_t> integer(const char* key, std::int64_t lo, std::int64_t hi) const {
-    const toml::node* n = get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_integer()) throw InputError(field(key), where(key) + ": expected an integer");
-    const auto v = *n->value<std::int64_t>();
-    if (v < lo || v > hi)
-      throw InputError(field(key), where(key) + ": got " + std::to_string(v) + "; allowed: an integer in [" +
-                                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return v;
-  }
-  std::optional<std::string> text(const char* key) const {
-    const toml::node* n = get(key);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) throw InputError(field(key), where(key) + ": expected a string");
-    return *n->value<std::string>();
-  }
-
-private:
-  const toml::table* table_;
-  std::string name_, origin_;
-};
 
 // ---------------------------------------------------------------------------------------------
 // The fixed shear-cell settings: every ShearCellConfig field under its C++ name.
@@ -125,7 +62,7 @@ struct KeyOrigin {
 };
 
 // Reads the keys of [cell] (or a block's cell = {...}) over `c`; remembers where each key was.
-void read_cell(const Table& t, dem::ShearCellConfig& c, std::map<std::string, KeyOrigin>& where) {
+void read_cell(const TomlTable& t, dem::ShearCellConfig& c, std::map<std::string, KeyOrigin>& where) {
   t.allow(cell_keys);
   auto num = [&](const char* key, double& out) {
     if (const auto v = t.number(key)) {
@@ -201,7 +138,7 @@ struct Axis {
 };
 
 // A number, a non-empty list of numbers, or a range {from, to, n, spacing}.
-Axis read_axis(const Table& t, const char* key) {
+Axis read_axis(const TomlTable& t, const char* key) {
   const toml::node* n = t.get(key);
   Axis axis;
   axis.where = t.where(key);
@@ -216,7 +153,7 @@ Axis read_axis(const Table& t, const char* key) {
       axis.values.push_back(number_of(e, field, line_of(t.origin(), e)));
     }
   } else if (const toml::table* r = n->as_table()) {
-    const Table range(r, field, t.origin());
+    const TomlTable range(r, field, t.origin());
     range.allow({"from", "to", "n", "spacing"});
     for (const char* k : {"from", "to", "n", "spacing"})
       if (!range.has(k))
@@ -247,7 +184,7 @@ Axis read_axis(const Table& t, const char* key) {
 }
 
 // Seeds: an integer or a list of integers.
-Axis read_seeds(const Table& t) {
+Axis read_seeds(const TomlTable& t) {
   const toml::node* n = t.get("seed");
   Axis axis;
   axis.where = t.where("seed");
@@ -277,7 +214,7 @@ public:
   void block(const toml::table& table, const std::string& kind, std::size_t index,
              const std::map<std::string, KeyOrigin>& cell_where) {
     const std::string name = kind + "[" + std::to_string(index) + "]";
-    const Table t(&table, name, d_.origin);
+    const TomlTable t(&table, name, d_.origin);
     std::set<std::string> keys = axis_keys;
     for (const char* k : {"label", "cell", "Gamma_window", "f_tilde_max"}) keys.insert(k);
     t.allow(keys);
@@ -311,7 +248,7 @@ public:
     where_ = cell_where;
     if (const toml::node* c = t.get("cell")) {
       if (!c->is_table()) throw InputError(t.field("cell"), t.where("cell") + ": expected a table {key = value}");
-      read_cell(Table(c->as_table(), name + ".cell", d_.origin), base_, where_);
+      read_cell(TomlTable(c->as_table(), name + ".cell", d_.origin), base_, where_);
     }
     std::map<std::string, Axis> axes;
     for (const auto& k : axis_keys)
@@ -386,7 +323,7 @@ private:
   }
 
   // Explicit points: lists of one length, scalars apply to every point.
-  void list(const Table& t, const std::map<std::string, Axis>& axes) {
+  void list(const TomlTable& t, const std::map<std::string, Axis>& axes) {
     if (axes.count("Gamma") && axes.count("f_tilde"))
       throw InputError(t.field("f_tilde"), t.where("f_tilde") +
                                                ": given with Gamma; allowed in a [[list]]: Gamma or f_tilde");
@@ -563,7 +500,7 @@ std::string run_name(const dem::ShearCellConfig& c) {
 namespace {
 
 // [sweep] known: a dataset file or a list of them, relative to the sweep file's folder, each a regular file.
-std::vector<std::string> known_datasets(const Table& sweep) {
+std::vector<std::string> known_datasets(const TomlTable& sweep) {
   std::vector<std::string> out;
   const toml::node* n = sweep.get("known");
   if (!n) return out;
@@ -598,13 +535,7 @@ std::vector<std::string> known_datasets(const Table& sweep) {
 
 SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
   toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    throw InputError("sweep file", origin + ":" + std::to_string(e.source().begin.line) + ":" +
-                                       std::to_string(e.source().begin.column) + ": malformed TOML: " +
-                                       std::string(e.description()));
-  }
+  root = rheology::parse_toml(text, origin, "sweep file");
   SweepDesign d;
   d.origin = origin;
   d.source_text = text;
@@ -620,7 +551,7 @@ SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
       throw InputError(k, line_of(origin, node) + ": expected design blocks [[" + k + "]]");
   }
 
-  const Table sweep(root["sweep"].as_table(), "sweep", origin);
+  const TomlTable sweep(root["sweep"].as_table(), "sweep", origin);
   sweep.allow({"name", "checkpoint_every", "particle_steps_per_s", "known"});
   d.settings.known = known_datasets(sweep);
   d.settings.name = sweep.text("name").value_or("");
@@ -638,7 +569,7 @@ SweepDesign parse_sweep(const std::string& text, const std::string& origin) {
   }
 
   std::map<std::string, KeyOrigin> cell_where;
-  read_cell(Table(root["cell"].as_table(), "cell", origin), d.cell, cell_where);
+  read_cell(TomlTable(root["cell"].as_table(), "cell", origin), d.cell, cell_where);
 
   // The blocks in the order of the file, [[grid]] and [[list]] interleaved as written.
   struct BlockRef {

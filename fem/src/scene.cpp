@@ -1,5 +1,5 @@
 #include "vibrheo/fem/scene.hpp"
-#include "vibrheo/fem/toml_table_reader.hpp"
+#include "vibrheo/rheology/toml_table.hpp"
 
 #include <toml++/toml.h>
 
@@ -18,7 +18,8 @@ namespace vibrheo::fem {
 
 using rheology::InputError;
 
-using TableReader = TomlTableReader;
+using rheology::parse_toml;
+using rheology::TomlTable;
 
 Scene parse_scene(const std::string& text, const std::string& origin) {
   const toml::table root = parse_toml(text, origin, "scene");
@@ -33,8 +34,8 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   auto& s = scene.layer;
   auto& f = scene.flow;
 
-  TableReader geometry(root, "geometry", origin);
-  geometry.text("kind", scene.kind);
+  const auto geometry = TomlTable::in(root, "geometry", origin);
+  geometry.read("kind", scene.kind);
   const bool layer = scene.kind == "layer";
   if (scene.kind == "layer") {
     geometry.allow({"kind", "thickness", "angle_deg"});
@@ -48,96 +49,96 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     geometry.allow({"kind", "file"});
     f.geometry = Flow2DGeometry::mesh_file;
   } else {
-    throw InputError("geometry.kind", geometry.where_key("kind") + ": got '" + scene.kind +
+    throw InputError("geometry.kind", geometry.where("kind") + ": got '" + scene.kind +
                                           "'; allowed: layer (1D depth-resolved), strip (2D periodic strip), slope "
                                           "(2D slope cross-section), mesh (2D, a Gmsh file)");
   }
   if (layer || scene.kind == "strip") {
     if (!geometry.has("thickness")) throw InputError("geometry.thickness", origin + ": missing (the layer's thickness in m)");
-    geometry.number("thickness", s.thickness);
+    geometry.read("thickness", s.thickness);
     double angle_deg = 0.0;
-    geometry.number("angle_deg", angle_deg);
+    geometry.read("angle_deg", angle_deg);
     s.angle = angle_deg * M_PI / 180.0;
     f.thickness = s.thickness;
     f.angle = s.angle;
-    geometry.number("length", f.length);
+    geometry.read("length", f.length);
   }
   if (scene.kind == "slope") {
     for (const char* key : {"height", "base_width", "crest_width"})
       if (!geometry.has(key)) throw InputError(std::string("geometry.") + key, origin + ": missing (m)");
-    geometry.number("height", f.height);
-    geometry.number("base_width", f.base_width);
-    geometry.number("crest_width", f.crest_width);
+    geometry.read("height", f.height);
+    geometry.read("base_width", f.base_width);
+    geometry.read("crest_width", f.crest_width);
   }
   if (scene.kind == "mesh") {
     if (!geometry.has("file")) throw InputError("geometry.file", origin + ": missing (a Gmsh .msh file)");
-    geometry.text("file", f.mesh_file);
+    geometry.read("file", f.mesh_file);
     if (std::filesystem::path(f.mesh_file).is_relative())
       f.mesh_file = (std::filesystem::path(origin).parent_path() / f.mesh_file).string();
   }
 
-  TableReader material(root, "material", origin);
+  const auto material = TomlTable::in(root, "material", origin);
   material.allow({"d", "rho_s", "phi", "E", "e_n"});
-  material.number("d", s.material.d);
-  material.number("rho_s", s.material.rho_s);
-  material.number("phi", s.material.phi);
-  material.number("E", s.material.E);
-  material.number("e_n", s.material.e_n);
+  material.read("d", s.material.d);
+  material.read("rho_s", s.material.rho_s);
+  material.read("phi", s.material.phi);
+  material.read("E", s.material.E);
+  material.read("e_n", s.material.e_n);
 
-  TableReader loading(root, "loading", origin);
+  const auto loading = TomlTable::in(root, "loading", origin);
   loading.allow({"drive", "gravity", "sigma_top", "top_stress", "top_velocity"});
   std::string drive = "gravity";
-  loading.text("drive", drive);
-  loading.number("gravity", s.gravity);
-  loading.number("sigma_top", s.sigma_top);
+  loading.read("drive", drive);
+  loading.read("gravity", s.gravity);
+  loading.read("sigma_top", s.sigma_top);
   if (drive == "gravity") {
     s.drive = LayerDrive::gravity;
   } else if (drive == "top_stress") {
     s.drive = LayerDrive::top_stress;
     if (!loading.has("top_stress")) throw InputError("loading.top_stress", origin + ": drive = top_stress needs it (Pa)");
-    loading.number("top_stress", s.top_value);
+    loading.read("top_stress", s.top_value);
   } else if (drive == "top_velocity" && layer) {
     s.drive = LayerDrive::top_velocity;
     if (!loading.has("top_velocity"))
       throw InputError("loading.top_velocity", origin + ": drive = top_velocity needs it (m/s)");
-    loading.number("top_velocity", s.top_value);
+    loading.read("top_velocity", s.top_value);
   } else {
-    throw InputError("loading.drive", loading.where_key("drive") + ": got '" + drive + "'; allowed: gravity, top_stress" +
+    throw InputError("loading.drive", loading.where("drive") + ": got '" + drive + "'; allowed: gravity, top_stress" +
                                           (layer ? ", top_velocity" : " (top_velocity is a 1D layer drive)"));
   }
   if (!layer && s.drive == LayerDrive::top_stress && scene.kind != "strip")
-    throw InputError("loading.drive", loading.where_key("drive") + ": top_stress drives the strip's top; a slope is "
+    throw InputError("loading.drive", loading.where("drive") + ": top_stress drives the strip's top; a slope is "
                                                                    "driven by gravity");
   f.gravity = s.gravity;
   f.sigma_top = s.sigma_top;
   f.top_shear = s.drive == LayerDrive::top_stress ? s.top_value : 0.0;
 
-  TableReader shaking(root, "shaking", origin);
+  const auto shaking = TomlTable::in(root, "shaking", origin);
   shaking.allow({"A", "f", "start", "end", "attenuation_length", "file"});
-  shaking.number("A", s.shaking.A);
-  shaking.number("f", s.shaking.f);
-  shaking.number("start", s.shaking.t_start);
-  shaking.number("end", s.shaking.t_end);
-  shaking.number("attenuation_length", s.shaking.attenuation_length);
+  shaking.read("A", s.shaking.A);
+  shaking.read("f", s.shaking.f);
+  shaking.read("start", s.shaking.t_start);
+  shaking.read("end", s.shaking.t_end);
+  shaking.read("attenuation_length", s.shaking.attenuation_length);
   if (shaking.has("file")) {
     for (const char* key : {"A", "f", "start", "end"})
       if (shaking.has(key))
-        throw InputError(std::string("shaking.") + key, shaking.where_key(key) +
+        throw InputError(std::string("shaking.") + key, shaking.where(key) +
                                                           ": give either a record (shaking.file) or A, f, start, end");
     std::string file;
-    shaking.text("file", file);
+    shaking.read("file", file);
     if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(origin).parent_path() / file).string();
     read_ground_motion_record(file, "shaking.file", s.shaking);
   }
 
-  TableReader law(root, "law", origin);
+  const auto law = TomlTable::in(root, "law", origin);
   law.allow({"file"});
-  law.text("file", scene.law_file);
+  law.read("file", scene.law_file);
   if (!scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file) &&
       std::filesystem::path(scene.law_file).is_relative())
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
 
-  TableReader numerics(root, "numerics", origin);
+  const auto numerics = TomlTable::in(root, "numerics", origin);
   if (layer)
     numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step",
                     "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations",
@@ -146,50 +147,50 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     numerics.allow({"degree", "cells_x", "cells_y", "grading", "steady", "refinement_cycles", "refine_fraction",
                     "regularisation", "lambda", "eta_max", "alpha", "newton_tolerance", "max_newton_iterations",
                     "max_picard_iterations", "picard_switch", "resolution_check"});
-  numerics.integer("degree", s.degree);
-  numerics.integer("cells", s.cells);
-  numerics.number("grading", s.grading);
-  numerics.boolean("steady", s.steady);
+  numerics.read("degree", s.degree);
+  numerics.read("cells", s.cells);
+  numerics.read("grading", s.grading);
+  numerics.read("steady", s.steady);
   if (!layer && !s.steady)
-    throw InputError("numerics.steady", numerics.where_key("steady") + ": the 2D solver is steady; time-dependent "
+    throw InputError("numerics.steady", numerics.where("steady") + ": the 2D solver is steady; time-dependent "
                                                                        "scenes run in 1D (kind = \"layer\")");
-  numerics.number("t_end", s.t_end);
-  numerics.number("output_every", s.output_every);
-  numerics.number("initial_step", s.initial_step);
+  numerics.read("t_end", s.t_end);
+  numerics.read("output_every", s.output_every);
+  numerics.read("initial_step", s.initial_step);
   std::string reg = "bercovier_engelman";
-  numerics.text("regularisation", reg);
+  numerics.read("regularisation", reg);
   s.regularisation.kind = Regularisation::kind_from_name(reg, "numerics.regularisation");
-  numerics.number("lambda", s.regularisation.lambda);
-  numerics.number("eta_max", s.regularisation.eta_max);
-  numerics.number("alpha", s.regularisation.alpha);
-  numerics.number("newton_tolerance", s.newton_tolerance);
-  numerics.integer("max_newton_iterations", s.max_newton_iterations);
-  numerics.boolean("resolution_check", s.resolution_check);
+  numerics.read("lambda", s.regularisation.lambda);
+  numerics.read("eta_max", s.regularisation.eta_max);
+  numerics.read("alpha", s.regularisation.alpha);
+  numerics.read("newton_tolerance", s.newton_tolerance);
+  numerics.read("max_newton_iterations", s.max_newton_iterations);
+  numerics.read("resolution_check", s.resolution_check);
   if (!layer) {
     f.degree = numerics.has("degree") ? s.degree : 2;
-    numerics.integer("cells_x", f.cells_x);
-    numerics.integer("cells_y", f.cells_y);
+    numerics.read("cells_x", f.cells_x);
+    numerics.read("cells_y", f.cells_y);
     f.grading = s.grading;
-    numerics.integer("refinement_cycles", f.refinement_cycles);
-    numerics.number("refine_fraction", f.refine_fraction);
+    numerics.read("refinement_cycles", f.refinement_cycles);
+    numerics.read("refine_fraction", f.refine_fraction);
     f.regularisation = s.regularisation;
     f.newton_tolerance = numerics.has("newton_tolerance") ? s.newton_tolerance : f.newton_tolerance;
     f.max_newton_iterations = s.max_newton_iterations;
-    numerics.integer("max_picard_iterations", f.max_picard_iterations);
-    numerics.number("picard_switch", f.picard_switch);
+    numerics.read("max_picard_iterations", f.max_picard_iterations);
+    numerics.read("picard_switch", f.picard_switch);
     f.resolution_check = s.resolution_check;
     f.material = s.material;
     f.shaking = s.shaking;
   }
 
-  TableReader reference(root, "reference", origin);
+  const auto reference = TomlTable::in(root, "reference", origin);
   reference.allow({"solution"});
-  reference.text("solution", scene.reference);
+  reference.read("solution", scene.reference);
   if (scene.reference != "none" && scene.reference != "bagnold" && scene.reference != "plane_shear")
-    throw InputError("reference.solution", reference.where_key("solution") + ": got '" + scene.reference +
+    throw InputError("reference.solution", reference.where("solution") + ": got '" + scene.reference +
                                                "'; allowed: none, bagnold, plane_shear");
   if (!layer && scene.kind != "strip" && scene.reference != "none")
-    throw InputError("reference.solution", reference.where_key("solution") +
+    throw InputError("reference.solution", reference.where("solution") +
                                                ": the analytic references are for the layer and the strip");
   if (scene.reference == "bagnold" &&
       (s.drive != LayerDrive::gravity || s.sigma_top != 0.0 || !s.steady || s.shaking.present()))

@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "vibrheo/fem/toml_table_reader.hpp"
+#include "vibrheo/rheology/toml_table.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/rheology/order_statistics.hpp"
@@ -94,7 +94,7 @@ void FieldScene::validate() const {
 }
 
 FieldScene parse_field_scene(const std::string& text, const std::string& origin) {
-  const toml::table root = fem::parse_toml(text, origin, "scene");
+  const toml::table root = rheology::parse_toml(text, origin, "scene");
   const std::set<std::string> tables{"scenario", "material", "site", "motion", "gouge", "slope", "fem", "law", "uncertainty"};
   for (const auto& [key, node] : root)
     if (!tables.count(std::string(key.str())))
@@ -103,79 +103,79 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
                                                    "slope, fem, law, uncertainty");
   FieldScene s;
   s.path = origin;
-  fem::TomlTableReader sc(root, "scenario", origin);
+  const auto sc = rheology::TomlTable::in(root, "scenario", origin);
   sc.allow({"kind", "name"});
   std::string kind = "shallow_fault";
-  sc.text("kind", kind);
+  sc.read("kind", kind);
   if (kind == "shallow_fault") s.kind = FieldKind::shallow_fault;
   else if (kind == "seismic_slope") s.kind = FieldKind::seismic_slope;
   else
-    throw InputError("scenario.kind", sc.where_key("kind") + ": got '" + kind +
+    throw InputError("scenario.kind", sc.where("kind") + ": got '" + kind +
                                           "'; allowed: \"shallow_fault\", \"seismic_slope\"");
-  sc.text("name", s.name);
+  sc.read("name", s.name);
 
-  fem::TomlTableReader m(root, "material", origin);
+  const auto m = rheology::TomlTable::in(root, "material", origin);
   m.allow({"d", "E", "rho_s", "porosity", "e_n"});
-  m.number("d", s.d);
-  m.number("E", s.E);
-  m.number("rho_s", s.rho_s);
-  m.number("porosity", s.porosity);
-  m.number("e_n", s.e_n);
+  m.read("d", s.d);
+  m.read("E", s.E);
+  m.read("rho_s", s.rho_s);
+  m.read("porosity", s.porosity);
+  m.read("e_n", s.e_n);
 
-  fem::TomlTableReader site(root, "site", origin);
+  const auto site = rheology::TomlTable::in(root, "site", origin);
   site.allow({"depth_min", "depth_max", "depth_points", "pore_pressure", "water_table", "pore_pressure_ratio", "rho_w", "g"});
-  site.number("depth_min", s.depth_min);
-  site.number("depth_max", s.depth_max);
-  site.integer("depth_points", s.depth_points);
-  site.text("pore_pressure", s.pore_pressure);
-  site.number("water_table", s.water_table);
-  site.number("pore_pressure_ratio", s.pore_pressure_ratio);
-  site.number("rho_w", s.rho_w);
-  site.number("g", s.g);
+  site.read("depth_min", s.depth_min);
+  site.read("depth_max", s.depth_max);
+  site.read("depth_points", s.depth_points);
+  site.read("pore_pressure", s.pore_pressure);
+  site.read("water_table", s.water_table);
+  site.read("pore_pressure_ratio", s.pore_pressure_ratio);
+  site.read("rho_w", s.rho_w);
+  site.read("g", s.g);
 
-  fem::TomlTableReader mo(root, "motion", origin);
+  const auto mo = rheology::TomlTable::in(root, "motion", origin);
   mo.allow({"A", "a_peak", "f", "start", "duration", "record", "method", "window", "baseline"});
-  mo.number("A", s.A);
-  mo.number("a_peak", s.a_peak);
-  mo.number("f", s.f);
-  mo.number("start", s.start);
-  mo.number("duration", s.duration);
-  mo.text("record", s.record);
-  mo.text("method", s.method);
-  mo.number("window", s.window);
-  mo.text("baseline", s.baseline);
+  mo.read("A", s.A);
+  mo.read("a_peak", s.a_peak);
+  mo.read("f", s.f);
+  mo.read("start", s.start);
+  mo.read("duration", s.duration);
+  mo.read("record", s.record);
+  mo.read("method", s.method);
+  mo.read("window", s.window);
+  mo.read("baseline", s.baseline);
   if (s.has_record()) {
     std::filesystem::path p(s.record);
     if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
     s.record_resolved = p.string();
   }
 
-  fem::TomlTableReader go(root, "gouge", origin);
+  const auto go = rheology::TomlTable::in(root, "gouge", origin);
   go.allow({"depth", "thickness", "prestress"});
-  go.number("depth", s.gouge_depth);
-  go.number("thickness", s.gouge_thickness);
-  go.number("prestress", s.prestress);
-  fem::TomlTableReader sl(root, "slope", origin);
+  go.read("depth", s.gouge_depth);
+  go.read("thickness", s.gouge_thickness);
+  go.read("prestress", s.prestress);
+  const auto sl = rheology::TomlTable::in(root, "slope", origin);
   sl.allow({"angle_deg", "depth"});
-  sl.number("angle_deg", s.slope_angle_deg);
-  sl.number("depth", s.slope_depth);
+  sl.read("angle_deg", s.slope_angle_deg);
+  sl.read("depth", s.slope_depth);
   if (s.kind == FieldKind::shallow_fault && sl.present())
     throw InputError("slope", origin + ": a [slope] table in a shallow_fault scene (scenario.kind)");
   if (s.kind == FieldKind::seismic_slope && go.present())
     throw InputError("gouge", origin + ": a [gouge] table in a seismic_slope scene (scenario.kind)");
 
-  fem::TomlTableReader fe(root, "fem", origin);
+  const auto fe = rheology::TomlTable::in(root, "fem", origin);
   fe.allow({"cells", "degree", "grading", "lambda", "after", "output_every"});
-  fe.integer("cells", s.fem_cells);
-  fe.number("grading", s.fem_grading);
-  fe.integer("degree", s.fem_degree);
-  fe.number("lambda", s.fem_lambda);
-  fe.number("after", s.fem_after);
-  fe.number("output_every", s.fem_output_every);
+  fe.read("cells", s.fem_cells);
+  fe.read("grading", s.fem_grading);
+  fe.read("degree", s.fem_degree);
+  fe.read("lambda", s.fem_lambda);
+  fe.read("after", s.fem_after);
+  fe.read("output_every", s.fem_output_every);
 
-  fem::TomlTableReader law(root, "law", origin);
+  const auto law = rheology::TomlTable::in(root, "law", origin);
   law.allow({"file", "mu_s0"});
-  law.text("file", s.law_file);
+  law.read("file", s.law_file);
   if (!s.law_file.empty() && !rheology::names_builtin_law(s.law_file)) {
     std::filesystem::path p(s.law_file);
     if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
@@ -183,14 +183,14 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
   }
   if (law.has("mu_s0")) {
     double v = 0.0;
-    law.number("mu_s0", v);
+    law.read("mu_s0", v);
     s.law_mu_s0 = v;
   }
-  fem::TomlTableReader un(root, "uncertainty", origin);
+  const auto un = rheology::TomlTable::in(root, "uncertainty", origin);
   un.allow({"samples", "seed"});
-  un.integer("samples", s.samples);
+  un.read("samples", s.samples);
   unsigned int seed = 1;
-  un.integer("seed", seed);
+  un.read("seed", seed);
   s.seed = seed;
   s.validate();
   return s;
