@@ -4,24 +4,15 @@
 #include <stdexcept>
 
 #include "contact_passes.hpp"
-#include "contact/damping_mean_pair.hpp"
-#include "contact/damping_per_pair.hpp"
-#include "contact/normal_hertz.hpp"
-#include "contact/normal_linear.hpp"
-#include "contact/tangential_cundall_strack.hpp"
-#include "contact/tangential_none.hpp"
+#include "contact/registry.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::dem {
 
-std::vector<std::string> normal_model_names() { return {contact::LinearNormal::name, contact::HertzNormal::name}; }
-std::vector<std::string> damping_model_names() {
-  return {contact::MeanPairDamping::name, contact::PerPairDamping::name};
-}
-std::vector<std::string> tangential_model_names() {
-  return {contact::NoTangential::name, contact::CundallStrack::name};
-}
+std::vector<std::string> normal_model_names() { return contact::NormalModels::names(); }
+std::vector<std::string> damping_model_names() { return contact::DampingModels::names(); }
+std::vector<std::string> tangential_model_names() { return contact::TangentialModels::names(); }
 
 std::string simd_instruction_set() { return simd::active_target(); }
 std::vector<std::string> simd_instruction_sets() { return simd::available_targets(); }
@@ -42,10 +33,10 @@ std::string join(const std::vector<std::string>& names) {
   return s;
 }
 
-void require_name(const std::string& field, const std::string& value, const std::vector<std::string>& allowed) {
-  for (const auto& a : allowed)
-    if (a == value) return;
-  throw std::invalid_argument(field + ": got \"" + value + "\"; allowed: " + join(allowed));
+// Calls f.operator()<Model>() for the model of `list` called `name` (none when no model has that name).
+template <class... Models, class F>
+void with_model(contact::ModelList<Models...>, const std::string& name, F&& f) {
+  (void)((name == Models::name ? (f.template operator()<Models>(), true) : false) || ...);
 }
 
 // The compiled kernel for one composition.
@@ -59,36 +50,12 @@ public:
     return std::string(Normal::name) + " + " + Damping::name + " + " + Tangential::name;
   }
   bool needs_rotation() const override { return Tangential::active; }
-  int history_width() const override { return Tangential::active ? 3 : 0; }
-  double mean_pair_gamma_n() const override {
-    if constexpr (std::is_same_v<Damping, contact::MeanPairDamping>) return damping_.gamma_n;
-    return 0.0;
-  }
-  double stiffness_parameter() const override {
-    if constexpr (std::is_same_v<Normal, contact::LinearNormal>)
-      return normal_.k_n;
-    else
-      return normal_.Y_star;
-  }
-
+  int history_width() const override { return Tangential::history_width; }
+  double mean_pair_gamma_n() const override { return damping_.mean_pair_gamma_n(); }
+  double stiffness_parameter() const override { return normal_.stiffness_parameter(); }
   TimeScales time_scales(double m_eff, double R_star, double v_ref) const override {
-    const double zeta = damping_ratio(e_n_);
-    if constexpr (std::is_same_v<Normal, contact::LinearNormal>) {
-      const double k = normal_.k_n;
-      // With mean_pair damping the lightest pair has gamma_n of the mean pair.
-      const double gamma = std::is_same_v<Damping, contact::MeanPairDamping> ? mean_pair_gamma_n()
-                                                                             : gamma_n_from_restitution(e_n_, k, m_eff);
-      const double omega_sq = k / m_eff - 0.25 * gamma * gamma;
-      const double zeta_pair = 0.5 * gamma / std::sqrt(k / m_eff);
-      return {std::acos(-1.0) / std::sqrt(omega_sq), stability_limit(std::sqrt(k / m_eff), zeta_pair)};
-    } else {
-      // Hertz: the collision time depends on the impact speed; the stiffness at the largest overlap
-      // of that impact, delta_max = (15 m_eff v^2 / (16 Y* sqrt(R*)))^(2/5), sets the stability limit.
-      const double Y = normal_.Y_star;
-      const double delta_max = std::pow(15.0 * m_eff * v_ref * v_ref / (16.0 * Y * std::sqrt(R_star)), 0.4);
-      const double S = 2.0 * Y * std::sqrt(R_star * delta_max);
-      return {collision_time_hertz(Y, R_star, m_eff, v_ref), stability_limit(std::sqrt(S / m_eff), zeta)};
-    }
+    const double gamma = damping_.gamma(e_n_, normal_.stiffness_parameter(), m_eff);
+    return normal_.time_scales(gamma, m_eff, R_star, v_ref, damping_ratio(e_n_));
   }
 
   void compute(const ForcePass& pass, ContactStats& stats) const override {
@@ -286,63 +253,57 @@ private:
   double e_n_;
 };
 
-template <class Normal, class Damping>
-std::unique_ptr<ContactModel> with_tangential(const ContactModelSpec& s, Normal normal, Damping damping,
-                                              double k_ref) {
-  if (s.tangential == contact::NoTangential::name)
-    return std::make_unique<ComposedModel<Normal, Damping, contact::NoTangential>>(normal, damping,
-                                                                                   contact::NoTangential{},
-                                                                                   s.limit_damping, s.e_n);
-  contact::CundallStrack t;
-  t.k_t = s.kt_over_kn * k_ref;
-  t.eta_ratio = s.eta_t_over_eta_n;
-  t.mu_g = s.mu_g;
-  return std::make_unique<ComposedModel<Normal, Damping, contact::CundallStrack>>(normal, damping, t,
-                                                                                  s.limit_damping, s.e_n);
-}
-
 }  // namespace
 
 void ContactModelSpec::validate() const {
-  require_name("contact.normal", normal, normal_model_names());
-  require_name("contact.damping", damping, damping_model_names());
-  require_name("contact.tangential", tangential, tangential_model_names());
+  require_contact_part("contact.normal", normal, normal_model_names());
+  require_contact_part("contact.damping", damping, damping_model_names());
+  require_contact_part("contact.tangential", tangential, tangential_model_names());
   rheology::require_positive("contact.E", E);
   rheology::require_restitution("contact.e_n", e_n);
   rheology::require_positive("contact.d_mean", d_mean);
   rheology::require_positive("contact.m_mean", m_mean);
-  rheology::require_in_interval("contact.poisson", poisson, 0.0, true, 0.5, false);
   rheology::require_non_negative("contact.mu_g", mu_g);
-  if (tangential == "cundall_strack" && mu_g == 0.0)
-    throw std::invalid_argument(
-        "contact.tangential: \"cundall_strack\" with mu_g = 0 is frictionless; use \"none\" (no tangential work)");
-  if (tangential == "none" && mu_g > 0.0)
-    throw std::invalid_argument("contact.mu_g: got " + std::to_string(mu_g) +
-                                " with tangential \"none\"; use tangential \"cundall_strack\" for friction");
-  rheology::require_positive("contact.kt_over_kn", kt_over_kn);
-  rheology::require_non_negative("contact.eta_t_over_eta_n", eta_t_over_eta_n);
-  if (normal == "hertz" && damping == "mean_pair")
-    throw std::invalid_argument(
-        "contact.damping: \"mean_pair\" needs a fixed stiffness (normal \"linear\"); use \"per_pair\" with \"hertz\"");
+  // Each part's own checks, and the compositions a damping model refuses.
+  with_model(contact::NormalModels{}, normal, [&]<class Normal>() {
+    Normal::check(*this);
+    with_model(contact::DampingModels{}, damping, [&]<class Damping>() {
+      const std::string why = Damping::template refuses<Normal>();
+      if (!why.empty())
+        throw std::invalid_argument("contact.damping: \"" + damping + "\" " + why + " with \"" + normal + "\"");
+    });
+  });
+  with_model(contact::TangentialModels{}, tangential, [&]<class Tangential>() { Tangential::check(*this); });
 }
 
 std::unique_ptr<ContactModel> make_contact_model(const ContactModelSpec& s) {
   s.validate();
-  const double zeta = damping_ratio(s.e_n);
-  if (s.normal == contact::LinearNormal::name) {
-    const contact::LinearNormal normal{s.E * s.d_mean};
-    if (s.damping == contact::MeanPairDamping::name) {
-      // The mean pair: two grains of diameter d_mean, m_eff = m_mean / 2.
-      const contact::MeanPairDamping damping{gamma_n_from_restitution(s.e_n, normal.k_n, 0.5 * s.m_mean)};
-      return with_tangential(s, normal, damping, normal.k_n);
-    }
-    const contact::PerPairDamping damping{2.0 * contact::LinearNormal::damping_shape * zeta};
-    return with_tangential(s, normal, damping, normal.k_n);
-  }
-  const contact::HertzNormal normal{s.E / (2.0 * (1.0 - s.poisson * s.poisson))};
-  const contact::PerPairDamping damping{2.0 * contact::HertzNormal::damping_shape * zeta};
-  // Tangential stiffness for Hertz: kt_over_kn times the normal stiffness scale Y* d_mean.
-  return with_tangential(s, normal, damping, normal.Y_star * s.d_mean);
+  std::unique_ptr<ContactModel> model;
+  with_model(contact::NormalModels{}, s.normal, [&]<class Normal>() {
+    const Normal normal = Normal::from(s);
+    with_model(contact::DampingModels{}, s.damping, [&]<class Damping>() {
+      if constexpr (Damping::template refuses<Normal>()[0] == '\0') {
+        const Damping damping = Damping::from(s, normal);
+        with_model(contact::TangentialModels{}, s.tangential, [&]<class Tangential>() {
+          model = std::make_unique<ComposedModel<Normal, Damping, Tangential>>(
+              normal, damping, Tangential::from(s, normal), s.limit_damping, s.e_n);
+        });
+      }
+    });
+  });
+  return model;
+}
+
+std::string default_damping(const std::string& normal) {
+  std::string damping;
+  with_model(contact::NormalModels{}, normal, [&]<class Normal>() { damping = Normal::default_damping; });
+  return damping;
+}
+
+void require_contact_part(const std::string& field, const std::string& value, const std::vector<std::string>& allowed) {
+  for (const auto& a : allowed)
+    if (a == value) return;
+  throw std::invalid_argument(field + ": got \"" + value + "\"; allowed: " + join(allowed));
 }
 
 }  // namespace vibrheo::dem

@@ -27,10 +27,8 @@ namespace {
 void validate_grain_settings(const GrainSettings& s) {
   rheology::require_in_interval("en", s.e_n, 0.0, false, 1.0, true);
   rheology::require_in_interval("mu-g", s.mu_g, 0.0, true, 10.0, true);
-  if (s.contact != "linear" && s.contact != "hertz")
-    bad("contact", "got \"" + s.contact + "\"; allowed: \"linear\", \"hertz\"");
-  if (!s.damping.empty() && s.damping != "mean_pair" && s.damping != "per_pair")
-    bad("damping", "got \"" + s.damping + "\"; allowed: \"mean_pair\", \"per_pair\"");
+  require_contact_part("contact", s.contact, normal_model_names());
+  if (!s.damping.empty()) require_contact_part("damping", s.damping, damping_model_names());
   rheology::require_in_interval("steps-per-collision", s.steps_per_collision, 1.0, true, 1e5, true);
   rheology::require_in_interval("skin", s.skin, 0.01, true, 2.0, true);
   rheology::require_in_interval("polydispersity", s.polydispersity, 0.0, true, 0.3, true);
@@ -85,7 +83,7 @@ std::unique_ptr<ContactModel> grain_contact_model(const std::string& contact, co
                                                   double e_n, double mu_g) {
   ContactModelSpec spec;
   spec.normal = contact;
-  spec.damping = damping.empty() ? (contact == "linear" ? "mean_pair" : "per_pair") : damping;
+  spec.damping = damping.empty() ? default_damping(contact) : damping;
   spec.tangential = mu_g > 0.0 ? "cundall_strack" : "none";
   spec.E = E;
   spec.e_n = e_n;

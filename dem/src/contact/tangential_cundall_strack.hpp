@@ -4,15 +4,33 @@
 // relative velocity at the contact point, F_t = -k_t xi - eta_t v_t, and is capped at the Coulomb limit
 // |F_t| <= mu_g |F_n|, where the spring is reset to the slipping force.
 #include <cmath>
+#include <stdexcept>
+
+#include "vibrheo/dem/contact_model.hpp"
+#include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::dem::contact {
 
 struct CundallStrack {
   static constexpr const char* name = "cundall_strack";
   static constexpr bool active = true;
+  static constexpr int history_width = 3;  ///< the spring xi of every pair
   double k_t = 0.0;               ///< tangential stiffness
   double eta_ratio = 0.5;         ///< eta_t = eta_ratio * eta_n
   double mu_g = 0.0;              ///< grain-grain friction coefficient
+
+  static void check(const ContactModelSpec& s) {
+    if (s.mu_g == 0.0)
+      throw std::invalid_argument(
+          "contact.tangential: \"cundall_strack\" with mu_g = 0 is frictionless; use \"none\" (no tangential work)");
+    rheology::require_positive("contact.kt_over_kn", s.kt_over_kn);
+    rheology::require_non_negative("contact.eta_t_over_eta_n", s.eta_t_over_eta_n);
+  }
+  /// k_t = kt_over_kn times the normal model's stiffness scale (k_n, or Y* d_mean for Hertz).
+  template <class Normal>
+  static CundallStrack from(const ContactModelSpec& s, const Normal& normal) {
+    return {s.kt_over_kn * normal.stiffness_scale(s.d_mean), s.eta_t_over_eta_n, s.mu_g};
+  }
 
   /// Updates the spring `xi` of a contact with unit normal n (from j to i), tangential relative velocity vt
   /// at the contact point, normal force magnitude fn_abs and normal damping eta_n; returns F_t on i in ft.

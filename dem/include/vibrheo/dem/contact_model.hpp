@@ -1,9 +1,10 @@
 #pragma once
 /// \file contact_model.hpp
 /// Grain-grain contact models, composed from a normal, a damping and a tangential
-/// part chosen by name (LAMMPS GRANULAR style; each part lives in its own file
-/// under dem/src/contact/).  The composition is resolved once, here, into a
-/// compiled kernel: no per-contact dispatch.
+/// part chosen by name (LAMMPS GRANULAR style: each part lives in its own file
+/// under dem/src/contact/, which declares its name, checks and derived quantities,
+/// and is listed once in dem/src/contact/registry.hpp).  The composition is resolved
+/// once, here, into a compiled kernel: no per-contact dispatch.
 ///
 ///   normal:     "linear" (k_n = E d_mean)  | "hertz" (Y* = E / (2 (1 - nu^2)))
 ///   damping:    "mean_pair" (gamma_n fixed for the mean pair, as LAMMPS gran/hooke)
@@ -113,5 +114,9 @@ void use_simd_instruction_set(const std::string& name);
 std::vector<std::string> normal_model_names();
 std::vector<std::string> damping_model_names();
 std::vector<std::string> tangential_model_names();
+/// The damping model a normal model takes when none is named ("" for an unknown normal model).
+std::string default_damping(const std::string& normal);
+/// Throws std::invalid_argument "FIELD: got "VALUE"; allowed: "a", "b"" unless `value` is one of `allowed`.
+void require_contact_part(const std::string& field, const std::string& value, const std::vector<std::string>& allowed);
 
 }  // namespace vibrheo::dem
