@@ -15,6 +15,7 @@ add_library(vibrheo_dem
   src/run_record.cpp
   src/shear_cell.cpp
   src/simulation.cpp
+  src/simulation_checkpoint.cpp
   src/snapshot.cpp
   src/worker_team.cpp
   src/statistics.cpp)

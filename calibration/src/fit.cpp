@@ -532,26 +532,31 @@ std::string file_hash(const std::string& path) {
 
 namespace {
 
-Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) {
-  Calibration c;
-  c.n_runs = dataset.rows.size();
-  StagedFit s = fit_staged(dataset.rows, o);
-  c.mu_s0 = s.mu_s0;
-  c.mu_of_I = s.mu_of_I;
-  c.mu_s0_by_group = s.mu_s0_by_group;
-  c.minima = s.minima;
-  c.skipped_scans = s.skipped_scans;
-  c.sigmoids = s.sigmoids;
-  c.by_en = s.by_en;
-  c.notes = s.notes;
-  for (const auto& m : s.skipped_scans) c.notes.push_back(m);
+// A fitted parameter's uncertainty record under its law-file key (10^ of the value and interval for a log10
+// parameter); no value or interval when it is not identifiable.
+void add_uncertainty(std::vector<ParameterUncertainty>& unc, const std::string& name, const ParameterEstimate& e,
+                     bool log10_param) {
+  ParameterUncertainty u;
+  u.name = name;
+  u.identifiable = e.identifiable;
+  u.at_bound = e.at_bound;
+  auto map = [&](double v) { return log10_param ? std::pow(10.0, v) : v; };
+  if (e.identifiable) {
+    u.value = map(e.value);
+    if (e.ci_lo) u.ci95 = Range{map(*e.ci_lo), map(*e.ci_hi)};
+  }
+  unc.push_back(u);
+}
+
+// The anchors of the staged law, by e_n: every e_n with a stage-(c) line C p_tilde^beta. An e_n whose sigmoid is
+// identifiable at one pressure only has no such line; with anchor_single_pressure it gets an anchor all the same
+// (kept in `single_pressure`), started at the other anchors' mean beta and the half point its sigmoids give, for
+// the joint fit to determine (or hold, where the data cannot).
+std::vector<const RestitutionFit*> staged_anchors(Calibration& c, const CalibrationOptions& o,
+                                                  std::vector<RestitutionFit>& single_pressure) {
   std::vector<const RestitutionFit*> good;
   for (const auto& r : c.by_en)
     if (r.identifiable) good.push_back(&r);
-  // An e_n whose sigmoid is identifiable at one pressure only has no stage-(c) line; with
-  // anchor_single_pressure it gets an anchor all the same, started at the other anchors' mean beta and the
-  // half point its sigmoids give, for the joint fit to determine (or hold, where the data cannot).
-  std::vector<RestitutionFit> single_pressure;
   if (o.anchor_single_pressure && o.joint) {
     double beta_sum = 0.0;
     for (const auto* r : good) beta_sum += r->beta;
@@ -580,31 +585,63 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
     for (const auto& r : single_pressure) good.push_back(&r);
     std::sort(good.begin(), good.end(), [](const auto* a, const auto* b) { return a->e_n < b->e_n; });
   }
-  if (good.empty()) {
-    // Say what the data gave, group by group, so that the user sees which scans are missing.
-    std::string groups;
-    for (const auto& sg : c.sigmoids) {
-      const auto& e = sg.fit.parameters[0];
-      char b[200];
-      std::snprintf(b, sizeof b, "; e_n %g, p_tilde %g: %zu scan minima, %s", sg.e_n, sg.p_tilde, sg.n,
-                    sg.identifiable ? "A*^2 identifiable" : "A*^2 not identifiable");
-      groups += b;
-      std::snprintf(b, sizeof b, " (log10 A*^2 = %.3g%s)", e.value,
-                    e.at_bound ? ", on its bound" : (sg.identifiable ? "" : ": outside the scans' A_tilde^2 or undetermined"));
-      groups += b;
-    }
-    throw std::runtime_error("fit: no e_n has an identifiable (A_tilde*)^2 = C p_tilde^beta (needs two or more "
-                             "pressures whose Gamma scans cross the sigmoid's transition)" + groups);
-  }
+  return good;
+}
 
-  // The staged law.
+// No e_n has an amplitude law: say what the data gave, group by group, so that the user sees which scans are
+// missing.
+[[noreturn]] void throw_no_anchor(const std::vector<SigmoidFit>& sigmoids) {
+  std::string groups;
+  for (const auto& sg : sigmoids) {
+    const auto& e = sg.fit.parameters[0];
+    char b[200];
+    std::snprintf(b, sizeof b, "; e_n %g, p_tilde %g: %zu scan minima, %s", sg.e_n, sg.p_tilde, sg.n,
+                  sg.identifiable ? "A*^2 identifiable" : "A*^2 not identifiable");
+    groups += b;
+    std::snprintf(b, sizeof b, " (log10 A*^2 = %.3g%s)", e.value,
+                  e.at_bound ? ", on its bound" : (sg.identifiable ? "" : ": outside the scans' A_tilde^2 or undetermined"));
+    groups += b;
+  }
+  throw std::runtime_error("fit: no e_n has an identifiable (A_tilde*)^2 = C p_tilde^beta (needs two or more "
+                           "pressures whose Gamma scans cross the sigmoid's transition)" + groups);
+}
+
+// The validity envelope: the ranges of the groups the data covered.
+void set_envelope(rheology::VibrationLawParameters& P, const std::vector<DatasetRow>& rows) {
+  auto grow = [](Range& r, double v, bool& first) {
+    if (first) r = {v, v};
+    r.lo = std::min(r.lo, v);
+    r.hi = std::max(r.hi, v);
+    first = false;
+  };
+  bool fG = true, ff = true, fA = true, fp = true, fe = true, fa = true, fI = true;
+  auto& e = P.envelope;
+  for (const auto& r : rows) {
+    grow(e.p_tilde, r.p_tilde, fp);
+    grow(e.e_n, r.e_n, fe);
+    if (inertial_number(r) > 0.0) grow(e.I, inertial_number(r), fI);
+    if (is_unvibrated(r)) continue;
+    grow(e.Gamma, r.Gamma, fG);
+    grow(e.f_tilde, r.f_tilde, ff);
+    grow(e.A_tilde, r.A_tilde, fA);
+    grow(e.A2_over_p, r.A2_over_p > 0.0 ? r.A2_over_p : r.A_tilde * r.A_tilde / r.p_tilde, fa);
+  }
+  // e_n: the restitutions whose weakening was calibrated (the anchors), not every e_n with a run: between
+  // and beyond the anchors the law interpolates or extends beta and A2_over_p_half, and a law with one anchor
+  // holds it constant in e_n, which a point at another e_n should be warned about.
+  e.e_n = {P.anchors.front().e_n, P.anchors.back().e_n};
+}
+
+// The staged law: stage (a)'s mu_s0 and rate part, the anchors' beta and half points, the paper's gates, the
+// starts of the form's pieces beyond the paper's (docs/calibration.md, "Law forms") and the data's envelope.
+rheology::VibrationLawParameters staged_law(const Dataset& dataset, const StagedFit& s, const CalibrationOptions& o,
+                                            const std::vector<const RestitutionFit*>& good) {
   auto P = rheology::VibrationLawParameters::paper_figures();
   P.label = "calibrated";
   P.source = "vibrheo fit of the DEM dataset " + dataset.source;
   P.mu_s0 = s.mu_s0;
   P.rate = s.rate;
   P.p_tilde_ref = o.p_tilde_ref;
-  // The form, and the starts of its pieces beyond the paper's (docs/calibration.md, "Law forms").
   P.form = o.form;
   P.Gamma_shift = 1.0;
   P.f_tilde_shift = 1.0;
@@ -614,58 +651,26 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
   P.fade_exponent = 2.0;
   P.anchors.clear();
   for (const auto* r : good) P.anchors.push_back({r->e_n, std::clamp(r->beta, 1e-3, 5.0), std::pow(10.0, r->log10_h)});
-  // The envelope: the ranges the data covered.
-  {
-    auto grow = [](Range& r, double v, bool& first) {
-      if (first) r = {v, v};
-      r.lo = std::min(r.lo, v);
-      r.hi = std::max(r.hi, v);
-      first = false;
-    };
-    bool fG = true, ff = true, fA = true, fp = true, fe = true, fa = true, fI = true;
-    auto& e = P.envelope;
-    for (const auto& r : dataset.rows) {
-      grow(e.p_tilde, r.p_tilde, fp);
-      grow(e.e_n, r.e_n, fe);
-      if (inertial_number(r) > 0.0) grow(e.I, inertial_number(r), fI);
-      if (is_unvibrated(r)) continue;
-      grow(e.Gamma, r.Gamma, fG);
-      grow(e.f_tilde, r.f_tilde, ff);
-      grow(e.A_tilde, r.A_tilde, fA);
-      grow(e.A2_over_p, r.A2_over_p > 0.0 ? r.A2_over_p : r.A_tilde * r.A_tilde / r.p_tilde, fa);
-    }
-    // e_n: the restitutions whose weakening was calibrated (the anchors), not every e_n with a run: between
-    // and beyond the anchors the law interpolates or extends beta and A2_over_p_half, and a law with one anchor
-    // holds it constant in e_n, which a point at another e_n should be warned about.
-    e.e_n = {P.anchors.front().e_n, P.anchors.back().e_n};
-  }
+  set_envelope(P, dataset.rows);
+  return P;
+}
 
-  // Uncertainties of the staged law.
+// The uncertainties of the staged law: stage (a)'s mu(I) fit and stage (c)'s lines; the gates are not determined
+// by the staged fits (the joint fit may).
+std::vector<ParameterUncertainty> staged_uncertainties(const StagedFit& s, const std::vector<const RestitutionFit*>& good) {
   std::vector<ParameterUncertainty> unc;
-  auto add = [&](const std::string& name, const ParameterEstimate& e, bool log10_param) {
-    ParameterUncertainty u;
-    u.name = name;
-    u.identifiable = e.identifiable;
-    u.at_bound = e.at_bound;
-    auto map = [&](double v) { return log10_param ? std::pow(10.0, v) : v; };
-    if (e.identifiable) {
-      u.value = map(e.value);
-      if (e.ci_lo) u.ci95 = Range{map(*e.ci_lo), map(*e.ci_hi)};
-    }
-    unc.push_back(u);
-  };
   if (s.mu_of_I.better == "power") {
-    add("mu_s0", s.mu_of_I.power->at("mu_s"), false);
-    add("rate.b", s.mu_of_I.power->at("b"), false);
-    add("rate.a", s.mu_of_I.power->at("a"), false);
+    add_uncertainty(unc, "mu_s0", s.mu_of_I.power->at("mu_s"), false);
+    add_uncertainty(unc, "rate.b", s.mu_of_I.power->at("b"), false);
+    add_uncertainty(unc, "rate.a", s.mu_of_I.power->at("a"), false);
   } else if (s.mu_of_I.better == "jfp") {
-    add("mu_s0", s.mu_of_I.jfp->at("mu_s"), false);
-    add("rate.mu_2", s.mu_of_I.jfp->at("mu_2"), false);
-    add("rate.I_0", s.mu_of_I.jfp->at("log10_I_0"), true);
+    add_uncertainty(unc, "mu_s0", s.mu_of_I.jfp->at("mu_s"), false);
+    add_uncertainty(unc, "rate.mu_2", s.mu_of_I.jfp->at("mu_2"), false);
+    add_uncertainty(unc, "rate.I_0", s.mu_of_I.jfp->at("log10_I_0"), true);
   } else {
     ParameterEstimate e;
     e.value = s.mu_s0;
-    add("mu_s0", e, false);
+    add_uncertainty(unc, "mu_s0", e, false);
   }
   for (std::size_t i = 0; i < good.size(); ++i) {
     const auto* r = good[i];
@@ -676,13 +681,13 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
     b.ci_hi = r->beta_hi;
     b.at_bound = r->fit && r->fit->parameters[1].at_bound;
     b.identifiable = r->identifiable;
-    add(key + ".beta", b, false);
+    add_uncertainty(unc, key + ".beta", b, false);
     ParameterEstimate h;
     h.value = r->log10_h;
     h.ci_lo = r->log10_h_lo;
     h.ci_hi = r->log10_h_hi;
     h.identifiable = r->identifiable;
-    add(key + ".A2_over_p_half", h, true);
+    add_uncertainty(unc, key + ".A2_over_p_half", h, true);
   }
   for (const char* g : {"gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full", "gates.f_tilde_off"}) {
     ParameterUncertainty u;
@@ -690,192 +695,235 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
     u.identifiable = false;  // the staged fits do not determine the gates; stage (d) may
     unc.push_back(u);
   }
+  return unc;
+}
+
+// (d) The joint fit of the whole law from the staged one, P: when it determines every parameter, P, unc and
+// method become the joint fit's.
+// The runs the joint fit models and the factor k of each one's static friction (below).
+struct JointRows {
+  std::vector<double> k_group;    ///< by dataset row
+  std::vector<std::size_t> used;  ///< the rows fitted
+};
+
+JointRows joint_rows(const Dataset& dataset, const StagedFit& s, const CalibrationOptions& o,
+                     const rheology::VibrationLawParameters& P, Calibration& c) {
+  const auto& rows = dataset.rows;
+  // As in stage (b), a vibrated run of a (p_tilde, e_n) with unvibrated runs at its I has the static
+  // friction of its group: mu = k mu_s0 w + [mu_0(I) - mu_s0], k = mu_s0(p_tilde, e_n)/mu_s0 of stage (a),
+  // held fixed; k = 1 elsewhere and for the unvibrated runs (the law's single mu_s0 and rate part).
+  // A law whose mu_s0 falls with p_tilde carries the groups' differences itself: k = 1 for every run.
+  JointRows out;
+  auto& k_group = out.k_group;
+  k_group.assign(rows.size(), 1.0);
+  if (o.mu_s0_by_group && s.mu_s0 > 0.0 && P.form.mu_s0 == rheology::LawForm::StaticFriction::constant)
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto& row = rows[i];
+      if (is_unvibrated(row) || row.p_tilde <= 0.0) continue;
+      for (const auto& g : s.mu_s0_by_group)
+        if (same_group(g, row)) k_group[i] = g.mu_s0 / s.mu_s0;
+    }
+  // The runs the joint fit can model: every unvibrated run, and the vibrated runs at an e_n with a calibrated
+  // amplitude law (an anchor). A vibrated run at another e_n would be fitted with the nearest anchor's
+  // amplitude law, which its own weakening (the paper: more amplitude needed as e_n falls) does not follow:
+  // it would bias mu_s0, the gates and the anchors' parameters.
+  auto& used = out.used;
+  std::set<double> left_out_en;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const bool anchored = std::any_of(P.anchors.begin(), P.anchors.end(),
+                                      [&](const auto& a) { return std::abs(a.e_n - rows[i].e_n) < 1e-9; });
+    if (is_unvibrated(rows[i]) || anchored) used.push_back(i);
+    else left_out_en.insert(rows[i].e_n);
+  }
+  if (!left_out_en.empty()) {
+    std::string list;
+    for (double e : left_out_en) list += (list.empty() ? "" : ", ") + rheology::format_short(e);
+    c.notes.push_back("joint fit: " + std::to_string(rows.size() - used.size()) + " vibrated runs at e_n = " + list +
+                      " (no calibrated amplitude law) left out; the fit uses the other " + std::to_string(used.size()));
+  }
+  return out;
+}
+
+void fit_joint(const Dataset& dataset, const StagedFit& s, const CalibrationOptions& o, Calibration& c,
+               rheology::VibrationLawParameters& P, std::vector<ParameterUncertainty>& unc, std::string& method) {
+  const JointLayout L = joint_layout(P);
+  const auto& rows = dataset.rows;
+  const auto [k_group, used] = joint_rows(dataset, s, o, P, c);
+  LeastSquaresProblem problem;
+  problem.parameters = L.parameters;
+  problem.n_residuals = used.size();
+  problem.residuals = [&](std::span<const double> x, std::span<double> r) {
+    try {
+      const rheology::VibrationLaw law(L.law(x));
+      for (std::size_t u = 0; u < used.size(); ++u) {
+        const std::size_t i = used[u];
+        const auto& row = rows[i];
+        rheology::VibrationState st{row.Gamma, row.f_tilde, row.A_tilde, row.p_tilde, row.e_n};
+        double model = law.mu(inertial_number(row), st).value;
+        if (k_group[i] != 1.0) model += (k_group[i] - 1.0) * law.mu_s(st).value;
+        r[u] = (row.mu - model) / weight_sigma(row, o.min_stderr);
+      }
+    } catch (const std::exception&) {
+      for (auto& v : r) v = 1e6;
+    }
+  };
+  LeastSquaresOptions lso;
+  lso.global_check = o.global_check;
+  lso.global_max_evaluations = o.global_max_evaluations;
+  lso.max_evaluations = 20000;
+  c.joint.fit = least_squares(problem, lso);
+  auto undetermined = [](const LeastSquaresResult& f) {
+    std::vector<std::string> weak;
+    for (const auto& e : f.parameters)
+      if (!e.identifiable && !e.held) weak.push_back(e.name);
+    return weak;
+  };
+  std::vector<std::string> weak = undetermined(*c.joint.fit);
+  std::string held_where = "at the staged values (the paper's, for gates)";
+  if (!weak.empty() && o.joint_hold_undetermined && weak.size() < problem.parameters.size()) {
+    // The data do not reach some parameters (typically a gate whose side no run lies on): hold those at their
+    // staged values and fit the rest jointly. Used only if that determines every other parameter.
+    // Holding some can leave others undetermined (a gate's width once its onset is held, say): hold those too,
+    // a few rounds at most, while something is left to fit.
+    auto hold_rounds = [&](LeastSquaresProblem held_problem) -> std::optional<std::pair<LeastSquaresResult, std::vector<std::string>>> {
+      std::vector<std::string> held = weak;
+      for (int round = 0; round < 4; ++round) {
+        std::size_t free = 0;
+        for (auto& par : held_problem.parameters) {
+          par.held = std::find(held.begin(), held.end(), par.name) != held.end();
+          free += par.held ? 0 : 1;
+        }
+        if (free == 0) break;
+        auto refit = least_squares(held_problem, lso);
+        const auto more = undetermined(refit);
+        if (more.empty()) return std::pair{std::move(refit), held};
+        held.insert(held.end(), more.begin(), more.end());
+      }
+      return std::nullopt;
+    };
+    // Held at their staged values (the paper's, for gates), or where the first pass left them: a parameter
+    // the data leave locally flat there (a gate's closed side, say) may still have been moved by them, and
+    // holding it back at the paper's value would undo that. The first pass's values are kept only when they
+    // fit better by more than 4 in the weighted RSS (2 standard errors); a truly unconstrained parameter
+    // stays at its staged value.
+    auto at_staged = hold_rounds(problem);
+    LeastSquaresProblem from_first = problem;
+    for (std::size_t k = 0; k < from_first.parameters.size(); ++k) {
+      auto& par = from_first.parameters[k];
+      par.start = std::clamp(c.joint.fit->parameters[k].value, par.lo, par.hi);
+    }
+    auto at_first = hold_rounds(from_first);
+    auto& chosen = (at_first && (!at_staged || at_first->first.rss < at_staged->first.rss - 4.0)) ? at_first : at_staged;
+    if (chosen) {
+      if (&chosen == &at_first)
+        c.notes.push_back("joint fit: the parameters it does not determine held where its first pass left them (a "
+                          "weighted RSS " + number_text(at_first->first.rss) + " against " +
+                          (at_staged ? number_text(at_staged->first.rss) : std::string("no fit")) + " at the staged values)");
+      c.joint.held = chosen->second;
+      c.joint.fit = std::move(chosen->first);
+      held_where = &chosen == &at_first ? "where the first pass left them" : "at the staged values (the paper's, for gates)";
+      weak.clear();
+    }
+  }
+  const auto& jf = *c.joint.fit;
+  if (jf.global_found_lower) c.notes.push_back("joint fit: GN_DIRECT_L, polished by LN_BOBYQA, found a lower minimum than LN_BOBYQA from the staged start and replaced it");
+  if (!weak.empty()) {
+    std::string list;
+    for (const auto& w : weak) list += (list.empty() ? "" : ", ") + w;
+    c.joint.why_not = "the joint fit does not determine " + list;
+    c.notes.push_back("joint fit not used: " + c.joint.why_not + "; the staged values and the paper's gates are kept");
+  } else {
+    c.joint.used = true;
+    std::vector<double> x;
+    for (const auto& e : jf.parameters) x.push_back(e.value);
+    P = L.law(x);
+    unc.clear();
+    // A law parameter that is the sum of two fitted ones (mu_2 = mu_s0 + dmu, the upper gate ends = lower
+    // end + width), with the interval of the sum.
+    auto add_sum = [&](const std::string& key, std::size_t i, std::size_t j, bool log10_param) {
+      const auto sum = combine(jf, {{i, 1.0}, {j, 1.0}});
+      ParameterEstimate e;
+      e.identifiable = jf.parameters[i].identifiable && jf.parameters[j].identifiable;
+      e.value = sum.value;
+      e.ci_lo = sum.lo;
+      e.ci_hi = sum.hi;
+      add_uncertainty(unc, key, e, log10_param);
+    };
+    for (const auto& out : L.outputs) {
+      if (out.plus) add_sum(out.key, out.i, *out.plus, out.log10_param);
+      else if (out.key == "rate.mu_2") add_sum(out.key, out.i, 0, false);  // mu_2 = mu_s0 + (mu_2 - mu_s0)
+      else add_uncertainty(unc, out.key, jf.parameters[out.i], out.log10_param);
+    }
+    std::string held;
+    for (const auto& h : c.joint.held) held += (held.empty() ? "" : ", ") + h;
+    method = "joint LN_BOBYQA fit of the whole law from the staged estimates" +
+             std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") +
+             (held.empty() ? std::string() : ", with " + held + " held " + held_where + " (not determined by the data)") +
+             "; linearised 95 % intervals";
+    if (!held.empty())
+      c.notes.push_back("joint fit: " + held + " not determined by the data; held " + held_where +
+                        " while the other parameters were fitted jointly");
+  }
+}
+
+// Bootstrap over runs: the staged pipeline on resampled rows; percentile intervals of mu_s0 and the anchors'
+// beta and half points, added to their uncertainty records.
+void bootstrap_staged(const Dataset& dataset, const CalibrationOptions& o, const std::vector<const RestitutionFit*>& good,
+                      Calibration& c, std::vector<ParameterUncertainty>& unc) {
+  std::mt19937_64 rng(o.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, dataset.rows.size() - 1);
+  std::map<std::string, std::vector<double>> samples;
+  for (std::size_t b = 0; b < o.bootstrap; ++b) {
+    std::vector<DatasetRow> rows;
+    rows.reserve(dataset.rows.size());
+    for (std::size_t i = 0; i < dataset.rows.size(); ++i) rows.push_back(dataset.rows[pick(rng)]);
+    try {
+      const StagedFit sb = fit_staged(rows, o);
+      samples["mu_s0"].push_back(sb.mu_s0);
+      for (const auto& r : sb.by_en) {
+        if (!r.identifiable) continue;
+        for (std::size_t i = 0; i < good.size(); ++i)
+          if (std::abs(good[i]->e_n - r.e_n) < 1e-9) {
+            const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
+            samples[key + ".beta"].push_back(r.beta);
+            samples[key + ".A2_over_p_half"].push_back(std::pow(10.0, r.log10_h));
+          }
+      }
+    } catch (const std::exception&) {
+      // a resample without the runs a stage needs: it counts as not identifiable
+    }
+  }
+  for (auto& [name, v] : samples) {
+    BootstrapInterval bi{name, v.size(), rheology::quantile(v, 0.025), rheology::quantile(v, 0.975)};
+    c.bootstrap.push_back(bi);
+    for (auto& u : unc)
+      if (u.name == name && u.identifiable && v.size() >= 10) u.bootstrap95 = Range{bi.lo, bi.hi};
+  }
+}
+
+Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) {
+  Calibration c;
+  c.n_runs = dataset.rows.size();
+  StagedFit s = fit_staged(dataset.rows, o);
+  c.mu_s0 = s.mu_s0;
+  c.mu_of_I = s.mu_of_I;
+  c.mu_s0_by_group = s.mu_s0_by_group;
+  c.minima = s.minima;
+  c.skipped_scans = s.skipped_scans;
+  c.sigmoids = s.sigmoids;
+  c.by_en = s.by_en;
+  c.notes = s.notes;
+  for (const auto& m : s.skipped_scans) c.notes.push_back(m);
+  std::vector<RestitutionFit> single_pressure;
+  const std::vector<const RestitutionFit*> good = staged_anchors(c, o, single_pressure);
+  if (good.empty()) throw_no_anchor(c.sigmoids);
+  auto P = staged_law(dataset, s, o, good);
+  std::vector<ParameterUncertainty> unc = staged_uncertainties(s, good);
   std::string method = "staged: mu(I) (" + (s.mu_of_I.better.empty() ? std::string("not fitted") : s.mu_of_I.better) +
                        "), sigmoid per (p_tilde, e_n), C p_tilde^beta per e_n; linearised 95 % intervals";
 
-  // (d) The joint fit of the whole law.
-  if (o.joint) {
-    const JointLayout L = joint_layout(P);
-    const auto& rows = dataset.rows;
-    // As in stage (b), a vibrated run of a (p_tilde, e_n) with unvibrated runs at its I has the static
-    // friction of its group: mu = k mu_s0 w + [mu_0(I) - mu_s0], k = mu_s0(p_tilde, e_n)/mu_s0 of stage (a),
-    // held fixed; k = 1 elsewhere and for the unvibrated runs (the law's single mu_s0 and rate part).
-    // A law whose mu_s0 falls with p_tilde carries the groups' differences itself: k = 1 for every run.
-    std::vector<double> k_group(rows.size(), 1.0);
-    if (o.mu_s0_by_group && s.mu_s0 > 0.0 && P.form.mu_s0 == rheology::LawForm::StaticFriction::constant)
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const auto& row = rows[i];
-        if (is_unvibrated(row) || row.p_tilde <= 0.0) continue;
-        for (const auto& g : s.mu_s0_by_group)
-          if (same_group(g, row)) k_group[i] = g.mu_s0 / s.mu_s0;
-      }
-    // The runs the joint fit can model: every unvibrated run, and the vibrated runs at an e_n with a calibrated
-    // amplitude law (an anchor). A vibrated run at another e_n would be fitted with the nearest anchor's
-    // amplitude law, which its own weakening (the paper: more amplitude needed as e_n falls) does not follow:
-    // it would bias mu_s0, the gates and the anchors' parameters.
-    std::vector<std::size_t> used;
-    std::set<double> left_out_en;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const bool anchored = std::any_of(P.anchors.begin(), P.anchors.end(),
-                                        [&](const auto& a) { return std::abs(a.e_n - rows[i].e_n) < 1e-9; });
-      if (is_unvibrated(rows[i]) || anchored) used.push_back(i);
-      else left_out_en.insert(rows[i].e_n);
-    }
-    if (!left_out_en.empty()) {
-      std::string list;
-      for (double e : left_out_en) list += (list.empty() ? "" : ", ") + rheology::format_short(e);
-      c.notes.push_back("joint fit: " + std::to_string(rows.size() - used.size()) + " vibrated runs at e_n = " + list +
-                        " (no calibrated amplitude law) left out; the fit uses the other " + std::to_string(used.size()));
-    }
-    LeastSquaresProblem problem;
-    problem.parameters = L.parameters;
-    problem.n_residuals = used.size();
-    problem.residuals = [&](std::span<const double> x, std::span<double> r) {
-      try {
-        const rheology::VibrationLaw law(L.law(x));
-        for (std::size_t u = 0; u < used.size(); ++u) {
-          const std::size_t i = used[u];
-          const auto& row = rows[i];
-          rheology::VibrationState st{row.Gamma, row.f_tilde, row.A_tilde, row.p_tilde, row.e_n};
-          double model = law.mu(inertial_number(row), st).value;
-          if (k_group[i] != 1.0) model += (k_group[i] - 1.0) * law.mu_s(st).value;
-          r[u] = (row.mu - model) / weight_sigma(row, o.min_stderr);
-        }
-      } catch (const std::exception&) {
-        for (auto& v : r) v = 1e6;
-      }
-    };
-    LeastSquaresOptions lso;
-    lso.global_check = o.global_check;
-    lso.global_max_evaluations = o.global_max_evaluations;
-    lso.max_evaluations = 20000;
-    c.joint.fit = least_squares(problem, lso);
-    auto undetermined = [](const LeastSquaresResult& f) {
-      std::vector<std::string> weak;
-      for (const auto& e : f.parameters)
-        if (!e.identifiable && !e.held) weak.push_back(e.name);
-      return weak;
-    };
-    std::vector<std::string> weak = undetermined(*c.joint.fit);
-    std::string held_where = "at the staged values (the paper's, for gates)";
-    if (!weak.empty() && o.joint_hold_undetermined && weak.size() < problem.parameters.size()) {
-      // The data do not reach some parameters (typically a gate whose side no run lies on): hold those at their
-      // staged values and fit the rest jointly. Used only if that determines every other parameter.
-      // Holding some can leave others undetermined (a gate's width once its onset is held, say): hold those too,
-      // a few rounds at most, while something is left to fit.
-      auto hold_rounds = [&](LeastSquaresProblem held_problem) -> std::optional<std::pair<LeastSquaresResult, std::vector<std::string>>> {
-        std::vector<std::string> held = weak;
-        for (int round = 0; round < 4; ++round) {
-          std::size_t free = 0;
-          for (auto& par : held_problem.parameters) {
-            par.held = std::find(held.begin(), held.end(), par.name) != held.end();
-            free += par.held ? 0 : 1;
-          }
-          if (free == 0) break;
-          auto refit = least_squares(held_problem, lso);
-          const auto more = undetermined(refit);
-          if (more.empty()) return std::pair{std::move(refit), held};
-          held.insert(held.end(), more.begin(), more.end());
-        }
-        return std::nullopt;
-      };
-      // Held at their staged values (the paper's, for gates), or where the first pass left them: a parameter
-      // the data leave locally flat there (a gate's closed side, say) may still have been moved by them, and
-      // holding it back at the paper's value would undo that. The first pass's values are kept only when they
-      // fit better by more than 4 in the weighted RSS (2 standard errors); a truly unconstrained parameter
-      // stays at its staged value.
-      auto at_staged = hold_rounds(problem);
-      LeastSquaresProblem from_first = problem;
-      for (std::size_t k = 0; k < from_first.parameters.size(); ++k) {
-        auto& par = from_first.parameters[k];
-        par.start = std::clamp(c.joint.fit->parameters[k].value, par.lo, par.hi);
-      }
-      auto at_first = hold_rounds(from_first);
-      auto& chosen = (at_first && (!at_staged || at_first->first.rss < at_staged->first.rss - 4.0)) ? at_first : at_staged;
-      if (chosen) {
-        if (&chosen == &at_first)
-          c.notes.push_back("joint fit: the parameters it does not determine held where its first pass left them (a "
-                            "weighted RSS " + number_text(at_first->first.rss) + " against " +
-                            (at_staged ? number_text(at_staged->first.rss) : std::string("no fit")) + " at the staged values)");
-        c.joint.held = chosen->second;
-        c.joint.fit = std::move(chosen->first);
-        held_where = &chosen == &at_first ? "where the first pass left them" : "at the staged values (the paper's, for gates)";
-        weak.clear();
-      }
-    }
-    const auto& jf = *c.joint.fit;
-    if (jf.global_found_lower) c.notes.push_back("joint fit: GN_DIRECT_L, polished by LN_BOBYQA, found a lower minimum than LN_BOBYQA from the staged start and replaced it");
-    if (!weak.empty()) {
-      std::string list;
-      for (const auto& w : weak) list += (list.empty() ? "" : ", ") + w;
-      c.joint.why_not = "the joint fit does not determine " + list;
-      c.notes.push_back("joint fit not used: " + c.joint.why_not + "; the staged values and the paper's gates are kept");
-    } else {
-      c.joint.used = true;
-      std::vector<double> x;
-      for (const auto& e : jf.parameters) x.push_back(e.value);
-      P = L.law(x);
-      unc.clear();
-      // A law parameter that is the sum of two fitted ones (mu_2 = mu_s0 + dmu, the upper gate ends = lower
-      // end + width), with the interval of the sum.
-      auto add_sum = [&](const std::string& key, std::size_t i, std::size_t j, bool log10_param) {
-        const auto sum = combine(jf, {{i, 1.0}, {j, 1.0}});
-        ParameterEstimate e;
-        e.identifiable = jf.parameters[i].identifiable && jf.parameters[j].identifiable;
-        e.value = sum.value;
-        e.ci_lo = sum.lo;
-        e.ci_hi = sum.hi;
-        add(key, e, log10_param);
-      };
-      for (const auto& out : L.outputs) {
-        if (out.plus) add_sum(out.key, out.i, *out.plus, out.log10_param);
-        else if (out.key == "rate.mu_2") add_sum(out.key, out.i, 0, false);  // mu_2 = mu_s0 + (mu_2 - mu_s0)
-        else add(out.key, jf.parameters[out.i], out.log10_param);
-      }
-      std::string held;
-      for (const auto& h : c.joint.held) held += (held.empty() ? "" : ", ") + h;
-      method = "joint LN_BOBYQA fit of the whole law from the staged estimates" +
-               std::string(jf.global_checked ? " (GN_DIRECT_L global check)" : "") +
-               (held.empty() ? std::string() : ", with " + held + " held " + held_where + " (not determined by the data)") +
-               "; linearised 95 % intervals";
-      if (!held.empty())
-        c.notes.push_back("joint fit: " + held + " not determined by the data; held " + held_where +
-                          " while the other parameters were fitted jointly");
-    }
-  }
-
-  // Bootstrap over runs: the staged pipeline on resampled rows.
-  if (o.bootstrap > 0) {
-    std::mt19937_64 rng(o.seed);
-    std::uniform_int_distribution<std::size_t> pick(0, dataset.rows.size() - 1);
-    std::map<std::string, std::vector<double>> samples;
-    for (std::size_t b = 0; b < o.bootstrap; ++b) {
-      std::vector<DatasetRow> rows;
-      rows.reserve(dataset.rows.size());
-      for (std::size_t i = 0; i < dataset.rows.size(); ++i) rows.push_back(dataset.rows[pick(rng)]);
-      try {
-        const StagedFit sb = fit_staged(rows, o);
-        samples["mu_s0"].push_back(sb.mu_s0);
-        for (const auto& r : sb.by_en) {
-          if (!r.identifiable) continue;
-          for (std::size_t i = 0; i < good.size(); ++i)
-            if (std::abs(good[i]->e_n - r.e_n) < 1e-9) {
-              const std::string key = "amplitude.by_en[" + std::to_string(i) + "]";
-              samples[key + ".beta"].push_back(r.beta);
-              samples[key + ".A2_over_p_half"].push_back(std::pow(10.0, r.log10_h));
-            }
-        }
-      } catch (const std::exception&) {
-        // a resample without the runs a stage needs: it counts as not identifiable
-      }
-    }
-    for (auto& [name, v] : samples) {
-      BootstrapInterval bi{name, v.size(), rheology::quantile(v, 0.025), rheology::quantile(v, 0.975)};
-      c.bootstrap.push_back(bi);
-      for (auto& u : unc)
-        if (u.name == name && u.identifiable && v.size() >= 10) u.bootstrap95 = Range{bi.lo, bi.hi};
-    }
-  }
+  if (o.joint) fit_joint(dataset, s, o, c, P, unc, method);
+  if (o.bootstrap > 0) bootstrap_staged(dataset, o, good, c, unc);
 
   rheology::CalibrationRecord rec;
   rec.dataset = dataset.source;

@@ -6,7 +6,6 @@
 
 #include <sched.h>
 
-#include "binary_io.hpp"
 #include "clock.hpp"
 #include "contact_passes.hpp"
 #include "worker_team.hpp"
@@ -237,11 +236,14 @@ void Simulation::rebuild_list() {
 }
 
 void Simulation::plan_parts() {
-  const auto& p = particles_;
-  const std::size_t nf = p.n_free, T = parts_.size();
-  const auto& off = list_.offsets;
-  const bool have_list = off.size() == p.size() + 1;
-  const std::size_t total = have_list ? off[nf] : 0;
+  rebalance_shares();
+  cut_slabs();
+  choose_write_mode();
+  assign_wall_owners();
+}
+
+void Simulation::rebalance_shares() {
+  const std::size_t T = parts_.size();
   // Load balance: each thread's share of the list entries follows its measured speed since the last
   // plan (busy time, waits excluded, per share), half-way from the old shares to the ideal ones. Equal
   // shares do not give equal times: the cores of these machines differ (and change speed from minute to
@@ -276,6 +278,14 @@ void Simulation::plan_parts() {
       for (double& v : share_) v /= norm;
     }
   }
+}
+
+void Simulation::cut_slabs() {
+  const auto& p = particles_;
+  const std::size_t nf = p.n_free, T = parts_.size();
+  const auto& off = list_.offsets;
+  const bool have_list = off.size() == p.size() + 1;
+  const std::size_t total = have_list ? off[nf] : 0;
   // Rows split at those shares of the entries, on multiples of 8 so that every slab's drift runs in full
   // SIMD blocks as it does on one thread.
   std::vector<std::size_t> cut(T + 1, 0);
@@ -306,6 +316,13 @@ void Simulation::plan_parts() {
           part.touches_wall[static_cast<std::size_t>(p.body[j])] = 1;
       }
   }
+}
+
+void Simulation::choose_write_mode() {
+  const auto& p = particles_;
+  const std::size_t nf = p.n_free, T = parts_.size();
+  const auto& off = list_.offsets;
+  const bool have_list = off.size() == p.size() + 1;
   // Direct mode: thread t's rows split into a boundary layer [row_begin, boundary_end), whose particles
   // the pairs of thread t - 1 also reach, and the interior beyond. Every thread writes the particles'
   // own force arrays from its interior rows (their pairs reach only particles above the layer), and a
@@ -340,6 +357,10 @@ void Simulation::plan_parts() {
     if (p.has_rotation())
       for (auto* v : {&part.tx, &part.ty, &part.tz}) v->resize(p.size());
   }
+}
+
+void Simulation::assign_wall_owners() {
+  const std::size_t T = parts_.size();
   // A wall belongs to the first thread whose rows touch it (thread 0 if none does).
   wall_owner_.assign(walls_.size(), 0);
   for (std::size_t w = 0; w < walls_.size(); ++w)
@@ -663,75 +684,6 @@ double Simulation::kinetic_energy() const {
     for (std::size_t i = 0; i < p.n_free; ++i)
       e += 0.5 * p.inertia(i) * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
   return e;
-}
-
-}  // namespace vibrheo::dem
-
-namespace vibrheo::dem {
-
-void Simulation::save(std::ostream& out) const {
-  const auto& p = particles_;
-  binary::put(out, time_);
-  binary::put(out, steps_);
-  binary::put(out, options_.dt);
-  binary::put(out, options_.drag);
-  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.fx, &p.fy, &p.fz, &p.wx, &p.wy, &p.wz, &p.tx,
-                        &p.ty, &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
-    binary::put(out, *v);
-  binary::put(out, p.body);
-  binary::put(out, p.id);
-  binary::put<std::uint64_t>(out, p.n_free);
-  binary::put<std::uint64_t>(out, walls_.size());
-  for (const auto& w : walls_) {
-    for (double v : {w.X, w.Y, w.Z, w.VX, w.VY, w.VZ, w.mass, w.external_fz, w.Z0, w.amplitude, w.omega, w.t0, w.Fx,
-                     w.Fy, w.Fz})
-      binary::put(out, v);
-    binary::put(out, static_cast<std::uint8_t>(w.free_z));
-  }
-  binary::put(out, stats_);
-  list_.save(out);
-}
-
-void Simulation::load(std::istream& in, int format) {
-  auto& p = particles_;
-  binary::get(in, time_);
-  binary::get(in, steps_);
-  binary::get(in, options_.dt);
-  binary::get(in, options_.drag);
-  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.fx, &p.fy, &p.fz, &p.wx, &p.wy, &p.wz, &p.tx, &p.ty,
-                  &p.tz, &p.radius, &p.mass, &p.contact_inv_mass})
-    binary::get(in, *v);
-  binary::get(in, p.body);
-  if (format >= 2) {
-    binary::get(in, p.id);
-  } else {
-    // Written before particles were reordered: the index is the identity.
-    p.id.resize(p.body.size());
-    for (std::size_t i = 0; i < p.id.size(); ++i) p.id[i] = static_cast<std::uint32_t>(i);
-  }
-  std::uint64_t n_free = 0, n_walls = 0;
-  binary::get(in, n_free);
-  p.n_free = n_free;
-  binary::get(in, n_walls);
-  if (n_walls != walls_.size()) throw std::runtime_error("checkpoint: wall count differs from the configuration");
-  for (auto& w : walls_) {
-    for (double* v : {&w.X, &w.Y, &w.Z, &w.VX, &w.VY, &w.VZ, &w.mass, &w.external_fz, &w.Z0, &w.amplitude, &w.omega,
-                      &w.t0, &w.Fx, &w.Fy, &w.Fz})
-      binary::get(in, *v);
-    std::uint8_t free_z = 0;
-    binary::get(in, free_z);
-    w.free_z = free_z != 0;
-  }
-  binary::get(in, stats_);
-  list_.load(in);
-  if (p.x.size() != p.body.size() || p.id.size() != p.body.size() || p.n_free > p.size())
-    throw std::runtime_error("checkpoint: inconsistent particle arrays (corrupt file)");
-  list_.set_images(box_);
-  update_inverse_masses();
-  plan_parts();
-  // The records: positions as loaded; velocities are re-derived at the next step (free particles in the
-  // drift, walls from their state), so the loaded velocities serve until then.
-  pack(0, p.size());
 }
 
 }  // namespace vibrheo::dem

@@ -21,19 +21,12 @@ using rheology::InputError;
 using rheology::parse_toml;
 using rheology::TomlTable;
 
-Scene parse_scene(const std::string& text, const std::string& origin) {
-  const toml::table root = parse_toml(text, origin, "scene");
-  const std::set<std::string> tables{"geometry", "material", "loading", "shaking", "law", "numerics", "reference"};
-  for (const auto& [key, node] : root)
-    if (!tables.count(std::string(key.str())))
-      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
-                                                   ": unknown table; allowed: geometry, material, loading, shaking, "
-                                                   "law, numerics, reference");
-  Scene scene;
-  scene.path = origin;
+namespace {
+
+// [geometry]: the scene's kind and its dimensions (a mesh file relative to the scene's folder).
+void read_geometry(const toml::table& root, const std::string& origin, Scene& scene) {
   auto& s = scene.layer;
   auto& f = scene.flow;
-
   const auto geometry = TomlTable::in(root, "geometry", origin);
   geometry.read("kind", scene.kind);
   const bool layer = scene.kind == "layer";
@@ -76,7 +69,11 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     if (std::filesystem::path(f.mesh_file).is_relative())
       f.mesh_file = (std::filesystem::path(origin).parent_path() / f.mesh_file).string();
   }
+}
 
+// [material]: the grains.
+void read_material(const toml::table& root, const std::string& origin, Scene& scene) {
+  auto& s = scene.layer;
   const auto material = TomlTable::in(root, "material", origin);
   material.allow({"d", "rho_s", "phi", "E", "e_n"});
   material.read("d", s.material.d);
@@ -84,7 +81,13 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   material.read("phi", s.material.phi);
   material.read("E", s.material.E);
   material.read("e_n", s.material.e_n);
+}
 
+// [loading]: what drives the flow.
+void read_loading(const toml::table& root, const std::string& origin, Scene& scene) {
+  auto& s = scene.layer;
+  auto& f = scene.flow;
+  const bool layer = scene.kind == "layer";
   const auto loading = TomlTable::in(root, "loading", origin);
   loading.allow({"drive", "gravity", "sigma_top", "top_stress", "top_velocity"});
   std::string drive = "gravity";
@@ -112,7 +115,11 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   f.gravity = s.gravity;
   f.sigma_top = s.sigma_top;
   f.top_shear = s.drive == LayerDrive::top_stress ? s.top_value : 0.0;
+}
 
+// [shaking]: A and f over a window, or a ground-motion record.
+void read_shaking(const toml::table& root, const std::string& origin, Scene& scene) {
+  auto& s = scene.layer;
   const auto shaking = TomlTable::in(root, "shaking", origin);
   shaking.allow({"A", "f", "start", "end", "attenuation_length", "file"});
   shaking.read("A", s.shaking.A);
@@ -130,14 +137,23 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(origin).parent_path() / file).string();
     read_ground_motion_record(file, "shaking.file", s.shaking);
   }
+}
 
+// [law]: the law file (relative to the scene's folder), or a built-in law.
+void read_law(const toml::table& root, const std::string& origin, Scene& scene) {
   const auto law = TomlTable::in(root, "law", origin);
   law.allow({"file"});
   law.read("file", scene.law_file);
   if (!scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file) &&
       std::filesystem::path(scene.law_file).is_relative())
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
+}
 
+// [numerics]: the solver's settings (the 1D layer's, or the 2D flow's).
+void read_numerics(const toml::table& root, const std::string& origin, Scene& scene) {
+  auto& s = scene.layer;
+  auto& f = scene.flow;
+  const bool layer = scene.kind == "layer";
   const auto numerics = TomlTable::in(root, "numerics", origin);
   if (layer)
     numerics.allow({"degree", "cells", "grading", "steady", "t_end", "output_every", "initial_step",
@@ -182,7 +198,12 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     f.material = s.material;
     f.shaking = s.shaking;
   }
+}
 
+// [reference]: an analytic solution to compare with, where the scene is one it describes.
+void read_reference(const toml::table& root, const std::string& origin, Scene& scene) {
+  auto& s = scene.layer;
+  const bool layer = scene.kind == "layer";
   const auto reference = TomlTable::in(root, "reference", origin);
   reference.allow({"solution"});
   reference.read("solution", scene.reference);
@@ -202,6 +223,31 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     throw InputError("reference.solution", origin +
                                                ": the plane-shear reference is the steady, unshaken, level (angle 0) "
                                                "layer driven by a top stress");
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& origin) {
+  const toml::table root = parse_toml(text, origin, "scene");
+  const std::set<std::string> tables{"geometry", "material", "loading", "shaking", "law", "numerics", "reference"};
+  for (const auto& [key, node] : root)
+    if (!tables.count(std::string(key.str())))
+      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
+                                                   ": unknown table; allowed: geometry, material, loading, shaking, "
+                                                   "law, numerics, reference");
+  Scene scene;
+  scene.path = origin;
+  auto& s = scene.layer;
+  auto& f = scene.flow;
+
+  read_geometry(root, origin, scene);
+  read_material(root, origin, scene);
+  read_loading(root, origin, scene);
+  read_shaking(root, origin, scene);
+  read_law(root, origin, scene);
+  read_numerics(root, origin, scene);
+  read_reference(root, origin, scene);
+  const bool layer = scene.kind == "layer";
   if (layer)
     s.validate();
   else

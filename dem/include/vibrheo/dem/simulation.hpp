@@ -171,8 +171,17 @@ private:
   void rebuild_list();
   /// Reorders the free particles in cell order (before a build).
   void sort_free_particles();
-  /// Splits the rows among the threads (after every build or load).
+  /// Splits the rows among the threads (after every build or load): the four stages below.
   void plan_parts();
+  /// Each thread's share of the list entries, from its measured speed since the last plan.
+  void rebalance_shares();
+  /// The threads' row ranges at those shares, what each range's pairs reach and which walls they touch.
+  void cut_slabs();
+  /// Direct mode (threads write the force arrays, boundary layers into buffers) when no two threads can write
+  /// one particle, else buffer mode; sizes the buffers.
+  void choose_write_mode();
+  /// Each wall to the first thread whose rows touch it.
+  void assign_wall_owners();
   /// Packs all particles with their current velocities (forces at the current state, outside a step).
   void use_current_velocities();
 
