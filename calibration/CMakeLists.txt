@@ -1,6 +1,9 @@
 # vibrheo::calibration: sweeps of shear-cell runs (resumable, parallel, MPI-aware, adaptive) and the dataset they make.
 add_library(vibrheo_calibration
   src/adaptive.cpp
+  src/adaptive_log.cpp
+  src/adaptive_sweep_source.cpp
+  src/adaptive_synthetic_source.cpp
   src/cross_validation.cpp
   src/dataset.cpp
   src/fit.cpp

@@ -20,6 +20,8 @@
 #include <utility>
 
 #include "vibrheo/rheology/atomic_write.hpp"
+#include "adaptive_log.hpp"
+#include "group_key.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/order_statistics.hpp"
@@ -35,10 +37,6 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // The design seen by the criterion: (p_tilde, e_n) groups, scans and each run's place in them. Runs are
 // grouped as the fit groups rows: by p_tilde, e_n (and A_tilde for a scan) to 5 decimals of their logs.
-
-long long key_p(double p) { return std::llround(std::log10(p) * 1e5); }
-long long key_e(double e) { return std::llround(e * 1e5); }
-long long key_A(double A) { return std::llround(std::log10(A) * 1e5); }
 
 constexpr std::size_t none = static_cast<std::size_t>(-1);
 
@@ -86,7 +84,7 @@ DesignModel build_model(const SweepDesign& d, const CalibrationOptions& fit) {
   std::map<std::pair<long long, long long>, std::pair<double, double>> values;
   for (const auto& r : d.runs)
     if (r.config.A_tilde > 0.0) {
-      const auto k = std::pair{key_e(r.config.e_n), key_p(r.config.p_tilde)};
+      const auto k = std::pair{restitution_key(r.config.e_n), decade_key(r.config.p_tilde)};
       keys.insert(k);
       values[k] = {r.config.p_tilde, r.config.e_n};
     }
@@ -111,8 +109,8 @@ DesignModel build_model(const SweepDesign& d, const CalibrationOptions& fit) {
     if (!(r.config.A_tilde > 0.0)) continue;
     info.vibrated = true;
     info.readable = reads_scan_minimum(r.Gamma, r.f_tilde, fit);
-    info.group = m.group_of.at({key_p(r.config.p_tilde), key_e(r.config.e_n)});
-    const auto sk = std::tuple{key_p(r.config.p_tilde), key_e(r.config.e_n), key_A(r.config.A_tilde)};
+    info.group = m.group_of.at({decade_key(r.config.p_tilde), restitution_key(r.config.e_n)});
+    const auto sk = std::tuple{decade_key(r.config.p_tilde), restitution_key(r.config.e_n), decade_key(r.config.A_tilde)};
     if (!m.scan_of.count(sk)) {
       const std::size_t next = m.scan_of.size();
       m.scan_of[sk] = next;
@@ -136,7 +134,7 @@ DesignModel build_model(const SweepDesign& d, const CalibrationOptions& fit) {
 }
 
 std::size_t group_of(const DesignModel& m, double p, double e) {
-  const auto it = m.group_of.find({key_p(p), key_e(e)});
+  const auto it = m.group_of.find({decade_key(p), restitution_key(e)});
   return it == m.group_of.end() ? none : it->second;
 }
 
@@ -279,88 +277,6 @@ CalibrationOptions staged_options(const CalibrationOptions& o) {
   return s;
 }
 
-// ---------------------------------------------------------------------------------------------
-// The log.
-
-ordered_json widths_json(const ParameterWidths& w) {
-  auto opt = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
-  ordered_json j;
-  j["fitted"] = w.fitted;
-  j["mu_s0"] = opt(w.mu_s0);
-  ordered_json s = ordered_json::array();
-  for (const auto& g : w.sigmoids) s.push_back({{"p_tilde", g.p_tilde}, {"e_n", g.e_n}, {"width", opt(g.log10_A2_star)}});
-  j["log10_A2_star"] = s;
-  ordered_json e = ordered_json::array();
-  for (const auto& r : w.by_en)
-    e.push_back({{"e_n", r.e_n}, {"beta", opt(r.beta)}, {"log10_A2_over_p_half", opt(r.log10_A2_over_p_half)}});
-  j["by_en"] = e;
-  return j;
-}
-
-ParameterWidths widths_from_json(const nlohmann::json& j) {
-  auto opt = [](const nlohmann::json& v) { return v.is_null() ? std::optional<double>() : v.get<double>(); };
-  ParameterWidths w;
-  w.fitted = j.value("fitted", false);
-  w.mu_s0 = opt(j.at("mu_s0"));
-  for (const auto& g : j.at("log10_A2_star"))
-    w.sigmoids.push_back({g.at("p_tilde").get<double>(), g.at("e_n").get<double>(), opt(g.at("width"))});
-  for (const auto& r : j.at("by_en"))
-    w.by_en.push_back({r.at("e_n").get<double>(), opt(r.at("beta")), opt(r.at("log10_A2_over_p_half"))});
-  return w;
-}
-
-ordered_json round_json(const SweepDesign& d, const AdaptiveRound& r) {
-  ordered_json runs = ordered_json::array();
-  for (std::size_t k = 0; k < r.runs.size(); ++k) {
-    const auto& spec = d.runs[r.runs[k]];
-    ordered_json j = {{"name", spec.name},
-                      {"e_n", spec.config.e_n},
-                      {"p_tilde", spec.config.p_tilde},
-                      {"I", spec.config.I},
-                      {"A_tilde", spec.config.A_tilde},
-                      {"A2_over_p", spec.A2_over_p},
-                      {"Gamma", spec.Gamma},
-                      {"f_tilde", spec.f_tilde}};
-    if (k < r.criterion.size()) j["criterion"] = r.criterion[k];
-    runs.push_back(j);
-  }
-  ordered_json j = {{"round", r.round}, {"kind", r.kind}, {"done_before", r.done_before}, {"runs", runs}};
-  j["widths"] = widths_json(r.widths);
-  return j;
-}
-
-void write_log(const std::string& path, const SweepDesign& d, const AdaptiveOptions& o,
-               const std::vector<std::size_t>& coarse, const std::vector<AdaptiveRound>& rounds,
-               const AdaptiveRound* final_round, const AdaptiveResult* result) {
-  if (path.empty()) return;
-  ordered_json j;
-  j["format"] = "vibrheo-adaptive-1";
-  j["sweep_file"] = o.sweep_file.empty() ? d.origin : o.sweep_file;
-  j["design_runs"] = d.runs.size();
-  j["budget"] = o.budget;
-  j["batch"] = o.batch;
-  j["coarse_levels"] = o.coarse_levels;
-  j["criterion"] =
-      "sum over log10 A*^2 per (p_tilde, e_n), beta and log10 A2_over_p_half per e_n of log(predicted 95 % interval "
-      "width before / after the run), on the linearised sigmoid at the current staged fit; a parameter not "
-      "identifiable counts with the width of its bounds (docs/calibration.md, Adaptive sampling)";
-  ordered_json names = ordered_json::array();
-  for (auto i : coarse) names.push_back(d.runs[i].name);
-  j["coarse_start"] = names;
-  ordered_json list = ordered_json::array();
-  for (const auto& r : rounds) list.push_back(round_json(d, r));
-  j["rounds"] = list;
-  if (final_round && result) {
-    j["final"] = {{"done", result->done},
-                  {"failed", result->failed},
-                  {"budget_reached", result->budget_reached},
-                  {"exhausted", result->exhausted},
-                  {"widths", widths_json(final_round->widths)}};
-  }
-  rheology::write_file_atomically(path, j.dump(2) + "\n");
-}
-
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -383,7 +299,7 @@ ParameterWidths parameter_widths(const StagedFit& fit, const SweepDesign& design
   for (const auto& e : m.en) {
     ParameterWidths::Restitution r{e.e_n, std::nullopt, std::nullopt};
     for (const auto& f : fit.by_en)
-      if (key_e(f.e_n) == key_e(e.e_n) && f.identifiable) {
+      if (restitution_key(f.e_n) == restitution_key(e.e_n) && f.identifiable) {
         r.beta = width_of(f.beta_lo, f.beta_hi);
         r.log10_A2_over_p_half = width_of(f.log10_h_lo, f.log10_h_hi);
       }
@@ -404,7 +320,7 @@ std::vector<std::size_t> coarse_start(const SweepDesign& d, const AdaptiveOption
   // Scan families: (block, e_n, p_tilde, I, seed); in each, the scans the fit can read, by amplitude.
   std::map<std::tuple<std::size_t, long long, long long, double, std::uint64_t>, std::vector<const Scan*>> families;
   for (const auto& s : d.scans)
-    families[{s.block, key_e(s.e_n), key_p(s.p_tilde), s.I, s.seed}].push_back(&s);
+    families[{s.block, restitution_key(s.e_n), decade_key(s.p_tilde), s.I, s.seed}].push_back(&s);
   for (auto& [key, scans] : families) {
     std::vector<std::pair<const Scan*, std::size_t>> readable;  // scan, its readable run of lowest f_tilde
     for (const auto* s : scans) {
@@ -429,45 +345,12 @@ std::vector<std::size_t> coarse_start(const SweepDesign& d, const AdaptiveOption
   return {chosen.begin(), chosen.end()};
 }
 
-Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outcomes, const AdaptiveOptions& o,
-                      std::size_t count, const std::vector<std::size_t>& excluded) {
-  if (outcomes.size() != d.runs.size())
-    throw std::invalid_argument("select_runs: one outcome per design run is needed");
-  const auto dm = build_model(d, o.fit);
-  const auto rows = done_rows(outcomes);
-  const StagedFit fit = fit_staged(rows, staged_options(o.fit));
-  Selection sel;
-  sel.widths = parameter_widths(fit, d);
+namespace {
 
-  Model m;
-  m.design = &dm;
-  m.mu_s0 = fit.mu_s0;
-  m.p_ref = o.fit.p_tilde_ref;
-  {
-    double rss = 0.0, dof = 0.0;
-    for (const auto& s : fit.sigmoids)
-      if (s.n >= 2) {
-        rss += s.fit.rss;
-        dof += static_cast<double>(s.n - 1);
-      }
-    m.s2 = dof > 0.0 ? std::max(rss / dof, 1e-6) : 1.0;
-  }
-  // Each run's expected variance: the median stderr of the done runs at its p_tilde (else of all), floored.
-  std::map<long long, std::vector<double>> by_p;
-  std::vector<double> all;
-  for (const auto& r : rows) {
-    by_p[key_p(r.p_tilde)].push_back(r.mu_stderr);
-    all.push_back(r.mu_stderr);
-  }
-  auto variance_of = [&](std::size_t i) {
-    const auto it = by_p.find(key_p(d.runs[i].config.p_tilde));
-    const double s = it != by_p.end() ? rheology::median(it->second) : all.empty() ? o.fit.min_stderr : rheology::median(all);
-    const double sigma = std::max(s, o.fit.min_stderr);
-    return sigma * sigma;
-  };
-
-  // The groups' points (one per scan minimum, with the readable runs done in its scan), their fitted or
-  // open A*^2.
+// The criterion model's group states at the current fit: each (p_tilde, e_n) group's points (one per scan minimum,
+// with the readable runs done in its scan) and its fitted A*^2, or samples of the range the data leave open.
+void set_group_states(Model& m, const DesignModel& dm, const StagedFit& fit, const SweepDesign& d,
+                      const std::vector<RunOutcome>& outcomes) {
   std::vector<std::size_t> readable_done(dm.scan_of.size(), 0);
   for (std::size_t i = 0; i < d.runs.size(); ++i)
     if (outcomes[i].state == RunState::done && dm.runs[i].readable) ++readable_done[dm.runs[i].scan];
@@ -475,7 +358,7 @@ Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outco
   std::vector<std::vector<const ScanMinimum*>> minima(dm.groups.size());
   for (const auto& s : fit.minima) {
     const auto g = group_of(dm, s.p_tilde, s.e_n);
-    const auto it = dm.scan_of.find({key_p(s.p_tilde), key_e(s.e_n), key_A(s.A_tilde)});
+    const auto it = dm.scan_of.find({decade_key(s.p_tilde), restitution_key(s.e_n), decade_key(s.A_tilde)});
     if (g == none || it == dm.scan_of.end()) continue;
     m.groups[g].points.push_back({it->second, std::log10(s.A_tilde * s.A_tilde), s.stderr_ * s.stderr_,
                                   std::max<std::size_t>(readable_done[it->second], 1)});
@@ -512,6 +395,48 @@ Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outco
       for (int k = 0; k < open_samples; ++k) st.z.push_back(lo + (hi - lo) * k / (open_samples - 1.0));
     }
   }
+}
+
+}  // namespace
+
+Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outcomes, const AdaptiveOptions& o,
+                      std::size_t count, const std::vector<std::size_t>& excluded) {
+  if (outcomes.size() != d.runs.size())
+    throw std::invalid_argument("select_runs: one outcome per design run is needed");
+  const auto dm = build_model(d, o.fit);
+  const auto rows = done_rows(outcomes);
+  const StagedFit fit = fit_staged(rows, staged_options(o.fit));
+  Selection sel;
+  sel.widths = parameter_widths(fit, d);
+
+  Model m;
+  m.design = &dm;
+  m.mu_s0 = fit.mu_s0;
+  m.p_ref = o.fit.p_tilde_ref;
+  {
+    double rss = 0.0, dof = 0.0;
+    for (const auto& s : fit.sigmoids)
+      if (s.n >= 2) {
+        rss += s.fit.rss;
+        dof += static_cast<double>(s.n - 1);
+      }
+    m.s2 = dof > 0.0 ? std::max(rss / dof, 1e-6) : 1.0;
+  }
+  // Each run's expected variance: the median stderr of the done runs at its p_tilde (else of all), floored.
+  std::map<long long, std::vector<double>> by_p;
+  std::vector<double> all;
+  for (const auto& r : rows) {
+    by_p[decade_key(r.p_tilde)].push_back(r.mu_stderr);
+    all.push_back(r.mu_stderr);
+  }
+  auto variance_of = [&](std::size_t i) {
+    const auto it = by_p.find(decade_key(d.runs[i].config.p_tilde));
+    const double s = it != by_p.end() ? rheology::median(it->second) : all.empty() ? o.fit.min_stderr : rheology::median(all);
+    const double sigma = std::max(s, o.fit.min_stderr);
+    return sigma * sigma;
+  };
+
+  set_group_states(m, dm, fit, d, outcomes);
   std::vector<bool> represented(dm.scan_of.size(), false);
   for (const auto& g : m.groups)
     for (const auto& p : g.points) represented[p.scan] = true;
@@ -579,47 +504,6 @@ Selection select_runs(const SweepDesign& d, const std::vector<RunOutcome>& outco
     }
   }
   return sel;
-}
-
-std::vector<AdaptiveRound> read_adaptive_log(const std::string& path, const SweepDesign& d) {
-  nlohmann::json j;
-  try {
-    std::ifstream in(path);
-    j = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError("log", path + ": unreadable (" + e.what() + "); move it away to start a new log");
-  }
-  std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < d.runs.size(); ++i) index[d.runs[i].name] = i;
-  std::vector<AdaptiveRound> rounds;
-  try {
-    if (j.value("format", "") != "vibrheo-adaptive-1") throw std::runtime_error("not a vibrheo-adaptive-1 log");
-    for (const auto& rj : j.at("rounds")) {
-      AdaptiveRound r;
-      r.round = rj.at("round").get<std::size_t>();
-      r.kind = rj.at("kind").get<std::string>();
-      r.done_before = rj.at("done_before").get<std::size_t>();
-      for (const auto& run : rj.at("runs")) {
-        const auto name = run.at("name").get<std::string>();
-        const auto it = index.find(name);
-        if (it == index.end())
-          throw InputError("log", path + ": round " + std::to_string(r.round) + " chose run " + name +
-                                      ", which the design of " + d.origin +
-                                      " does not have (written for another sweep file); move it away or use "
-                                      "another --out");
-        r.runs.push_back(it->second);
-        r.names.push_back(name);
-        if (run.contains("criterion")) r.criterion.push_back(run.at("criterion").get<double>());
-      }
-      r.widths = widths_from_json(rj.at("widths"));
-      rounds.push_back(std::move(r));
-    }
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError("log", path + ": not an adaptive sampling log (" + e.what() + "); move it away to start a new log");
-  }
-  return rounds;
 }
 
 void validate_adaptive(const SweepDesign& d, const AdaptiveOptions& o) {
@@ -746,168 +630,5 @@ AdaptiveResult run_adaptive(const SweepDesign& d, RunSource& source, const Adapt
   result.rounds.push_back(std::move(final_round));
   return result;
 }
-
-// ---------------------------------------------------------------------------------------------
-// Sources.
-
-SweepFolderSource::SweepFolderSource(const SweepDesign& design, SweepOptions options, std::string replay_from)
-    : design_(design),
-      options_(std::move(options)),
-      replay_from_(std::move(replay_from)),
-      known_(design.settings.known),
-      rows_(design.runs.size()) {
-  if (options_.out_dir.empty()) throw InputError("out", "missing; allowed: a folder for the sweep");
-  const fs::path out(options_.out_dir);
-  std::error_code ec;
-  if (!replay_from_.empty()) {
-    if (!fs::is_directory(fs::path(replay_from_) / "runs", ec))
-      throw InputError("replay", "got '" + replay_from_ + "': no runs/ folder there; allowed: a sweep folder");
-    if (fs::equivalent(fs::path(replay_from_), out, ec))
-      throw InputError("replay", "got '" + replay_from_ + "', the --out folder itself; allowed: another sweep folder");
-  }
-  fs::create_directories(out / "runs");
-  const fs::path lock = out / "adaptive.lock";
-  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0) throw std::runtime_error("cannot open " + lock.string() + ": " + std::strerror(errno));
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    if (err == EWOULDBLOCK) {
-      ::close(lock_fd_);
-      lock_fd_ = -1;
-      throw InputError("out", "another adaptive sweep is running in " + out.string() + " (it holds " + lock.string() +
-                                  "); allowed: one adaptive sweep per folder");
-    }
-    if (options_.warn)
-      options_.warn("file locks do not work in " + out.string() + " (" + std::strerror(err) +
-                    "): two adaptive sweeps started at once on this folder would both choose runs");
-  }
-}
-
-SweepFolderSource::~SweepFolderSource() {
-  if (lock_fd_ < 0) return;
-  std::error_code ec;
-  fs::remove(fs::path(options_.out_dir) / "adaptive.lock", ec);
-  ::close(lock_fd_);
-}
-
-std::vector<RunOutcome> SweepFolderSource::outcomes() {
-  const auto st = scan_status(design_, options_.out_dir);
-  const fs::path runs = fs::path(options_.out_dir) / "runs";
-  std::vector<RunOutcome> out(design_.runs.size());
-  for (std::size_t i = 0; i < design_.runs.size(); ++i) {
-    out[i].state = st.runs[i].state;
-    if (out[i].state == RunState::failed && options_.retry_failed) out[i].state = RunState::pending;
-    if (out[i].state != RunState::done) continue;
-    if (!rows_[i] && !st.runs[i].known_from.empty()) {
-      if (const auto m = known_.find(design_.runs[i]); m.row) rows_[i] = *m.row;
-    }
-    if (!rows_[i]) {
-      try {
-        rows_[i] = read_run_row((runs / (design_.runs[i].name + ".h5")).string());
-      } catch (const std::exception&) {
-        out[i].state = RunState::pending;  // renamed away or corrupt since the scan: the runner deals with it
-        continue;
-      }
-    }
-    out[i].row = rows_[i];
-  }
-  return out;
-}
-
-void SweepFolderSource::run(const std::vector<std::size_t>& runs) {
-  if (replay_from_.empty()) {
-    SweepOptions o = options_;
-    o.runs = runs;
-    const auto r = run_sweep(design_, o);
-    ran_ += r.ran;
-    failed_now_ += r.failed_now;
-    busy_ += r.busy;
-    return;
-  }
-  const fs::path from = fs::path(replay_from_) / "runs", to = fs::path(options_.out_dir) / "runs";
-  auto copy = [](const fs::path& src, const fs::path& dst) {
-    std::ifstream in(src, std::ios::binary);
-    if (!in) throw std::runtime_error("cannot read " + src.string());
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    rheology::write_file_atomically(dst.string(), bytes.str());
-  };
-  std::error_code ec;
-  for (auto i : runs) {
-    const auto& name = design_.runs[i].name;
-    if (fs::exists(to / (name + ".h5"), ec) || fs::exists(to / (name + ".failed.json"), ec)) continue;
-    if (fs::exists(from / (name + ".h5"), ec)) {
-      copy(from / (name + ".h5"), to / (name + ".h5"));
-      ++ran_;
-    } else if (fs::exists(from / (name + ".failed.json"), ec)) {
-      copy(from / (name + ".failed.json"), to / (name + ".failed.json"));
-      ++ran_;
-      ++failed_now_;
-    } else {
-      throw InputError("replay", replay_from_ + " has no record of run " + name + " (" + describe(design_.runs[i]) +
-                                     "), which adaptive sampling chose; allowed: a sweep folder holding every "
-                                     "run the adaptive sweep chooses (run the DEM without --replay)");
-    }
-  }
-  write_sweep_json(design_, scan_status(design_, options_.out_dir), options_.out_dir);
-}
-
-SyntheticSource::SyntheticSource(const SweepDesign& design, rheology::VibrationLawParameters law, std::uint64_t seed,
-                                 double stderr_lo, double stderr_hi)
-    : design_(design), law_(std::move(law)), seed_(seed), stderr_lo_(stderr_lo), stderr_hi_(stderr_hi),
-      done_(design.runs.size(), false) {
-  if (!(stderr_lo > 0.0 && stderr_hi >= stderr_lo))
-    throw InputError("stderr", "got [" + rheology::format_number(stderr_lo) + ", " + rheology::format_number(stderr_hi) +
-                                   "]; allowed: 0 < low <= high");
-}
-
-DatasetRow SyntheticSource::row(std::size_t i) const {
-  const auto& spec = design_.runs.at(i);
-  const auto& c = spec.config;
-  std::mt19937_64 rng(rheology::Fnv1a(rheology::Fnv1a().add(std::to_string(seed_)).value()).add(spec.name).value());
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const double stderr_ = stderr_lo_ + (stderr_hi_ - stderr_lo_) * uniform(rng);
-  std::normal_distribution<double> noise(0.0, stderr_);
-  DatasetRow r;
-  r.name = spec.name;
-  r.record = spec.name + ".h5";
-  r.code_version = "synthetic";
-  const bool vibrated = c.A_tilde > 0.0;
-  r.vibration_input = !vibrated ? "none" : c.Gamma ? "Gamma" : "f_tilde";
-  r.I_target = r.I = c.I;
-  r.p_tilde = c.p_tilde;
-  r.e_n = c.e_n;
-  r.A_tilde = c.A_tilde;
-  r.Gamma = spec.Gamma;
-  r.f_tilde = spec.f_tilde;
-  r.A2_over_p = spec.A2_over_p;
-  r.mu_g = c.mu_g;
-  r.L = c.L;
-  r.strain = c.strain;
-  r.steps_per_collision = c.steps_per_collision;
-  r.n_particles = static_cast<std::int64_t>(c.n_particles);
-  r.seed = static_cast<std::int64_t>(c.seed);
-  const rheology::VibrationState st{spec.Gamma, spec.f_tilde, c.A_tilde, c.p_tilde, c.e_n};
-  r.mu = law_.mu(c.I, st).value + noise(rng);
-  r.mu_stderr = stderr_;
-  r.steady_state_reached = true;
-  return r;
-}
-
-std::vector<RunOutcome> SyntheticSource::outcomes() {
-  std::vector<RunOutcome> out(design_.runs.size());
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (done_[i]) {
-      out[i].state = RunState::done;
-      out[i].row = row(i);
-    }
-  return out;
-}
-
-void SyntheticSource::run(const std::vector<std::size_t>& runs) {
-  for (auto i : runs) done_.at(i) = true;
-}
-
-void SyntheticSource::reset() { std::fill(done_.begin(), done_.end(), false); }
 
 }  // namespace vibrheo::calibration

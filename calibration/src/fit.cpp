@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "group_key.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/rheology/order_statistics.hpp"
@@ -75,9 +76,8 @@ rheology::VibrationLawParameters gate_law_parameters(const GateParameters& g) {
 
 // Whether a run belongs to a group normaliser's (p_tilde, e_n, I), with the keys of stage (b).
 bool same_group(const GroupMuS0& g, const DatasetRow& r) {
-  auto k = [](double v) { return std::llround(std::log10(v) * 1e5); };
-  return design_I(r) > 0.0 && k(g.p_tilde) == k(r.p_tilde) && std::llround(g.e_n * 1e5) == std::llround(r.e_n * 1e5) &&
-         k(g.I) == k(design_I(r));
+  return design_I(r) > 0.0 && pressure_group_key(g.p_tilde, g.e_n) == pressure_group_key(r.p_tilde, r.e_n) &&
+         decade_key(g.I) == decade_key(design_I(r));
 }
 
 // The rate part mu_0(I) - mu_s0 of the chosen mu(I) form.
@@ -119,7 +119,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
   // (b) mu_min per Gamma scan, then the sigmoid per (p_tilde, e_n).
   using Key = std::tuple<long long, long long, long long>;
   auto key_of = [](double p, double en, double A) {
-    return Key{std::llround(std::log10(p) * 1e5), std::llround(en * 1e5), std::llround(std::log10(A) * 1e5)};
+    return Key{decade_key(p), restitution_key(en), decade_key(A)};
   };
   // The gates held fixed in the scan minima's model.
   std::optional<rheology::VibrationLaw> gate_law;
@@ -177,7 +177,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
         m.mu_s0 = g->mu_s0;
         m.own_mu_s0 = true;
       } else {
-        const std::pair<long long, long long> gk{std::llround(std::log10(m.p_tilde) * 1e5), std::llround(m.e_n * 1e5)};
+        const auto gk = pressure_group_key(m.p_tilde, m.e_n);
         if (!fallback_noted[gk]) {
           fallback_noted[gk] = true;
           s.notes.push_back("p_tilde = " + number_text(m.p_tilde) + ", e_n = " + number_text(m.e_n) +
@@ -191,7 +191,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
   }
   std::map<std::pair<long long, long long>, std::vector<ScanMinimum>> groups;
   for (const auto& m : s.minima)
-    groups[{std::llround(std::log10(m.p_tilde) * 1e5), std::llround(m.e_n * 1e5)}].push_back(m);
+    groups[pressure_group_key(m.p_tilde, m.e_n)].push_back(m);
   std::map<long long, std::vector<SigmoidFit>> per_en;
   for (const auto& [key, minima] : groups) {
     if (minima.size() < 2) {
@@ -342,12 +342,11 @@ MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr, boo
   std::vector<std::vector<long long>> levels;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
-    const std::pair<long long, long long> k{r.p_tilde > 0.0 ? std::llround(std::log10(r.p_tilde) * 1e5) : 0,
-                                            std::llround(r.e_n * 1e5)};
+    const std::pair<long long, long long> k{r.p_tilde > 0.0 ? decade_key(r.p_tilde) : 0, restitution_key(r.e_n)};
     const auto [it, fresh] = group_of_key.try_emplace(k, levels.size());
     if (fresh) levels.emplace_back();
     group[i] = it->second;
-    levels[it->second].push_back(std::llround(std::log10(design_I(r)) * 1e5));
+    levels[it->second].push_back(decade_key(design_I(r)));
   }
   std::size_t curve = 0, curve_levels = 0;
   for (std::size_t g = 0; g < levels.size(); ++g) {
@@ -563,10 +562,10 @@ std::vector<const RestitutionFit*> staged_anchors(Calibration& c, const Calibrat
     const double beta0 = good.empty() ? 0.5 : beta_sum / static_cast<double>(good.size());
     std::map<long long, std::vector<const SigmoidFit*>> by_en;
     for (const auto& sg : c.sigmoids)
-      if (sg.identifiable) by_en[std::llround(sg.e_n * 1e5)].push_back(&sg);
+      if (sg.identifiable) by_en[restitution_key(sg.e_n)].push_back(&sg);
     const double x_ref = std::log10(o.p_tilde_ref);
     for (const auto& [key, fits] : by_en) {
-      const bool anchored = std::any_of(good.begin(), good.end(), [&](const auto* r) { return std::llround(r->e_n * 1e5) == key; });
+      const bool anchored = std::any_of(good.begin(), good.end(), [&](const auto* r) { return restitution_key(r->e_n) == key; });
       if (anchored) continue;
       RestitutionFit r;
       r.e_n = fits.front()->e_n;
