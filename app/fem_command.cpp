@@ -45,7 +45,10 @@ public:
       j["wall_s"] = result.wall_s;
       if (l2) j["l2_error"] = *l2;
       j["n_dofs"] = result.n_dofs;
-      if (!scene.layer.steady) j["time_steps"] = result.time_steps;
+      if (!scene.layer.steady) {
+        j["time_steps"] = result.time_steps;
+        j["restarts"] = result.restarts;
+      }
       j["slip_rate"] = last.slip_rate;
       j["slip"] = last.slip;
       j["bulk_velocity"] = last.bulk_velocity;

@@ -71,6 +71,14 @@ double GroundMotion::last_on() const {
   return record_t.front();
 }
 
+std::vector<double> GroundMotion::switches() const {
+  if (!present()) return {};
+  std::vector<double> t;
+  for (double s : {first_on(), last_on()})
+    if (std::isfinite(s) && s > 0.0 && (t.empty() || s > t.back())) t.push_back(s);
+  return t;
+}
+
 void GroundMotion::validate(const std::string& prefix) const {
   rheology::require_non_negative(prefix + "A", A, "m");
   rheology::require_non_negative(prefix + "f", f, "Hz");

@@ -482,6 +482,22 @@ struct Layer1D::Impl {
         }());
       return differential;
     };
+    // Where the shaking switches on or off the residual jumps in time: IDA, whose step size and order were
+    // chosen for the smooth flow before, is restarted at the first output time at or after each switch (from
+    // order 1 and a small step, with consistent initial values), rather than left to cross the jump with its
+    // history. (deal.II 9.4's wrapper stops only at output times, so a switch off the output grid is crossed by
+    // IDA's own step control first.)
+    const std::vector<double> switches = scene.shaking.switches();
+    std::size_t next_switch = 0;
+    ida.solver_should_restart = [&](const double t, VectorType&, VectorType&) {
+      bool restart = false;
+      while (next_switch < switches.size() && switches[next_switch] <= t + 1e-9 * scene.output_every) {
+        restart = t > 0.0;
+        ++next_switch;
+      }
+      if (restart) ++result.restarts;
+      return restart;
+    };
     double last_t = 0.0, slip = 0.0, last_rate = 0.0, bulk_displacement = 0.0, last_bulk_velocity = 0.0;
     std::string missed;
     ida.output_step = [&](const double t, const VectorType& y, const VectorType&, const unsigned int step) {
@@ -660,8 +676,16 @@ Layer1DResult Layer1D::run() {
     result.active.push_back("inertial forcing: off (the base does not accelerate in this scene)");
   }
   result.active.push_back("regularisation: " + s.regularisation.describe());
-  result.active.push_back(s.steady ? "time: steady state (Newton with line search, continued in the regularisation)"
-                                   : "time: SUNDIALS IDA (variable order BDF) to t = " + rheology::format_short(s.t_end) + " s");
+  if (s.steady) {
+    result.active.push_back("time: steady state (Newton with line search, continued in the regularisation)");
+  } else {
+    std::string restarts;
+    for (double t : s.shaking.switches())
+      if (t < s.t_end) restarts += (restarts.empty() ? "" : ", ") + rheology::format_short(t);
+    result.active.push_back("time: SUNDIALS IDA (variable order BDF) to t = " + rheology::format_short(s.t_end) + " s" +
+                            (restarts.empty() ? std::string()
+                                              : ", restarted where the shaking switches on or off (t = " + restarts + " s)"));
+  }
   if (s.steady) {
     result.converged = im.solve_steady(result);
     result.snapshots.push_back(im.snapshot(0.0));

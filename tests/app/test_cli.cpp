@@ -364,6 +364,8 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
     CHECK(fs::exists(out / "profiles.csv"));
     CHECK(fs::exists(out / "history.csv"));
     CHECK(fs::exists(out / "solution.pvd"));
+    // The shaken transients restart IDA where the shaking switches on and off (t = 0.1 s and 1.1 s).
+    if (name == "fault-gouge" || name == "fault-gouge-rate") CHECK(j["restarts"] == 2);
     if (name == "fault-gouge") {
       // The pre-stressed gouge slips while shaken (cm/s) and locks after: back to the regularisation's creep.
       double before = 0.0, during = 0.0, after = 0.0;

@@ -63,6 +63,9 @@ struct GroundMotion {
   /// The first and last times with shaking (the record's, or [t_start, t_end]).
   double first_on() const;
   double last_on() const;
+  /// The times where the shaking switches on or off (t_start and t_end of the sinusoid, the record's first and
+  /// last times with shaking), where the flow's equations jump in time: a time integrator restarts there.
+  std::vector<double> switches() const;
   void validate(const std::string& prefix = "shaking.") const;
 };
 

@@ -90,6 +90,7 @@ struct Layer1DResult {
   std::string diagnosis;             ///< why not, when not
   unsigned int newton_iterations = 0;  ///< steady: total over the continuation; transient: IDA's nonlinear iterations
   unsigned int time_steps = 0;
+  unsigned int restarts = 0;         ///< transient: IDA restarts at the shaking's switches
   double wall_s = 0.0;
   std::vector<LayerSnapshot> snapshots;
   std::vector<LayerHistoryRow> history;
