@@ -21,5 +21,5 @@ find_package(Threads REQUIRED)
 find_package(NLopt REQUIRED)
 target_link_libraries(vibrheo_calibration
   PUBLIC vibrheo::dem vibrheo::rheology
-  PRIVATE NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE NLopt::nlopt Boost::headers Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
           $<BUILD_INTERFACE:vibrheo_warnings>)

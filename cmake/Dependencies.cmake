@@ -15,6 +15,7 @@ endif()
 # The Open MPI HDF5 headers include mpi.h.
 find_package(MPI REQUIRED COMPONENTS C)
 
+find_package(Boost 1.74 REQUIRED)                      # Boost::headers (Boost.Math: distributions)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)            # Eigen3::Eigen
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR}) # deal.II targets / macros
 find_package(SUNDIALS 6 REQUIRED)                     # SUNDIALS::ida, ::arkode, ::kinsol

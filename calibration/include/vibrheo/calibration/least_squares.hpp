@@ -4,7 +4,7 @@
 ///
 /// Minimises RSS(x) = sum_i r_i(x)^2 over box bounds, where the caller's r_i are already weighted
 /// ((y_i - model_i)/sigma_i).  Local method LN_BOBYQA, LN_SBPLX when BOBYQA fails; optionally a global
-/// check with GN_DIRECT_L.  At the minimum: a central finite-difference Jacobian J, the residual variance
+/// check with GN_DIRECT_L.  At the minimum: a central finite-difference Jacobian J and its SVD (Eigen), the residual variance
 /// s^2 = RSS/(n - p), the covariance s^2 (J^T J)^-1 and linearised 95 % intervals with Student-t quantiles.
 /// A parameter in a weak direction of J (singular value relative to the largest below a threshold, with
 /// J's columns scaled to unit length), with no effect at all, or whose interval is wider than its bounds
