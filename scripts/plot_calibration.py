@@ -23,7 +23,9 @@ mu_s0_by_group entry of the run's (p_tilde, e_n, I) where the fit has one, else 
 the sigmoids are drawn through stage (b)'s fixed gates (figure 4: the model mu_s0 {1 - G F [1 - S]} at each scan's
 Gamma, f_tilde; figure 6: the gate-corrected ratio against S), an older fit's without them; without --fit it is the weighted mean mu of the unvibrated runs at the lowest I
 and the rate part is taken as zero. The law drawn in figures 5 - 7 is --law's (a law file, e.g. the one
-`vibrheo fit --out` wrote, or `vibrheo law --out default.json`), else the fit's `by_en` and `gates`.
+`vibrheo fit --out` wrote, or builtin:calibrated), else the law file the fit wrote (its `law_file`); it is
+evaluated by `vibrheo law --eval` (--vibrheo, default $VIBRHEO or build/app/vibrheo), so every law form is drawn
+as the library computes it.
 Every figure is written even when its data are missing (it then says so, and so does stderr).
 Exit code 2: the dataset or the fit file cannot be read; 1: a figure failed.
 """
@@ -31,7 +33,9 @@ import argparse
 import json
 import math
 import os
+import subprocess
 import sys
+import tempfile
 import traceback
 
 import numpy as np
@@ -213,7 +217,7 @@ def gate_opening(Gamma, f):
 class Fit:
     """What the figures need from `vibrheo fit --json` (every key optional)."""
 
-    def __init__(self, path, data):
+    def __init__(self, path, data, vibrheo):
         self.path = path
         self.raw = {}
         self.law = None
@@ -230,7 +234,7 @@ class Fit:
             raise InputError(f"{path}: not the JSON object of `vibrheo fit --json`")
         if self.raw.get("format") == "vibrheo-law":
             note(f"{path} is a law file, not `vibrheo fit --json` output: using it as --law (no sigmoids, no mu(I) fits)")
-            self.law = Law.from_law_file(self.raw, path)
+            self.law = law_or_none(vibrheo, path)
             self.raw = {}
             return
         if "mu_s0" not in self.raw:
@@ -238,10 +242,15 @@ class Fit:
         n_runs = self.raw.get("n_runs")
         if isinstance(n_runs, int) and n_runs != data.n:
             note(f"warning: {path} was fitted to {n_runs} runs, {data.path} has {data.n}: another dataset?")
-        try:
-            self.law = Law.from_fit_json(self.raw)
-        except (KeyError, TypeError, ValueError) as e:
-            note(f"{path}: no law in by_en/gates ({e})")
+        # The fitted law: the law file the fit wrote (`law_file`, beside the fit's output).
+        law_file = self.raw.get("law_file")
+        if isinstance(law_file, str) and law_file:
+            if not os.path.isabs(law_file):
+                law_file = os.path.join(os.path.dirname(os.path.abspath(path)), law_file)
+            if os.path.exists(law_file):
+                self.law = law_or_none(vibrheo, law_file)
+            else:
+                note(f"{path}: its law file {law_file} is not there: no law curves from the fit")
 
     def __bool__(self):
         return bool(self.raw)
@@ -317,117 +326,66 @@ def log_smooth_step(x, x0, x1):
     return np.where(x > 0, smooth_step(t), 0.0)
 
 
-class MonotoneCubic:
-    """The law's interpolation in e_n (rheology/src/smooth_functions.cpp): Fritsch-Carlson slopes, linear
-    continuation with the end slopes, or (hold=True, the law's beta) zero end slopes and the end values held."""
+DEFAULT_VIBRHEO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "app", "vibrheo")
 
-    def __init__(self, x, y, hold=False):
-        self.x, self.y = list(x), list(y)
-        n = len(x)
-        self.m = [0.0] * n
-        if n == 1:
-            return
-        sec = [(y[i + 1] - y[i]) / (x[i + 1] - x[i]) for i in range(n - 1)]
-        for i in range(1, n - 1):
-            s0, s1 = sec[i - 1], sec[i]
-            if s0 * s1 <= 0:
-                continue
-            h0, h1 = x[i] - x[i - 1], x[i + 1] - x[i]
-            w0, w1 = 2 * h1 + h0, h1 + 2 * h0
-            self.m[i] = (w0 + w1) / (w0 / s0 + w1 / s1)
 
-        def end_slope(h0, h1, s0, s1):
-            m = ((2 * h0 + h1) * s0 - h0 * s1) / (h0 + h1)
-            if m * s0 <= 0:
-                return 0.0
-            if s0 * s1 <= 0 and abs(m) > 3 * abs(s0):
-                m = 3 * s0
-            return m
+def usable(vibrheo):
+    return bool(vibrheo) and os.access(vibrheo, os.X_OK)
 
-        if n == 2:
-            self.m = [sec[0], sec[0]]
-        else:
-            self.m[0] = end_slope(x[1] - x[0], x[2] - x[1], sec[0], sec[1])
-            self.m[-1] = end_slope(x[-1] - x[-2], x[-2] - x[-3], sec[-1], sec[-2])
-        if hold:
-            self.m[0] = self.m[-1] = 0.0
 
-    def __call__(self, v):
-        x, y, m = self.x, self.y, self.m
-        if len(x) == 1:
-            return y[0]
-        if v <= x[0]:
-            return y[0] + m[0] * (v - x[0])
-        if v >= x[-1]:
-            return y[-1] + m[-1] * (v - x[-1])
-        i = max(k for k in range(len(x) - 1) if x[k] <= v)
-        h = x[i + 1] - x[i]
-        t = (v - x[i]) / h
-        return ((2 * t ** 3 - 3 * t ** 2 + 1) * y[i] + (t ** 3 - 2 * t ** 2 + t) * h * m[i]
-                + (-2 * t ** 3 + 3 * t ** 2) * y[i + 1] + (t ** 3 - t ** 2) * h * m[i + 1])
+def law_or_none(vibrheo, source):
+    """The law at `source`, or None with a note when no vibrheo executable can evaluate it."""
+    if not usable(vibrheo):
+        note(f"{source}: no vibrheo executable at {vibrheo} to evaluate the law (--vibrheo): no law curves")
+        return None
+    return Law(vibrheo, source)
 
 
 class Law:
-    """w = mu_s/mu_s0 = 1 - G(Gamma) F(f_tilde) [1 - S(A_tilde, p_tilde, e_n)] (docs/theory.md)."""
+    """The law as the library evaluates it: `vibrheo law --law SOURCE` for its keys, `vibrheo law --eval` for its
+    values (any form; this script holds none of its formulas). SOURCE: a law file or builtin:NAME."""
 
-    def __init__(self, label, gates, p_ref, anchors, weakened_below=0.5):
-        self.label = label
-        self.Gamma_on, self.Gamma_full, self.f_full, self.f_off = gates
-        self.p_ref = p_ref
-        self.anchors = sorted(anchors)  # (en, beta, h)
-        self.weakened_below = weakened_below
-        en = [a[0] for a in self.anchors]
-        self.log_h = MonotoneCubic(en, [math.log10(a[2]) for a in self.anchors])
-        self.beta = MonotoneCubic(en, [a[1] for a in self.anchors], hold=True)
+    def __init__(self, vibrheo, source):
+        self.vibrheo, self.source = vibrheo, source
+        p = subprocess.run([vibrheo, "law", "--law", source], capture_output=True, text=True)
+        if p.returncode != 0:
+            raise InputError(f"{source}: not a law vibrheo reads ({p.stderr.strip()})")
+        j = json.loads(p.stdout)
+        self.label = f"law '{j.get('label', source)}'"
+        self.p_ref = float(j["amplitude"]["p_tilde_ref"])
+        self.anchors = {float(b["en"]): float(b["beta"]) for b in j["amplitude"]["by_en"]}
+        self.weakened_below = float(j.get("weakened_below", 0.5))
 
-    PAPER_FORM = "gates=multiply,beta=constant,mu_s0=constant,rate=independent"
-
-    @staticmethod
-    def other_form(j):
-        """The law's form when it is not the paper's (the only one this script draws), else None."""
-        form = j.get("form", Law.PAPER_FORM)
-        return None if form == Law.PAPER_FORM else form
-
-    @staticmethod
-    def from_fit_json(j):
-        if Law.other_form(j):
-            raise ValueError(f"the law's form is {Law.other_form(j)}: this script draws the paper's form only "
-                             "(the fitted law at every run is in the fit's law_predictions: plot_gate_scans.py, "
-                             "plot_law_forms.py)")
-        g = j["gates"]
-        anchors = [(float(a["en"]), float(a["beta"]), float(a["A2_over_p_half"])) for a in j["by_en"]]
-        if not anchors:
-            raise ValueError("by_en is empty")
-        return Law(f"fit ({j.get('values_from', '?')})",
-                   (float(g["Gamma_on"]), float(g["Gamma_full"]), float(g["f_tilde_full"]), float(g["f_tilde_off"])),
-                   float(j.get("p_tilde_ref", P_TILDE_REF)), anchors)
-
-    @staticmethod
-    def from_law_file(j, path):
-        """The law, or None (with a note) when its form is not the paper's."""
-        if Law.other_form(j):
-            note(f"{path}: the law's form is {Law.other_form(j)}; this script draws the paper's form only: no law curves")
-            return None
-        try:
-            g, a = j["gates"], j["amplitude"]
-            anchors = [(float(b["en"]), float(b["beta"]), float(b["A2_over_p_half"])) for b in a["by_en"]]
-            if not anchors:
-                raise ValueError("amplitude.by_en is empty")
-            return Law(f"law '{j.get('label', path)}'",
-                       (float(g["Gamma_on"]), float(g["Gamma_full"]), float(g["f_tilde_full"]), float(g["f_tilde_off"])),
-                       float(a["p_tilde_ref"]), anchors, float(j.get("weakened_below", 0.5)))
-        except (KeyError, TypeError, ValueError) as e:
-            raise InputError(f"{path}: not a vibrheo law file ({e})")
+    def evaluate(self, Gamma, f, A, p, en):
+        """{column: array} of `vibrheo law --eval` at the states (arrays broadcast to one shape)."""
+        arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in (Gamma, f, A, p, en)])
+        shape = arrays[0].shape
+        with tempfile.TemporaryDirectory() as tmp:
+            points, values = os.path.join(tmp, "points.csv"), os.path.join(tmp, "values.csv")
+            with open(points, "w") as fh:
+                fh.write("Gamma,f_tilde,A_tilde,p_tilde,e_n\n")
+                for row in zip(*[a.ravel() for a in arrays]):
+                    fh.write(",".join(repr(float(v)) for v in row) + "\n")
+            r = subprocess.run([self.vibrheo, "law", "--law", self.source, "--eval", points, "--out", values],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise RuntimeError(f"vibrheo law --eval failed: {r.stderr.strip()}")
+            table = np.genfromtxt(values, delimiter=",", names=True)
+        return {k: np.atleast_1d(table[k]).reshape(shape) for k in table.dtype.names}
 
     def A_star_squared(self, p, en):
-        lr = math.log10(self.p_ref)
-        return 10.0 ** (self.log_h(en) + lr + self.beta(en) * (np.log10(p) - lr))
+        return self.evaluate(0.0, 0.0, 0.0, p, en)["A_star_squared"]
+
+    def A2_over_p_half(self, en):
+        """A_tilde^2/p_tilde at the sigmoid's half point, at p_ref."""
+        return float(self.A_star_squared(self.p_ref, en).ravel()[0]) / self.p_ref
+
+    def beta(self, en):
+        """The anchor's beta at p_ref (None between anchors)."""
+        return next((b for e, b in self.anchors.items() if abs(e - en) < 1e-9), None)
 
     def w(self, Gamma, f, A, p, en):
-        G = log_smooth_step(Gamma, self.Gamma_on, self.Gamma_full)
-        F = 1.0 - log_smooth_step(f, self.f_full, self.f_off)
-        S = 0.5 * (1.0 - np.tanh(np.log10(np.asarray(A, float) ** 2 / self.A_star_squared(p, en))))
-        return 1.0 - G * F * (1.0 - S)
+        return self.evaluate(Gamma, f, A, p, en)["w"]
 
 
 # ------------------------------------------------------------------------------------------- the analysis
@@ -932,7 +890,7 @@ def figure_A_star(an, fit, law, path, written):
         if law is not None and (joint or law is not fit.law):
             b = law.beta(e)
             ax.plot(grid, law.A_star_squared(grid, e), color=c, lw=1, ls="--",
-                    label=f"    {'the joint fit' if joint else law.label}: $\\beta$ = {fmt(b)}")
+                    label=f"    {'the joint fit' if joint else law.label}" + (f": $\\beta$ = {fmt(b)}" if b is not None else ""))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(TP)
@@ -955,14 +913,15 @@ def figure_collapse(an, fit, law, path, written):
     ens = values(m["en"] for m in ms)
     ps = values(m["p"] for m in ms)
     p_color, p_marker, p_style = p_styles(ps)
-    span = [m["X"] for m in ms] + ([10 ** law.log_h(e) for e in ens] if law is not None else [])
+    span = [m["X"] for m in ms] + ([law.A2_over_p_half(e) for e in ens] if law is not None else [])
     lo, hi = log_limits(span, 30.0)
     grid = np.logspace(math.log10(lo), math.log10(hi), 300)
     fig, axes = new_figure(4.8 * len(ens), 4.6, 1, len(ens))
     for ax, e in zip(axes[0], ens):
         if law is not None:
-            h = 10 ** law.log_h(e)
-            ax.plot(grid, 0.5 * (1 - np.tanh(np.log10(grid / h))), color="0.2", lw=5, alpha=0.2,
+            h = law.A2_over_p_half(e)
+            S = law.evaluate(0.0, 0.0, np.sqrt(grid * law.p_ref), law.p_ref, e)["S"]
+            ax.plot(grid, S, color="0.2", lw=5, alpha=0.2,
                     label=f"law at {TP} = {fmt(law.p_ref)}: half at {fmt(h)}")
         for p in ps:
             sel = sorted([m for m in ms if same(m["en"], e) and same(m["p"], p)], key=lambda m: m["X"])
@@ -1088,7 +1047,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("dataset", help="dataset file (HDF5) written by `vibrheo dataset build`")
     parser.add_argument("--fit", help="output of `vibrheo fit DATASET --out law.json --json`")
-    parser.add_argument("--law", help="a law file (the law drawn in figures 5 - 7); default: the fit's")
+    parser.add_argument("--law", help="a law file or builtin:NAME (the law drawn in figures 5 - 7); default: the fit's")
+    parser.add_argument("--vibrheo", default=os.environ.get("VIBRHEO", DEFAULT_VIBRHEO),
+                        help="the vibrheo executable that evaluates the law (`vibrheo law --eval`); default: $VIBRHEO, "
+                             "else build/app/vibrheo of this repository")
     parser.add_argument("--out-dir", default="docs/figures", help="folder of the PNGs (created if missing)")
     parser.add_argument("--prefix", default="calibration-", help="start of the PNGs' names")
     parser.add_argument("--runs", nargs="+", metavar="NAME", help="figure 1: these runs instead of the automatic choice")
@@ -1100,16 +1062,12 @@ def main():
     args = parser.parse_args()
     try:
         data = Dataset(args.dataset)
-        fit = Fit(args.fit, data)
+        fit = Fit(args.fit, data, args.vibrheo)
         law = fit.law
         if args.law:
-            try:
-                with open(args.law) as f:
-                    law = Law.from_law_file(json.load(f), args.law)
-            except OSError as e:
-                raise InputError(f"{args.law}: cannot read it ({e.strerror})")
-            except ValueError as e:
-                raise InputError(f"{args.law}: not JSON ({e})")
+            law = Law(args.vibrheo, args.law) if usable(args.vibrheo) else None
+            if law is None:
+                note(f"--law {args.law}: no vibrheo executable at {args.vibrheo} to evaluate it (--vibrheo): no law curves")
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

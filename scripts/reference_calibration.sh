@@ -55,7 +55,7 @@ trap 'if [ -n "$stage" ] && [ -d "$stage" ]; then echo "reference_calibration: a
   --anchor-single-pressure --compare-forms > reference-fit.json)
 mkdir "$stage/figures"
 "$python" "$root/scripts/plot_calibration.py" "$stage/reference-dataset.h5" --fit "$stage/reference-fit.json" \
-  --out-dir "$stage/figures" --prefix calibration-
+  --vibrheo "$vibrheo" --out-dir "$stage/figures" --prefix calibration-
 # The cross-validation's figures, from the numbers the fit wrote (docs/calibration.md, "Cross-validation",
 # "Law forms", "Vibration and shear rate", "The paper's experimental anchor").
 "$python" "$root/scripts/plot_cross_validation.py" "$stage/reference-fit.json" --out "$stage/figures/calibration-cross-validation.png"

@@ -163,3 +163,56 @@ TEST_CASE("vibrheo dataset upgrade rewrites a format-1 dataset in HDF5's 1.8 for
   CHECK(after.rows.size() == 3);
   CHECK(cal::dataset_hash(after) == cal::dataset_hash(before));
 }
+
+TEST_CASE("vibrheo law --eval writes the library's own values of the law at every state, and refuses a bad file",
+          "[cli][law]") {
+  vibrheo::test::TempDir box("vibrheo-cli-law-eval");
+  const auto points = box.path() / "points.csv";
+  {
+    std::ofstream f(points);
+    // Columns in another order than the output's; states across the gates, the sigmoid and three pressures.
+    f << "e_n,I,p_tilde,A_tilde,Gamma,f_tilde\n";
+    f << "0.5,0.001,1e-4,0.03,100,0.1\n0.2,0.01,1e-3,0.1,30,0.5\n0.8,0.0001,1e-2,0.3,0.01,0.001\n0.5,0.001,1e-3,0,0,0\n";
+  }
+  for (const std::string law : {"builtin:calibrated", "builtin:paper-figures"}) {
+    INFO(law);
+    const auto out = box.path() / "values.csv";
+    const Result r = run("law --law " + law + " --eval " + points.string() + " --out " + out.string(), box.path());
+    REQUIRE(r.rc == 0);
+    std::ifstream in(out);
+    std::string line;
+    std::getline(in, line);
+    CHECK(line == "Gamma,f_tilde,A_tilde,p_tilde,e_n,I,mu_s0,A_star_squared,S,w,mu_s,mu");
+    const rh::VibrationLaw expected(rh::load_law(law));
+    int rows = 0;
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream s(line);
+      for (std::string c; std::getline(s, c, ',');) v.push_back(std::stod(c));
+      REQUIRE(v.size() == 12);
+      const rh::VibrationState st{v[0], v[1], v[2], v[3], v[4]};
+      CHECK(v[6] == Approx(expected.static_friction(st.p_tilde)).epsilon(1e-15));
+      CHECK(v[7] == Approx(expected.A_tilde_star_squared(st.p_tilde, st.e_n)).epsilon(1e-15));
+      CHECK(v[8] == Approx(expected.amplitude_sigmoid(st.A_tilde, st.p_tilde, st.e_n)).epsilon(1e-15));
+      CHECK(v[9] == Approx(expected.weakening(st).value).epsilon(1e-15));
+      CHECK(v[10] == Approx(expected.mu_s(st).value).epsilon(1e-15));
+      CHECK(v[11] == Approx(expected.mu(v[5], st).value).epsilon(1e-15));
+      ++rows;
+    }
+    CHECK(rows == 4);
+  }
+  const auto bad = box.path() / "bad.csv";
+  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde\n1,1,1,1\n";
+  Result r = run("law --eval " + bad.string(), box.path());
+  CHECK(r.rc == 2);
+  CHECK(r.err.find("eval") != std::string::npos);
+  CHECK(r.err.find("no column 'e_n'") != std::string::npos);
+  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,oops,1,1e-3,0.5\n";
+  r = run("law --eval " + bad.string(), box.path());
+  CHECK(r.rc == 2);
+  CHECK(r.err.find(":2, column f_tilde") != std::string::npos);
+  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,0.1,0.1,-1e-3,0.5\n";
+  r = run("law --eval " + bad.string(), box.path());
+  CHECK(r.rc == 2);
+  CHECK(r.err.find("p_tilde > 0") != std::string::npos);
+}

@@ -49,19 +49,15 @@ def load_script(path):
     return module
 
 
-def paper_law(pc):
-    """The built-in "paper figures" law (docs/law-file.md) and its rate part 0.5 I^0.5."""
-    return pc.Law("paper figures", (0.1, 10.0, 0.3, 1.0), 1e-3, [(0.2, 0.76, 100.0), (0.5, 0.92, 10.0), (0.8, 0.9, 1.0)])
-
-
-def synthetic_rows(pc, rng):
-    """The reference sweep's design (data/reference-sweep.toml), mu from the law plus noise."""
-    law, mu_s0 = paper_law(pc), 0.12
+def synthetic_rows(pc, rng, vibrheo):
+    """The reference sweep's design (data/reference-sweep.toml), mu from the built-in "paper figures" law as the
+    library evaluates it (`vibrheo law --eval`: mu_s0 0.12, rate part 0.5 I^0.5) plus noise."""
+    law = pc.Law(vibrheo, "builtin:paper-figures")
     rows = []
 
     def add(I, p, en, A=0.0, Gamma=0.0, f=0.0, given="none"):
         se = 0.003
-        mu = mu_s0 * (float(law.w(Gamma, f, A, p, en)) if A > 0 else 1.0) + 0.5 * math.sqrt(I) + rng.normal(0, se)
+        mu = 0.5 * math.sqrt(I) + rng.normal(0, se)  # the rate part and the noise; mu_s0 w below
         tag = "A0" if A == 0 else f"A{A:.3g}_" + (f"G{Gamma:.3g}" if given == "Gamma" else f"F{f:.3g}")
         rows.append({"name": f"en{en:.3g}_p{p:.3g}_I{I:.3g}_{tag}_s1_{len(rows):012x}", "vibration_input": given,
                      "I_target": I, "I": I * (1 + rng.normal(0, 0.01)), "p_tilde": p, "e_n": en, "A_tilde": A,
@@ -82,7 +78,11 @@ def synthetic_rows(pc, rng):
                     add(1e-3, p, en, A, G, math.sqrt(G * p / A), "Gamma")
                 for f in (0.5, 2.0):
                     add(1e-3, p, en, A, f * f * A / p, f, "f_tilde")
-    return [r for r in rows if r["f_tilde"] <= 10.0]
+    rows = [r for r in rows if r["f_tilde"] <= 10.0]
+    mu_s = law.evaluate(*[np.array([r[k] for r in rows]) for k in ("Gamma", "f_tilde", "A_tilde", "p_tilde", "e_n")])["mu_s"]
+    for r, m in zip(rows, mu_s):
+        r["mu"] += float(m)
+    return rows
 
 
 def write_dataset(path, rows, series=True, rng=None):
@@ -149,12 +149,16 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--script", required=True)
     parser.add_argument("--work", required=True)
-    parser.add_argument("--vibrheo")
+    parser.add_argument("--vibrheo", required=True, help="the vibrheo executable: it evaluates the law and fits")
     args = parser.parse_args()
     os.makedirs(args.work, exist_ok=True)
+    if not os.access(args.vibrheo, os.X_OK):
+        print(f"FAILED: {args.vibrheo} is an executable (build the vibrheo target first)")
+        return 1
+    os.environ["VIBRHEO"] = args.vibrheo  # the script evaluates the law with it
     pc = load_script(args.script)
     rng = np.random.default_rng(7)
-    rows = synthetic_rows(pc, rng)
+    rows = synthetic_rows(pc, rng, args.vibrheo)
 
     # The full design, fitted by vibrheo when it is there.
     full = os.path.join(args.work, "full.h5")
@@ -183,7 +187,7 @@ def main():
         j = json.load(open(fit_args[1]))
         groups = {pc.normaliser_key(g["p_tilde"], g["e_n"], g["I"]): g["mu_s0"] for g in j.get("mu_s0_by_group", [])}
         check(bool(groups), "the fit has mu_s0_by_group")
-        an = pc.Analysis(pc.Dataset(full), pc.Fit(fit_args[1], pc.Dataset(full)),
+        an = pc.Analysis(pc.Dataset(full), pc.Fit(fit_args[1], pc.Dataset(full), args.vibrheo),
                          argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
         d = an.data
         refs_ok = all(math.isclose(m["ref"], groups.get(pc.normaliser_key(m["p"], m["en"], pc.design_I(
@@ -195,7 +199,7 @@ def main():
         old = os.path.join(args.work, "fit-old.json")
         with open(old, "w") as f:
             json.dump({k: v for k, v in j.items() if k != "mu_s0_by_group"}, f)
-        an = pc.Analysis(pc.Dataset(full), pc.Fit(old, pc.Dataset(full)),
+        an = pc.Analysis(pc.Dataset(full), pc.Fit(old, pc.Dataset(full), args.vibrheo),
                          argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
         check(not an.gated and all(m["ref"] == an.mu_s0 and m["open"] == 1.0 for m in an.minima),
               "a fit without mu_s0_by_group: global mu_s0, no gates")
