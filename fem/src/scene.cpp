@@ -229,12 +229,8 @@ void read_reference(const toml::table& root, const std::string& origin, Scene& s
 
 Scene parse_scene(const std::string& text, const std::string& origin) {
   const toml::table root = parse_toml(text, origin, "scene");
-  const std::set<std::string> tables{"geometry", "material", "loading", "shaking", "law", "numerics", "reference"};
-  for (const auto& [key, node] : root)
-    if (!tables.count(std::string(key.str())))
-      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
-                                                   ": unknown table; allowed: geometry, material, loading, shaking, "
-                                                   "law, numerics, reference");
+  rheology::require_known_tables(root, {"geometry", "material", "loading", "shaking", "law", "numerics", "reference"},
+                                 origin);
   Scene scene;
   scene.path = origin;
   auto& s = scene.layer;

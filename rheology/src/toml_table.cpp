@@ -1,5 +1,6 @@
 #include "vibrheo/rheology/toml_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -89,6 +90,16 @@ std::string TomlTable::where(const char* key) const {
 }
 
 std::string TomlTable::where() const { return table_ ? toml_line(origin_, *table_) : origin_; }
+
+void require_known_tables(const toml::table& root, const std::vector<std::string>& tables, const std::string& origin) {
+  for (const auto& [key, node] : root) {
+    const std::string k(key.str());
+    if (std::find(tables.begin(), tables.end(), k) != tables.end()) continue;
+    std::string list;
+    for (const auto& t : tables) list += (list.empty() ? "" : ", ") + t;
+    throw InputError(k, toml_line(origin, node) + ": unknown table; allowed: " + list);
+  }
+}
 
 toml::table parse_toml(const std::string& text, const std::string& origin, const std::string& field) {
   try {

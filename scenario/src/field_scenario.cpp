@@ -95,12 +95,8 @@ void FieldScene::validate() const {
 
 FieldScene parse_field_scene(const std::string& text, const std::string& origin) {
   const toml::table root = rheology::parse_toml(text, origin, "scene");
-  const std::set<std::string> tables{"scenario", "material", "site", "motion", "gouge", "slope", "fem", "law", "uncertainty"};
-  for (const auto& [key, node] : root)
-    if (!tables.count(std::string(key.str())))
-      throw InputError(std::string(key.str()), origin + ":" + std::to_string(node.source().begin.line) +
-                                                   ": unknown table; allowed: scenario, material, site, motion, gouge, "
-                                                   "slope, fem, law, uncertainty");
+  rheology::require_known_tables(
+      root, {"scenario", "material", "site", "motion", "gouge", "slope", "fem", "law", "uncertainty"}, origin);
   FieldScene s;
   s.path = origin;
   const auto sc = rheology::TomlTable::in(root, "scenario", origin);

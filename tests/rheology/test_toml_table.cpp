@@ -88,6 +88,11 @@ TEST_CASE("toml table: unknown keys, wrong types, ranges and inexact integers na
   CHECK(field == "scalar");
   CHECK_THAT(what, Contains("b.toml:1: expected a table [scalar]"));
 
+  std::tie(field, what) = error_of([&] { vibrheo::rheology::require_known_tables(root, {"cell"}, "b.toml"); });
+  CHECK(field == "scalar");
+  CHECK_THAT(what, Contains("b.toml:1: unknown table; allowed: cell"));
+  CHECK_NOTHROW(vibrheo::rheology::require_known_tables(root, {"cell", "scalar"}, "b.toml"));
+
   std::tie(field, what) = error_of([&] { (void)parse_toml("[cell\n", "m.toml", "scene"); });
   CHECK(field == "scene");
   CHECK_THAT(what, Contains("m.toml:1:") && Contains("malformed TOML"));

@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace vibrheo::rheology {
 
@@ -53,6 +54,10 @@ private:
   const toml::table* table_;
   std::string name_, origin_, shown_;
 };
+
+/// Refuses any top-level key of `root` that is not one of `tables` (field: the key; "unknown table; allowed: ..."
+/// in the order given).
+void require_known_tables(const toml::table& root, const std::vector<std::string>& tables, const std::string& origin);
 
 /// Parses TOML text, turning a syntax error into an InputError (field `field`) with file, line and column.
 toml::table parse_toml(const std::string& text, const std::string& origin, const std::string& field);
