@@ -96,16 +96,12 @@ void InputSet::resolve(const std::string& config_path) {
         f.value = parse_number(flag, f.flag_text);
       continue;
     }
-    if (const toml::node* node = table.get(f.name.c_str())) {
+    if (table.has(f.name.c_str())) {
       f.origin = Origin::config;
-      if (f.is_text) {
+      if (f.is_text)
         f.text_value = table.text(f.name.c_str());
-      } else {
-        if (!node->is_number())
-          throw InputError(f.name, table.where(f.name.c_str()) + ": expected a number" +
-                                       (f.unit.empty() ? "" : " in " + f.unit));
-        f.value = table.number(f.name.c_str());
-      }
+      else
+        f.value = table.number(f.name.c_str(), f.unit);
       continue;
     }
     f.origin = Origin::embedded_default;

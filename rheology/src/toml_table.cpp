@@ -34,10 +34,11 @@ void TomlTable::allow(const std::set<std::string>& keys) const {
   }
 }
 
-std::optional<double> TomlTable::number(const char* key) const {
+std::optional<double> TomlTable::number(const char* key, const std::string& unit) const {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
-  if (!n->is_number()) throw InputError(field(key), where(key) + ": expected a number");
+  if (!n->is_number())
+    throw InputError(field(key), where(key) + ": expected a number" + (unit.empty() ? "" : " in " + unit));
   const auto v = n->value<double>();  // empty for an integer that no double holds exactly
   if (!v) throw inexact_integer_error(field(key), where(key), *n->value<std::int64_t>());
   if (!std::isfinite(*v)) throw InputError(field(key), where(key) + ": expected a finite number");

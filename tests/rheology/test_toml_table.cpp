@@ -66,6 +66,8 @@ TEST_CASE("toml table: unknown keys, wrong types, ranges and inexact integers na
   std::tie(field, what) = error_of([&] { (void)cell.number("L"); });
   CHECK(field == "cell.L");
   CHECK_THAT(what, Contains("b.toml:3: expected a number"));
+  std::tie(field, what) = error_of([&] { (void)cell.number("L", "m"); });
+  CHECK_THAT(what, Contains("b.toml:3: expected a number in m"));
 
   std::tie(field, what) = error_of([&] { (void)cell.integer("n", 0, 10); });
   CHECK(field == "cell.n");

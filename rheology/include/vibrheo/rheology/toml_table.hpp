@@ -27,8 +27,9 @@ public:
   /// Refuses any key of the table that is not in `keys`, listing them.
   void allow(const std::set<std::string>& keys) const;
 
-  /// A number (integers that a double holds exactly included), finite.
-  std::optional<double> number(const char* key) const;
+  /// A number (integers that a double holds exactly included), finite; `unit` named in the message of a value that
+  /// is not a number.
+  std::optional<double> number(const char* key, const std::string& unit = "") const;
   /// An integer in [lo, hi].
   std::optional<std::int64_t> integer(const char* key, std::int64_t lo, std::int64_t hi) const;
   std::optional<bool> boolean(const char* key) const;
