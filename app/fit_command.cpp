@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "fit_figures_json.hpp"
 #include "vibrheo/calibration/cross_validation.hpp"
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
@@ -108,6 +109,7 @@ public:
 
     if (json_) {
       auto j = result_json(c);
+      add_figure_data(j, d, c, o);
       j["law_predictions"] = law_predictions(d, c.law);
       if (cv) add_cross_validation(j, *cv);
       if (comparison) j["forms"] = comparison_json(*comparison);

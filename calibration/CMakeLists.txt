@@ -7,6 +7,7 @@ add_library(vibrheo_calibration
   src/cross_validation.cpp
   src/dataset.cpp
   src/fit.cpp
+  src/fit_figures.cpp
   src/known_runs.cpp
   src/least_squares.cpp
   src/record_info.cpp

@@ -25,6 +25,7 @@ add_library(vibrheo_rheology
   src/input_error.cpp
   src/law_file.cpp
   src/mu_of_i.cpp
+  src/numeric_csv.cpp
   src/order_statistics.cpp
   src/golden_section.cpp
   src/scenario.cpp

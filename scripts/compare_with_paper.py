@@ -10,9 +10,9 @@ vibrated granular flows", the text around its Fig. 3):
   - beta = 0.76 +- 0.09, 0.92 +- 0.13, 0.90 +- 0.02 for e_n = 0.2, 0.5, 0.8 (the p_tilde = 1e-2 point left out
     for e_n = 0.2);
   - the collapse: mu_min/mu_s0 falls to ~0 near A_tilde^2/p_tilde = 1e2, 1e1, 1e0 for e_n = 0.2, 0.5, 0.8.
-The fit's A2_over_p_half is where its sigmoid gives mu_min = mu_s0/2 (at p_tilde = p_tilde_ref); the sigmoid
-{1 - tanh[log10(x / x_half)]}/2 reaches 0.1 at x = x_half 10^atanh(0.8) = 12.5 x_half, the column compared with
-the paper's "falls to ~0". With --dataset, the unvibrated mu per p_tilde is listed too (the cell-size and
+The fit's A2_over_p_half is where its sigmoid gives mu_min = mu_s0/2 (at p_tilde = p_tilde_ref), its
+A2_over_p_tenth where it reaches 0.1 (x_half 10^atanh(0.8) = 12.5 x_half), the column compared with the paper's
+"falls to ~0"; every number is the fit's (`vibrheo fit --json`), none is computed here. With --dataset, the unvibrated mu per p_tilde is listed too (the cell-size and
 pressure shifts of mu_s0). With --law and --against-law (two law files, e.g. the calibrated default and
 `vibrheo law --law builtin:paper-figures`), a second table sets their parameters side by side. Only the standard
 library is needed (h5py for --dataset).
@@ -28,7 +28,6 @@ from law_form_name import changed_choices
 PAPER_BETA = {0.2: (0.76, 0.09), 0.5: (0.92, 0.13), 0.8: (0.90, 0.02)}
 PAPER_COLLAPSE = {0.2: 1e2, 0.5: 1e1, 0.8: 1e0}
 PAPER_MU_S0 = 0.12
-TENTH = 10.0 ** math.atanh(0.8)  # x_0.1 / x_half of the sigmoid
 
 
 def fmt(x, digits=3):
@@ -79,29 +78,16 @@ def cost_line(path):
 
 
 def local_beta_rows(fit):
-    """beta between each two adjacent pressures with identifiable sigmoids, per e_n: the slope of log10 A*^2
-    against log10 p_tilde. Each A*^2 interval is symmetric in log10 (the sigmoid fits log10 A*^2), so its
-    half-width / 1.96 is a standard error; the slope's interval combines the two. The law's beta is one power
-    law over every pressure; these show whether A*^2 follows one."""
+    """beta between each two adjacent pressures with identifiable sigmoids, per e_n, as the fit computed it
+    (`local_betas`: the slope of log10 A*^2 against log10 p_tilde, with its 95 % interval). The law's beta is one
+    power law over every pressure; these show whether A*^2 follows one."""
     rows = []
-    by_en = {}
-    for sg in fit.get("sigmoids") or []:
-        ci = sg.get("A_star_squared_ci")
-        if not (sg.get("identifiable") and sg.get("A_star_squared") and ci and ci[0] and ci[1]):
-            continue
-        by_en.setdefault(sg["en"], []).append(sg)
-    for en in sorted(by_en):
-        pts = sorted(by_en[en], key=lambda g: g["p_tilde"])
+    for b in fit.get("local_betas") or []:
+        en = b["e_n"]
         paper = nearest_paper(en, PAPER_BETA)
         paper_text = f"{paper[0]:.2f} +- {paper[1]:.2f} (one power law)" if paper else "-"
-        for a, b in zip(pts, pts[1:]):
-            dx = math.log10(b["p_tilde"]) - math.log10(a["p_tilde"])
-            slope = (math.log10(b["A_star_squared"]) - math.log10(a["A_star_squared"])) / dx
-            se = [(math.log10(g["A_star_squared_ci"][1]) - math.log10(g["A_star_squared_ci"][0])) / (2 * 1.96)
-                  for g in (a, b)]
-            half = 1.96 * math.hypot(*se) / dx
-            rows.append(f"| beta between p_tilde = {a['p_tilde']:g} and {b['p_tilde']:g} (the two sigmoids' A*^2) | "
-                        f"{en:g} | {fmt(slope)}{fmt_ci([slope - half, slope + half])} | {paper_text} |")
+        rows.append(f"| beta between p_tilde = {b['p_tilde_lo']:g} and {b['p_tilde_hi']:g} (the two sigmoids' A*^2) | "
+                    f"{en:g} | {fmt(b['beta'])}{fmt_ci(b['ci95'])} | {paper_text} |")
     return rows
 
 
@@ -119,6 +105,7 @@ def table(fit, dataset=None):
                    f"{fmt_ci(staged_mu.get('ci95'))} | ~{PAPER_MU_S0} |")
     joint_parameters = (fit.get("joint") or {}).get("parameters") or {}
     p_ref = fit.get("p_tilde_ref", 1e-3)
+    tenth_over_half = fit.get("sigmoid_tenth_over_half")
     by_en = {round(e["en"], 6): e for e in fit.get("by_en", [])}
     staged = {round(e["en"], 6): e for e in fit.get("staged_by_en", [])}
     ens = sorted(set(by_en) | set(staged) | set(PAPER_BETA))
@@ -145,9 +132,7 @@ def table(fit, dataset=None):
                    f"{fmt(e.get('A2_over_p_half'))}{fmt_ci(e.get('A2_over_p_half_ci'))} | {paper_text} |")
     for en in ens:
         e = entry[en] or {}
-        half, ci = e.get("A2_over_p_half"), e.get("A2_over_p_half_ci")
-        tenth = half * TENTH if half is not None else None
-        ci10 = [ci[0] * TENTH, ci[1] * TENTH] if ci and ci[0] is not None and ci[1] is not None else None
+        tenth, ci10 = e.get("A2_over_p_tenth"), e.get("A2_over_p_tenth_ci")
         collapse = nearest_paper(en, PAPER_COLLAPSE)
         paper_text = f"~{collapse:g} (mu_min falls to ~0)" if collapse else "-"
         out.append(f"| A2/p at mu_min = 0.1 mu_s0 | {en:g} | {fmt(tenth)}{fmt_ci(ci10)} | {paper_text} |")
@@ -156,8 +141,8 @@ def table(fit, dataset=None):
     for sg in sorted(fit.get("sigmoids") or [], key=lambda g: (g["en"], g["p_tilde"])):
         en, p = sg["en"], sg["p_tilde"]
         collapse = nearest_paper(en, PAPER_COLLAPSE)
-        paper_text = (f"~{collapse / TENTH:.2g} (the paper's collapse ~{collapse:g} over {TENTH:.3g}, at every p_tilde for beta = 1)"
-                      if collapse else "-")
+        paper_text = (f"~{collapse / tenth_over_half:.2g} (the paper's collapse ~{collapse:g} over {tenth_over_half:.3g}, at "
+                      "every p_tilde for beta = 1)" if collapse and tenth_over_half else "-")
         label = f"A2/p at mu_min = mu_s0/2, the sigmoid at p_tilde = {p:g} ({sg.get('n_scans', '?')} scan minima)"
         if sg.get("identifiable") and sg.get("A_star_squared") is not None:
             ci = sg.get("A_star_squared_ci")

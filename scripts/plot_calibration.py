@@ -16,16 +16,15 @@ with the fitted curves when the output of `vibrheo fit ... --json` is given:
   7-phase-diagram  the runs in (Gamma, A_tilde^2/p_tilde), coloured by mu_s/mu_s0, with Gamma = 1 (Dijksman),
                    Melosh's (A_tilde Gamma/p_tilde)^(1/2) = 1 per p_tilde and the law's threshold
 
-mu_min is taken exactly as the fit's stage (b) takes it (calibration/src/fit.cpp): per scan (runs sharing
-p_tilde, e_n, A_tilde), the lowest mu - [mu_0(I) - mu_s0] among the runs with Gamma in [30, 300] and
-f_tilde < 1, with the rate part of the fit's better mu(I) form. mu_s0 is, as in stage (b), the fit's
-mu_s0_by_group entry of the run's (p_tilde, e_n, I) where the fit has one, else its staged value; with such a fit
-the sigmoids are drawn through stage (b)'s fixed gates (figure 4: the model mu_s0 {1 - G F [1 - S]} at each scan's
-Gamma, f_tilde; figure 6: the gate-corrected ratio against S), an older fit's without them; without --fit it is the weighted mean mu of the unvibrated runs at the lowest I
-and the rate part is taken as zero. The law drawn in figures 5 - 7 is --law's (a law file, e.g. the one
-`vibrheo fit --out` wrote, or builtin:calibrated), else the law file the fit wrote (its `law_file`); it is
-evaluated by `vibrheo law --eval` (--vibrheo, default $VIBRHEO or build/app/vibrheo), so every law form is drawn
-as the library computes it.
+Every number drawn that is not a column of the dataset is the fit's (`vibrheo fit --json`, which writes what the
+figures need: calibration/fit_figures.hpp): each run's mu_s = mu - rate part and the stage-(b) normaliser mu_s0 of
+its (p_tilde, e_n, I) (`runs`), each Gamma scan's mu_min with its gates' opening G F, the sigmoid read through them
+and the fitted model (`minima`, `stage_b`), and the curves of the mu(I) fits, the sigmoids and C p_tilde^beta.
+The script computes none of them. --mu-s0 X normalises by X instead (mu itself without a fit). Without --fit the
+figures show the dataset's own columns and say what a fit would add. The law drawn in figures 5 - 7 is --law's (a
+law file, e.g. the one `vibrheo fit --out` wrote, or builtin:calibrated), else the law file the fit wrote (its
+`law_file`); it is evaluated by `vibrheo law --eval` (--vibrheo, default $VIBRHEO or build/app/vibrheo), so every
+law form is drawn as the library computes it, with Melosh's ratio beside it.
 Every figure is written even when its data are missing (it then says so, and so does stderr).
 Exit code 2: the dataset or the fit file cannot be read; 1: a figure failed.
 """
@@ -52,25 +51,7 @@ except ImportError as e:  # pragma: no cover
     sys.exit(f"error: plot_calibration.py needs numpy, h5py and matplotlib ({e}); "
              "on Debian: apt install python3-h5py python3-matplotlib")
 
-# The fit's stage (b) protocol (calibration::CalibrationOptions defaults).
-GAMMA_WINDOW = (30.0, 300.0)
-# The fit's window test (calibration::reads_scan_minimum, CalibrationOptions::window_rel_tol): records store
-# Gamma recomputed from the frequency (29.999999999999996 for a run designed at Gamma = 30), so the window is
-# widened, and the f_tilde cut narrowed, by this fraction.
-WINDOW_REL_TOL = 1e-9
-
-
-def in_window(Gamma, f_tilde):
-    return (GAMMA_WINDOW[0] * (1 - WINDOW_REL_TOL) <= Gamma <= GAMMA_WINDOW[1] * (1 + WINDOW_REL_TOL)
-            and f_tilde < F_TILDE_MAX * (1 - WINDOW_REL_TOL))
-F_TILDE_MAX = 1.0
-MIN_STDERR = 1e-4
-P_TILDE_REF = 1e-3
-# The gates stage (b) holds fixed in its model of the scan minima (calibration::GateParameters defaults, the paper
-# law's): mu_min = mu_s0 {1 - G(Gamma) F(f_tilde) [1 - S]}. Not the fit JSON's `gates` (the final law's).
-STAGE_B_GATES = (0.1, 10.0, 0.3, 1.0)  # Gamma_on, Gamma_full, f_tilde_full, f_tilde_off
 DATASET_FORMATS = ("vibrheo-dataset-1", "vibrheo-dataset-2")  # format 2 adds columns this script does not read
-
 REQUIRED_COLUMNS = ("name", "vibration_input", "p_tilde", "e_n", "A_tilde", "Gamma", "f_tilde", "mu", "mu_stderr")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 LINESTYLES = ("-", "--", ":", "-.")
@@ -82,11 +63,6 @@ class InputError(Exception):
 
 def note(msg):
     print(f"plot_calibration: {msg}", file=sys.stderr)
-
-
-def llround(x):
-    """std::llround: to nearest, halves away from zero (the fit's grouping keys)."""
-    return int(math.floor(x + 0.5)) if x >= 0 else -int(math.floor(-x + 0.5))
 
 
 def fmt(x, digits=3):
@@ -188,32 +164,14 @@ class Dataset:
         self.vibrated = ~self.unvibrated & (self.A_tilde > 0) & (self.p_tilde > 0)
 
 
-def scan_key(p, en, A):
-    return (llround(math.log10(p) * 1e5), llround(en * 1e5), llround(math.log10(A) * 1e5))
-
-
-def group_key(p, en):
-    return (llround(math.log10(p) * 1e5), llround(en * 1e5))
-
-
-def design_I(I_target, I):
-    """The fit's design_I(): the inertial number a run was designed at (the measured one without a target)."""
-    return I_target if I_target > 0 else I
-
-
-def normaliser_key(p, en, I):
-    """Stage (b)'s group of a normaliser mu_s0: (p_tilde, e_n, design I), the fit's same_group()."""
-    return (llround(math.log10(p) * 1e5), llround(en * 1e5), llround(math.log10(I) * 1e5))
-
-
-def gate_opening(Gamma, f):
-    """G(Gamma) F(f_tilde) with stage (b)'s fixed gates (fit.cpp gate_opening, clamped to [0, 1] as fit_sigmoid)."""
-    g_on, g_full, f_full, f_off = STAGE_B_GATES
-    o = log_smooth_step(Gamma, g_on, g_full) * (1.0 - log_smooth_step(f, f_full, f_off))
-    return float(np.clip(o, 0.0, 1.0))
-
-
 # ------------------------------------------------------------------------------------------- the fit output
+def curve(c, x, y):
+    """(x, y) arrays of a curve the fit wrote ({x: [...], y: [...]}), or None."""
+    if not isinstance(c, dict) or not isinstance(c.get(x), list) or not isinstance(c.get(y), list) or not c[x]:
+        return None
+    return np.asarray(c[x], dtype=float), np.asarray(c[y], dtype=float)
+
+
 class Fit:
     """What the figures need from `vibrheo fit --json` (every key optional)."""
 
@@ -239,6 +197,10 @@ class Fit:
             return
         if "mu_s0" not in self.raw:
             raise InputError(f"{path}: no mu_s0: not the output of `vibrheo fit --json`")
+        missing = [k for k in ("runs", "minima", "stage_b") if not isinstance(self.raw.get(k), (list, dict))]
+        if missing:
+            raise InputError(f"{path}: no {', '.join(missing)}: written by an older `vibrheo fit --json` "
+                             "(the figures need what it writes now): fit again")
         n_runs = self.raw.get("n_runs")
         if isinstance(n_runs, int) and n_runs != data.n:
             note(f"warning: {path} was fitted to {n_runs} runs, {data.path} has {data.n}: another dataset?")
@@ -283,25 +245,15 @@ class Fit:
             ci = s.get("A_star_squared_ci")
             out.append({"p": p, "en": en, "n": s.get("n_scans"), "identifiable": ok,
                         "A2": float(s["A_star_squared"]) if ok else None,
-                        "ci": (float(ci[0]), float(ci[1])) if ok and isinstance(ci, list) and len(ci) == 2 else None})
+                        "ci": (float(ci[0]), float(ci[1])) if ok and isinstance(ci, list) and len(ci) == 2 else None,
+                        "mu_s0": s.get("mu_s0"), "curve": curve(s.get("curve"), "A_tilde_squared", "S")})
         return out
 
-    def gated(self):
-        """Whether stage (b) of this fit normalised per group and modelled the minima with the gates: the fits
-        that write mu_s0_by_group (older fits: the global mu_s0 and the bare sigmoid)."""
-        return isinstance(self.raw.get("mu_s0_by_group"), list)
+    def stage_b(self):
+        return self.raw.get("stage_b") or {}
 
-    def mu_s0_by_group(self):
-        """{normaliser_key: mu_s0} of stage (b)'s groups (empty when the fit has none)."""
-        out = {}
-        for g in self.raw.get("mu_s0_by_group") or []:
-            try:
-                p, en, I, m = float(g["p_tilde"]), float(g["e_n"]), float(g["I"]), float(g["mu_s0"])
-            except (KeyError, TypeError, ValueError):
-                continue
-            if p > 0 and I > 0 and m > 0:
-                out[normaliser_key(p, en, I)] = m
-        return out
+    def mu_of_I_curve(self, form):
+        return curve(((self.raw.get("mu_of_I") or {}).get(form) or {}).get("curve"), "I", "mu")
 
     def staged_by_en(self):
         out = []
@@ -309,23 +261,12 @@ class Fit:
             if not s.get("identifiable") or not isinstance(s.get("beta"), (int, float)) or not isinstance(s.get("C"), (int, float)):
                 continue
             out.append({"en": float(s["en"]), "beta": float(s["beta"]), "C": float(s["C"]),
-                        "beta_ci": s.get("beta_ci"), "h": s.get("A2_over_p_half")})
+                        "beta_ci": s.get("beta_ci"), "h": s.get("A2_over_p_half"),
+                        "curve": curve(s.get("curve"), "p_tilde", "A_star_squared")})
         return out
 
 
 # ------------------------------------------------------------------------------------------------- the law
-def smooth_step(t):
-    t = np.clip(t, 0.0, 1.0)
-    return t ** 3 * (10.0 - 15.0 * t + 6.0 * t * t)
-
-
-def log_smooth_step(x, x0, x1):
-    x = np.asarray(x, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (np.log10(np.where(x > 0, x, 1.0)) - math.log10(x0)) / (math.log10(x1) - math.log10(x0))
-    return np.where(x > 0, smooth_step(t), 0.0)
-
-
 DEFAULT_VIBRHEO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "app", "vibrheo")
 
 
@@ -356,14 +297,16 @@ class Law:
         self.anchors = {float(b["en"]): float(b["beta"]) for b in j["amplitude"]["by_en"]}
         self.weakened_below = float(j.get("weakened_below", 0.5))
 
-    def evaluate(self, Gamma, f, A, p, en):
-        """{column: array} of `vibrheo law --eval` at the states (arrays broadcast to one shape)."""
-        arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in (Gamma, f, A, p, en)])
+    def evaluate(self, **columns):
+        """{column: array} of `vibrheo law --eval` at the states given by the named input columns (Gamma, p_tilde,
+        e_n, A_tilde or A2_over_p, optionally f_tilde: see `vibrheo law --help`), arrays broadcast to one shape."""
+        names = list(columns)
+        arrays = np.broadcast_arrays(*[np.asarray(columns[k], dtype=float) for k in names])
         shape = arrays[0].shape
         with tempfile.TemporaryDirectory() as tmp:
             points, values = os.path.join(tmp, "points.csv"), os.path.join(tmp, "values.csv")
             with open(points, "w") as fh:
-                fh.write("Gamma,f_tilde,A_tilde,p_tilde,e_n\n")
+                fh.write(",".join(names) + "\n")
                 for row in zip(*[a.ravel() for a in arrays]):
                     fh.write(",".join(repr(float(v)) for v in row) + "\n")
             r = subprocess.run([self.vibrheo, "law", "--law", self.source, "--eval", points, "--out", values],
@@ -374,7 +317,7 @@ class Law:
         return {k: np.atleast_1d(table[k]).reshape(shape) for k in table.dtype.names}
 
     def A_star_squared(self, p, en):
-        return self.evaluate(0.0, 0.0, 0.0, p, en)["A_star_squared"]
+        return self.evaluate(Gamma=0.0, f_tilde=0.0, A_tilde=0.0, p_tilde=p, e_n=en)["A_star_squared"]
 
     def A2_over_p_half(self, en):
         """A_tilde^2/p_tilde at the sigmoid's half point, at p_ref."""
@@ -384,137 +327,75 @@ class Law:
         """The anchor's beta at p_ref (None between anchors)."""
         return next((b for e, b in self.anchors.items() if abs(e - en) < 1e-9), None)
 
-    def w(self, Gamma, f, A, p, en):
-        return self.evaluate(Gamma, f, A, p, en)["w"]
-
 
 # ------------------------------------------------------------------------------------------- the analysis
 class Analysis:
-    """mu_s0, the rate part and the scan minima, as the fit's stages (a) and (b) take them."""
+    """Per run: mu_s and its normaliser, as the fit's stage (b) gives them (`runs`), and the Gamma scans;
+    the scan minima (`minima`). Without a fit: the dataset's mu, no minima."""
 
     def __init__(self, data, fit, args):
         self.data, self.fit = data, fit
-        self.rate = lambda I: np.zeros_like(np.asarray(I, dtype=float))
-        self.rate_text = "rate part 0"
         d = data
-        un = np.nonzero(d.unvibrated)[0]
-        w = 1.0 / np.maximum(d.mu_stderr[un], MIN_STDERR) ** 2 if len(un) else None
-        self.mu_s0, self.mu_s0_text = None, ""
-        better = fit.better() if fit else ""
-        pars = fit.mu_of_I(better) if better else None
-        if fit and better and pars and all(v is not None for v in pars.values()):
-            self.mu_s0 = pars["mu_s"]
-            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit, {better})"
-            if better == "power":
-                b, a = pars["b"], pars["a"]
-                self.rate = lambda I: b * np.maximum(np.asarray(I, float), 0.0) ** a
-                self.rate_text = f"rate part {fmt(b)} I^{fmt(a)}"
-            else:
-                mu_s, mu_2, I0 = pars["mu_s"], pars["mu_2"], 10.0 ** pars["log10_I_0"]
-                self.rate = lambda I: (mu_2 - mu_s) * np.asarray(I, float) / (I0 + np.asarray(I, float))
-                self.rate_text = f"rate part ({fmt(mu_2 - mu_s)}) I/({fmt(I0)} + I)"
-        elif fit and better:
-            note(f"{fit.path}: the {better} mu(I) fit has a parameter without a value; rate part taken as 0")
-            self.mu_s0 = float(fit.raw["mu_s0"])
-            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit)"
-        elif fit and len(un):
-            # The fit's own fallback (fewer than 4 unvibrated runs): their weighted mean, no rate part.
-            self.mu_s0 = float(np.sum(w * d.mu[un]) / np.sum(w))
-            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (weighted mean, as the fit)"
-        elif fit:
-            self.mu_s0 = float(fit.raw["mu_s0"])
-            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit)"
-        elif len(un):
-            lowest = d.I_target[un].min() if np.any(d.I_target[un] > 0) else 0.0
-            sel = un[d.I_target[un] <= 1.5 * lowest] if lowest > 0 else un
-            ws = 1.0 / np.maximum(d.mu_stderr[sel], MIN_STDERR) ** 2
-            self.mu_s0 = float(np.sum(ws * d.mu[sel]) / np.sum(ws))
-            self.mu_s0_text = (f"mu_s0 = {fmt(self.mu_s0, 4)} (weighted mean of {len(sel)} unvibrated runs"
-                               f" at I = {fmt(lowest)})")
-            note(f"no --fit: {self.mu_s0_text}, rate part taken as 0")
+        index = {name: i for i, name in enumerate(d.name)}
+        self.mu_s = np.array(d.mu, dtype=float)   # without a fit: mu itself (no rate part known)
+        self.ref = np.full(d.n, np.nan)
+        self.scan = [None] * d.n
+        self.mu_s0, self.mu_s0_text, self.rate_text = None, "", "no rate part (no --fit)"
+        sb = fit.stage_b() if fit else {}
+        self.window = tuple(sb.get("Gamma_window") or ()) or None
+        self.f_tilde_max = sb.get("f_tilde_max")
+        self.gates = sb.get("gates")
+        self.min_open = sb.get("min_readable_opening", 0.0)
+        if fit:
+            self.mu_s0 = float(sb.get("mu_s0", fit.raw["mu_s0"]))
+            better = fit.better()
+            self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (fit" + (f", {better})" if better else ")")
+            rp = fit.raw.get("rate_part") or {}
+            self.rate_text = (f"rate part {fmt(rp.get('b', 0))} I^{fmt(rp.get('a', 1))}" if rp.get("form") == "power" else
+                              f"rate part ({fmt(rp.get('mu_2', 0) - self.mu_s0)}) I/({fmt(rp.get('I_0', 1))} + I)")
+            unknown = []
+            for r in fit.raw["runs"]:
+                i = index.get(r.get("name"))
+                if i is None:
+                    unknown.append(r.get("name"))
+                    continue
+                self.mu_s[i], self.ref[i], self.scan[i] = float(r["mu_s"]), float(r["mu_s0"]), r.get("scan")
+            if unknown:
+                note(f"warning: {fit.path} has {len(unknown)} run(s) not in {d.path} (another dataset?): "
+                     + ", ".join(map(str, unknown[:3])))
         if args.mu_s0 is not None:
             self.mu_s0 = args.mu_s0
             self.mu_s0_text = f"mu_s0 = {fmt(self.mu_s0, 4)} (--mu-s0)"
-        if self.mu_s0 is None or not self.mu_s0 > 0:
-            note("no unvibrated run and no fit: mu_s0 unknown; the ratios mu/mu_s0 are not drawn (give --mu-s0)")
-            self.mu_s0 = None
-        # mu_s = mu less the rate part, for every run, and the unvibrated mu_s of each (p_tilde, e_n) at its lowest I.
-        self.mu_s = d.mu - self.rate(d.I)
-        groups = {}
-        for i in un:
-            if d.p_tilde[i] > 0:
-                groups.setdefault(group_key(d.p_tilde[i], d.e_n[i]), []).append(i)
-        ref_of = {}
-        for k, members in groups.items():
-            lowest = min(d.I_target[i] for i in members)
-            sel = [i for i in members if d.I_target[i] <= 1.5 * lowest] or members
-            ws = np.array([1.0 / max(d.mu_stderr[i], MIN_STDERR) ** 2 for i in sel])
-            ref_of[k] = float(np.sum(ws * self.mu_s[sel]) / np.sum(ws))
-        glob = self.mu_s0 if self.mu_s0 else np.nan
-        self.group_ref = np.full(d.n, glob)
-        missing = set()
-        for i in range(d.n):
-            if d.p_tilde[i] > 0:
-                k = group_key(d.p_tilde[i], d.e_n[i])
-                if k in ref_of:
-                    self.group_ref[i] = ref_of[k]
-                elif d.vibrated[i]:
-                    missing.add((d.p_tilde[i], d.e_n[i]))
-        self.by_group = bool(args.mu_s0_by_group)
-        self.ref = self.group_ref if self.by_group else np.full(d.n, glob)
-        # A fit that writes mu_s0_by_group: its stage (b) normalised each scan by the unvibrated mu_s0 of its own
-        # (p_tilde, e_n, I) and modelled the minima with the gates; the figures do the same (not under --mu-s0).
-        self.gated = bool(fit) and fit.gated()
-        self.fit_groups = fit.mu_s0_by_group() if fit and args.mu_s0 is None else {}
-        if self.fit_groups:
-            self.by_group, missing = True, set()
-            self.ref = np.full(d.n, glob)
-            for i in range(d.n):
-                I = design_I(d.I_target[i], d.I[i])
-                if d.p_tilde[i] > 0 and I > 0:
-                    k = normaliser_key(d.p_tilde[i], d.e_n[i], I)
-                    if k in self.fit_groups:
-                        self.ref[i] = self.fit_groups[k]
-                    elif d.vibrated[i]:
-                        missing.add((d.p_tilde[i], d.e_n[i]))
-            if missing:
-                note("the fit's mu_s0_by_group has no group at (" + "), (".join(
-                    f"p_tilde {fmt(p)}, e_n {fmt(e)}" for p, e in sorted(missing)) + ") and the runs' I: the global "
-                     "mu_s0 is used there, as stage (b) does")
-        elif self.by_group and missing:
-            note("--mu-s0-by-group: no unvibrated run at " + ", ".join(
-                f"(p_tilde {fmt(p)}, e_n {fmt(e)})" for p, e in sorted(missing)) + ": the global mu_s0 is used")
-        # Figure 1 picks its runs by their weakening against their own (p_tilde, e_n), whatever the normalisation.
-        self.local_ratio = self.mu_s / self.group_ref
+            self.ref = np.full(d.n, args.mu_s0)
+        if self.mu_s0 is None:
+            note("no --fit and no --mu-s0: the ratios mu/mu_s0 and the scan minima are not drawn")
+        self.by_group = bool(fit) and args.mu_s0 is None and bool(sb.get("mu_s0_by_group"))
         self.ratio = self.mu_s / self.ref
-        self._minima()
-
-    def _minima(self):
-        d = self.data
-        scans = {}
+        # The Gamma scans: the fit's grouping (without a fit, each vibrated run on its own).
+        self.scans = {}
         for i in np.nonzero(d.vibrated)[0]:
-            scans.setdefault(scan_key(d.p_tilde[i], d.e_n[i], d.A_tilde[i]), []).append(i)
-        self.scans = scans
-        self.minima, self.skipped = [], []
-        for key, members in scans.items():
-            best, best_mu = None, 0.0
-            for i in members:
-                if not in_window(d.Gamma[i], d.f_tilde[i]):
-                    continue
-                m = self.mu_s[i]
-                if best is None or m < best_mu:
-                    best, best_mu = i, m
-            if best is None:
-                self.skipped.append(members[0])
+            self.scans.setdefault(self.scan[i] if self.scan[i] is not None else d.name[i], []).append(i)
+        self.minima = []
+        for m in (fit.raw["minima"] if fit else []):
+            i = index.get(m.get("run"))
+            if i is None:
                 continue
-            self.minima.append({"i": best, "p": d.p_tilde[best], "en": d.e_n[best], "A": d.A_tilde[best],
-                                "X": d.A2_over_p[best], "Gamma": d.Gamma[best], "f": d.f_tilde[best],
-                                "mu_min": best_mu, "se": max(d.mu_stderr[best], MIN_STDERR),
-                                "ref": self.ref[best],
-                                "open": gate_opening(d.Gamma[best], d.f_tilde[best]) if self.gated else 1.0})
+            self.minima.append({"i": i, "p": float(m["p_tilde"]), "en": float(m["e_n"]), "A": float(m["A_tilde"]),
+                                "X": float(m["A2_over_p"]), "Gamma": float(m["Gamma"]), "f": float(m["f_tilde"]),
+                                "mu_min": float(m["mu_min"]), "se": float(m["stderr"]), "ref": float(m["mu_s0"]),
+                                "open": float(m["open"]), "S": m.get("S_read"), "S_se": m.get("S_read_stderr"),
+                                "ratio": m.get("ratio"), "ratio_se": m.get("ratio_stderr"), "model": m.get("model")})
+        with_minimum = {self.scan[m["i"]] for m in self.minima}
+        self.skipped = [members[0] for key, members in self.scans.items() if fit and key not in with_minimum]
         if self.skipped:
-            note(f"{len(self.skipped)} of {len(scans)} Gamma scans have no run with Gamma in "
-                 f"[{fmt(GAMMA_WINDOW[0])}, {fmt(GAMMA_WINDOW[1])}] and f_tilde < {fmt(F_TILDE_MAX)}: no mu_min")
+            note(f"{len(self.skipped)} of {len(self.scans)} Gamma scans have no run in the fit's window "
+                 f"({self.window_text(plain=True)}): no mu_min")
+
+    def window_text(self, plain=False):
+        if not self.window:
+            return "the fit's window"
+        g, f = (GAM, TF) if not plain else ("Gamma", "f_tilde")
+        return f"{g} in [{self.window[0]:g}, {self.window[1]:g}], {f} < {self.f_tilde_max:g}"
 
 
 # --------------------------------------------------------------------------------------------- helpers
@@ -522,7 +403,6 @@ TA, TP, TF, GAM = r"$\tilde{A}$", r"$\tilde{p}$", r"$\tilde{f}$", r"$\Gamma$"
 XL = r"$\tilde{A}^2/\tilde{p}$"
 MU0, RATIO, EN = r"$\mu_{s,0}$", r"$\mu_s/\mu_{s,0}$", r"$e_n$"
 ASTAR2 = r"$(\tilde{A}^*)^2$"
-WINDOW_TEXT = f"{GAM} in [{GAMMA_WINDOW[0]:g}, {GAMMA_WINDOW[1]:g}], {TF} < {F_TILDE_MAX:g}"
 
 
 def values(xs, digits=6):
@@ -603,7 +483,8 @@ def figure_strain(an, args, path, written):
             else:
                 note(f"figure 1: --runs {name}: " + ("no such run" if name not in d.name else "no series"))
     else:
-        r = an.local_ratio
+        # The most weakened by the fit's ratio; without one, by mu itself.
+        r = an.ratio if np.isfinite(an.ratio[d.vibrated]).any() else an.mu_s
         vib = [i for i in have if d.vibrated[i] and np.isfinite(r[i])]
         un = [i for i in have if d.unvibrated[i]]
         strong = min(vib, key=lambda i: (r[i], d.name[i])) if vib else None
@@ -633,8 +514,8 @@ def figure_strain(an, args, path, written):
         if not d.unvibrated[i]:
             groups += f", {TA} {fmt(d.A_tilde[i])}, {GAM} {fmt(d.Gamma[i])}, {TF} {fmt(d.f_tilde[i])}"
         extra = ""
-        if not d.unvibrated[i] and np.isfinite(an.local_ratio[i]):
-            extra = f", {an.local_ratio[i]:.2f} of the unvibrated $\\mu$ at this {TP}, {EN}"
+        if not d.unvibrated[i] and np.isfinite(an.ratio[i]):
+            extra = f", {RATIO} = {an.ratio[i]:.2f}"
         line, = ax.plot(s, m, lw=0.8, label=f"{role}: {groups}\n    $\\mu$ = {d.mu[i]:.4f} $\\pm$ {d.mu_stderr[i]:.4f}{extra}")
         start = d.steady_start[i] if np.isfinite(d.steady_start[i]) else s[0]
         ax.hlines(d.mu[i], start, s[-1], colors=line.get_color(), linestyles="--", lw=1.2)
@@ -667,25 +548,22 @@ def figure_mu_of_I(an, fit, path, written):
             if sel:
                 ax.errorbar(d.I[sel], d.mu[sel], yerr=d.mu_stderr[sel], fmt=en_marker[e], ms=5, capsize=2,
                             color=p_color[p], ls="none", label=f"{TP} {fmt(p)}, {EN} {fmt(e)} ({len(sel)} run{'s' if len(sel) > 1 else ''})")
-    lo, hi = d.I[un].min(), d.I[un].max()
-    grid = np.logspace(math.log10(lo) - 0.3, math.log10(hi) + 0.3, 200)
     better = fit.better() if fit else ""
     drawn = False
     for form, color in (("power", "k"), ("jfp", "tab:red")):
         pars = fit.mu_of_I(form) if fit else None
+        c = fit.mu_of_I_curve(form) if fit else None
         if not pars:
             continue
-        if any(v is None for v in pars.values()):
-            note(f"figure 2: the {form} fit has a parameter that is not identifiable: not drawn")
+        if c is None:
+            note(f"figure 2: the {form} fit has a parameter that is not identifiable (no curve): not drawn")
             continue
+        grid, y = c
         if form == "power":
-            y = pars["mu_s"] + pars["b"] * grid ** pars["a"]
             lab = f"power law: $\\mu$ = {fmt(pars['mu_s'], 4)} + {fmt(pars['b'])} $I^{{{fmt(pars['a'])}}}$"
         else:
-            I0 = 10 ** pars["log10_I_0"]
-            y = pars["mu_s"] + (pars["mu_2"] - pars["mu_s"]) * grid / (I0 + grid)
             lab = (f"JFP: $\\mu_s$ = {fmt(pars['mu_s'], 4)}, $\\mu_2$ = {fmt(pars['mu_2'])}, "
-                   f"$I_0$ = {fmt(I0)}")
+                   f"$I_0$ = {fmt(10 ** pars['log10_I_0'])}")
         aic = ((fit.raw.get("mu_of_I") or {}).get(form) or {}).get("aic")
         if isinstance(aic, (int, float)):
             lab += f" (AIC {aic:.1f})"
@@ -713,7 +591,7 @@ def figure_mu_vs_Gamma(an, path, written):
     title = f"{RATIO} against {GAM} and {TF} at fixed {TA}"
     ens = values(d.e_n[vib])
     if not ens or an.mu_s0 is None:
-        why = "no vibrated run in the dataset" if not ens else "mu_s0 unknown (no unvibrated run; give --mu-s0)"
+        why = "no vibrated run in the dataset" if not ens else "mu_s0 unknown (no --fit; give --fit or --mu-s0)"
         note(f"figure 3: {why}")
         empty_figure(path, written, title, why)
         return
@@ -749,7 +627,7 @@ def figure_mu_vs_Gamma(an, path, written):
             ax.axhline(0.5, color="0.6", lw=0.6, ls=":")
             ax.set_ylabel(f"{RATIO}   ({EN} = {fmt(e)})")
             ax.set_xlabel(lab)
-        for g in GAMMA_WINDOW:
+        for g in an.window or ():
             axG.axvline(g, color="k", ls="--", lw=0.7)
         axf.axvline(1.0, color="k", ls="--", lw=0.7)
     handles = [Line2D([], [], color="0.3", ls=p_style[p], marker=p_marker[p], label=f"{TP} {fmt(p)}") for p in ps]
@@ -759,8 +637,7 @@ def figure_mu_vs_Gamma(an, path, written):
     axes[0][1].set_title(f"against {TF} (dashed: {TF} = 1)", fontsize=9)
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes, shrink=min(0.9, 0.35 + 0.2 * len(ens)),
                  aspect=30, label=f"{XL} of the scan")
-    ref = (f"{MU0}: the fit's unvibrated $\\mu_s$ of each ({TP}, {EN}, $I$) (mu_s0_by_group)" if an.fit_groups
-           else f"{MU0}: the unvibrated $\\mu_s$ of each ({TP}, {EN})" if an.by_group
+    ref = (f"{MU0}: the fit's unvibrated $\\mu_s$ of each ({TP}, {EN}, $I$) (mu_s0_by_group)" if an.by_group
            else an.mu_s0_text.replace("mu_s0", MU0))
     fig.suptitle(f"{title}: one line per Gamma scan, $\\mu_s$ = $\\mu$ - rate part; {ref}", fontsize=10)
     if singles:
@@ -774,7 +651,8 @@ def figure_mu_min(an, fit, path, written):
     title = f"$\\mu_{{min}}$ against {TA}$^2$"
     ens = values(m["en"] for m in an.minima)
     if not ens:
-        why = "no vibrated run" if not d.vibrated.any() else f"no Gamma scan has a run with {WINDOW_TEXT}"
+        why = ("no vibrated run" if not d.vibrated.any() else "no --fit (the scan minima are the fit's)" if not fit
+               else f"no Gamma scan has a run with {an.window_text(plain=True)}")
         note(f"figure 4: {why}")
         empty_figure(path, written, title, why)
         return
@@ -791,28 +669,24 @@ def figure_mu_min(an, fit, path, written):
             ax.errorbar(A2, [m["mu_min"] for m in ms], yerr=[m["se"] for m in ms], fmt=p_marker[p], ms=5, capsize=2,
                         color=c, ls="none", label=f"{TP} {fmt(p)} ({len(ms)} scan{'s' if len(ms) > 1 else ''})")
             s = sigmoid_for(fit, p, e)
-            if s and s["identifiable"] and an.mu_s0:
-                g = np.logspace(math.log10(min(A2.min(), s["A2"])) - 1, math.log10(max(A2.max(), s["A2"])) + 1, 200)
+            if s and s["identifiable"] and s["curve"] is not None:
+                g, S = s["curve"]
                 ci = f" [{fmt(s['ci'][0], 2)}, {fmt(s['ci'][1], 2)}]" if s["ci"] else ""
-                # mu0: the group's own mu_s0 where stage (b) had one (the scans of a (p~, e_n) share it).
-                refs = [m["ref"] for m in ms if np.isfinite(m["ref"])]
-                mu0 = float(np.median(refs)) if an.fit_groups and refs else an.mu_s0
-                ax.plot(g, mu0 * 0.5 * (1 - np.tanh(np.log10(g / s["A2"]))), color=c, lw=1,
-                        label=f"    {ASTAR2} = {fmt(s['A2'])}{ci}" + (", gates open" if an.gated else ""))
-                if an.gated:
-                    # Stage (b)'s model of each minimum: mu0 {1 - G F [1 - S]} at the scan's Gamma, f_tilde.
-                    S = 0.5 * (1 - np.tanh(np.log10(A2 / s["A2"])))
-                    ref = np.array([m["ref"] if np.isfinite(m["ref"]) else an.mu_s0 for m in ms])
-                    op = np.array([m["open"] for m in ms])
-                    model = ref * (1 - op * (1 - S))
-                    if np.any(np.abs(model - mu0 * S) > 1e-9 * mu0):
-                        ax.plot(A2, model, ls="none", marker=p_marker[p], ms=9, mfc="none", mec=c, mew=0.9,
-                                label=f"    the fit's model at each scan's {GAM}, {TF}")
+                mu0 = s["mu_s0"] if s["mu_s0"] is not None else an.mu_s0  # the fit's normaliser of these scans
+                ax.plot(g, mu0 * S, color=c, lw=1,
+                        label=f"    {ASTAR2} = {fmt(s['A2'])}{ci}" + (", gates open" if an.gates else ""))
+                # Stage (b)'s model of each minimum, mu_s0 {1 - G F [1 - S]} at the scan's Gamma, f_tilde (the
+                # fit's), where it differs from the line: gates not fully open, or another normaliser.
+                shown = [(a2, m["model"]) for a2, m in zip(A2, ms) if m["model"] is not None
+                         and (m["open"] < 1.0 - 1e-9 or abs(m["ref"] - mu0) > 1e-9 * mu0)]
+                if shown:
+                    ax.plot([x for x, _ in shown], [y for _, y in shown], ls="none", marker=p_marker[p], ms=9,
+                            mfc="none", mec=c, mew=0.9, label=f"    the fit's model at each scan's {GAM}, {TF}")
                 if s["ci"]:
                     ax.axvspan(s["ci"][0], s["ci"][1], color=c, alpha=0.12, lw=0)
             elif s:
                 ax.plot([], [], " ", label=f"    {ASTAR2} not identifiable")
-            elif fit and len(ms) < 2:
+            elif len(ms) < 2:
                 ax.plot([], [], " ", label="    one scan: no sigmoid fit")
         if an.mu_s0:
             ax.axhline(an.mu_s0, color="0.5", lw=0.7)
@@ -830,20 +704,19 @@ def figure_mu_min(an, fit, path, written):
         ax.set_title(f"{EN} = {fmt(e)}" + (f" ({n_skip} scans have no point in the window)" if n_skip else ""),
                      fontsize=9)
         ax.legend(fontsize=7)
-    if not fit:
-        sig = "no --fit: no sigmoid"
-    elif an.gated:
-        g_on, g_full, f_full, f_off = STAGE_B_GATES
+    if an.gates:
+        g = an.gates
         sig = (f"lines: the fitted sigmoid {MU0} S, S = {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}}/2 (gates open), "
-               f"{MU0} " + ("the group's unvibrated $\\mu_s$ (mu_s0_by_group)" if an.fit_groups
+               f"{MU0} " + ("the group's unvibrated $\\mu_s$ (mu_s0_by_group)" if an.by_group
                             else an.mu_s0_text.replace("mu_s0", "").strip()) +
                f";\nhollow: the model fitted, {MU0} {{1 - G({GAM}) F({TF}) [1 - S]}} at each scan's {GAM}, {TF}, "
-               f"gates held at {GAM}$_{{on}}$ {fmt(g_on)}, {GAM}$_{{full}}$ {fmt(g_full)}, "
-               f"{TF}$_{{full}}$ {fmt(f_full)}, {TF}$_{{off}}$ {fmt(f_off)} (drawn where it differs from the line)")
+               f"gates held at {GAM}$_{{on}}$ {fmt(g['Gamma_on'])}, {GAM}$_{{full}}$ {fmt(g['Gamma_full'])}, "
+               f"{TF}$_{{full}}$ {fmt(g['f_tilde_full'])}, {TF}$_{{off}}$ {fmt(g['f_tilde_off'])} "
+               "(drawn where it differs from the line)")
     else:
         sig = (f"sigmoid {MU0}/2 {{1 - tanh[log$_{{10}}$({TA}$^2$/{ASTAR2})]}} of the fit, "
                + an.mu_s0_text.replace("mu_s0", MU0))
-    fig.suptitle(f"{title}: the lowest $\\mu$ - rate part of each Gamma scan with {WINDOW_TEXT}; {sig}", fontsize=9)
+    fig.suptitle(f"{title}: the lowest $\\mu$ - rate part of each Gamma scan with {an.window_text()}; {sig}", fontsize=9)
     save(fig, path, written)
 
 
@@ -879,11 +752,11 @@ def figure_A_star(an, fit, law, path, written):
         if n_bad:
             ax.plot([], [], " ", label=f"    {n_bad} pressure(s) with {ASTAR2} not identifiable")
         st = [s for s in staged if same(s["en"], e)]
-        if st:
+        if st and st[0]["curve"] is not None:
             s = st[0]
             ci = s["beta_ci"]
             ci = f" [{fmt(ci[0], 2)}, {fmt(ci[1], 2)}]" if isinstance(ci, list) and len(ci) == 2 else ""
-            ax.plot(grid, s["C"] * grid ** s["beta"], color=c, lw=1,
+            ax.plot(*s["curve"], color=c, lw=1,
                     label=f"    $C\\,\\tilde{{p}}^\\beta$: $C$ = {fmt(s['C'])}, $\\beta$ = {fmt(s['beta'])}{ci}")
         elif pts:
             ax.plot([], [], " ", label=r"    $C$, $\beta$ not identifiable (fewer than 2 pressures)")
@@ -904,9 +777,9 @@ def figure_A_star(an, fit, law, path, written):
 def figure_collapse(an, fit, law, path, written):
     """6: mu_min/mu_s0 against A_tilde^2/p_tilde, one panel per e_n (the paper's Fig. 3c-e)."""
     title = f"$\\mu_{{min}}/\\mu_{{s,0}}$ against {XL}"
-    ms = [m for m in an.minima if np.isfinite(m["ref"])]
+    ms = an.minima
     if not ms:
-        why = "no scan minimum (see figure 4)" if not an.minima else "mu_s0 unknown (give --mu-s0)"
+        why = "no scan minimum (see figure 4)"
         note(f"figure 6: {why}")
         empty_figure(path, written, title, why)
         return
@@ -920,7 +793,7 @@ def figure_collapse(an, fit, law, path, written):
     for ax, e in zip(axes[0], ens):
         if law is not None:
             h = law.A2_over_p_half(e)
-            S = law.evaluate(0.0, 0.0, np.sqrt(grid * law.p_ref), law.p_ref, e)["S"]
+            S = law.evaluate(Gamma=0.0, f_tilde=0.0, A2_over_p=grid, p_tilde=law.p_ref, e_n=e)["S"]
             ax.plot(grid, S, color="0.2", lw=5, alpha=0.2,
                     label=f"law at {TP} = {fmt(law.p_ref)}: half at {fmt(h)}")
         for p in ps:
@@ -928,37 +801,36 @@ def figure_collapse(an, fit, law, path, written):
             if not sel:
                 continue
             c = p_color[p]
-            # Gated fits: the sigmoid read from each point, S = 1 - (1 - mu_min/mu_s0)/(G F) (fit_sigmoid's
-            # start), where the gates are open enough (G F > 0.05) to read it; the others hollow, uncorrected.
-            ok = [m for m in sel if m["open"] > 0.05]
-            shut = [m for m in sel if m["open"] <= 0.05]
+            # The sigmoid the fit reads from each point through its gates, S = 1 - (1 - mu_min/mu_s0)/(G F), where
+            # they are open enough to read it; the others hollow, mu_min/mu_s0 uncorrected.
+            ok = [m for m in sel if m["S"] is not None]
+            shut = [m for m in sel if m["S"] is None]
             if ok:
-                ax.errorbar([m["X"] for m in ok], [1 - (1 - m["mu_min"] / m["ref"]) / m["open"] for m in ok],
-                            yerr=[m["se"] / (m["ref"] * m["open"]) for m in ok], fmt=p_marker[p], color=c, ms=5,
-                            capsize=2, ls="none", label=f"{TP} {fmt(p)}")
+                ax.errorbar([m["X"] for m in ok], [m["S"] for m in ok], yerr=[m["S_se"] for m in ok], fmt=p_marker[p],
+                            color=c, ms=5, capsize=2, ls="none", label=f"{TP} {fmt(p)}")
             if shut:
-                ax.plot([m["X"] for m in shut], [m["mu_min"] / m["ref"] for m in shut], ls="none",
+                ax.plot([m["X"] for m in shut], [m["ratio"] for m in shut], ls="none",
                         marker=p_marker[p], ms=5, mfc="none", mec=c,
-                        label=f"{TP} {fmt(p)}: gates shut (G F $\\leq$ 0.05), uncorrected")
+                        label=f"{TP} {fmt(p)}: gates shut (G F $\\leq$ {fmt(an.min_open)}), uncorrected")
             s = sigmoid_for(fit, p, e)
-            if s and s["identifiable"]:
-                ax.plot(grid, 0.5 * (1 - np.tanh(np.log10(grid * p / s["A2"]))), color=c, ls=p_style[p], lw=1,
+            if s and s["identifiable"] and s["curve"] is not None:
+                ax.plot(s["curve"][0] / p, s["curve"][1], color=c, ls=p_style[p], lw=1,
                         label=f"    sigmoid: half at {fmt(s['A2'] / p)}")
         ax.axhline(1.0, color="0.6", lw=0.6)
         ax.axhline(0.5, color="0.6", lw=0.6, ls=":")
         ax.set_xscale("log")
         ax.set_xlim(lo, hi)
         ax.set_xlabel(XL)
-        ax.set_ylabel((r"$1 - (1 - \mu_{min}/\mu_{s,0})/(G F)$" if an.gated else r"$\mu_{min}/\mu_{s,0}$")
+        ax.set_ylabel((r"$1 - (1 - \mu_{min}/\mu_{s,0})/(G F)$" if an.gates else r"$\mu_{min}/\mu_{s,0}$")
                       + (f" ({MU0} per {TP}, {EN})" if an.by_group else ""))
         ax.set_title(f"{EN} = {fmt(e)}", fontsize=9)
         ax.legend(fontsize=7, loc="lower left")
     thick = f"; thick grey: {law.label}" if law is not None else "; no law given"
     gated = ""
-    if an.gated:
+    if an.gates:
         gated = (f"\npoints: the gate-corrected ratio 1 - (1 - $\\mu_{{min}}/\\mu_{{s,0}}$)/(G({GAM}) F({TF})) at "
                  f"each scan's {GAM}, {TF} (stage (b)'s gates), i.e. the sigmoid S the fit reads from it"
-                 + (f", {MU0} of the scan's ({TP}, {EN}, $I$)" if an.fit_groups else ""))
+                 + (f", {MU0} of the scan's ({TP}, {EN}, $I$)" if an.by_group else ""))
     fig.suptitle(f"The collapse: {title} (lines: the sigmoid of each ({TP}, {EN}){thick}){gated}", fontsize=9)
     save(fig, path, written)
 
@@ -969,7 +841,7 @@ def figure_phase(an, law, path, written):
     title = f"Phase diagram in ({GAM}, {XL})"
     vib = np.nonzero(d.vibrated & (d.Gamma > 0) & np.isfinite(an.ratio))[0]
     if not len(vib):
-        why = "no vibrated run in the dataset" if not d.vibrated.any() else "mu_s0 unknown (give --mu-s0)"
+        why = "no vibrated run in the dataset" if not d.vibrated.any() else "mu_s0 unknown (no --fit; give --fit or --mu-s0)"
         note(f"figure 7: {why}")
         empty_figure(path, written, title, why)
         return
@@ -998,11 +870,12 @@ def figure_phase(an, law, path, written):
                 if s2:
                     ax.scatter(d.Gamma[s2], d.A2_over_p[s2] * shift[p], c=an.ratio[s2], cmap=cmap, norm=norm,
                                marker=mk, s=34, edgecolors="k", linewidths=0.4, zorder=3)
-            # Melosh: (A~ Gamma/p~)^(1/2) = 1, i.e. A~^2/p~ = p~/Gamma^2 at this p~.
-            ax.plot(gx, p / gx ** 2, color="0.3", ls=style[p], lw=0.8)
             if law is not None:
-                A = np.sqrt(XX * p)
-                W = law.w(GG, np.sqrt(GG * p / A), A, p, e)
+                # The law and Melosh's ratio (A~ Gamma/p~)^(1/2) as the library evaluates them on the grid.
+                v = law.evaluate(Gamma=GG, A2_over_p=XX, p_tilde=p, e_n=e)
+                W, M = v["w"], v["melosh_ratio"]
+                if M.min() < 1.0 < M.max():
+                    ax.contour(GG, XX, M, levels=[1.0], colors=["0.3"], linewidths=0.8, linestyles=[style[p]])
                 if W.min() < law.weakened_below < W.max():
                     ax.contour(GG, XX, W, levels=[law.weakened_below], colors=[green[p]], linewidths=1.8,
                                linestyles=[style[p]])
@@ -1021,10 +894,10 @@ def figure_phase(an, law, path, written):
                Line2D([], [], ls="none", marker="^", mfc="0.8", mec="k", label=f"{TF} $\\geq$ 1"),
                Line2D([], [], color="k", ls="--", label=f"{GAM} = 1 (Dijksman)"),
                Line2D([], [], color="0.5", ls="-.", lw=0.6, label=f"{XL} = 1")]
-    for p in ps:
-        handles.append(Line2D([], [], color="0.3", ls=style[p], lw=0.8,
-                              label=f"Melosh $(\\tilde{{A}}\\Gamma/\\tilde{{p}})^{{1/2}}$ = 1 at {TP} {fmt(p)}"))
     if law is not None:
+        for p in ps:
+            handles.append(Line2D([], [], color="0.3", ls=style[p], lw=0.8,
+                                  label=f"Melosh $(\\tilde{{A}}\\Gamma/\\tilde{{p}})^{{1/2}}$ = 1 at {TP} {fmt(p)}"))
         for p in ps:
             handles.append(Line2D([], [], color=green[p], ls=style[p], lw=1.8,
                                   label=f"law: {RATIO} = {fmt(law.weakened_below)} at {TP} {fmt(p)}"))
@@ -1035,7 +908,7 @@ def figure_phase(an, law, path, written):
     fig.suptitle(title + (f", {law.label}" if law is not None else " (no law given: no threshold)")
                  + (f"\npoints shifted in {XL} for visibility: {shifts}" if shifts else ""), fontsize=9)
     if law is None:
-        note("figure 7: no --fit or --law: the law's threshold is not drawn")
+        note("figure 7: no --fit or --law: the law's threshold and Melosh's line are not drawn")
     elif no_threshold:
         note("figure 7: the law does not cross mu_s/mu_s0 = 0.5 inside the frame at " +
              ", ".join(f"(p_tilde {fmt(p)}, e_n {fmt(e)})" for p, e in sorted(no_threshold)))
@@ -1054,11 +927,9 @@ def main():
     parser.add_argument("--out-dir", default="docs/figures", help="folder of the PNGs (created if missing)")
     parser.add_argument("--prefix", default="calibration-", help="start of the PNGs' names")
     parser.add_argument("--runs", nargs="+", metavar="NAME", help="figure 1: these runs instead of the automatic choice")
-    g = parser.add_mutually_exclusive_group()
-    g.add_argument("--mu-s0", type=float, help="mu_s0 to normalise by, instead of the fit's")
-    g.add_argument("--mu-s0-by-group", action="store_true",
-                   help="normalise mu_s and mu_min by the unvibrated mu_s of the same (p_tilde, e_n), not by the "
-                        "fit's one mu_s0 (the sigmoids stay the fit's)")
+    parser.add_argument("--mu-s0", type=float,
+                        help="normalise the runs' mu_s (figures 3, 7) by this instead of the fit's stage-(b) normalisers "
+                             "(mu itself without --fit); the scan minima (figures 4, 6) stay the fit's")
     args = parser.parse_args()
     try:
         data = Dataset(args.dataset)

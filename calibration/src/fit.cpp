@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "group_key.hpp"
+#include "vibrheo/calibration/fit_figures.hpp"
 #include "vibrheo/rheology/fnv1a.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "vibrheo/rheology/order_statistics.hpp"
@@ -24,9 +25,6 @@ namespace {
 using rheology::ParameterUncertainty;
 using rheology::Range;
 
-bool is_unvibrated(const DatasetRow& r) {
-  return r.vibration_input == "none" || (r.Gamma <= 0.0 && r.A_tilde <= 0.0);
-}
 double weight_sigma(const DatasetRow& r, double floor) { return std::max(r.mu_stderr, floor); }
 
 std::string number_text(double x) {
@@ -62,9 +60,6 @@ Combination combine(const LeastSquaresResult& f, const std::vector<std::pair<std
   return out;
 }
 
-// The inertial number a run was designed at (the measured one where there is no target): groups runs.
-double design_I(const DatasetRow& r) { return r.I_target > 0.0 ? r.I_target : r.I; }
-
 rheology::VibrationLawParameters gate_law_parameters(const GateParameters& g) {
   auto P = rheology::VibrationLawParameters::paper_figures();
   P.Gamma_on = g.Gamma_on;
@@ -80,13 +75,26 @@ bool same_group(const GroupMuS0& g, const DatasetRow& r) {
          decade_key(g.I) == decade_key(design_I(r));
 }
 
-// The rate part mu_0(I) - mu_s0 of the chosen mu(I) form.
-double rate_value(const StagedFit& s, double I) {
-  if (s.rate.form == "power") return s.rate.b * std::pow(std::max(I, 0.0), s.rate.a);
-  return (s.rate.mu_2 - s.mu_s0) * I / (s.rate.I_0 + I);
-}
+double rate_value(const StagedFit& s, double I) { return rate_part(s.rate, s.mu_s0, I); }
 
 }  // namespace
+
+double design_I(const DatasetRow& r) { return r.I_target > 0.0 ? r.I_target : r.I; }
+
+bool is_unvibrated(const DatasetRow& r) {
+  return r.vibration_input == "none" || (r.Gamma <= 0.0 && r.A_tilde <= 0.0);
+}
+
+const GroupMuS0* group_normaliser(const std::vector<GroupMuS0>& groups, const DatasetRow& row) {
+  for (const auto& g : groups)
+    if (same_group(g, row)) return &g;
+  return nullptr;
+}
+
+double rate_part(const rheology::RatePart& rate, double mu_s0, double I) {
+  if (rate.form == "power") return rate.b * std::pow(std::max(I, 0.0), rate.a);
+  return (rate.mu_2 - mu_s0) * I / (rate.I_0 + I);
+}
 
 StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptions& o) {
   StagedFit s;
@@ -168,7 +176,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
                           std::to_string(members.size()) + " runs); skipped");
       continue;
     }
-    ScanMinimum m{best->p_tilde, best->e_n, best->A_tilde, best->Gamma, best->f_tilde, best_mu,
+    ScanMinimum m{best->name, best->p_tilde, best->e_n, best->A_tilde, best->Gamma, best->f_tilde, best_mu,
                   weight_sigma(*best, o.min_stderr)};
     m.I = design_I(*best);
     m.mu_s0 = s.mu_s0;
@@ -429,9 +437,9 @@ SigmoidFit fit_sigmoid(const std::vector<ScanMinimum>& minima, double mu_s0) {
   double start = 0.5 * (xlo + xhi);
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (open[i] > 0.05) order.push_back(i);
+    if (open[i] > min_readable_opening) order.push_back(i);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
-  auto S_of = [&](std::size_t i) { return 1.0 - (1.0 - y[i] / mu0[i]) / open[i]; };
+  auto S_of = [&](std::size_t i) { return sigmoid_read_through_gates(y[i], mu0[i], open[i]); };
   for (std::size_t k = 0; k + 1 < order.size(); ++k) {
     const double ya = S_of(order[k]) - 0.5, yb = S_of(order[k + 1]) - 0.5;
     if (ya >= 0.0 && yb < 0.0) {
@@ -906,6 +914,8 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
   StagedFit s = fit_staged(dataset.rows, o);
   c.mu_s0 = s.mu_s0;
   c.mu_of_I = s.mu_of_I;
+  c.rate = s.rate;
+  if (o.gated_sigmoid) c.stage_b_gates = o.gates;
   c.mu_s0_by_group = s.mu_s0_by_group;
   c.minima = s.minima;
   c.skipped_scans = s.skipped_scans;

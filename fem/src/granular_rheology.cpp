@@ -8,6 +8,7 @@
 
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/numeric_csv.hpp"
 
 namespace vibrheo::fem {
 
@@ -89,44 +90,27 @@ void GroundMotion::validate(const std::string& prefix) const {
 }
 
 void read_ground_motion_record(const std::string& path, const std::string& key, GroundMotion& motion) {
-  rheology::require_readable_file(key, path, "ground-motion record (CSV)");
-  std::ifstream in(path);
-  std::string line;
-  std::size_t number = 0;
-  auto where = [&] { return path + ":" + std::to_string(number); };
-  bool header = false;
+  rheology::NumericCsvOptions options;
+  options.what = "ground-motion record (CSV)";
+  options.expected_header = "t_s,A_m,f_Hz";
+  options.check_header = [&key](const rheology::NumericCsv& csv) {
+    if (csv.header_text != "t_s,A_m,f_Hz")
+      throw InputError(key, csv.path + ":" + std::to_string(csv.header_line) + ": expected the header t_s,A_m,f_Hz, got '" +
+                                csv.header_text + "'");
+  };
+  const auto csv = rheology::read_numeric_csv(key, path, options);
   motion.record_t.clear();
   motion.record_A.clear();
   motion.record_f.clear();
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      if (line != "t_s,A_m,f_Hz")
-        throw InputError(key, where() + ": expected the header t_s,A_m,f_Hz, got '" + line + "'");
-      header = true;
-      continue;
-    }
-    std::stringstream row(line);
-    std::string cell;
-    std::vector<double> values;
-    while (std::getline(row, cell, ',')) {
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || *end != '\0' || !std::isfinite(v))
-        throw InputError(key, where() + ": '" + cell + "' is not a finite number");
-      values.push_back(v);
-    }
-    if (values.size() != 3) throw InputError(key, where() + ": expected 3 columns (t_s, A_m, f_Hz), got " + std::to_string(values.size()));
-    if (!motion.record_t.empty() && !(values[0] > motion.record_t.back()))
-      throw InputError(key, where() + ": time " + rheology::format_short(values[0]) + " s is not after the previous row's " +
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto& v = csv.rows[r];
+    if (!motion.record_t.empty() && !(v[0] > motion.record_t.back()))
+      throw InputError(key, csv.where(r) + ": time " + rheology::format_short(v[0]) + " s is not after the previous row's " +
                                 rheology::format_short(motion.record_t.back()) + " s (times must increase)");
-    if (values[1] < 0.0 || values[2] < 0.0)
-      throw InputError(key, where() + ": the amplitude and the frequency must be >= 0");
-    motion.record_t.push_back(values[0]);
-    motion.record_A.push_back(values[1]);
-    motion.record_f.push_back(values[2]);
+    if (v[1] < 0.0 || v[2] < 0.0) throw InputError(key, csv.where(r) + ": the amplitude and the frequency must be >= 0");
+    motion.record_t.push_back(v[0]);
+    motion.record_A.push_back(v[1]);
+    motion.record_f.push_back(v[2]);
   }
   if (motion.record_t.size() < 2) throw InputError(key, path + ": a record needs at least two rows");
 }

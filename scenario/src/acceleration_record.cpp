@@ -8,6 +8,7 @@
 
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
+#include "vibrheo/rheology/numeric_csv.hpp"
 
 namespace vibrheo::scenario {
 
@@ -21,54 +22,13 @@ double AccelerationRecord::time_step() const {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string::npos) return "";
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
-}
-
-// Splits at every comma, keeping empty fields (so "1,2," has three fields, the last one empty).
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t begin = 0;
-  while (true) {
-    const auto comma = line.find(',', begin);
-    fields.push_back(trim(line.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin)));
-    if (comma == std::string::npos) return fields;
-    begin = comma + 1;
-  }
-}
-
 // The scale that turns the header's acceleration unit into m/s^2; 0 for a header that is not accepted.
-double header_scale(const std::string& line) {
-  const auto fields = split_fields(line);
+double header_scale(const std::vector<std::string>& fields) {
   if (fields.size() != 2) return 0.0;
   if (fields[0] == "t_s" && fields[1] == "a_m_s2") return 1.0;
   if (fields[0] == "t" && fields[1] == "a") return 1.0;
   if (fields[0] == "t_s" && fields[1] == "a_g") return standard_gravity;
   return 0.0;
-}
-
-// Parses a whole field as a double; the message says why not (empty, not a number, not finite).
-bool parse_number(const std::string& field, double& value, std::string& why) {
-  if (field.empty()) {
-    why = "an empty field is not a number";
-    return false;
-  }
-  const char* begin = field.data();
-  const char* end = begin + field.size();
-  if (*begin == '+') ++begin;  // from_chars refuses a leading '+', which a CSV writer may emit
-  const auto result = std::from_chars(begin, end, value);
-  if (result.ec != std::errc{} || result.ptr != end) {
-    why = "'" + field + "' is not a number";
-    return false;
-  }
-  if (!std::isfinite(value)) {
-    why = "'" + field + "' is not a finite number";
-    return false;
-  }
-  return true;
 }
 
 // Index of the first step that leaves the uniform grid by more than `tolerance` of the mean step, or n.
@@ -111,45 +71,31 @@ AccelerationRecord read_acceleration_record(const std::string& path, const std::
                                             const RecordReadOptions& options) {
   rheology::require_in_interval(key + " (sampling tolerance)", options.sampling_tolerance, 0.0, true, 0.5, false);
   rheology::require_readable_file(key, path, "acceleration record (CSV)");
-  std::ifstream in(path);
+  rheology::NumericCsvOptions csv_options;
+  csv_options.what = "acceleration record (CSV)";
+  csv_options.expected_header = "t_s,a_m_s2";
+  csv_options.labels = {"time", "acceleration"};
+  csv_options.check_header = [&key](const rheology::NumericCsv& csv) {
+    if (header_scale(csv.header) == 0.0)
+      throw InputError(key, csv.path + ":" + std::to_string(csv.header_line) +
+                                ": expected the header t_s,a_m_s2 (or t,a or t_s,a_g), got '" + csv.header_text + "'");
+  };
+  const auto csv = rheology::read_numeric_csv(key, path, csv_options);
+  const double scale = header_scale(csv.header);
   AccelerationRecord record;
-  std::vector<std::size_t> line_of;  // the file line of each sample, for messages after the reading
-  std::string line;
-  std::size_t number = 0;
-  auto where = [&](std::size_t n) { return path + ":" + std::to_string(n) + ": "; };
-  double scale = 0.0;  // 0 until the header has been read
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string content = trim(line);
-    if (content.empty() || content[0] == '#') continue;
-    if (scale == 0.0) {
-      scale = header_scale(content);
-      if (scale == 0.0)
-        throw InputError(key, where(number) + "expected the header t_s,a_m_s2 (or t,a or t_s,a_g), got '" + content + "'");
-      continue;
-    }
-    const auto fields = split_fields(content);
-    if (fields.size() != 2)
-      throw InputError(key, where(number) + "expected 2 columns (t_s, a_m_s2), got " + std::to_string(fields.size()));
-    double values[2];
-    for (int c = 0; c < 2; ++c) {
-      std::string why;
-      if (!parse_number(fields[c], values[c], why))
-        throw InputError(key, where(number) + (c == 0 ? "time: " : "acceleration: ") + why);
-    }
-    if (!record.t.empty() && !(values[0] > record.t.back()))
-      throw InputError(key, where(number) + "time " + rheology::format_number(values[0]) +
-                                " s is not after the previous row's " + rheology::format_number(record.t.back()) +
-                                " s (times must increase strictly)");
-    if (!std::isfinite(values[1] * scale))
-      throw InputError(key, where(number) + "acceleration " + fields[1] + " in g is " +
-                                rheology::format_number(values[1] * scale) + " m/s^2; allowed: finite in m/s^2");
-    record.t.push_back(values[0]);
-    record.a.push_back(values[1] * scale);
-    line_of.push_back(number);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const double t = csv.rows[r][0], a = csv.rows[r][1];
+    if (!record.t.empty() && !(t > record.t.back()))
+      throw InputError(key, csv.where(r) + ": time " + rheology::format_number(t) + " s is not after the previous row's " +
+                                rheology::format_number(record.t.back()) + " s (times must increase strictly)");
+    if (!std::isfinite(a * scale))
+      throw InputError(key, csv.where(r) + ": acceleration " + rheology::format_number(a) + " in g is " +
+                                rheology::format_number(a * scale) + " m/s^2; allowed: finite in m/s^2");
+    record.t.push_back(t);
+    record.a.push_back(a * scale);
   }
-  if (scale == 0.0) throw InputError(key, path + ": no header t_s,a_m_s2 and no data");
+  const auto& line_of = csv.lines;  // the file line of each sample, for messages after the reading
+  auto where = [&](std::size_t n) { return path + ":" + std::to_string(n) + ": "; };
   if (record.size() < minimum_record_samples) throw InputError(key, path + ": " + too_few_samples(record.size()));
   const std::size_t k = first_off_grid_step(record.t, options.sampling_tolerance);
   if (k < record.size()) {

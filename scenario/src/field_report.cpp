@@ -13,6 +13,7 @@
 
 #include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 
@@ -178,7 +179,7 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
     const rheology::VibrationLaw law(r.law);
     std::ostringstream c;
     c << "# p_tilde = " << csv_number(p_tilde) << ", e_n = " << csv_number(r.scene.e_n) << ", f_tilde = 0.1\n";
-    c << "Gamma,A2_over_p,mu_s_ratio\n";
+    c << "Gamma,A2_over_p,mu_s_ratio,melosh_ratio\n";
     // The plane spans the paper's (Gamma 1e-2 - 1e3, A2/p 1e-3 - 1e4) and the column's points, a decade padded.
     double g_lo = 1e-2, g_hi = 1e3, h_lo = 1e-3, h_hi = 1e4;
     for (const auto& row : r.column) {
@@ -192,8 +193,9 @@ std::vector<std::string> write_field_data(const FieldResult& r, const std::strin
     for (int i = 0; i <= n; ++i)
       for (int k = 0; k <= n; ++k) {
         const double Gamma = std::pow(10.0, lg0 + (lg1 - lg0) * i / n), h = std::pow(10.0, lh0 + (lh1 - lh0) * k / n);
-        const rheology::VibrationState st{Gamma, 0.1, std::sqrt(h * p_tilde), p_tilde, r.scene.e_n};
-        c << csv_number(Gamma) << ',' << csv_number(h) << ',' << csv_number(law.weakening(st).value) << '\n';
+        const rheology::VibrationState st{Gamma, 0.1, rheology::A_tilde_from_A2_over_p(h, p_tilde), p_tilde, r.scene.e_n};
+        c << csv_number(Gamma) << ',' << csv_number(h) << ',' << csv_number(law.weakening(st).value) << ','
+          << csv_number(rheology::melosh_ratio(st.A_tilde, Gamma, p_tilde)) << '\n';
       }
     put("phase.csv", c);
   }

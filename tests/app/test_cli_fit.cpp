@@ -6,12 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
 
 #include "vibrheo/calibration/dataset.hpp"
+#include "vibrheo/calibration/fit.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/law_file.hpp"
 #include "test_support.hpp"
 
@@ -182,21 +186,22 @@ TEST_CASE("vibrheo law --eval writes the library's own values of the law at ever
     std::ifstream in(out);
     std::string line;
     std::getline(in, line);
-    CHECK(line == "Gamma,f_tilde,A_tilde,p_tilde,e_n,I,mu_s0,A_star_squared,S,w,mu_s,mu");
+    CHECK(line == "Gamma,f_tilde,A_tilde,p_tilde,e_n,I,mu_s0,A_star_squared,S,w,mu_s,melosh_ratio,mu");
     const rh::VibrationLaw expected(rh::load_law(law));
     int rows = 0;
     while (std::getline(in, line)) {
       std::vector<double> v;
       std::stringstream s(line);
       for (std::string c; std::getline(s, c, ',');) v.push_back(std::stod(c));
-      REQUIRE(v.size() == 12);
+      REQUIRE(v.size() == 13);
       const rh::VibrationState st{v[0], v[1], v[2], v[3], v[4]};
       CHECK(v[6] == Approx(expected.static_friction(st.p_tilde)).epsilon(1e-15));
       CHECK(v[7] == Approx(expected.A_tilde_star_squared(st.p_tilde, st.e_n)).epsilon(1e-15));
       CHECK(v[8] == Approx(expected.amplitude_sigmoid(st.A_tilde, st.p_tilde, st.e_n)).epsilon(1e-15));
       CHECK(v[9] == Approx(expected.weakening(st).value).epsilon(1e-15));
       CHECK(v[10] == Approx(expected.mu_s(st).value).epsilon(1e-15));
-      CHECK(v[11] == Approx(expected.mu(v[5], st).value).epsilon(1e-15));
+      CHECK(v[11] == Approx(rh::melosh_ratio(st.A_tilde, st.Gamma, st.p_tilde)).epsilon(1e-15));
+      CHECK(v[12] == Approx(expected.mu(v[5], st).value).epsilon(1e-15));
       ++rows;
     }
     CHECK(rows == 4);
@@ -210,9 +215,139 @@ TEST_CASE("vibrheo law --eval writes the library's own values of the law at ever
   std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,oops,1,1e-3,0.5\n";
   r = run("law --eval " + bad.string(), box.path());
   CHECK(r.rc == 2);
-  CHECK(r.err.find(":2, column f_tilde") != std::string::npos);
+  CHECK(r.err.find(":2: column f_tilde: 'oops' is not a number") != std::string::npos);
   std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,0.1,0.1,-1e-3,0.5\n";
   r = run("law --eval " + bad.string(), box.path());
   CHECK(r.rc == 2);
-  CHECK(r.err.find("p_tilde > 0") != std::string::npos);
+  CHECK(r.err.find(":2) p_tilde: got -0.001; allowed: a finite number > 0") != std::string::npos);
+  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\r\n# a comment\r\n1,0.1,0.1,1e-3,1.5\r\n";
+  r = run("law --eval " + bad.string(), box.path());
+  CHECK(r.rc == 2);
+  CHECK(r.err.find(":3) e_n") != std::string::npos);
+  std::ofstream(bad) << "Gamma,f_tilde,p_tilde,e_n\n1,0.1,1e-3,0.5\n";
+  r = run("law --eval " + bad.string(), box.path());
+  CHECK(r.rc == 2);
+  CHECK(r.err.find("one of the columns 'A_tilde' and 'A2_over_p'") != std::string::npos);
+}
+
+TEST_CASE("vibrheo law --eval takes the phase diagram's axes: A2_over_p for A_tilde, f_tilde derived from Gamma",
+          "[cli][law]") {
+  vibrheo::test::TempDir box("vibrheo-cli-law-eval-axes");
+  const auto axes = box.path() / "axes.csv", groups = box.path() / "groups.csv";
+  std::ofstream(axes) << "Gamma,A2_over_p,p_tilde,e_n\n100,10,1e-4,0.5\n3,0.5,1e-2,0.2\n";
+  const double A1 = std::sqrt(10.0 * 1e-4), A2 = std::sqrt(0.5 * 1e-2);
+  std::ofstream(groups) << std::setprecision(17) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n"
+                        << "100," << rh::f_tilde_from_groups(100.0, A1, 1e-4) << "," << A1 << ",1e-4,0.5\n"
+                        << "3," << rh::f_tilde_from_groups(3.0, A2, 1e-2) << "," << A2 << ",1e-2,0.2\n";
+  const Result a = run("law --eval " + axes.string(), box.path());
+  const Result g = run("law --eval " + groups.string(), box.path());
+  REQUIRE(a.rc == 0);
+  REQUIRE(g.rc == 0);
+  // The same states: every value agrees to rounding in the input columns.
+  std::stringstream sa(a.out), sg(g.out);
+  std::string la, lg;
+  std::getline(sa, la);
+  std::getline(sg, lg);
+  CHECK(la == lg);
+  int rows = 0;
+  while (std::getline(sa, la) && std::getline(sg, lg)) {
+    std::stringstream ca(la), cg(lg);
+    for (std::string x, y; std::getline(ca, x, ',') && std::getline(cg, y, ',');)
+      CHECK(std::stod(x) == Approx(std::stod(y)).epsilon(1e-12));
+    ++rows;
+  }
+  CHECK(rows == 2);
+}
+
+TEST_CASE("vibrheo fit --json writes what the calibration figures draw: runs, scan minima, curves, local betas",
+          "[cli][fit]") {
+  const vibrheo::test::TempDir tmp("vibrheo-cli-fit-figures");
+  const auto& dir = tmp.path();
+  const auto P = rh::VibrationLawParameters::paper_figures();
+  const rh::VibrationLaw truth(P);
+  const std::string data = (dir / "synthetic.h5").string(), law = (dir / "law.json").string();
+  write_synthetic(data, P);
+  const auto r = run("fit " + data + " --out " + law + " --json --no-joint", dir);
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto d = cal::read_dataset(data);
+
+  // Every run's static part: mu less stage (a)'s rate part at the run's I (the power law won on this curve).
+  REQUIRE(j["rate_part"]["form"] == "power");
+  const double b = j["rate_part"]["b"], a = j["rate_part"]["a"];
+  REQUIRE(j["runs"].size() == d.rows.size());
+  std::map<std::string, const cal::DatasetRow*> row_of;
+  for (const auto& row : d.rows) row_of[row.name] = &row;
+  std::map<std::string, double> mu_s_of, lowest_in_window;
+  for (const auto& run_j : j["runs"]) {
+    const auto& row = *row_of.at(run_j["name"].get<std::string>());
+    CHECK(run_j["mu_s"].get<double>() == Approx(row.mu - b * std::pow(cal::inertial_number(row), a)).epsilon(1e-12));
+    CHECK(run_j["scan"].is_null() == (row.A_tilde == 0.0));
+    mu_s_of[row.name] = run_j["mu_s"];
+    if (!run_j["scan"].is_null() && row.Gamma >= 30.0 && row.f_tilde < 1.0) {
+      const std::string scan = run_j["scan"];
+      if (!lowest_in_window.count(scan) || run_j["mu_s"].get<double>() < lowest_in_window[scan])
+        lowest_in_window[scan] = run_j["mu_s"];
+    }
+  }
+  // One minimum per scan with a point in the window (the f_tilde 3 runs are not), the lowest mu_s there; the
+  // gates are open at Gamma 100, f_tilde 0.1, so the sigmoid read from it is the true law's within the noise.
+  const auto& gates = j["stage_b"]["gates"];
+  REQUIRE(gates.is_object());
+  const cal::GateParameters held{gates["Gamma_on"], gates["Gamma_full"], gates["f_tilde_full"], gates["f_tilde_off"]};
+  REQUIRE(j["minima"].size() == lowest_in_window.size());
+  REQUIRE(j["minima"].size() == 9 * 7);
+  std::map<std::pair<double, double>, double> A2_star;
+  for (const auto& s : j["sigmoids"])
+    if (s["identifiable"].get<bool>()) A2_star[{s["p_tilde"], s["en"]}] = s["A_star_squared"];
+  for (const auto& m : j["minima"]) {
+    const auto& row = *row_of.at(m["run"].get<std::string>());
+    CHECK(m["mu_min"].get<double>() == mu_s_of[row.name]);
+    CHECK(m["open"].get<double>() == Approx(cal::gate_opening(row.Gamma, row.f_tilde, held)));
+    const double mu0 = m["mu_s0"], open = m["open"];
+    REQUIRE(m["S_read"].is_number());
+    CHECK(m["S_read"].get<double>() == Approx(1.0 - (1.0 - m["mu_min"].get<double>() / mu0) / open));
+    CHECK(m["S_read"].get<double>() == Approx(truth.amplitude_sigmoid(row.A_tilde, row.p_tilde, row.e_n)).margin(0.06));
+    const auto star = A2_star.find({row.p_tilde, row.e_n});
+    REQUIRE(star != A2_star.end());
+    CHECK(m["model"].get<double>() ==
+          Approx(cal::gated_sigmoid_mu_min(std::log10(row.A_tilde * row.A_tilde), std::log10(star->second), mu0, open)));
+  }
+  // The curves: mu(I) over the unvibrated I (1e-4 .. 0.3) widened by 0.3 decades; each sigmoid through its half point.
+  const auto& power = j["mu_of_I"]["power"];
+  const double mu_s = power["parameters"]["mu_s"]["value"], pb = power["parameters"]["b"]["value"],
+               pa = power["parameters"]["a"]["value"];
+  REQUIRE(power["curve"]["I"].size() == 200);
+  CHECK(power["curve"]["I"][0].get<double>() == Approx(1e-4 / std::pow(10.0, 0.3)));
+  CHECK(power["curve"]["I"][199].get<double>() == Approx(0.3 * std::pow(10.0, 0.3)));
+  for (std::size_t k = 0; k < 200; k += 37) {
+    const double I = power["curve"]["I"][k];
+    CHECK(power["curve"]["mu"][k].get<double>() == Approx(mu_s + pb * std::pow(I, pa)));
+  }
+  for (const auto& s : j["sigmoids"]) {
+    REQUIRE(s["curve"].is_object());
+    const double star = s["A_star_squared"];
+    for (std::size_t k = 0; k < s["curve"]["S"].size(); k += 23) {
+      const double x = s["curve"]["A_tilde_squared"][k];
+      CHECK(s["curve"]["S"][k].get<double>() == Approx(0.5 * (1.0 - std::tanh(std::log10(x / star)))).margin(1e-12));
+    }
+  }
+  // One power law per e_n made the data: every local exponent's interval holds its beta; and the sigmoid of the
+  // fitted law falls to 0.1 at A2_over_p_tenth.
+  REQUIRE(j["local_betas"].size() == 6);
+  for (const auto& lb : j["local_betas"]) {
+    const double en = lb["e_n"];
+    double beta = 0.0;
+    for (const auto& anchor : P.anchors)
+      if (std::abs(anchor.e_n - en) < 1e-9) beta = anchor.beta;
+    INFO("e_n " << en << ": local beta " << lb["beta"] << " in " << lb["ci95"]);
+    CHECK(lb["ci95"][0].get<double>() <= beta);
+    CHECK(lb["ci95"][1].get<double>() >= beta);
+  }
+  const rh::VibrationLaw fitted(rh::read_law_file(law));
+  for (const auto& e : j["by_en"]) {
+    const double x = e["A2_over_p_tenth"], p = j["p_tilde_ref"];
+    CHECK(fitted.amplitude_sigmoid(std::sqrt(x * p), p, e["en"]) == Approx(0.1).epsilon(1e-9));
+  }
 }

@@ -79,7 +79,7 @@ def synthetic_rows(pc, rng, vibrheo):
                 for f in (0.5, 2.0):
                     add(1e-3, p, en, A, f * f * A / p, f, "f_tilde")
     rows = [r for r in rows if r["f_tilde"] <= 10.0]
-    mu_s = law.evaluate(*[np.array([r[k] for r in rows]) for k in ("Gamma", "f_tilde", "A_tilde", "p_tilde", "e_n")])["mu_s"]
+    mu_s = law.evaluate(**{k: np.array([r[k] for r in rows]) for k in ("Gamma", "f_tilde", "A_tilde", "p_tilde", "e_n")})["mu_s"]
     for r, m in zip(rows, mu_s):
         r["mu"] += float(m)
     return rows
@@ -182,29 +182,38 @@ def main():
     out = os.path.join(args.work, "full")
     check_figures(run_script(args.script, out, full, *fit_args), out, "full dataset" + (", --fit" if fit_args else ""))
     if fit_args:
-        # Stage (b)'s normalisers and gates: each scan minimum is normalised by its group's mu_s0 of the fit's
-        # mu_s0_by_group, and carries the opening G F of the fixed gates at its Gamma, f_tilde.
+        # The script draws the fit's numbers, computing none: its scan minima are the fit's `minima` (the same
+        # runs, mu_min, normaliser, opening and sigmoid read through the gates), its ratios mu_s/mu_s0 those of the
+        # fit's `runs`.
         j = json.load(open(fit_args[1]))
-        groups = {pc.normaliser_key(g["p_tilde"], g["e_n"], g["I"]): g["mu_s0"] for g in j.get("mu_s0_by_group", [])}
-        check(bool(groups), "the fit has mu_s0_by_group")
-        an = pc.Analysis(pc.Dataset(full), pc.Fit(fit_args[1], pc.Dataset(full), args.vibrheo),
-                         argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
-        d = an.data
-        refs_ok = all(math.isclose(m["ref"], groups.get(pc.normaliser_key(m["p"], m["en"], pc.design_I(
-            d.I_target[m["i"]], d.I[m["i"]])), an.mu_s0)) for m in an.minima)
-        check(an.gated and an.by_group and refs_ok, "the scan minima are normalised by their group's mu_s0")
-        check(all(math.isclose(m["open"], pc.gate_opening(m["Gamma"], m["f"])) for m in an.minima)
-              and any(m["open"] < 0.99 for m in an.minima), "the scan minima carry the gates' opening")
-        # A fit written before mu_s0_by_group: the global mu_s0 and the bare sigmoid, as before.
+        data = pc.Dataset(full)
+        an = pc.Analysis(data, pc.Fit(fit_args[1], data, args.vibrheo), argparse.Namespace(mu_s0=None))
+        check(len(an.minima) == len(j["minima"]) > 0, f"the script's scan minima are the fit's ({len(an.minima)})")
+        by_run = {m["run"]: m for m in j["minima"]}
+        check(all(data.name[m["i"]] in by_run and m["mu_min"] == by_run[data.name[m["i"]]]["mu_min"]
+                  and m["ref"] == by_run[data.name[m["i"]]]["mu_s0"] and m["open"] == by_run[data.name[m["i"]]]["open"]
+                  and m["S"] == by_run[data.name[m["i"]]]["S_read"] for m in an.minima),
+              "each drawn minimum is the fit's: run, mu_min, mu_s0, G F and S")
+        check(any(m["open"] < 0.99 for m in an.minima), "some minima are read through gates that are not fully open")
+        runs = {r["name"]: r for r in j["runs"]}
+        check(all(math.isclose(an.ratio[i], runs[data.name[i]]["mu_s"] / runs[data.name[i]]["mu_s0"])
+                  for i in range(data.n)), "each drawn ratio is the fit's mu_s/mu_s0")
+        # The fit's numbers are physics that can fail: the synthetic runs come from the paper-figures law, so the
+        # sigmoid read from each open minimum is that law's S at the scan's state, within the noise.
+        truth = pc.Law(args.vibrheo, "builtin:paper-figures")
+        ok = [m for m in an.minima if m["S"] is not None and m["open"] > 0.5]
+        S_true = truth.evaluate(Gamma=[m["Gamma"] for m in ok], f_tilde=[m["f"] for m in ok], A_tilde=[m["A"] for m in ok],
+                                p_tilde=[m["p"] for m in ok], e_n=[m["en"] for m in ok])["S"]
+        worst = max(abs(m["S"] - t) / m["S_se"] for m, t in zip(ok, S_true))
+        check(len(ok) >= 10 and worst < 5.0, f"the fit's S read through the gates is the true law's within 5 se "
+              f"({len(ok)} minima, worst {worst:.2f} se)")
+        # A fit written before the figures' numbers: refused, naming the file and what is missing.
         old = os.path.join(args.work, "fit-old.json")
         with open(old, "w") as f:
-            json.dump({k: v for k, v in j.items() if k != "mu_s0_by_group"}, f)
-        an = pc.Analysis(pc.Dataset(full), pc.Fit(old, pc.Dataset(full), args.vibrheo),
-                         argparse.Namespace(mu_s0=None, mu_s0_by_group=False))
-        check(not an.gated and all(m["ref"] == an.mu_s0 and m["open"] == 1.0 for m in an.minima),
-              "a fit without mu_s0_by_group: global mu_s0, no gates")
-        out = os.path.join(args.work, "full-old-fit")
-        check_figures(run_script(args.script, out, full, "--fit", old), out, "full dataset, fit without mu_s0_by_group")
+            json.dump({k: v for k, v in j.items() if k not in ("runs", "minima", "stage_b")}, f)
+        p = run_script(args.script, os.path.join(args.work, "full-old-fit"), full, "--fit", old)
+        check(p.returncode == 2 and "fit-old.json" in p.stderr and "minima" in p.stderr and "Traceback" not in p.stderr,
+              f"a fit without minima is refused, naming the file (got {p.returncode}: {p.stderr.strip()[-300:]})")
 
         # scripts/compare_with_paper.py: one beta row per e_n with the fit's value, the paper's beside it.
         compare = os.path.join(os.path.dirname(args.script), "compare_with_paper.py")
@@ -256,8 +265,8 @@ def main():
     write_dataset(partial, part, series=False)
     out = os.path.join(args.work, "partial")
     law_args = ["--law", os.path.join(args.work, "law.json")] if fit_args else []
-    check_figures(run_script(args.script, out, partial, "--mu-s0-by-group", *law_args), out,
-                  "partial dataset without series, no fit, --mu-s0-by-group" + (", --law" if law_args else ""))
+    check_figures(run_script(args.script, out, partial, "--mu-s0", "0.12", *law_args), out,
+                  "partial dataset without series, no fit, --mu-s0" + (", --law" if law_args else ""))
 
     # Unvibrated runs only, three of them (no mu(I) fit possible).
     only = os.path.join(args.work, "unvibrated.h5")

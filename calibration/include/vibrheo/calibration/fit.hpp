@@ -88,6 +88,7 @@ struct MuOfIFit {
 
 /// mu_min of one Gamma scan (fixed p_tilde, e_n, A_tilde).
 struct ScanMinimum {
+  std::string run;      ///< the run it was read from (its dataset name)
   double p_tilde = 0.0, e_n = 0.0, A_tilde = 0.0, Gamma = 0.0, f_tilde = 0.0;
   double mu_min = 0.0, stderr_ = 0.0;  ///< less the rate part at the run's I
   double I = 0.0;       ///< the run's inertial number (its target where it has one)
@@ -143,6 +144,10 @@ struct Calibration {
   std::size_t n_runs = 0;
   double mu_s0 = 0.0;                      ///< stage (a)'s: the law's single mu_s0 (before stage (d))
   MuOfIFit mu_of_I;
+  rheology::RatePart rate;                 ///< stage (a)'s rate part, that stage (b) subtracts
+  /// The gates stage (b) held fixed in the pass kept (options.gates, or the previous pass's joint fit's when
+  /// restaged); absent when stage (b) fitted the bare sigmoid (options.gated_sigmoid false).
+  std::optional<GateParameters> stage_b_gates;
   std::vector<GroupMuS0> mu_s0_by_group;   ///< stage (b)'s normalisers, per (p_tilde, e_n, I) with unvibrated runs
   std::vector<ScanMinimum> minima;
   std::vector<std::string> skipped_scans;  ///< scans without a point in the window
@@ -187,6 +192,10 @@ double gated_sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0,
 /// G(Gamma) F(f_tilde) of the law with these gates.
 double gate_opening(double Gamma, double f_tilde, const GateParameters& gates);
 
+/// The rate part mu_0(I) - mu_s0 of a mu(I) form with static friction mu_s0 (stage (a)'s, that stage (b)
+/// subtracts from every run's mu): b I^a, or (mu_2 - mu_s0) I/(I_0 + I).
+double rate_part(const rheology::RatePart& rate, double mu_s0, double I);
+
 /// Stage (a) alone: fits both mu(I) forms to the rows (I, mu, mu_stderr).
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& unvibrated, double min_stderr = 1e-4, bool group_offsets = false);
 
@@ -208,6 +217,12 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& options 
 
 /// The inertial number a fit reads for a row: the measured one, else its target.
 double inertial_number(const DatasetRow& row);
+/// Whether a row is an unvibrated run (vibration_input "none", or no Gamma and no amplitude).
+bool is_unvibrated(const DatasetRow& row);
+/// The inertial number a run was designed at (its target; the measured one without): groups runs.
+double design_I(const DatasetRow& row);
+/// Stage (b)'s normaliser of a row: the entry of `groups` with the row's (p_tilde, e_n, design I), or nullptr.
+const GroupMuS0* group_normaliser(const std::vector<GroupMuS0>& groups, const DatasetRow& row);
 
 /// FNV-1a (64 bit) of a file's bytes, as "fnv1a64:" and 16 hex digits; throws std::runtime_error
 /// naming the file when it cannot be read.
