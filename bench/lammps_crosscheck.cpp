@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -106,14 +107,19 @@ int main(int argc, char** argv) {
               peer.mu, peer.mu_stderr, peer.I, peer.H_mean, peer.F_normal_mean / cell.F_p(), peer.steady_start_strain,
               lammps_s, peer_rate);
   std::printf("difference: %.4f = %.2f combined standard errors\n", ours.mu - peer.mu, (ours.mu - peer.mu) / combined);
-  std::ofstream json(out / "crosscheck.json");
-  json << "{\n  \"n_particles\": " << c.n_particles << ", \"L\": " << c.L << ", \"I_target\": " << c.I
-       << ", \"p_tilde\": " << c.p_tilde << ", \"e_n\": " << c.e_n << ", \"strain\": " << c.strain
-       << ", \"seed\": " << c.seed << ",\n  \"vibrheo\": {\"mu\": " << ours.mu << ", \"mu_stderr\": " << ours.mu_stderr
-       << ", \"I\": " << ours.I << ", \"H_mean\": " << ours.H_mean << ", \"wall_s\": " << cell.shear_wall_seconds()
-       << ", \"particle_steps_per_s\": " << ours_rate << "},\n  \"lammps\": {\"mu\": " << peer.mu
-       << ", \"mu_stderr\": " << peer.mu_stderr << ", \"I\": " << peer.I << ", \"H_mean\": " << peer.H_mean
-       << ", \"wall_s\": " << lammps_s << ", \"particle_steps_per_s\": " << peer_rate
-       << "},\n  \"difference_in_combined_stderr\": " << (ours.mu - peer.mu) / combined << "\n}\n";
+  const nlohmann::ordered_json j{
+      {"n_particles", c.n_particles},
+      {"L", c.L},
+      {"I_target", c.I},
+      {"p_tilde", c.p_tilde},
+      {"e_n", c.e_n},
+      {"strain", c.strain},
+      {"seed", c.seed},
+      {"vibrheo", {{"mu", ours.mu}, {"mu_stderr", ours.mu_stderr}, {"I", ours.I}, {"H_mean", ours.H_mean},
+                   {"wall_s", cell.shear_wall_seconds()}, {"particle_steps_per_s", ours_rate}}},
+      {"lammps", {{"mu", peer.mu}, {"mu_stderr", peer.mu_stderr}, {"I", peer.I}, {"H_mean", peer.H_mean},
+                  {"wall_s", lammps_s}, {"particle_steps_per_s", peer_rate}}},
+      {"difference_in_combined_stderr", (ours.mu - peer.mu) / combined}};
+  std::ofstream(out / "crosscheck.json") << j.dump(2) << '\n';
   return 0;
 }

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "bench_common.hpp"
 #include "vibrheo/dem/lammps_export.hpp"
 
@@ -164,22 +166,29 @@ int main(int argc, char** argv) try {
   const auto worst = *std::min_element(results.begin(), results.end(),
                                        [](const CaseResult& a, const CaseResult& b) { return a.ratio < b.ratio; });
   if (json) {
-    std::printf("{\"benchmark\": \"lammps_speed\", \"cpu\": \"%s\", \"core\": %d, \"wall_s\": %.1f,\n",
-                bench::cpu_name().c_str(), core, cost);
-    std::printf(" \"vibrheo_particle_steps_per_s\": %.4g, \"lammps_particle_steps_per_s\": %.4g, \"ratio\": %.3f,\n",
-                worst.ours_rate, worst.lammps_rate, worst.ratio);
-    std::printf(" \"cases\": [");
-    for (std::size_t k = 0; k < results.size(); ++k) {
-      const auto& r = results[k];
-      std::printf("%s\n  {\"case\": \"%s\", \"particles\": %zu, \"dt\": %.5g, \"skin_vibrheo\": %.2f, "
-                  "\"skin_lammps\": %.2f, \"vibrheo_particle_steps_per_s\": %.4g, "
-                  "\"lammps_particle_steps_per_s\": %.4g, \"ratio\": %.3f, \"ratio_min\": %.3f, \"ratio_max\": %.3f, "
-                  "\"contacts_per_grain\": %.3f, \"list_builds_per_1000_steps\": %.2f}",
-                  k ? "," : "", r.name.c_str(), r.particles, r.dt, r.skin_ours, r.skin_lammps, r.ours_rate,
-                  r.lammps_rate, r.ratio, r.ratio_min, r.ratio_max, r.contacts_per_particle,
-                  r.list_builds_per_1000_steps);
-    }
-    std::printf("]}\n");
+    nlohmann::ordered_json cases = nlohmann::ordered_json::array();
+    for (const auto& r : results)
+      cases.push_back({{"case", r.name},
+                       {"particles", r.particles},
+                       {"dt", r.dt},
+                       {"skin_vibrheo", r.skin_ours},
+                       {"skin_lammps", r.skin_lammps},
+                       {"vibrheo_particle_steps_per_s", r.ours_rate},
+                       {"lammps_particle_steps_per_s", r.lammps_rate},
+                       {"ratio", r.ratio},
+                       {"ratio_min", r.ratio_min},
+                       {"ratio_max", r.ratio_max},
+                       {"contacts_per_grain", r.contacts_per_particle},
+                       {"list_builds_per_1000_steps", r.list_builds_per_1000_steps}});
+    const nlohmann::ordered_json j{{"benchmark", "lammps_speed"},
+                                   {"cpu", bench::cpu_name()},
+                                   {"core", core},
+                                   {"wall_s", cost},
+                                   {"vibrheo_particle_steps_per_s", worst.ours_rate},
+                                   {"lammps_particle_steps_per_s", worst.lammps_rate},
+                                   {"ratio", worst.ratio},
+                                   {"cases", cases}};
+    std::printf("%s\n", j.dump(1).c_str());
   } else {
     std::printf("vibrheo vs LAMMPS (%s), one core (%d), interleaved rounds; particle-steps/s, medians\n",
                 bench::cpu_name().c_str(), core);

@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "bench_common.hpp"
 
 using namespace vibrheo;
@@ -100,20 +102,27 @@ int main(int argc, char** argv) try {
   const double two_speedup = ratios.empty() ? 0.0 : ratios[ratios.size() / 2];
   const double w = one.wall;
   if (json) {
-    std::printf("{\"benchmark\": \"scaling\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
-                "\"steps\": %lld, \"particle_steps_per_s\": %.4g, \"us_per_step\": %.3f, \"integrate_fraction\": "
-                "%.3f, \"neighbor_fraction\": %.3f, \"force_fraction\": %.3f, \"pairs_per_particle\": %.3f, "
-                "\"contacts_per_particle\": %.3f, \"peak_rss_bytes\": %.0f, \"bytes_per_particle\": %.0f",
-                bench::cpu_name().c_str(), n, one.particles, skin, static_cast<long long>(one.steps), one.rate,
-                1e6 * w / static_cast<double>(one.steps), one.phases.integrate / w, one.phases.neighbor / w,
-                one.phases.force / w, one.pairs, one.contacts, rss, rss / one.particles);
+    nlohmann::ordered_json j{{"benchmark", "scaling"},
+                             {"cpu", bench::cpu_name()},
+                             {"grains", n},
+                             {"particles", one.particles},
+                             {"skin", skin},
+                             {"steps", static_cast<long long>(one.steps)},
+                             {"particle_steps_per_s", one.rate},
+                             {"us_per_step", 1e6 * w / static_cast<double>(one.steps)},
+                             {"integrate_fraction", one.phases.integrate / w},
+                             {"neighbor_fraction", one.phases.neighbor / w},
+                             {"force_fraction", one.phases.force / w},
+                             {"pairs_per_particle", one.pairs},
+                             {"contacts_per_particle", one.contacts},
+                             {"peak_rss_bytes", rss},
+                             {"bytes_per_particle", rss / one.particles}};
     if (two_rate > 0.0) {
-      std::printf(", \"two_runs_particle_steps_per_s\": %.4g, \"two_runs_speedup\": %.3f, \"two_runs_speedup_rounds\": [",
-                  two_rate, two_speedup);
-      for (std::size_t r = 0; r < ratios.size(); ++r) std::printf("%s%.3f", r ? ", " : "", ratios[r]);
-      std::printf("]");
+      j["two_runs_particle_steps_per_s"] = two_rate;
+      j["two_runs_speedup"] = two_speedup;
+      j["two_runs_speedup_rounds"] = ratios;
     }
-    std::printf("}\n");
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("%8s %9s %12s %9s %8s %8s %8s %8s %9s %10s %12s\n", "grains", "particles", "p-steps/s", "us/step",
                 "integ %", "list %", "force %", "pairs/p", "contact/p", "RSS B/p", "2 runs x");

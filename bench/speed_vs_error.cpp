@@ -124,22 +124,24 @@ int main(int argc, char** argv) try {
   for (const auto& r : rows)
     if (r.pass && (!cheapest || r.particle_steps < cheapest->particle_steps)) cheapest = &r;
   if (json) {
-    std::printf("{\"benchmark\": \"speed_vs_error\", \"cpu\": \"%s\", \"reference\": ", bench::cpu_name().c_str());
-    if (ref)
-      std::printf("{\"run\": \"%s\", \"strain\": %.2f, \"mu\": %.5f, \"mu_stderr\": %.5f}", ref->run.c_str(),
-                  ref->window, ref->mu, ref->err);
-    else
-      std::printf("null");
-    std::printf(", \"cheapest_passing\": %s, \"rows\": [", cheapest ? ("\"" + cheapest->run + "\"").c_str() : "null");
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const auto& r = rows[k];
-      std::printf("%s\n  {\"run\": \"%s\", \"grains\": %zu, \"steps_per_collision\": %.0f, \"strain\": %.2f, "
-                  "\"mu\": %.5f, \"mu_stderr\": %.5f, \"relative_to_reference\": %.4f, \"particle_steps\": %.4g, "
-                  "\"wall_s\": %.1f, \"passes\": %s}",
-                  k ? "," : "", r.run.c_str(), r.grains, r.spc, r.window, r.mu, r.err, r.rel, r.particle_steps,
-                  r.wall_s, r.pass ? "true" : "false");
-    }
-    std::printf("]}\n");
+    nlohmann::ordered_json j{{"benchmark", "speed_vs_error"}, {"cpu", bench::cpu_name()}};
+    j["reference"] = ref ? nlohmann::ordered_json{{"run", ref->run}, {"strain", ref->window}, {"mu", ref->mu},
+                                                  {"mu_stderr", ref->err}}
+                         : nlohmann::ordered_json(nullptr);
+    j["cheapest_passing"] = cheapest ? nlohmann::ordered_json(cheapest->run) : nlohmann::ordered_json(nullptr);
+    auto& out = j["rows"] = nlohmann::ordered_json::array();
+    for (const auto& r : rows)
+      out.push_back({{"run", r.run},
+                     {"grains", r.grains},
+                     {"steps_per_collision", r.spc},
+                     {"strain", r.window},
+                     {"mu", r.mu},
+                     {"mu_stderr", r.err},
+                     {"relative_to_reference", r.rel},
+                     {"particle_steps", r.particle_steps},
+                     {"wall_s", r.wall_s},
+                     {"passes", r.pass}});
+    std::printf("%s\n", j.dump(1).c_str());
   } else {
     if (!ref) std::printf("reference n2000-spc100 not finished yet: differences are blank\n");
     std::printf("%-14s %6s %5s %7s %8s %8s %9s %11s %9s %5s\n", "run", "grains", "t_c/", "strain", "mu", "stderr",

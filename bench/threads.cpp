@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "bench_common.hpp"
 
 using namespace vibrheo;
@@ -118,14 +120,6 @@ int main(int argc, char** argv) try {
   // Where the time of the 2-thread rounds went, per thread and step (warm-ups included).
   const auto times = sim2.thread_phase_times();
   const double per_step = 1e6 / static_cast<double>(rounds * (steps + 50));
-  std::string profile;
-  for (std::size_t t = 0; t < times.size(); ++t) {
-    char b[200];
-    std::snprintf(b, sizeof b, "%s{\"thread\": %zu, \"integrate_us\": %.2f, \"neighbor_us\": %.2f, \"force_us\": %.2f, "
-                  "\"wait_us\": %.2f}", t ? ", " : "", t, per_step * times[t].integrate, per_step * times[t].neighbor,
-                  per_step * times[t].force, per_step * times[t].wait);
-    profile += b;
-  }
   std::string cores;
   for (std::size_t c = 0; c < per_core.size(); ++c) {
     char b[64];
@@ -133,13 +127,29 @@ int main(int argc, char** argv) try {
     cores += b;
   }
   if (json) {
-    std::printf("{\"benchmark\": \"threads\", \"cpu\": \"%s\", \"grains\": %zu, \"particles\": %.0f, \"skin\": %.2f, "
-                "\"steps_per_round\": %lld, \"rounds\": %d, \"one_thread_particle_steps_per_s\": %.4g, "
-                "\"one_thread_per_core\": [%s], \"two_threads_particle_steps_per_s\": %.4g, \"speedup\": %.3f, "
-                "\"speedup_vs_fastest_core\": %.3f, \"max_force_difference\": %.3g, "
-                "\"max_force\": %.4g, \"per_step_profile\": [%s]}\n",
-                bench::cpu_name().c_str(), n, particles, skin, static_cast<long long>(steps), rounds, one, cores.c_str(),
-                two, two / one, two / fastest, f_diff, f_scale, profile.c_str());
+    nlohmann::ordered_json profile = nlohmann::ordered_json::array();
+    for (std::size_t t = 0; t < times.size(); ++t)
+      profile.push_back({{"thread", t},
+                         {"integrate_us", per_step * times[t].integrate},
+                         {"neighbor_us", per_step * times[t].neighbor},
+                         {"force_us", per_step * times[t].force},
+                         {"wait_us", per_step * times[t].wait}});
+    const nlohmann::ordered_json j{{"benchmark", "threads"},
+                                   {"cpu", bench::cpu_name()},
+                                   {"grains", n},
+                                   {"particles", particles},
+                                   {"skin", skin},
+                                   {"steps_per_round", static_cast<long long>(steps)},
+                                   {"rounds", rounds},
+                                   {"one_thread_particle_steps_per_s", one},
+                                   {"one_thread_per_core", per_core},
+                                   {"two_threads_particle_steps_per_s", two},
+                                   {"speedup", two / one},
+                                   {"speedup_vs_fastest_core", two / fastest},
+                                   {"max_force_difference", f_diff},
+                                   {"max_force", f_scale},
+                                   {"per_step_profile", profile}};
+    std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("%8s %9s %14s %14s %8s %9s %14s\n", "grains", "particles", "1 thread p-s/s", "2 threads p-s/s", "speedup",
                 "vs fast", "max |dF|/Fmax");
