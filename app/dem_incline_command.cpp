@@ -59,7 +59,10 @@ nlohmann::ordered_json analysis_json(const dem::InclineProfileAnalysis& a) {
                           {"rms_relative", a.shape->rms_relative},
                           {"rms_relative_bagnold", a.shape->rms_relative_bagnold},
                           {"rms_relative_linear", a.shape->rms_relative_linear},
-                          {"bins", a.shape->bins}};
+                          {"bins", a.shape->bins},
+                          {"z", a.shape->z},
+                          {"u_fit", a.shape->u_fit},
+                          {"u_bagnold", a.shape->u_bagnold}};
   else
     j["profile_shape"] = {{"note", a.shape_note}};
   j["T_decay"] = decay(a.T_decay);

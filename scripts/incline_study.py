@@ -155,6 +155,7 @@ def analyse(exe, runs, out_dir, decay_length):
         for a in vibrheo_json(exe, ["dem", "profile", "--json"] + records):
             name = os.path.splitext(os.path.basename(a["record"]))[0]
             dem_all[name]["T_inst_decay"] = a["T_inst_decay"]
+            dem_all[name]["profile_shape"] = a["profile_shape"]
     write_atomically(os.path.join(out_dir, "dem.json"), json.dumps(dem_all) + "\n")
     return rows
 
@@ -301,10 +302,13 @@ def plots(rows, out_dir, decay_length):
             keep = [k for k in range(len(z)) if z[k] <= h]
             us = d["surface_velocity"] if d["flowing"] else 1.0
             f = r["run"]["flags"]
-            ax.plot([u[k] / us for k in keep], [z[k] / h for k in keep], "o-", ms=3,
-                    label=f"{f['theta']:g} deg, {r['run']['state']}" + ("" if d["flowing"] else " (at rest)"))
-        zz = [k / 100 for k in range(101)]
-        ax.plot([1 - (1 - x) ** 1.5 for x in zz], zz, "k--", label="Bagnold, no slip")
+            line, = ax.plot([u[k] / us for k in keep], [z[k] / h for k in keep], "o", ms=3,
+                            label=f"{f['theta']:g} deg, {r['run']['state']}" + ("" if d["flowing"] else " (at rest)"))
+            shape = d.get("profile_shape") or {}
+            if d["flowing"] and shape.get("u_bagnold"):  # the C++ fit u_0 + a [h^1.5 - (h - z)^1.5]
+                ax.plot([v / us for v in shape["u_bagnold"]], [zk / h for zk in shape["z"]], "--", color=line.get_color(),
+                        lw=1)
+        ax.plot([], [], "k--", lw=1, label="Bagnold's 3/2 profile, fitted (vibrheo dem profile)")
         ax.set_xlabel("u / u_surface")
         ax.set_ylabel("z / h")
         ax.set_title("Frictional layers (mu_g 0.5), 20 d")

@@ -465,12 +465,20 @@ ProfileShape fit_profile_shape(const HeightProfile& profile, double h, double su
     }
     return std::sqrt(r2 / static_cast<double>(z.size())) / std::abs(surface_velocity);
   };
+  auto profile_at = [&](double n, double u0, double a) {
+    std::vector<double> v;
+    for (double zk : z) v.push_back(u0 + a * (std::pow(h, n) - std::pow(std::max(h - zk, 0.0), n)));
+    return v;
+  };
   double u0 = 0.0, a = 0.0;
   shape.rms_relative_bagnold = fit(1.5, u0, a);
+  shape.u_bagnold = profile_at(1.5, u0, a);
   shape.rms_relative_linear = fit(1.0, u0, a);
   // The exponent by golden section; the residual is unimodal in n for the profiles met here.
   shape.exponent = rheology::golden_section_minimum([&](double n) { return fit(n, u0, a); }, 0.5, 3.0, 1e-4);
   shape.rms_relative = fit(shape.exponent, shape.u_slip, shape.amplitude);
+  shape.z = z;
+  shape.u_fit = profile_at(shape.exponent, shape.u_slip, shape.amplitude);
   return shape;
 }
 

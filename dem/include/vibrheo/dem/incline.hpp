@@ -158,6 +158,8 @@ struct ProfileShape {
   double rms_relative_bagnold = 0.0;  ///< the same with n fixed at 3/2
   double rms_relative_linear = 0.0;   ///< the same with n fixed at 1
   std::size_t bins = 0;
+  /// The bins fitted (their heights) and the two fitted profiles there: at the best exponent and at 3/2.
+  std::vector<double> z, u_fit, u_bagnold;
 };
 /// std::runtime_error when fewer than 4 bins lie between 1 and h - 1 or the surface does not move.
 ProfileShape fit_profile_shape(const HeightProfile& profile, double h, double surface_velocity);
