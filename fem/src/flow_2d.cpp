@@ -2,6 +2,7 @@
 
 #include "newton_line_search.hpp"
 
+#include <deal.II/base/function.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
@@ -25,6 +26,7 @@
 #include <deal.II/lac/petsc_vector.h>
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
 #include <deal.II/numerics/error_estimator.h>
 #include <deal.II/numerics/vector_tools.h>
 
@@ -105,6 +107,43 @@ unsigned int MpiSession::size() { return Utilities::MPI::n_mpi_processes(MPI_COM
 // ------------------------------------------------------------------------------------------------ solver
 namespace {
 
+// The law's fields at every output point (DataOut evaluates it on each patch, as in deal.II's step-29 and
+// step-32): I, mu, |gamma_dot| = sqrt(2 D:D), Barker's C(I) and mu_s/mu_s0, from the velocity gradient and the
+// pressure there, the law evaluated as the assembly evaluates it.
+template <int dim>
+class LawFields : public DataPostprocessor<dim> {
+public:
+  LawFields(const GranularRheology& rheology, std::function<double(const Point<dim>&)> amplitude, double frequency)
+      : rheology_(rheology), amplitude_(std::move(amplitude)), frequency_(frequency) {}
+
+  void evaluate_vector_field(const DataPostprocessorInputs::Vector<dim>& in,
+                             std::vector<Vector<double>>& out) const override {
+    for (unsigned int q = 0; q < in.solution_values.size(); ++q) {
+      SymmetricTensor<2, dim> D;  // the velocity's symmetric gradient
+      for (unsigned int i = 0; i < dim; ++i)
+        for (unsigned int j = i; j < dim; ++j) D[i][j] = 0.5 * (in.solution_gradients[q][i][j] + in.solution_gradients[q][j][i]);
+      const double g = std::sqrt(2.0 * (D * D));
+      const auto v = rheology_.viscosity(g, in.solution_values[q][dim], amplitude_(in.evaluation_points[q]), frequency_);
+      out[q](0) = v.I;
+      out[q](1) = v.mu;
+      out[q](2) = g;
+      out[q](3) = v.well_posedness;
+      out[q](4) = v.mu_s_ratio;
+    }
+  }
+  std::vector<std::string> get_names() const override {
+    return {"I", "mu", "gamma_dot", "well_posedness_C", "mu_s_over_mu_s0"};
+  }
+  UpdateFlags get_needed_update_flags() const override {
+    return update_values | update_gradients | update_quadrature_points;
+  }
+
+private:
+  const GranularRheology& rheology_;
+  std::function<double(const Point<dim>&)> amplitude_;
+  double frequency_;
+};
+
 // The steady solver, in the layout of deal.II's tutorial programs (step-22 for Taylor-Hood Stokes, step-57
 // for Newton on a nonlinear flow, step-40 for the distributed mesh).
 template <int dim>
@@ -132,6 +171,8 @@ public:
   Flow2DResult run();
   double relative_l2_error(const std::function<double(double)>& u_x_of_y) const;
   double velocity_difference(const PETScWrappers::MPI::Vector& other) const;
+  double velocity_l2_norm(const PETScWrappers::MPI::Vector& u, const Function<dim>& exact,
+                          unsigned int quadrature_degree) const;
   std::vector<std::string> write_outputs(const std::string& dir) const;
   std::function<double(double)> reference;
 
@@ -145,7 +186,14 @@ private:
   bool assemble(const PETScWrappers::MPI::Vector& ghosted, Operator op);
   double residual_norm(const PETScWrappers::MPI::Vector& owned);
   void solve_linear();
+  // The nonlinear solve, step-57's newton_iteration with Picard iterations before it and as its fallback:
+  // continuation in the regularisation (solve_nonlinear), each stage solved to the tolerance (solve_stage) by
+  // Picard steps (picard_iteration) and then Newton steps along newton_update (line_search).
   bool solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& result);
+  bool solve_stages(const std::vector<Regularisation>& stages, Flow2DCycle& cycle, Flow2DResult& result);
+  bool solve_stage(const Regularisation& stage, Flow2DCycle& cycle, Flow2DResult& result);
+  void picard_iteration();
+  double line_search(double norm);
   void refine_mesh(bool globally = false);
   void evaluate(Flow2DResult& result) const;
 
@@ -169,8 +217,10 @@ private:
   AffineConstraints<double> constraints;
   PETScWrappers::MPI::SparseMatrix system_matrix;
   PETScWrappers::MPI::Vector system_rhs, solution, newton_update;  // owned
+  PETScWrappers::MPI::Vector trial;                                 // owned: a line-search trial
   PETScWrappers::MPI::Vector ghosted_solution;                      // owned + relevant
   double load_norm = 1.0;
+  double tolerance = 0.0;  // on the residual norm: newton_tolerance of the load
   bool first_cycle = true;
   bool non_finite = false;
 };
@@ -414,80 +464,10 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
     solution.add(1.0, newton_update);
     constraints.distribute(solution);
   }
-  const double tolerance = scene.newton_tolerance * load_norm;
-  PETScWrappers::MPI::Vector trial(locally_owned_dofs, mpi_communicator);
-  // Runs the stages from the current solution; false with result.diagnosis set when one fails.
-  auto run_stages = [&](const std::vector<Regularisation>& stage_list) -> bool {
-    for (const auto& stage : stage_list) {
-      rheology.set_regularisation(stage);
-      bool newton = false, converged = false;
-      unsigned int picard = 0, newton_its = 0, picard_fallbacks = 0, picard_budget = scene.max_picard_iterations;
-      while (!converged) {
-        ghosted_solution = solution;
-        if (!assemble(ghosted_solution, newton ? Operator::newton : Operator::picard)) {
-          result.diagnosis = "non-finite viscosity at " + std::string(newton ? "Newton" : "Picard") +
-                             " iteration (the law returned NaN or infinity: check the pressure and shaking inputs)";
-          return false;
-        }
-        const double norm = system_rhs.l2_norm();
-        if (norm <= tolerance) {
-          converged = true;
-          break;
-        }
-        solve_linear();
-        const double update = newton_update.l2_norm() / std::max(solution.l2_norm(), 1e-300);
-        if (!newton) {
-          // Picard: the full step (a fixed-point iteration on the frozen viscosity).
-          solution.add(1.0, newton_update);
-          constraints.distribute(solution);
-          ++picard;
-          if (update < scene.picard_switch || picard >= picard_budget) newton = true;
-          continue;
-        }
-        // Newton with backtracking on the residual norm (newton_line_search.hpp).
-        const double alpha = newton::backtrack(
-            [&](double a) {
-              trial = solution;
-              trial.add(a, newton_update);
-              constraints.distribute(trial);
-              return residual_norm(trial);
-            },
-            norm, newton::halvings_before_picard);
-        const bool accepted = alpha > 0.0;
-        ++newton_its;
-        if (!accepted && update <= newton::stalled_update) {
-          converged = true;  // at the residual's round-off floor with a negligible update
-          break;
-        }
-        if (!accepted && picard_fallbacks < 3) {
-          // Newton's direction does not lower the residual here (far from the solution, where the viscosity's
-          // tangent changes fast): fall back to Picard iterations, globally more robust, then try Newton again.
-          ++picard_fallbacks;
-          newton = false;
-          picard_budget = picard + scene.max_picard_iterations;
-          continue;
-        }
-        if (!accepted) {
-          result.diagnosis = "Newton stalled at regularisation " + stage.describe() +
-                             ": no step along the Newton direction lowers the residual (" +
-                             rheology::format_short(norm / load_norm) + " of the load); refine the mesh or raise the regularisation";
-          return false;
-        }
-        solution = trial;
-        if (newton_its >= scene.max_newton_iterations) {
-          result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
-                             " iterations at regularisation " + stage.describe() + " (residual " +
-                             rheology::format_short(norm / load_norm) + " of the load)";
-          return false;
-        }
-      }
-      cycle.picard_iterations += picard;
-      cycle.newton_iterations += newton_its;
-    }
-    return true;
-  };
+  tolerance = scene.newton_tolerance * load_norm;
+  trial.reinit(locally_owned_dofs, mpi_communicator);
   const PETScWrappers::MPI::Vector transferred = solution;
-  if (!run_stages(stages)) {
+  if (!solve_stages(stages, cycle, result)) {
     if (first_cycle) return false;
     // A later cycle (an adaptive step or the resolution check's finer mesh) starts at the target
     // regularisation from the transferred solution; where that is far from the new mesh's solution in a
@@ -496,7 +476,7 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
     const std::string first_try = result.diagnosis;
     result.diagnosis.clear();
     solution = transferred;
-    if (!run_stages(continuation)) {
+    if (!solve_stages(continuation, cycle, result)) {
       result.diagnosis += " (retried with continuation in the regularisation after: " + first_try + ")";
       return false;
     }
@@ -504,6 +484,92 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
   ghosted_solution = solution;
   first_cycle = false;
   return true;
+}
+
+// The stages from the current solution; false, with result.diagnosis set, when one fails.
+template <int dim>
+bool SteadyGranularFlow<dim>::solve_stages(const std::vector<Regularisation>& stages, Flow2DCycle& cycle,
+                                           Flow2DResult& result) {
+  for (const auto& stage : stages)
+    if (!solve_stage(stage, cycle, result)) return false;
+  return true;
+}
+
+// One regularisation stage: Picard iterations until the relative update falls below picard_switch (or the
+// Picard budget is spent), then Newton iterations until the residual norm is below the tolerance. A Newton
+// direction that no step length accepts sends the solve back to Picard iterations (three times at most).
+template <int dim>
+bool SteadyGranularFlow<dim>::solve_stage(const Regularisation& stage, Flow2DCycle& cycle, Flow2DResult& result) {
+  rheology.set_regularisation(stage);
+  bool newton = false;
+  unsigned int picard = 0, newton_its = 0, picard_fallbacks = 0, picard_budget = scene.max_picard_iterations;
+  while (true) {
+    ghosted_solution = solution;
+    if (!assemble(ghosted_solution, newton ? Operator::newton : Operator::picard)) {
+      result.diagnosis = "non-finite viscosity at " + std::string(newton ? "Newton" : "Picard") +
+                         " iteration (the law returned NaN or infinity: check the pressure and shaking inputs)";
+      return false;
+    }
+    const double norm = system_rhs.l2_norm();
+    if (norm <= tolerance) break;
+    solve_linear();
+    const double update = newton_update.l2_norm() / std::max(solution.l2_norm(), 1e-300);
+    if (!newton) {
+      picard_iteration();
+      ++picard;
+      if (update < scene.picard_switch || picard >= picard_budget) newton = true;
+      continue;
+    }
+    const double alpha = line_search(norm);
+    const bool accepted = alpha > 0.0;
+    ++newton_its;
+    if (!accepted && update <= newton::stalled_update) break;  // at the residual's round-off floor
+    if (!accepted && picard_fallbacks < 3) {
+      // Newton's direction does not lower the residual here (far from the solution, where the viscosity's
+      // tangent changes fast): fall back to Picard iterations, globally more robust, then try Newton again.
+      ++picard_fallbacks;
+      newton = false;
+      picard_budget = picard + scene.max_picard_iterations;
+      continue;
+    }
+    if (!accepted) {
+      result.diagnosis = "Newton stalled at regularisation " + stage.describe() +
+                         ": no step along the Newton direction lowers the residual (" +
+                         rheology::format_short(norm / load_norm) + " of the load); refine the mesh or raise the regularisation";
+      return false;
+    }
+    solution = trial;
+    if (newton_its >= scene.max_newton_iterations) {
+      result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
+                         " iterations at regularisation " + stage.describe() + " (residual " +
+                         rheology::format_short(norm / load_norm) + " of the load)";
+      return false;
+    }
+  }
+  cycle.picard_iterations += picard;
+  cycle.newton_iterations += newton_its;
+  return true;
+}
+
+// Picard: the full step of the frozen-viscosity system just solved (a fixed-point iteration on eta).
+template <int dim>
+void SteadyGranularFlow<dim>::picard_iteration() {
+  solution.add(1.0, newton_update);
+  constraints.distribute(solution);
+}
+
+// Newton's step length along newton_update by backtracking on the residual norm (newton_line_search.hpp),
+// leaving the accepted trial solution in `trial`; 0 when no halving is accepted.
+template <int dim>
+double SteadyGranularFlow<dim>::line_search(double norm) {
+  return newton::backtrack(
+      [&](double a) {
+        trial = solution;
+        trial.add(a, newton_update);
+        constraints.distribute(trial);
+        return residual_norm(trial);
+      },
+      norm, newton::halvings_before_picard);
 }
 
 // Kelly's indicator on the velocity: jumps of the velocity gradient across faces mark shear bands and the
@@ -533,49 +599,50 @@ void SteadyGranularFlow<dim>::refine_mesh(bool globally) {
 }
 
 // ||u - u_other|| / ||u|| over the domain, for u_other on the same mesh (owned vector).
+// The L2 norm of the velocity part of a finite-element field `u` minus `exact` (deal.II's integrate_difference,
+// summed over the ranks by compute_global_error).
 template <int dim>
-double SteadyGranularFlow<dim>::velocity_difference(const PETScWrappers::MPI::Vector& other) const {
-  PETScWrappers::MPI::Vector ghosted_other(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
-  ghosted_other = other;
-  const QGauss<dim> quadrature(scene.degree + 2);
-  FEValues<dim> fe_values(fe, quadrature, update_values | update_JxW_values);
-  std::vector<Tensor<1, dim>> u(quadrature.size()), w(quadrature.size());
-  double e2 = 0.0, n2 = 0.0;
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fe_values.reinit(cell);
-    fe_values[velocities].get_function_values(ghosted_solution, u);
-    fe_values[velocities].get_function_values(ghosted_other, w);
-    for (unsigned int q = 0; q < quadrature.size(); ++q) {
-      e2 += (u[q] - w[q]).norm_square() * fe_values.JxW(q);
-      n2 += u[q].norm_square() * fe_values.JxW(q);
-    }
-  }
-  e2 = Utilities::MPI::sum(e2, mpi_communicator);
-  n2 = Utilities::MPI::sum(n2, mpi_communicator);
-  return n2 > 0.0 ? std::sqrt(e2 / n2) : 0.0;
+double SteadyGranularFlow<dim>::velocity_l2_norm(const PETScWrappers::MPI::Vector& u, const Function<dim>& exact,
+                                                 unsigned int quadrature_degree) const {
+  const ComponentSelectFunction<dim> velocity_only(std::make_pair(0u, static_cast<unsigned int>(dim)), dim + 1);
+  Vector<double> per_cell(triangulation.n_active_cells());
+  VectorTools::integrate_difference(dof_handler, u, exact, per_cell, QGauss<dim>(quadrature_degree),
+                                    VectorTools::L2_norm, &velocity_only);
+  return VectorTools::compute_global_error(triangulation, per_cell, VectorTools::L2_norm);
 }
 
 template <int dim>
-double SteadyGranularFlow<dim>::relative_l2_error(const std::function<double(double)>& u_x_of_y) const {
-  const QGauss<dim> quadrature(scene.degree + 3);
-  FEValues<dim> fe_values(fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
-  std::vector<Tensor<1, dim>> u(quadrature.size());
-  double e2 = 0.0, n2 = 0.0;
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fe_values.reinit(cell);
-    fe_values[velocities].get_function_values(ghosted_solution, u);
-    for (unsigned int q = 0; q < quadrature.size(); ++q) {
-      const double ue = u_x_of_y(fe_values.quadrature_point(q)[1]);
-      const double dx = u[q][0] - ue, dy = u[q][1];
-      e2 += (dx * dx + dy * dy) * fe_values.JxW(q);
-      n2 += ue * ue * fe_values.JxW(q);
-    }
+double SteadyGranularFlow<dim>::velocity_difference(const PETScWrappers::MPI::Vector& other) const {
+  // ||u - w|| / ||u||: the difference as a field, against zero.
+  PETScWrappers::MPI::Vector difference = solution;
+  difference.add(-1.0, other);
+  PETScWrappers::MPI::Vector ghosted(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
+  ghosted = difference;
+  const Functions::ZeroFunction<dim> zero(dim + 1);
+  const double e = velocity_l2_norm(ghosted, zero, scene.degree + 2), n = velocity_l2_norm(ghosted_solution, zero, scene.degree + 2);
+  return n > 0.0 ? e / n : 0.0;
+}
+
+// The closed form u_x(y) (u_y = 0) as a deal.II function of the solution's dim + 1 components.
+template <int dim>
+class ShearProfile : public Function<dim> {
+public:
+  explicit ShearProfile(const std::function<double(double)>& u_x_of_y) : Function<dim>(dim + 1), u_x_(u_x_of_y) {}
+  double value(const Point<dim>& x, const unsigned int component) const override {
+    return component == 0 ? u_x_(x[1]) : 0.0;
   }
-  e2 = Utilities::MPI::sum(e2, mpi_communicator);
-  n2 = Utilities::MPI::sum(n2, mpi_communicator);
-  return n2 > 0.0 ? std::sqrt(e2 / n2) : std::sqrt(e2);
+
+private:
+  const std::function<double(double)>& u_x_;
+};
+
+template <int dim>
+double SteadyGranularFlow<dim>::relative_l2_error(const std::function<double(double)>& u_x_of_y) const {
+  const ShearProfile<dim> exact(u_x_of_y);
+  PETScWrappers::MPI::Vector zero(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
+  const double e = velocity_l2_norm(ghosted_solution, exact, scene.degree + 3);
+  const double n = velocity_l2_norm(zero, exact, scene.degree + 3);
+  return n > 0.0 ? e / n : e;
 }
 
 // The numbers of the summary: surface velocity, flux, base friction, and Barker's well-posedness over the
@@ -749,31 +816,12 @@ template <int dim>
 std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::string& dir) const {
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;
-  // Per-cell fields of the law, averaged over each cell's quadrature points.
-  const unsigned int n_cells = triangulation.n_active_cells();
-  Vector<float> I(n_cells), mu(n_cells), gdot(n_cells), C(n_cells), ratio(n_cells), rank(n_cells);
-  const QGauss<dim> quadrature(scene.degree + 1);
-  FEValues<dim> fe_values(fe, quadrature, update_values | update_gradients | update_quadrature_points);
-  std::vector<SymmetricTensor<2, dim>> D(quadrature.size());
-  std::vector<double> p(quadrature.size());
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    fe_values.reinit(cell);
-    fe_values[velocities].get_function_symmetric_gradients(ghosted_solution, D);
-    fe_values[pressure].get_function_values(ghosted_solution, p);
-    const auto k = cell->active_cell_index();
-    for (unsigned int q = 0; q < quadrature.size(); ++q) {
-      const double g = std::sqrt(2.0 * (D[q] * D[q]));
-      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
-      const double w = 1.0 / quadrature.size();
-      I(k) += static_cast<float>(w * v.I);
-      mu(k) += static_cast<float>(w * v.mu);
-      gdot(k) += static_cast<float>(w * g);
-      C(k) += static_cast<float>(w * v.well_posedness);
-      ratio(k) += static_cast<float>(w * v.mu_s_ratio);
-    }
-    rank(k) = static_cast<float>(triangulation.locally_owned_subdomain());
-  }
+  // The law's fields at the output points, and each cell's rank.
+  const LawFields<dim> law_fields(rheology, [this](const Point<dim>& x) { return local_amplitude(x); },
+                                  scene.shaking.frequency_at(0.0));
+  Vector<float> rank(triangulation.n_active_cells());
+  for (const auto& cell : triangulation.active_cell_iterators())
+    if (cell->is_locally_owned()) rank(cell->active_cell_index()) = static_cast<float>(triangulation.locally_owned_subdomain());
   std::vector<std::string> names(dim, "velocity");
   names.emplace_back("pressure");
   std::vector<DataComponentInterpretation::DataComponentInterpretation> kinds(
@@ -782,11 +830,7 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
   DataOut<dim> out;
   out.attach_dof_handler(dof_handler);
   out.add_data_vector(ghosted_solution, names, DataOut<dim>::type_dof_data, kinds);
-  out.add_data_vector(I, "I");
-  out.add_data_vector(mu, "mu");
-  out.add_data_vector(gdot, "gamma_dot");
-  out.add_data_vector(C, "well_posedness_C");
-  out.add_data_vector(ratio, "mu_s_over_mu_s0");
+  out.add_data_vector(ghosted_solution, law_fields);
   out.add_data_vector(rank, "rank");
   out.build_patches(scene.degree);
   // Written into a scratch folder and moved into place once every rank has finished (the record last),
@@ -810,6 +854,7 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
     // u_x averaged over x in bins of y: the profile to lay beside the 1D solver's.
     const unsigned int bins = std::max(16u, 4 * scene.cells_y);
     std::vector<double> wu(bins, 0.0), w(bins, 0.0);
+    const QGauss<dim> quadrature(scene.degree + 1);
     FEValues<dim> fv(fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     std::vector<Tensor<1, dim>> u(quadrature.size());
     for (const auto& cell : dof_handler.active_cell_iterators()) {

@@ -33,6 +33,7 @@
 
 #include "vibrheo/fem/solver_messages.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
+#include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
 namespace vibrheo::fem {
@@ -183,7 +184,38 @@ double bagnold_velocity(const Layer1DScene& s, const rheology::VibrationLaw& law
 
 // ---------------------------------------------------------------------------------------------------------
 
-struct Layer1D::Impl {
+namespace {
+
+// The depth-resolved layer, in the layout of deal.II's tutorial programs (as SteadyGranularFlow in flow_2d.cpp):
+// setup_system, assemble, the solves (steady: Newton continued in the regularisation; transient: SUNDIALS IDA),
+// the outputs (snapshot, history_row, write_vtu_series) and run.
+class DepthResolvedLayer {
+public:
+  DepthResolvedLayer(const Layer1DScene& s, const rheology::VibrationLaw& law)
+      : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
+  Layer1DResult run();
+  /// The last solution at depth coordinate z (finite-element interpolation).
+  double velocity(double z) const;
+  void error_quadrature(std::vector<double>& z, std::vector<double>& w) const;
+  std::vector<double> values_at(const std::vector<double>& z) const;
+  std::vector<std::string> write_vtu_series(const std::string& dir) const;
+
+private:
+  void setup_system();
+  double local_amplitude(double t, double z) const;
+  bool assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent);
+  void apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const;
+  bool factorize_jacobian(std::string& why);
+  bool solve_steady(Layer1DResult& result);
+  bool solve_stage(Layer1DResult& result);
+  double line_search(double norm);
+  bool solve_transient(Layer1DResult& result);
+  LayerSnapshot snapshot(double t) const;
+  LayerHistoryRow history_row(const LayerSnapshot& s) const;
+  // The quadrature of the mass matrix, the residual and Jacobian, and the outputs (degree + 2 points): the outputs
+  // show the law where the solver evaluates it.
+  QGauss<1> quadrature() const { return QGauss<1>(scene.degree + 2); }
+
   Layer1DScene scene;
   GranularRheology rheology;
   Triangulation<1> triangulation;
@@ -192,461 +224,452 @@ struct Layer1D::Impl {
   SparsityPattern sparsity;
   SparseMatrix<double> jacobian, mass;
   Vector<double> solution;
+  Vector<double> newton_residual, newton_update, trial, trial_residual;  // the steady solve's Newton iterations
   std::map<types::global_dof_index, double> dirichlet;  // dof -> value (u(0) = 0; u(h) = U)
   SparseDirectUMFPACK direct;
   double pressure_scale = 1.0;
   types::global_dof_index top_dof = 0;  // the dof at z = h
   std::vector<std::pair<double, Vector<double>>> stored;  // the solution at each output time
-
-  // The quadrature of the mass matrix, the residual and Jacobian, and the outputs (degree + 2 points): the outputs
-  // show the law where the solver evaluates it.
-  QGauss<1> quadrature() const { return QGauss<1>(scene.degree + 2); }
-
-  Impl(const Layer1DScene& s, const rheology::VibrationLaw& law)
-      : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
-
-  // Mesh, dofs, the Dirichlet values, the sparsity of the Jacobian, the mass matrix.
-  void setup_system() {
-    const double h = scene.thickness, q = scene.grading;
-    dof_handler.clear();
-    triangulation.clear();
-    stored.clear();
-    GridGenerator::subdivided_hyper_cube(triangulation, scene.cells, 0.0, 1.0, true);
-    // Grading toward the top (the free surface, where p -> 0 and the Bagnold profile is singular):
-    // z = h (1 - (1 - s)^q) puts cells of size ~ h (1/n)^q there.
-    GridTools::transform([h, q](const Point<1>& p) { return Point<1>(h * (1.0 - std::pow(1.0 - p[0], q))); },
-                         triangulation);
-    dof_handler.distribute_dofs(fe);
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp);
-    sparsity.copy_from(dsp);
-    jacobian.reinit(sparsity);
-    mass.reinit(sparsity);
-    solution.reinit(dof_handler.n_dofs());
-    // The dof at z = h: the vertex dof of the right end of the top cell.
-    for (const auto& cell : dof_handler.active_cell_iterators())
-      if (cell->at_boundary(1)) top_dof = cell->vertex_dof_index(1, 0);
-    dirichlet.clear();
-    VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<1>(), dirichlet);
-    if (scene.drive == LayerDrive::top_velocity)
-      VectorTools::interpolate_boundary_values(dof_handler, 1, Functions::ConstantFunction<1>(scene.top_value),
-                                               dirichlet);
-    pressure_scale = std::max(scene.pressure(0.0), 1e-12);
-    rheology.set_pressure_floor(1e-12 * pressure_scale);
-    // M_ij = int phi rho_s N_i N_j dz.
-    const QGauss<1> quadrature = this->quadrature();
-    FEValues<1> fv(fe, quadrature, update_values | update_JxW_values);
-    const unsigned int n = fe.n_dofs_per_cell();
-    FullMatrix<double> cell_m(n, n);
-    std::vector<types::global_dof_index> idx(n);
-    const double rho_bulk = scene.material.phi * scene.material.rho_s;
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
-      fv.reinit(cell);
-      cell_m = 0.0;
-      for (unsigned int qp = 0; qp < quadrature.size(); ++qp)
-        for (unsigned int i = 0; i < n; ++i)
-          for (unsigned int j = 0; j < n; ++j)
-            cell_m(i, j) += rho_bulk * fv.shape_value(i, qp) * fv.shape_value(j, qp) * fv.JxW(qp);
-      cell->get_dof_indices(idx);
-      for (unsigned int i = 0; i < n; ++i)
-        for (unsigned int j = 0; j < n; ++j) mass.add(idx[i], idx[j], cell_m(i, j));
-    }
-  }
-
-  double local_amplitude(double t, double z) const {
-    return scene.shaking.amplitude_at(t, z);
-  }
-
-  // R(u) = int tau(u_z) N_i' dz - int phi rho_s [g sin(theta) + a_b(t)] N_i dz - tau_top N_i(h): the stationary part of
-  // the residual (the inertia term M du/dt is added by the time integrator). With `tangent`, also
-  // K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
-  // in 1D). Returns false on a non-finite value.
-  bool assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent) {
-    const QGauss<1> quadrature = this->quadrature();
-    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
-    const unsigned int n = fe.n_dofs_per_cell();
-    Vector<double> cell_r(n);
-    FullMatrix<double> cell_k(n, n);
-    std::vector<types::global_dof_index> idx(n);
-    std::vector<Tensor<1, 1>> grad(quadrature.size());
-    residual.reinit(dof_handler.n_dofs());
-    if (tangent) jacobian = 0.0;
-    // The body force per volume: gravity's downslope part and the base's inertial forcing (in the base's frame).
-    const double body =
-        scene.material.phi * scene.material.rho_s * (scene.gravity * std::sin(scene.angle) + scene.base_acceleration_at(t));
-    const double f = scene.shaking.frequency_at(t);
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
-      fv.reinit(cell);
-      fv.get_function_gradients(u, grad);
-      cell_r = 0.0;
-      cell_k = 0.0;
-      for (unsigned int qp = 0; qp < quadrature.size(); ++qp) {
-        const double z = fv.quadrature_point(qp)[0];
-        const double gdot = grad[qp][0];
-        const auto v = rheology.viscosity(gdot, scene.pressure(z), local_amplitude(t, z), f);
-        const double tau = v.eta * gdot;
-        for (unsigned int i = 0; i < n; ++i) {
-          cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * fv.JxW(qp);
-          if (tangent)
-            for (unsigned int j = 0; j < n; ++j)
-              cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * fv.JxW(qp);
-        }
-      }
-      cell->get_dof_indices(idx);
-      for (unsigned int i = 0; i < n; ++i) {
-        residual(idx[i]) += cell_r(i);
-        if (tangent)
-          for (unsigned int j = 0; j < n; ++j) jacobian.add(idx[i], idx[j], cell_k(i, j));
-      }
-    }
-    if (scene.drive == LayerDrive::top_stress) residual(top_dof) -= scene.top_value;
-    for (double r : residual)
-      if (!std::isfinite(r)) return false;
-    return true;
-  }
-
-  // Dirichlet rows: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is unsymmetric).
-  void apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const {
-    for (const auto& [i, g] : dirichlet) {
-      residual(i) = u(i) - g;
-      if (matrix) {
-        for (auto it = matrix->begin(i); it != matrix->end(i); ++it) it->value() = 0.0;
-        matrix->set(i, i, 1.0);
-      }
-    }
-  }
-
-  // Factorises the Jacobian. UMFPACK refuses a singular one (a row whose tangent stiffness d tau/d gamma_dot
-  // vanished, to round-off, over the cells the row touches): instead of letting deal.II's exception escape, say
-  // where, with the weakest diagonal entry's depth and its size against the largest, and return false.
-  bool factorize_jacobian(std::string& why) {
-    try {
-      direct.initialize(jacobian);
-      return true;
-    } catch (const std::exception&) {
-      std::size_t non_finite = 0;
-      for (auto it = jacobian.begin(); it != jacobian.end(); ++it)
-        if (!std::isfinite(it->value())) ++non_finite;
-      if (non_finite > 0) {
-        why = "the Jacobian has " + std::to_string(non_finite) +
-              " non-finite entries (the law's tangent stiffness overflowed): UMFPACK cannot factorise it";
-        return false;
-      }
-      double largest = 0.0, weakest = std::numeric_limits<double>::infinity();
-      types::global_dof_index at = 0;
-      for (types::global_dof_index i = 0; i < jacobian.m(); ++i) {
-        const double a = std::abs(jacobian.diag_element(i));
-        largest = std::max(largest, a);
-        if (a < weakest) {
-          weakest = a;
-          at = i;
-        }
-      }
-      std::map<types::global_dof_index, Point<1>> support;
-      DoFTools::map_dofs_to_support_points(MappingQ1<1>(), dof_handler, support);
-      why = "the Jacobian is singular (UMFPACK cannot factorise it): its weakest diagonal entry, at z = " +
-            rheology::format_short(support.count(at) ? support.at(at)[0] : 0.0) + " m of a " +
-            rheology::format_short(scene.thickness) + " m layer, is " +
-            rheology::format_short(largest > 0.0 ? weakest / largest : 0.0) +
-            " of the largest: the law's tangent stiffness d tau/d gamma_dot vanishes there to round-off (a rate "
-            "part that saturates at large I, near a free surface where p -> 0, does this; raise the regularisation "
-            "lambda or the mesh grading)";
-      return false;
-    }
-  }
-
-  // Steady state by Newton's method with a backtracking line search, continued in the regularisation:
-  // lambda starts at a fraction of the flow's rate scale and falls tenfold per stage to its target, each
-  // stage starting from the last (the unregularised yield problem has no good start of its own).
-  bool solve_steady(Layer1DResult& result) {
-    const auto stages =
-        scene.regularisation.continuation(continuation_start_rate(scene.material, pressure_scale));
-    for (const auto& [i, g] : dirichlet) solution(i) = g;
-    Vector<double> residual, trial, trial_residual, du(dof_handler.n_dofs());
-    const double tolerance = scene.newton_tolerance * pressure_scale;
-    for (const auto& stage : stages) {
-      rheology.set_regularisation(stage);
-      bool converged = false;
-      for (unsigned int it = 0; it < scene.max_newton_iterations; ++it) {
-        if (!assemble(0.0, solution, residual, true)) {
-          result.diagnosis = "non-finite residual at Newton iteration " + std::to_string(it) +
-                             " (the law returned NaN or infinity: check the pressure and the shaking inputs)";
-          return false;
-        }
-        apply_dirichlet(solution, residual, &jacobian);
-        const double norm = residual.linfty_norm();
-        if (norm <= tolerance) {
-          converged = true;
-          break;
-        }
-        std::string singular;
-        if (!factorize_jacobian(singular)) {
-          result.diagnosis = "Newton iteration " + std::to_string(it) + " at regularisation " +
-                             rheology.regularisation().describe() + ": " + singular;
-          return false;
-        }
-        direct.vmult(du, residual);
-        du *= -1.0;
-        // Backtracking on the residual's 2-norm (newton_line_search.hpp; the max norm, the convergence test, is
-        // not one Newton's direction descends).
-        const double alpha = newton::backtrack(
-            [&](double a) {
-              trial = solution;
-              trial.add(a, du);
-              if (!assemble(0.0, trial, trial_residual, false)) return -1.0;
-              apply_dirichlet(trial, trial_residual, nullptr);
-              return trial_residual.l2_norm();
-            },
-            residual.l2_norm(), newton::halvings_without_fallback);
-        const bool accepted = alpha > 0.0;
-        ++result.newton_iterations;
-        if (!accepted && du.linfty_norm() <= newton::stalled_update * std::max(solution.linfty_norm(), 1e-300)) {
-          converged = true;  // at the residual's round-off floor with a negligible update
-          break;
-        }
-        if (!accepted) {
-          result.diagnosis = "Newton stalled at regularisation " + rheology.regularisation().describe() +
-                             ": no step along the Newton direction lowers the residual (" +
-                             rheology::format_short(norm / pressure_scale) +
-                             " of the base pressure); refine the mesh or raise the regularisation";
-          return false;
-        }
-        solution = trial;
-      }
-      if (!converged) {
-        result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
-                           " iterations at regularisation " + rheology.regularisation().describe();
-        return false;
-      }
-    }
-    return true;
-  }
-
-  bool solve_transient(Layer1DResult& result) {
-    using VectorType = Vector<double>;
-    typename SUNDIALS::IDA<VectorType>::AdditionalData data(
-        0.0, scene.t_end, scene.initial_step > 0.0 ? scene.initial_step : scene.t_end / 1000.0, scene.output_every,
-        1e-14 * scene.t_end, 5, 10, 0.0,
-        // Absolute velocity tolerance: a millionth of the layer's velocity scale (the top velocity, or
-        // sqrt(g h) for gravity and stress drives); a flow that stops decays towards 0, where only this counts.
-        1e-6 * std::max(scene.drive == LayerDrive::top_velocity ? scene.top_value : 0.0,
-                        std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)),
-        1e-6);
-    SUNDIALS::IDA<VectorType> ida(data);
-    Vector<double> residual_buffer;
-    std::string failure;
-    ida.reinit_vector = [this](VectorType& v) { v.reinit(dof_handler.n_dofs()); };
-    // A budget of residual evaluations: IDA that creeps forward in ever smaller steps is stopped with a
-    // diagnosis rather than left to run for hours.
-    std::size_t evaluations = 0;
-    const std::size_t max_evaluations = 100000;
-    ida.residual = [&](const double t, const VectorType& y, const VectorType& y_dot, VectorType& res) -> int {
-      if (++evaluations > max_evaluations) {
-        if (failure.empty())
-          failure = "more than " + std::to_string(max_evaluations) + " residual evaluations by t = " +
-                    rheology::format_short(t) + " s";
-        return -1;  // unrecoverable
-      }
-      if (!assemble(t, y, res, false)) {
-        failure = "non-finite residual at t = " + std::to_string(t) + " s";
-        return 1;  // recoverable: IDA retries with a smaller step
-      }
-      mass.vmult_add(res, y_dot);
-      apply_dirichlet(y, res, nullptr);
-      return 0;
-    };
-    ida.setup_jacobian = [&](const double t, const VectorType& y, const VectorType&, const double alpha) -> int {
-      Vector<double> r;
-      if (!assemble(t, y, r, true)) return 1;
-      jacobian.add(alpha, mass);  // J = alpha M + K
-      apply_dirichlet(y, r, &jacobian);
-      std::string singular;
-      if (!factorize_jacobian(singular)) {
-        failure = "at t = " + rheology::format_short(t) + " s, " + singular;
-        return 1;  // recoverable: IDA retries with a smaller step (a larger alpha M)
-      }
-      return 0;
-    };
-    ida.solve_with_jacobian = [&](const VectorType& rhs, VectorType& dst, const double) -> int {
-      direct.vmult(dst, rhs);
-      ++result.newton_iterations;
-      return 0;
-    };
-    ida.differential_components = [&]() {
-      IndexSet differential(dof_handler.n_dofs());
-      differential.add_range(0, dof_handler.n_dofs());
-      for (const auto& [i, g] : dirichlet) differential.subtract_set([&] {
-          IndexSet one(dof_handler.n_dofs());
-          one.add_index(i);
-          return one;
-        }());
-      return differential;
-    };
-    // Where the shaking switches on or off the residual jumps in time: IDA, whose step size and order were
-    // chosen for the smooth flow before, is restarted at the first output time at or after each switch (from
-    // order 1 and a small step, with consistent initial values), rather than left to cross the jump with its
-    // history. (deal.II 9.4's wrapper stops only at output times, so a switch off the output grid is crossed by
-    // IDA's own step control first.)
-    const std::vector<double> switches = scene.shaking.switches();
-    std::size_t next_switch = 0;
-    ida.solver_should_restart = [&](const double t, VectorType&, VectorType&) {
-      bool restart = false;
-      while (next_switch < switches.size() && switches[next_switch] <= t + 1e-9 * scene.output_every) {
-        restart = t > 0.0;
-        ++next_switch;
-      }
-      if (restart) ++result.restarts;
-      return restart;
-    };
-    double last_t = 0.0, slip = 0.0, last_rate = 0.0, bulk_displacement = 0.0, last_bulk_velocity = 0.0;
-    std::string missed;
-    ida.output_step = [&](const double t, const VectorType& y, const VectorType&, const unsigned int step) {
-      // deal.II 9.4 calls IDASolve once per output period and, in a release build, ignores its error code:
-      // an output time off the grid means IDA stopped short (step limit or repeated convergence failures).
-      const double expected = std::min(scene.t_end, step * scene.output_every);
-      if (missed.empty() && step > 0 && std::abs(t - expected) > 1e-6 * scene.output_every)
-        missed = "IDA stopped at t = " + rheology::format_short(t) + " s short of the output time " +
-                 rheology::format_short(expected) +
-                 " s (too many steps or repeated Newton failures: the flow's start or stop is too stiff for "
-                 "this regularisation; raise numerics.lambda or shorten numerics.output_every)";
-      solution = y;
-      result.snapshots.push_back(snapshot(t));
-      auto row = history_row(result.snapshots.back());
-      slip += 0.5 * (row.slip_rate + last_rate) * (t - last_t);
-      row.slip = slip;
-      last_rate = row.slip_rate;
-      bulk_displacement += 0.5 * (row.bulk_velocity + last_bulk_velocity) * (t - last_t);
-      row.bulk_displacement = bulk_displacement;
-      last_bulk_velocity = row.bulk_velocity;
-      last_t = t;
-      result.history.push_back(row);
-      stored.emplace_back(t, y);
-    };
-    // The initial state: the steady state of the scene at t = 0 (a layer pre-stressed by its load, resting or
-    // creeping under it before anything changes), so that the initial condition is consistent (du/dt = 0)
-    // and IDA does not have to resolve a nanosecond start-up transient of a suddenly applied load.
-    VectorType y(dof_handler.n_dofs()), y_dot(dof_handler.n_dofs());
-    {
-      Layer1DResult initial;
-      if (solve_steady(initial)) {
-        y = solution;
-        result.newton_iterations += initial.newton_iterations;
-      } else {
-        solution = 0.0;
-        for (const auto& [i, g] : dirichlet) y(i) = g;
-      }
-      rheology.set_regularisation(scene.regularisation);
-    }
-    StderrCapture sundials_output;  // IDA prints its warnings to stderr: keep them for the result
-    try {
-      result.time_steps = ida.solve_dae(y, y_dot);
-      result.solver_messages = sundials_output.finish();
-    } catch (const std::exception& e) {
-      result.solver_messages = sundials_output.finish();
-      result.diagnosis = "time integration failed" + (failure.empty() ? std::string() : " (" + failure + ")") +
-                         ": " + std::string(e.what()).substr(0, 400);
-      return false;
-    }
-    solution = y;
-    if (!missed.empty() || evaluations > max_evaluations) {
-      result.diagnosis = (missed.empty() ? std::string("IDA did not finish") : missed) +
-                         (failure.empty() ? std::string() : " [" + failure + "]");
-      return false;
-    }
-    return true;
-  }
-
-  LayerSnapshot snapshot(double t) const {
-    LayerSnapshot s;
-    s.t = t;
-    // The assembly's quadrature (with degree + 1 points the top point of a coarse top cell lay deeper than the
-    // assembly's, and a weakened skin near the free surface, p -> 0, acted on the solution without showing in
-    // mu_s_ratio).
-    const QGauss<1> quadrature = this->quadrature();
-    FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
-    std::vector<double> val(quadrature.size());
-    std::vector<Tensor<1, 1>> grad(quadrature.size());
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
-      fv.reinit(cell);
-      fv.get_function_values(solution, val);
-      fv.get_function_gradients(solution, grad);
-      for (unsigned int q = 0; q < quadrature.size(); ++q) {
-        const double z = fv.quadrature_point(q)[0], p = scene.pressure(z), A = local_amplitude(t, z);
-        const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.frequency_at(t));
-        s.z.push_back(z);
-        s.u.push_back(val[q]);
-        s.gamma_dot.push_back(grad[q][0]);
-        s.tau.push_back(v.eta * grad[q][0]);
-        s.p.push_back(p);
-        s.mu.push_back(v.mu);
-        s.I.push_back(v.I);
-        s.Gamma.push_back(v.Gamma);
-        s.A2_over_p.push_back(v.p_tilde > 0.0 ? v.A_tilde * v.A_tilde / v.p_tilde : 0.0);
-        s.f_tilde.push_back(v.f_tilde);
-        s.mu_s_ratio.push_back(v.mu_s_ratio);
-        s.well_posedness.push_back(v.well_posedness);
-        s.weight.push_back(fv.JxW(q));
-      }
-    }
-    return s;
-  }
-
-  // The history row of the current solution, from its snapshot `s`.
-  LayerHistoryRow history_row(const LayerSnapshot& s) const {
-    LayerHistoryRow row;
-    row.t = s.t;
-    row.shaking = scene.shaking.active(s.t);
-    row.slip_rate = solution(top_dof);
-    // The bulk's velocity: the mass-weighted median of u (density uniform: the weights are the assembly's JxW).
-    {
-      std::vector<std::pair<double, double>> uw;
-      double total = 0.0;
-      for (std::size_t k = 0; k < s.z.size(); ++k) {
-        uw.emplace_back(s.u[k], s.weight[k]);
-        total += s.weight[k];
-      }
-      std::sort(uw.begin(), uw.end());
-      double below = 0.0;
-      for (const auto& [u, w] : uw) {
-        below += w;
-        if (below >= 0.5 * total) {
-          row.bulk_velocity = u;
-          break;
-        }
-      }
-    }
-    // Effective friction at the base: tau / sigma at the lowest quadrature point; band width: where the
-    // shear rate exceeds 10 % of its maximum (the quadrature points' spacing resolves it).
-    if (!s.z.empty()) row.effective_friction = s.tau.front() / std::max(s.p.front(), 1e-300);
-    double gmax = 0.0;
-    for (double g : s.gamma_dot) gmax = std::max(gmax, std::abs(g));
-    if (gmax > 0.0) {
-      double lo = scene.thickness, hi = 0.0;
-      for (std::size_t k = 0; k < s.z.size(); ++k)
-        if (std::abs(s.gamma_dot[k]) > 0.1 * gmax) {
-          lo = std::min(lo, s.z[k]);
-          hi = std::max(hi, s.z[k]);
-        }
-      row.band_width = std::max(0.0, hi - lo);
-    }
-    return row;
-  }
 };
 
-Layer1D::Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law) {
-  scene.validate();
-  impl_ = std::make_unique<Impl>(scene, law);
+// Mesh, dofs, the Dirichlet values, the sparsity of the Jacobian, the mass matrix.
+void DepthResolvedLayer::setup_system() {
+  const double h = scene.thickness, q = scene.grading;
+  dof_handler.clear();
+  triangulation.clear();
+  stored.clear();
+  GridGenerator::subdivided_hyper_cube(triangulation, scene.cells, 0.0, 1.0, true);
+  // Grading toward the top (the free surface, where p -> 0 and the Bagnold profile is singular):
+  // z = h (1 - (1 - s)^q) puts cells of size ~ h (1/n)^q there.
+  GridTools::transform([h, q](const Point<1>& p) { return Point<1>(h * (1.0 - std::pow(1.0 - p[0], q))); },
+                       triangulation);
+  dof_handler.distribute_dofs(fe);
+  DynamicSparsityPattern dsp(dof_handler.n_dofs());
+  DoFTools::make_sparsity_pattern(dof_handler, dsp);
+  sparsity.copy_from(dsp);
+  jacobian.reinit(sparsity);
+  mass.reinit(sparsity);
+  solution.reinit(dof_handler.n_dofs());
+  // The dof at z = h: the vertex dof of the right end of the top cell.
+  for (const auto& cell : dof_handler.active_cell_iterators())
+    if (cell->at_boundary(1)) top_dof = cell->vertex_dof_index(1, 0);
+  dirichlet.clear();
+  VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<1>(), dirichlet);
+  if (scene.drive == LayerDrive::top_velocity)
+    VectorTools::interpolate_boundary_values(dof_handler, 1, Functions::ConstantFunction<1>(scene.top_value),
+                                             dirichlet);
+  pressure_scale = std::max(scene.pressure(0.0), 1e-12);
+  rheology.set_pressure_floor(1e-12 * pressure_scale);
+  // M_ij = int phi rho_s N_i N_j dz.
+  const QGauss<1> quadrature = this->quadrature();
+  FEValues<1> fv(fe, quadrature, update_values | update_JxW_values);
+  const unsigned int n = fe.n_dofs_per_cell();
+  FullMatrix<double> cell_m(n, n);
+  std::vector<types::global_dof_index> idx(n);
+  const double rho_bulk = scene.material.phi * scene.material.rho_s;
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    fv.reinit(cell);
+    cell_m = 0.0;
+    for (unsigned int qp = 0; qp < quadrature.size(); ++qp)
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int j = 0; j < n; ++j)
+          cell_m(i, j) += rho_bulk * fv.shape_value(i, qp) * fv.shape_value(j, qp) * fv.JxW(qp);
+    cell->get_dof_indices(idx);
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int j = 0; j < n; ++j) mass.add(idx[i], idx[j], cell_m(i, j));
+  }
 }
 
-Layer1D::~Layer1D() = default;
+double DepthResolvedLayer::local_amplitude(double t, double z) const {
+  return scene.shaking.amplitude_at(t, z);
+}
 
-Layer1DResult Layer1D::run() {
-  auto& im = *impl_;
+// R(u) = int tau(u_z) N_i' dz - int phi rho_s [g sin(theta) + a_b(t)] N_i dz - tau_top N_i(h): the stationary part of
+// the residual (the inertia term M du/dt is added by the time integrator). With `tangent`, also
+// K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
+// in 1D). Returns false on a non-finite value.
+bool DepthResolvedLayer::assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent) {
+  const QGauss<1> quadrature = this->quadrature();
+  FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+  const unsigned int n = fe.n_dofs_per_cell();
+  Vector<double> cell_r(n);
+  FullMatrix<double> cell_k(n, n);
+  std::vector<types::global_dof_index> idx(n);
+  std::vector<Tensor<1, 1>> grad(quadrature.size());
+  residual.reinit(dof_handler.n_dofs());
+  if (tangent) jacobian = 0.0;
+  // The body force per volume: gravity's downslope part and the base's inertial forcing (in the base's frame).
+  const double body =
+      scene.material.phi * scene.material.rho_s * (scene.gravity * std::sin(scene.angle) + scene.base_acceleration_at(t));
+  const double f = scene.shaking.frequency_at(t);
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    fv.reinit(cell);
+    fv.get_function_gradients(u, grad);
+    cell_r = 0.0;
+    cell_k = 0.0;
+    for (unsigned int qp = 0; qp < quadrature.size(); ++qp) {
+      const double z = fv.quadrature_point(qp)[0];
+      const double gdot = grad[qp][0];
+      const auto v = rheology.viscosity(gdot, scene.pressure(z), local_amplitude(t, z), f);
+      const double tau = v.eta * gdot;
+      for (unsigned int i = 0; i < n; ++i) {
+        cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * fv.JxW(qp);
+        if (tangent)
+          for (unsigned int j = 0; j < n; ++j)
+            cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * fv.JxW(qp);
+      }
+    }
+    cell->get_dof_indices(idx);
+    for (unsigned int i = 0; i < n; ++i) {
+      residual(idx[i]) += cell_r(i);
+      if (tangent)
+        for (unsigned int j = 0; j < n; ++j) jacobian.add(idx[i], idx[j], cell_k(i, j));
+    }
+  }
+  if (scene.drive == LayerDrive::top_stress) residual(top_dof) -= scene.top_value;
+  for (double r : residual)
+    if (!std::isfinite(r)) return false;
+  return true;
+}
+
+// Dirichlet rows: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is unsymmetric).
+void DepthResolvedLayer::apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const {
+  for (const auto& [i, g] : dirichlet) {
+    residual(i) = u(i) - g;
+    if (matrix) {
+      for (auto it = matrix->begin(i); it != matrix->end(i); ++it) it->value() = 0.0;
+      matrix->set(i, i, 1.0);
+    }
+  }
+}
+
+// Factorises the Jacobian. UMFPACK refuses a singular one (a row whose tangent stiffness d tau/d gamma_dot
+// vanished, to round-off, over the cells the row touches): instead of letting deal.II's exception escape, say
+// where, with the weakest diagonal entry's depth and its size against the largest, and return false.
+bool DepthResolvedLayer::factorize_jacobian(std::string& why) {
+  try {
+    direct.initialize(jacobian);
+    return true;
+  } catch (const std::exception&) {
+    std::size_t non_finite = 0;
+    for (auto it = jacobian.begin(); it != jacobian.end(); ++it)
+      if (!std::isfinite(it->value())) ++non_finite;
+    if (non_finite > 0) {
+      why = "the Jacobian has " + std::to_string(non_finite) +
+            " non-finite entries (the law's tangent stiffness overflowed): UMFPACK cannot factorise it";
+      return false;
+    }
+    double largest = 0.0, weakest = std::numeric_limits<double>::infinity();
+    types::global_dof_index at = 0;
+    for (types::global_dof_index i = 0; i < jacobian.m(); ++i) {
+      const double a = std::abs(jacobian.diag_element(i));
+      largest = std::max(largest, a);
+      if (a < weakest) {
+        weakest = a;
+        at = i;
+      }
+    }
+    std::map<types::global_dof_index, Point<1>> support;
+    DoFTools::map_dofs_to_support_points(MappingQ1<1>(), dof_handler, support);
+    why = "the Jacobian is singular (UMFPACK cannot factorise it): its weakest diagonal entry, at z = " +
+          rheology::format_short(support.count(at) ? support.at(at)[0] : 0.0) + " m of a " +
+          rheology::format_short(scene.thickness) + " m layer, is " +
+          rheology::format_short(largest > 0.0 ? weakest / largest : 0.0) +
+          " of the largest: the law's tangent stiffness d tau/d gamma_dot vanishes there to round-off (a rate "
+          "part that saturates at large I, near a free surface where p -> 0, does this; raise the regularisation "
+          "lambda or the mesh grading)";
+    return false;
+  }
+}
+
+// Steady state by Newton's method with a backtracking line search, continued in the regularisation:
+// lambda starts at a fraction of the flow's rate scale and falls tenfold per stage to its target, each
+// stage starting from the last (the unregularised yield problem has no good start of its own).
+bool DepthResolvedLayer::solve_steady(Layer1DResult& result) {
+  const auto stages = scene.regularisation.continuation(continuation_start_rate(scene.material, pressure_scale));
+  for (const auto& [i, g] : dirichlet) solution(i) = g;
+  newton_update.reinit(dof_handler.n_dofs());
+  for (const auto& stage : stages) {
+    rheology.set_regularisation(stage);
+    if (!solve_stage(result)) return false;
+  }
+  return true;
+}
+
+// Newton iterations at the current regularisation until the residual's max norm is below newton_tolerance of
+// the base pressure; false, with result.diagnosis set, when they fail (a non-finite residual, a singular
+// Jacobian, a direction no step length accepts, or the iteration budget spent).
+bool DepthResolvedLayer::solve_stage(Layer1DResult& result) {
+  const double tolerance = scene.newton_tolerance * pressure_scale;
+  for (unsigned int it = 0; it < scene.max_newton_iterations; ++it) {
+    if (!assemble(0.0, solution, newton_residual, true)) {
+      result.diagnosis = "non-finite residual at Newton iteration " + std::to_string(it) +
+                         " (the law returned NaN or infinity: check the pressure and the shaking inputs)";
+      return false;
+    }
+    apply_dirichlet(solution, newton_residual, &jacobian);
+    const double norm = newton_residual.linfty_norm();
+    if (norm <= tolerance) return true;
+    std::string singular;
+    if (!factorize_jacobian(singular)) {
+      result.diagnosis = "Newton iteration " + std::to_string(it) + " at regularisation " +
+                         rheology.regularisation().describe() + ": " + singular;
+      return false;
+    }
+    direct.vmult(newton_update, newton_residual);
+    newton_update *= -1.0;
+    const double alpha = line_search(newton_residual.l2_norm());
+    const bool accepted = alpha > 0.0;
+    ++result.newton_iterations;
+    if (!accepted &&
+        newton_update.linfty_norm() <= newton::stalled_update * std::max(solution.linfty_norm(), 1e-300))
+      return true;  // at the residual's round-off floor with a negligible update
+    if (!accepted) {
+      result.diagnosis = "Newton stalled at regularisation " + rheology.regularisation().describe() +
+                         ": no step along the Newton direction lowers the residual (" +
+                         rheology::format_short(norm / pressure_scale) +
+                         " of the base pressure); refine the mesh or raise the regularisation";
+      return false;
+    }
+    solution = trial;
+  }
+  result.diagnosis = "Newton did not converge in " + std::to_string(scene.max_newton_iterations) +
+                     " iterations at regularisation " + rheology.regularisation().describe();
+  return false;
+}
+
+// Newton's step length along newton_update by backtracking on the residual's 2-norm (newton_line_search.hpp;
+// the max norm, the convergence test, is not one the Newton direction descends), leaving the accepted trial
+// solution in `trial`; 0 when no halving is accepted.
+double DepthResolvedLayer::line_search(double norm) {
+  return newton::backtrack(
+      [&](double a) {
+        trial = solution;
+        trial.add(a, newton_update);
+        if (!assemble(0.0, trial, trial_residual, false)) return -1.0;
+        apply_dirichlet(trial, trial_residual, nullptr);
+        return trial_residual.l2_norm();
+      },
+      norm, newton::halvings_without_fallback);
+}
+
+bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
+  using VectorType = Vector<double>;
+  typename SUNDIALS::IDA<VectorType>::AdditionalData data(
+      0.0, scene.t_end, scene.initial_step > 0.0 ? scene.initial_step : scene.t_end / 1000.0, scene.output_every,
+      1e-14 * scene.t_end, 5, 10, 0.0,
+      // Absolute velocity tolerance: a millionth of the layer's velocity scale (the top velocity, or
+      // sqrt(g h) for gravity and stress drives); a flow that stops decays towards 0, where only this counts.
+      1e-6 * std::max(scene.drive == LayerDrive::top_velocity ? scene.top_value : 0.0,
+                      std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)),
+      1e-6);
+  SUNDIALS::IDA<VectorType> ida(data);
+  Vector<double> residual_buffer;
+  std::string failure;
+  ida.reinit_vector = [this](VectorType& v) { v.reinit(dof_handler.n_dofs()); };
+  // A budget of residual evaluations: IDA that creeps forward in ever smaller steps is stopped with a
+  // diagnosis rather than left to run for hours.
+  std::size_t evaluations = 0;
+  const std::size_t max_evaluations = 100000;
+  ida.residual = [&](const double t, const VectorType& y, const VectorType& y_dot, VectorType& res) -> int {
+    if (++evaluations > max_evaluations) {
+      if (failure.empty())
+        failure = "more than " + std::to_string(max_evaluations) + " residual evaluations by t = " +
+                  rheology::format_short(t) + " s";
+      return -1;  // unrecoverable
+    }
+    if (!assemble(t, y, res, false)) {
+      failure = "non-finite residual at t = " + std::to_string(t) + " s";
+      return 1;  // recoverable: IDA retries with a smaller step
+    }
+    mass.vmult_add(res, y_dot);
+    apply_dirichlet(y, res, nullptr);
+    return 0;
+  };
+  ida.setup_jacobian = [&](const double t, const VectorType& y, const VectorType&, const double alpha) -> int {
+    Vector<double> r;
+    if (!assemble(t, y, r, true)) return 1;
+    jacobian.add(alpha, mass);  // J = alpha M + K
+    apply_dirichlet(y, r, &jacobian);
+    std::string singular;
+    if (!factorize_jacobian(singular)) {
+      failure = "at t = " + rheology::format_short(t) + " s, " + singular;
+      return 1;  // recoverable: IDA retries with a smaller step (a larger alpha M)
+    }
+    return 0;
+  };
+  ida.solve_with_jacobian = [&](const VectorType& rhs, VectorType& dst, const double) -> int {
+    direct.vmult(dst, rhs);
+    ++result.newton_iterations;
+    return 0;
+  };
+  ida.differential_components = [&]() {
+    IndexSet differential(dof_handler.n_dofs());
+    differential.add_range(0, dof_handler.n_dofs());
+    for (const auto& [i, g] : dirichlet) differential.subtract_set([&] {
+        IndexSet one(dof_handler.n_dofs());
+        one.add_index(i);
+        return one;
+      }());
+    return differential;
+  };
+  // Where the shaking switches on or off the residual jumps in time: IDA, whose step size and order were
+  // chosen for the smooth flow before, is restarted at the first output time at or after each switch (from
+  // order 1 and a small step, with consistent initial values), rather than left to cross the jump with its
+  // history. (deal.II 9.4's wrapper stops only at output times, so a switch off the output grid is crossed by
+  // IDA's own step control first.)
+  const std::vector<double> switches = scene.shaking.switches();
+  std::size_t next_switch = 0;
+  ida.solver_should_restart = [&](const double t, VectorType&, VectorType&) {
+    bool restart = false;
+    while (next_switch < switches.size() && switches[next_switch] <= t + 1e-9 * scene.output_every) {
+      restart = t > 0.0;
+      ++next_switch;
+    }
+    if (restart) ++result.restarts;
+    return restart;
+  };
+  double last_t = 0.0, slip = 0.0, last_rate = 0.0, bulk_displacement = 0.0, last_bulk_velocity = 0.0;
+  std::string missed;
+  ida.output_step = [&](const double t, const VectorType& y, const VectorType&, const unsigned int step) {
+    // deal.II 9.4 calls IDASolve once per output period and, in a release build, ignores its error code:
+    // an output time off the grid means IDA stopped short (step limit or repeated convergence failures).
+    const double expected = std::min(scene.t_end, step * scene.output_every);
+    if (missed.empty() && step > 0 && std::abs(t - expected) > 1e-6 * scene.output_every)
+      missed = "IDA stopped at t = " + rheology::format_short(t) + " s short of the output time " +
+               rheology::format_short(expected) +
+               " s (too many steps or repeated Newton failures: the flow's start or stop is too stiff for "
+               "this regularisation; raise numerics.lambda or shorten numerics.output_every)";
+    solution = y;
+    result.snapshots.push_back(snapshot(t));
+    auto row = history_row(result.snapshots.back());
+    slip += 0.5 * (row.slip_rate + last_rate) * (t - last_t);
+    row.slip = slip;
+    last_rate = row.slip_rate;
+    bulk_displacement += 0.5 * (row.bulk_velocity + last_bulk_velocity) * (t - last_t);
+    row.bulk_displacement = bulk_displacement;
+    last_bulk_velocity = row.bulk_velocity;
+    last_t = t;
+    result.history.push_back(row);
+    stored.emplace_back(t, y);
+  };
+  // The initial state: the steady state of the scene at t = 0 (a layer pre-stressed by its load, resting or
+  // creeping under it before anything changes), so that the initial condition is consistent (du/dt = 0)
+  // and IDA does not have to resolve a nanosecond start-up transient of a suddenly applied load.
+  VectorType y(dof_handler.n_dofs()), y_dot(dof_handler.n_dofs());
+  {
+    Layer1DResult initial;
+    if (solve_steady(initial)) {
+      y = solution;
+      result.newton_iterations += initial.newton_iterations;
+    } else {
+      solution = 0.0;
+      for (const auto& [i, g] : dirichlet) y(i) = g;
+    }
+    rheology.set_regularisation(scene.regularisation);
+  }
+  StderrCapture sundials_output;  // IDA prints its warnings to stderr: keep them for the result
+  try {
+    result.time_steps = ida.solve_dae(y, y_dot);
+    result.solver_messages = sundials_output.finish();
+  } catch (const std::exception& e) {
+    result.solver_messages = sundials_output.finish();
+    result.diagnosis = "time integration failed" + (failure.empty() ? std::string() : " (" + failure + ")") +
+                       ": " + std::string(e.what()).substr(0, 400);
+    return false;
+  }
+  solution = y;
+  if (!missed.empty() || evaluations > max_evaluations) {
+    result.diagnosis = (missed.empty() ? std::string("IDA did not finish") : missed) +
+                       (failure.empty() ? std::string() : " [" + failure + "]");
+    return false;
+  }
+  return true;
+}
+
+LayerSnapshot DepthResolvedLayer::snapshot(double t) const {
+  LayerSnapshot s;
+  s.t = t;
+  // The assembly's quadrature (with degree + 1 points the top point of a coarse top cell lay deeper than the
+  // assembly's, and a weakened skin near the free surface, p -> 0, acted on the solution without showing in
+  // mu_s_ratio).
+  const QGauss<1> quadrature = this->quadrature();
+  FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+  std::vector<double> val(quadrature.size());
+  std::vector<Tensor<1, 1>> grad(quadrature.size());
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    fv.reinit(cell);
+    fv.get_function_values(solution, val);
+    fv.get_function_gradients(solution, grad);
+    for (unsigned int q = 0; q < quadrature.size(); ++q) {
+      const double z = fv.quadrature_point(q)[0], p = scene.pressure(z), A = local_amplitude(t, z);
+      const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.frequency_at(t));
+      s.z.push_back(z);
+      s.u.push_back(val[q]);
+      s.gamma_dot.push_back(grad[q][0]);
+      s.tau.push_back(v.eta * grad[q][0]);
+      s.p.push_back(p);
+      s.mu.push_back(v.mu);
+      s.I.push_back(v.I);
+      s.Gamma.push_back(v.Gamma);
+      s.A2_over_p.push_back(v.p_tilde > 0.0 ? rheology::A2_over_p(v.A_tilde, v.p_tilde) : 0.0);
+      s.f_tilde.push_back(v.f_tilde);
+      s.mu_s_ratio.push_back(v.mu_s_ratio);
+      s.well_posedness.push_back(v.well_posedness);
+      s.weight.push_back(fv.JxW(q));
+    }
+  }
+  return s;
+}
+
+// The history row of the current solution, from its snapshot `s`.
+LayerHistoryRow DepthResolvedLayer::history_row(const LayerSnapshot& s) const {
+  LayerHistoryRow row;
+  row.t = s.t;
+  row.shaking = scene.shaking.active(s.t);
+  row.slip_rate = solution(top_dof);
+  // The bulk's velocity: the mass-weighted median of u (density uniform: the weights are the assembly's JxW).
+  {
+    std::vector<std::pair<double, double>> uw;
+    double total = 0.0;
+    for (std::size_t k = 0; k < s.z.size(); ++k) {
+      uw.emplace_back(s.u[k], s.weight[k]);
+      total += s.weight[k];
+    }
+    std::sort(uw.begin(), uw.end());
+    double below = 0.0;
+    for (const auto& [u, w] : uw) {
+      below += w;
+      if (below >= 0.5 * total) {
+        row.bulk_velocity = u;
+        break;
+      }
+    }
+  }
+  // Effective friction at the base: tau / sigma at the lowest quadrature point; band width: where the
+  // shear rate exceeds 10 % of its maximum (the quadrature points' spacing resolves it).
+  if (!s.z.empty()) row.effective_friction = s.tau.front() / std::max(s.p.front(), 1e-300);
+  double gmax = 0.0;
+  for (double g : s.gamma_dot) gmax = std::max(gmax, std::abs(g));
+  if (gmax > 0.0) {
+    double lo = scene.thickness, hi = 0.0;
+    for (std::size_t k = 0; k < s.z.size(); ++k)
+      if (std::abs(s.gamma_dot[k]) > 0.1 * gmax) {
+        lo = std::min(lo, s.z[k]);
+        hi = std::max(hi, s.z[k]);
+      }
+    row.band_width = std::max(0.0, hi - lo);
+  }
+  return row;
+}
+
+
+Layer1DResult DepthResolvedLayer::run() {
   const auto t0 = std::chrono::steady_clock::now();
   Layer1DResult result;
-  im.setup_system();
-  result.n_dofs = im.dof_handler.n_dofs();
-  const auto& s = im.scene;
+  setup_system();
+  result.n_dofs = dof_handler.n_dofs();
+  const auto& s = scene;
   result.active.push_back("solver: 1D depth-resolved layer (laterally uniform scene), Q" + std::to_string(s.degree) +
                           " elements, " + std::to_string(s.cells) + " cells" +
                           (s.grading > 1.0 ? " graded toward the top (exponent " + rheology::format_short(s.grading) + ")" : ""));
@@ -687,17 +710,17 @@ Layer1DResult Layer1D::run() {
                                               : ", restarted where the shaking switches on or off (t = " + restarts + " s)"));
   }
   if (s.steady) {
-    result.converged = im.solve_steady(result);
-    result.snapshots.push_back(im.snapshot(0.0));
-    result.history.push_back(im.history_row(result.snapshots.back()));
-    im.stored.emplace_back(0.0, im.solution);
+    result.converged = solve_steady(result);
+    result.snapshots.push_back(snapshot(0.0));
+    result.history.push_back(history_row(result.snapshots.back()));
+    stored.emplace_back(0.0, solution);
   } else {
-    result.converged = im.solve_transient(result);
+    result.converged = solve_transient(result);
   }
   // Resolution: a shear band narrower than two cells is not resolved.
   if (result.converged && !result.history.empty()) {
     double h_max = 0.0;
-    for (const auto& cell : im.triangulation.active_cell_iterators()) h_max = std::max(h_max, cell->diameter());
+    for (const auto& cell : triangulation.active_cell_iterators()) h_max = std::max(h_max, cell->diameter());
     double band = 0.0;
     for (const auto& row : result.history) band = std::max(band, row.band_width);
     if (band > 0.0 && band < 2.0 * h_max)
@@ -722,7 +745,7 @@ Layer1DResult Layer1D::run() {
     Layer1DScene fine_scene = s;
     fine_scene.cells = 2 * s.cells;
     fine_scene.resolution_check = false;
-    Layer1D fine(fine_scene, im.rheology.law());
+    Layer1D fine(fine_scene, rheology.law());
     const auto fine_result = fine.run();
     if (fine_result.converged) {
       std::vector<double> z, w;
@@ -751,7 +774,7 @@ Layer1DResult Layer1D::run() {
                               fine_result.diagnosis + ")");
     }
   }
-  for (double v : im.solution)
+  for (double v : solution)
     if (!std::isfinite(v)) {
       result.converged = false;
       result.diagnosis = "non-finite velocity in the solution";
@@ -761,15 +784,14 @@ Layer1DResult Layer1D::run() {
   return result;
 }
 
-std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const {
-  const auto& im = *impl_;
+std::vector<std::string> DepthResolvedLayer::write_vtu_series(const std::string& dir) const {
   std::vector<std::string> files;
   std::vector<std::pair<double, std::string>> records;
-  for (std::size_t k = 0; k < im.stored.size(); ++k) {
+  for (std::size_t k = 0; k < stored.size(); ++k) {
     DataOut<1> data_out;
-    data_out.attach_dof_handler(im.dof_handler);
-    data_out.add_data_vector(im.stored[k].second, "velocity");
-    data_out.build_patches(im.scene.degree);
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(stored[k].second, "velocity");
+    data_out.build_patches(scene.degree);
     char name[64];
     std::snprintf(name, sizeof name, "solution-%04zu.vtu", k);
     std::ostringstream o;
@@ -777,7 +799,7 @@ std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const
     const std::string path = (std::filesystem::path(dir) / name).string();
     rheology::write_file_atomically(path, o);
     files.push_back(path);
-    records.emplace_back(im.stored[k].first, name);
+    records.emplace_back(stored[k].first, name);
   }
   std::ostringstream pvd;
   DataOutBase::write_pvd_record(pvd, records);
@@ -787,18 +809,17 @@ std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const
   return files;
 }
 
-double Layer1D::velocity(double z) const {
-  Functions::FEFieldFunction<1> u(impl_->dof_handler, impl_->solution);
-  return u.value(Point<1>(std::clamp(z, 0.0, impl_->scene.thickness)));
+double DepthResolvedLayer::velocity(double z) const {
+  Functions::FEFieldFunction<1> u(dof_handler, solution);
+  return u.value(Point<1>(std::clamp(z, 0.0, scene.thickness)));
 }
 
-void Layer1D::error_quadrature(std::vector<double>& z, std::vector<double>& w) const {
-  const auto& im = *impl_;
-  const QGauss<1> quadrature(im.scene.degree + 3);
-  FEValues<1> fv(im.fe, quadrature, update_quadrature_points | update_JxW_values);
+void DepthResolvedLayer::error_quadrature(std::vector<double>& z, std::vector<double>& w) const {
+  const QGauss<1> quadrature(scene.degree + 3);
+  FEValues<1> fv(fe, quadrature, update_quadrature_points | update_JxW_values);
   z.clear();
   w.clear();
-  for (const auto& cell : im.dof_handler.active_cell_iterators()) {
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
     fv.reinit(cell);
     for (unsigned int q = 0; q < quadrature.size(); ++q) {
       z.push_back(fv.quadrature_point(q)[0]);
@@ -807,18 +828,37 @@ void Layer1D::error_quadrature(std::vector<double>& z, std::vector<double>& w) c
   }
 }
 
-std::vector<double> Layer1D::values_at(const std::vector<double>& z) const {
-  const auto& im = *impl_;
-  const QGauss<1> quadrature(im.scene.degree + 3);
-  FEValues<1> fv(im.fe, quadrature, update_values);
+std::vector<double> DepthResolvedLayer::values_at(const std::vector<double>& z) const {
+  const QGauss<1> quadrature(scene.degree + 3);
+  FEValues<1> fv(fe, quadrature, update_values);
   std::vector<double> out, val(quadrature.size());
-  for (const auto& cell : im.dof_handler.active_cell_iterators()) {
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
     fv.reinit(cell);
-    fv.get_function_values(im.solution, val);
+    fv.get_function_values(solution, val);
     out.insert(out.end(), val.begin(), val.end());
   }
-  if (out.size() != z.size()) throw std::logic_error("Layer1D::values_at: points are not the error quadrature's");
+  if (out.size() != z.size()) throw std::logic_error("values_at: points are not the error quadrature's");
   return out;
 }
+
+}  // namespace
+
+struct Layer1D::Impl {
+  DepthResolvedLayer layer;
+  Impl(const Layer1DScene& s, const rheology::VibrationLaw& law) : layer(s, law) {}
+};
+
+Layer1D::Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law) {
+  scene.validate();
+  impl_ = std::make_unique<Impl>(scene, law);
+}
+
+Layer1D::~Layer1D() = default;
+
+Layer1DResult Layer1D::run() { return impl_->layer.run(); }
+std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const { return impl_->layer.write_vtu_series(dir); }
+double Layer1D::velocity(double z) const { return impl_->layer.velocity(z); }
+void Layer1D::error_quadrature(std::vector<double>& z, std::vector<double>& w) const { impl_->layer.error_quadrature(z, w); }
+std::vector<double> Layer1D::values_at(const std::vector<double>& z) const { return impl_->layer.values_at(z); }
 
 }  // namespace vibrheo::fem
