@@ -59,11 +59,7 @@ public:
 
   int run() override {
     inputs_.resolve(config_path_);
-    if (*inputs_.number("mu-g") != 0.0)
-      throw InputError("mu-g", "got " + rheology::format_short(*inputs_.number("mu-g")) +
-                                   "; allowed: 0 (the law is calibrated for frictionless grains)");
-    if (*inputs_.text("contact") != "linear")
-      throw InputError("contact", "got '" + *inputs_.text("contact") + "'; allowed: linear (the law's calibration)");
+    require_calibrated_grains(inputs_);
     fem::ShearCellState s;
     s.I = *inputs_.number("I");
     s.p_tilde = *inputs_.number("p-tilde");
@@ -80,10 +76,7 @@ public:
     cell.Gamma = Gamma;
     cell.f_tilde = f_tilde;
     cell.validate();
-    if (f_tilde)
-      s.Gamma = rheology::Gamma_from_groups(*f_tilde, s.A_tilde, s.p_tilde);
-    else if (Gamma)
-      s.Gamma = *Gamma;
+    s.Gamma = given_Gamma(f_tilde, Gamma, s.A_tilde, s.p_tilde);
     s.H = h_of_inputs();
     s.decay_length = *inputs_.number("decay-length");
     if (inputs_.number("cells")) s.cells = static_cast<unsigned int>(integer_input(inputs_, "cells", 1, 100000));

@@ -60,11 +60,7 @@ public:
     inputs_.resolve(config_path_);
     if (*inputs_.text("scene") != "incline")
       throw InputError("scene", "got '" + *inputs_.text("scene") + "'; allowed: incline (predict shear-cell for the cell)");
-    if (*inputs_.number("mu-g") != 0.0)
-      throw InputError("mu-g", "got " + rheology::format_short(*inputs_.number("mu-g")) +
-                                   "; allowed: 0 (the law is calibrated for frictionless grains)");
-    if (*inputs_.text("contact") != "linear")
-      throw InputError("contact", "got '" + *inputs_.text("contact") + "'; allowed: linear (the law's calibration)");
+    require_calibrated_grains(inputs_);
     fem::InclineState s;
     const auto theta = inputs_.number("theta");
     if (!theta) throw InputError("theta", "missing; allowed: the tilt in (0, 60) degrees");
@@ -89,10 +85,7 @@ public:
     layer.f_tilde = f_tilde;
     layer.validate();
     // Gamma_g is the paper's Gamma at the pressure rho g d, i.e. p_tilde = 1 / E_tilde.
-    if (f_tilde)
-      s.Gamma_g = rheology::Gamma_from_groups(*f_tilde, s.A_tilde, 1.0 / s.E_tilde);
-    else if (Gamma_g)
-      s.Gamma_g = *Gamma_g;
+    s.Gamma_g = given_Gamma(f_tilde, Gamma_g, s.A_tilde, 1.0 / s.E_tilde);
     if (inputs_.number("cells")) s.cells = static_cast<unsigned int>(integer_input(inputs_, "cells", 1, 100000));
     const rheology::VibrationLaw law(rheology::load_law(law_path_));
     const auto r = fem::predict_incline(s, law);
