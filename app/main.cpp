@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "vibrheo/dem/incline.hpp"
+#include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"vibrheo: predicts when vibration weakens granular flows (Clark et al., frictional weakening "
                "of vibrated granular flows)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "vibrheo 0.1.0");
+  app.set_version_flag("--version", "vibrheo " + vibrheo::dem::code_version());
   std::vector<std::unique_ptr<vibrheo::app::Command>> commands;
   commands.push_back(vibrheo::app::make_scenario_command(app));
   commands.push_back(vibrheo::app::make_law_command(app));

@@ -31,12 +31,13 @@ target_link_libraries(vibrheo_dem
 # Highway's foreach_target re-includes the SIMD source by its name from this folder.
 target_include_directories(vibrheo_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-# The code version recorded in every output: the project version and, in a git checkout, the commit.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE VIBRHEO_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-set(VIBRHEO_VERSION_STRING "${PROJECT_VERSION}")
-if(VIBRHEO_GIT_HASH)
-  string(APPEND VIBRHEO_VERSION_STRING " (git ${VIBRHEO_GIT_HASH})")
-endif()
-set_source_files_properties(src/run_record.cpp PROPERTIES
-  COMPILE_DEFINITIONS "VIBRHEO_VERSION=\"${VIBRHEO_VERSION_STRING}\"")
+# The code version recorded in every output: the project version and, in a git checkout, the commit (with
+# "-dirty" for uncommitted changes), found at every build, not at configure time (cmake/code_version.cmake).
+set(code_version_cpp ${CMAKE_CURRENT_BINARY_DIR}/code_version.cpp)
+set(code_version_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION} -DOUT=${code_version_cpp}
+    -P ${PROJECT_SOURCE_DIR}/cmake/code_version.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${code_version_args})
+add_custom_target(vibrheo_code_version COMMAND ${CMAKE_COMMAND} ${code_version_args} BYPRODUCTS ${code_version_cpp}
+                  COMMENT "The code version (git commit)" VERBATIM)
+target_sources(vibrheo_dem PRIVATE ${code_version_cpp})
+add_dependencies(vibrheo_dem vibrheo_code_version)

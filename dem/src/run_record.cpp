@@ -12,13 +12,7 @@
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 
-#ifndef VIBRHEO_VERSION
-#define VIBRHEO_VERSION "unknown"
-#endif
-
 namespace vibrheo::dem {
-
-std::string code_version() { return VIBRHEO_VERSION; }
 
 int results_version() { return 1; }
 

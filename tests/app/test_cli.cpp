@@ -69,6 +69,27 @@ void expect_bad_input(const std::vector<std::string>& args, const std::string& f
 
 }  // namespace
 
+TEST_CASE("--version names the commit the binary was built from, as every output records it", "[cli][version]") {
+  const Result v = run({"--version"});
+  REQUIRE(v.rc == 0);
+  CHECK_THAT(v.out, Catch::StartsWith("vibrheo 0.1.0"));
+  if (!fs::exists(fs::path(VIBRHEO_SOURCE_DIR) / ".git") || std::system("git --version > /dev/null 2>&1") != 0) {
+    WARN("not a git checkout: the version carries no commit");
+    return;
+  }
+  // The checkout's commit now (the build step finds it at every build, not at configure time).
+  FILE* pipe = ::popen(("git -C " + quote(VIBRHEO_SOURCE_DIR) + " rev-parse --short=7 HEAD").c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[64] = {};
+  const std::size_t n = std::fread(buffer, 1, sizeof buffer - 1, pipe);
+  ::pclose(pipe);
+  std::string head(buffer, n);
+  while (!head.empty() && (head.back() == '\n' || head.back() == '\r')) head.pop_back();
+  REQUIRE(!head.empty());
+  INFO("vibrheo --version: " << v.out << "; HEAD " << head << " (a binary older than the checkout's last commit fails here: rebuild)");
+  CHECK(v.out.find("(git " + head) != std::string::npos);
+}
+
 TEST_CASE("scenario --json with the paper's example prints the paper's numbers", "[cli][paper]") {
   const Result r = run({"scenario", "--A", "1e-3", "--f", "10", "--d", "1e-4", "--E", "70e9", "--p", "0.25e6",
                         "--rho", "2650", "--en", "0.5", "--json"});
