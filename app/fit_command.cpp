@@ -208,11 +208,10 @@ private:
     const rheology::VibrationLaw law(P);
     json out = json::array();
     for (const auto& r : d.rows) {
-      const rheology::VibrationState st{r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n};
-      const double I = calibration::inertial_number(r);
-      out.push_back({{"name", r.name}, {"e_n", r.e_n}, {"p_tilde", r.p_tilde}, {"A2_over_p", r.A2_over_p},
-                     {"Gamma", r.Gamma}, {"f_tilde", r.f_tilde}, {"I", I}, {"measured", r.mu / P.mu_s0},
-                     {"stderr", r.mu_stderr / P.mu_s0}, {"predicted", law.mu(I, st).value / P.mu_s0}});
+      const auto p = calibration::law_prediction(r, law);
+      out.push_back({{"name", p.name}, {"e_n", p.e_n}, {"p_tilde", p.p_tilde}, {"A2_over_p", p.A2_over_p},
+                     {"Gamma", p.Gamma}, {"f_tilde", p.f_tilde}, {"I", p.I}, {"measured", p.measured},
+                     {"stderr", p.stderr_}, {"predicted", p.predicted}});
     }
     return out;
   }

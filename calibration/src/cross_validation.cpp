@@ -42,6 +42,22 @@ CrossValidationError cross_validation_error(const std::string& group,
   return e;
 }
 
+CrossValidationPrediction law_prediction(const DatasetRow& r, const rheology::VibrationLaw& law) {
+  const double mu_s0 = law.parameters().mu_s0;
+  CrossValidationPrediction p;
+  p.name = r.name;
+  p.e_n = r.e_n;
+  p.p_tilde = r.p_tilde;
+  p.A2_over_p = r.A2_over_p;
+  p.Gamma = r.Gamma;
+  p.f_tilde = r.f_tilde;
+  p.I = inertial_number(r);
+  p.measured = r.mu / mu_s0;
+  p.predicted = law.mu(p.I, {r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n}).value / mu_s0;
+  p.stderr_ = r.mu_stderr / mu_s0;
+  return p;
+}
+
 CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options) {
   // The folds: one per group, in the order of the groups' names.
   std::map<std::string, std::vector<std::size_t>> folds;
@@ -75,23 +91,10 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
     try {
       const auto c = calibrate(train, fit);
       const rheology::VibrationLaw law(c.law);
-      const double mu_s0 = c.law.mu_s0;
       for (auto i : rows) {
-        const auto& r = dataset.rows[i];
-        const rheology::VibrationState st{r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n};
-        CrossValidationPrediction p;
-        p.name = r.name;
+        auto p = law_prediction(dataset.rows[i], law);
         p.group = group;
-        p.e_n = r.e_n;
-        p.p_tilde = r.p_tilde;
-        p.A2_over_p = r.A2_over_p;
-        p.Gamma = r.Gamma;
-        p.f_tilde = r.f_tilde;
-        p.I = inertial_number(r);
-        p.measured = r.mu / mu_s0;
-        p.predicted = law.mu(p.I, st).value / mu_s0;
-        p.stderr_ = r.mu_stderr / mu_s0;
-        results[k].predictions.push_back(p);
+        results[k].predictions.push_back(std::move(p));
       }
     } catch (const std::exception& e) {
       results[k].failure = "fold '" + group + "' (" + std::to_string(rows.size()) + " runs): the refit failed (" +

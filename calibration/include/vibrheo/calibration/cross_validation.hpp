@@ -38,6 +38,10 @@ struct CrossValidationPrediction {
   double stderr_ = 0.0;                      ///< of measured, in the same units
 };
 
+/// A law's prediction of one run beside its measurement, both as mu / mu_s0 with the law's mu_s0 parameter (the
+/// fit's own figures and every cross-validation fold; `group` is left empty).
+CrossValidationPrediction law_prediction(const DatasetRow& row, const rheology::VibrationLaw& law);
+
 /// RMS and max |d| of a set of predictions.
 struct CrossValidationError {
   std::string group;        ///< "all", "e_n 0.2", "p_tilde 0.0001"
