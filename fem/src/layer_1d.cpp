@@ -536,8 +536,8 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
     // an output time off the grid means IDA stopped short (step limit or repeated convergence failures).
     const double expected = std::min(scene.t_end, step * scene.output_every);
     if (missed.empty() && step > 0 && std::abs(t - expected) > 1e-6 * scene.output_every)
-      missed = "IDA stopped at t = " + rheology::format_short(t) + " s short of the output time " +
-               rheology::format_short(expected) +
+      missed = "IDA stopped at t = " + rheology::format_short(t) + " s, " + rheology::format_short(expected - t) +
+               " s short of the output time " + rheology::format_short(expected) +
                " s (too many steps or repeated Newton failures: the flow's start or stop is too stiff for "
                "this regularisation; raise numerics.lambda or shorten numerics.output_every)";
     solution = y;
