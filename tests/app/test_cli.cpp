@@ -69,7 +69,7 @@ void expect_bad_input(const std::vector<std::string>& args, const std::string& f
 
 }  // namespace
 
-TEST_CASE("--version names the commit the binary was built from, as every output records it", "[cli][version]") {
+TEST_CASE("vibrheo --version names the commit the binary was built from, as every output records it", "[cli][version]") {
   const Result v = run({"--version"});
   REQUIRE(v.rc == 0);
   CHECK_THAT(v.out, Catch::StartsWith("vibrheo 0.1.0"));
