@@ -45,12 +45,14 @@ void add_incline_inputs(CLI::App& sub, InputSet& inputs) {
   inputs.add_number(sub, "samples-per-time", "", "Incline: time-series samples per sqrt(d/g) (default 2)");
 }
 
+nlohmann::ordered_json decay_json(const dem::ExponentialDecay& d) {
+  return {{"resolved", d.resolved}, {"significant", d.significant}, {"within_range", d.within_range},
+          {"length", d.length},     {"far", d.far},                 {"excess", d.excess},
+          {"rms", d.rms},           {"points", d.points},           {"note", d.note}};
+}
+
 nlohmann::ordered_json analysis_json(const dem::InclineProfileAnalysis& a) {
-  auto decay = [](const dem::ExponentialDecay& d) {
-    return nlohmann::ordered_json{{"length", d.length}, {"resolved", d.resolved}, {"significant", d.significant},
-                                  {"far", d.far},       {"excess", d.excess},     {"rms", d.rms},
-                                  {"points", d.points}, {"note", d.note}};
-  };
+  const auto decay = decay_json;
   nlohmann::ordered_json j;
   if (a.shape)
     j["profile_shape"] = {{"exponent", a.shape->exponent},

@@ -17,11 +17,6 @@
 namespace vibrheo::app {
 namespace {
 
-nlohmann::ordered_json decay_json(const dem::ExponentialDecay& d) {
-  return {{"resolved", d.resolved}, {"significant", d.significant}, {"length", d.length}, {"far", d.far}, {"excess", d.excess},
-          {"rms", d.rms},           {"points", d.points}, {"note", d.note}};
-}
-
 // An incline's JSON record (vibrheo dem run --scene incline --out): its steady profile and summary, analysed
 // by the library (dem::analyse_incline_profile).
 nlohmann::ordered_json incline_record_json(const std::string& path, double wall_layer, std::string& line) {

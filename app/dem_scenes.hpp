@@ -22,6 +22,9 @@ void add_incline_inputs(CLI::App& sub, InputSet& inputs);
 /// The flags only the incline takes (a shear-cell run refuses them when given).
 const char* const* incline_only_inputs();
 
+/// A fitted decay of a profile as JSON (dem profile, and the incline's analysis).
+nlohmann::ordered_json decay_json(const dem::ExponentialDecay& d);
+
 /// The profile analysis of a layer as JSON: profile_shape, T_decay, T_inst_decay (dem run and dem profile).
 nlohmann::ordered_json analysis_json(const dem::InclineProfileAnalysis& a);
 

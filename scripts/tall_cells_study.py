@@ -70,10 +70,11 @@ def main():
         name = os.path.splitext(os.path.basename(r["record"]))[0]
         uniform = predict(a.vibrheo, r, 0.0)
         decay = None
-        # The decay length when the temperature does fall away from the wall within the gap (a decay shorter
-        # than one bin is kept: its length is then an upper bound, and the table says so).
+        # The decay length when the temperature does fall away from the wall within the gap (the profile
+        # analysis's within_range: a decay shorter than one bin is kept, its length then an upper bound, and the
+        # table says so).
         d = r["T_decay"]
-        ell_T = d["length"] if d["significant"] and d["length"] < 0.5 * (r["fit_to"] - r["fit_from"]) else None
+        ell_T = d["length"] if d["within_range"] else None
         if r["A_tilde"] > 0 and ell_T:
             decay = predict(a.vibrheo, r, 2.0 * ell_T)
         for kind, p in (("uniform", uniform), ("decay", decay)):

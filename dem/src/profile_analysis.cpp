@@ -97,6 +97,7 @@ ExponentialDecay fit_exponential_decay(const std::vector<double>& z_all, const s
   // Significant: the excess stands above three times the scatter at the second point too (one point alone
   // can always be fitted by a decay shorter than a bin).
   out.significant = best.excess > 0.0 && best.excess * std::exp(-spacing / best_length) > 3.0 * out.rms;
+  out.within_range = out.significant && best_length < 0.5 * range;
   if (!(best.excess > 0.0))
     out.note = "no excess next to the wall (the profile does not fall away from it)";
   else if (!out.significant)

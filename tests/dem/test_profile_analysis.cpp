@@ -67,7 +67,16 @@ TEST_CASE("a flat or rising profile has no resolved decay, and says why", "[prof
   const auto s = fit_exponential_decay(z, sharp, 2.5, 28.0);
   CHECK(s.significant);
   CHECK_FALSE(s.resolved);
+  CHECK(s.within_range);  // its length an upper bound
   CHECK_THAT(s.note, Catch::Contains("shorter than one bin"));
+  CHECK_FALSE(f.within_range);
+  // A slow decay (40 d) over a 26 d range: significant, but longer than half the range.
+  std::vector<double> slow;
+  for (double h : z) slow.push_back(1.0 + 5.0 * std::exp(-(h - 2.0) / 40.0));
+  const auto l = fit_exponential_decay(z, slow, 2.0, 28.0);
+  CHECK(l.significant);
+  CHECK_FALSE(l.resolved);
+  CHECK_FALSE(l.within_range);
 }
 
 TEST_CASE("uniform shear: the local rate is the mean rate and the lower half takes half the jump", "[profiles]") {

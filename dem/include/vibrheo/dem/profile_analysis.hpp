@@ -22,6 +22,9 @@ struct ExponentialDecay {
   bool significant = false;
   /// Significant, and its length between one bin and half the range (a decay the profile resolves).
   bool resolved = false;
+  /// Significant and shorter than half the range: resolved, or shorter than one bin (then `length` is an upper
+  /// bound on the decay length). A decay a study may use as (a bound on) the length over which shaking reaches.
+  bool within_range = false;
   double length = 0.0;     ///< [d]
   double far = 0.0;        ///< the level far from the wall
   double excess = 0.0;     ///< y(z_min) - far
