@@ -34,6 +34,9 @@ public:
     sub_->add_flag("--design-order", design_order_,
                    "Run in the sweep file's order (default: the longest runs first, so that the workers end together)");
     sub_->add_flag("--json", json_, "Print the result as one JSON object");
+    sub_->add_flag("--rerun-without-profiles", rerun_without_profiles_,
+                   "Known rows without a granular-temperature profile do not count as done: measure those runs again "
+                   "(their records then carry the profile)");
     sub_->add_flag("--adaptive", adaptive_,
                    "Adaptive sampling: a coarse start, then each round the runs that most narrow the law's "
                    "parameters, refitting after every round, until --budget runs are done (DIR/adaptive.json)");
@@ -48,7 +51,8 @@ public:
   bool selected() const override { return sub_->parsed(); }
 
   int run() override {
-    const auto design = calibration::read_sweep_file(config_);
+    auto design = calibration::read_sweep_file(config_);
+    design.settings.rerun_without_profiles = rerun_without_profiles_;
     if (workers_ && (*workers_ < 1 || *workers_ > 4096))
       throw InputError("workers", "got " + std::to_string(*workers_) + "; allowed: an integer in [1, 4096]");
     if (!adaptive_) {
@@ -376,6 +380,7 @@ private:
   std::optional<long long> budget_, coarse_levels_;
   std::optional<std::string> replay_;
   bool dry_run_ = false, retry_failed_ = false, design_order_ = false, json_ = false, adaptive_ = false;
+  bool rerun_without_profiles_ = false;
 };
 
 }  // namespace

@@ -52,22 +52,42 @@ KnownRuns::KnownRuns(const std::vector<std::string>& datasets) {
     datasets_.emplace_back(path, read_dataset_input("sweep.known", path));
     const std::size_t d = datasets_.size() - 1;
     const auto& rows = datasets_.back().second.rows;
-    for (std::size_t k = 0; k < rows.size(); ++k) by_name_.try_emplace(rows[k].name, d, k);
+    for (std::size_t k = 0; k < rows.size(); ++k) by_name_[rows[k].name].emplace_back(d, k);
   }
 }
 
-KnownRuns::Match KnownRuns::find(const RunSpec& run) const {
+KnownRuns::Match KnownRuns::find(const RunSpec& run, bool need_profile) const {
   Match m;
   const auto it = by_name_.find(run.name);
   if (it == by_name_.end()) return m;
-  const auto& [path, dataset] = datasets_[it->second.first];
-  const DatasetRow& row = dataset.rows[it->second.second];
-  if (const auto why = known_row_mismatch(run, row)) {
-    m.mismatch = path + ": " + *why;
+  const DatasetRow* without_profile = nullptr;
+  std::string without_profile_in;
+  for (const auto& [d, k] : it->second) {
+    const auto& [path, dataset] = datasets_[d];
+    const DatasetRow& row = dataset.rows[k];
+    if (const auto why = known_row_mismatch(run, row)) {
+      if (m.mismatch.empty()) m.mismatch = path + ": " + *why;
+      continue;
+    }
+    if (row.has_profile) {
+      m.row = &row;
+      m.dataset = path;
+      m.mismatch.clear();
+      return m;
+    }
+    if (!without_profile) {
+      without_profile = &row;
+      without_profile_in = path;
+    }
+  }
+  if (!without_profile) return m;
+  if (need_profile) {
+    m.mismatch = without_profile_in + ": it has no granular-temperature profile (--rerun-without-profiles)";
     return m;
   }
-  m.row = &row;
-  m.dataset = path;
+  m.row = without_profile;
+  m.dataset = without_profile_in;
+  m.mismatch.clear();
   return m;
 }
 

@@ -193,7 +193,7 @@ SweepStatus scan_status(const SweepDesign& design, const std::string& out_dir) {
   for (const auto& r : design.runs) {
     RunStatus s = out_dir.empty() ? RunStatus{} : read_status(paths_of(runs, r.name));
     if (s.state != RunState::done && !known.empty()) {
-      const auto m = known.find(r);
+      const auto m = known.find(r, design.settings.rerun_without_profiles);
       if (m.row) {
         s = RunStatus{};
         s.state = RunState::done;

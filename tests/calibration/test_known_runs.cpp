@@ -171,6 +171,55 @@ TEST_CASE("a known row whose inputs or results version differ from the run is no
   CHECK(r.status.done == 3);
 }
 
+TEST_CASE("a known row with a temperature profile supersedes one without, and --rerun-without-profiles reruns the rest",
+          "[calibration][known]") {
+  KnownFixture f;
+  // The same three rows twice: first without their profiles (as rows measured before profiles were recorded),
+  // then, in a second dataset, two of them with their profiles (measured again).
+  auto old_rows = cal::read_dataset(f.dataset);
+  REQUIRE(old_rows.rows.size() == 3);
+  auto again = old_rows;
+  for (auto& row : old_rows.rows) {
+    row.has_profile = false;
+    row.T_bulk = row.T_inst_bulk = 0.0;
+    row.profile_z = row.profile_grains = row.profile_vx = row.profile_T = row.profile_T_inst = row.profile_phi = {};
+  }
+  again.rows.pop_back();
+  cal::write_dataset(f.tmp.file("old.h5"), old_rows);
+  cal::write_dataset(f.tmp.file("again.h5"), again);
+  const auto file = f.tmp.write("both.toml", tiny_sweep("known = [\"old.h5\", \"again.h5\"]\n", three_runs));
+  auto design = cal::read_sweep_file(file.string());
+  const cal::KnownRuns known(design.settings.known);
+  std::size_t with_profile = 0;
+  for (const auto& r : design.runs) {
+    const auto m = known.find(r);
+    REQUIRE(m.row != nullptr);  // every run is known ...
+    with_profile += m.row->has_profile;
+    CHECK(fs::path(m.dataset).filename() == (m.row->has_profile ? "again.h5" : "old.h5"));
+  }
+  CHECK(with_profile == 2);  // ... from the dataset with its profile where there is one
+  // Asked for profiles, the run known only without one is pending, and says why.
+  design.settings.rerun_without_profiles = true;
+  const auto st = cal::scan_status(design, "");
+  CHECK(st.done == 2);
+  CHECK(st.pending == 1);
+  std::size_t said = 0;
+  for (const auto& s : st.runs) said += s.known_mismatch.find("no granular-temperature profile") != std::string::npos;
+  CHECK(said == 1);
+  const auto out = f.tmp.file("rerun");
+  const auto r = cal::run_sweep(design, options(out));
+  CHECK(r.ran == 1);
+  CHECK(r.status.done == 3);
+  // dataset build with the same file (no rerun setting) takes the rerun's record and the two profiled rows.
+  cal::DatasetOptions with_design;
+  const auto plain = cal::read_sweep_file(file.string());
+  with_design.design = &plain;
+  cal::build_dataset(out, f.tmp.file("rebuilt.h5"), with_design);
+  const auto rebuilt = cal::read_dataset(f.tmp.file("rebuilt.h5"));
+  REQUIRE(rebuilt.rows.size() == 3);
+  for (const auto& row : rebuilt.rows) CHECK(row.has_profile);
+}
+
 TEST_CASE("a known dataset that is missing, a folder or not a dataset is refused by name", "[calibration][known]") {
   vibrheo::test::TempDir tmp("vibrheo-known-errors");
   auto refused = [&](const std::string& known, const std::string& text) {

@@ -9,7 +9,10 @@
 ///   - the inputs the row records equal the run's (I, p_tilde, e_n, A_tilde, mu_g, L, strain, n_particles,
 ///     seed, steps_per_collision and which vibration group was given, that group to 1e-9),
 ///   - and it was measured by the DEM results version of this engine (dem::results_version()).
-/// A row of the run's name that fails a check is reported (why), and the run is pending.
+/// A row of the run's name that fails a check is reported (why), and the run is pending. Where several known
+/// datasets hold rows that stand for a run, one with a granular-temperature profile is taken before one without
+/// (a run measured again for its profile supersedes the older row); with `need_profile`, a run whose rows all
+/// lack a profile is pending (`vibrheo sweep --rerun-without-profiles`: every run gets one).
 
 #include <cstddef>
 #include <map>
@@ -37,7 +40,7 @@ public:
     std::string dataset;               ///< the file it is in ("" without a row)
     std::string mismatch;              ///< why a row of its name does not stand for it ("" if none)
   };
-  Match find(const RunSpec& run) const;
+  Match find(const RunSpec& run, bool need_profile = false) const;
 
   bool empty() const { return datasets_.empty(); }
   /// The datasets, in the order given, and their rows.
@@ -45,7 +48,7 @@ public:
 
 private:
   std::vector<std::pair<std::string, Dataset>> datasets_;
-  std::map<std::string, std::pair<std::size_t, std::size_t>> by_name_;  // first dataset that has the name
+  std::map<std::string, std::vector<std::pair<std::size_t, std::size_t>>> by_name_;  // (dataset, row), in order
 };
 
 }  // namespace vibrheo::calibration

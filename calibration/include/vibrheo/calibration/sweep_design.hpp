@@ -65,6 +65,10 @@ struct SweepSettings {
   /// Committed datasets whose runs count as done (known_runs.hpp): `known = "FILE"` or `["FILE", ...]`,
   /// relative to the sweep file's folder; held here resolved.
   std::vector<std::string> known;
+  /// Known rows without a granular-temperature profile do not count as done: the sweep measures those runs
+  /// again (`vibrheo sweep --rerun-without-profiles`; not a sweep-file key, so that `dataset build` with the same
+  /// file still merges them).
+  bool rerun_without_profiles = false;
 };
 
 struct SweepDesign {
