@@ -30,7 +30,7 @@ struct EvalPoints {
 EvalPoints read_eval_points(const std::string& path) {
   rheology::NumericCsvOptions options;
   options.what = "CSV of law inputs";
-  options.expected_header = "(Gamma, f_tilde, A_tilde, p_tilde, e_n)";
+  options.expected_header = "(Gamma, p_tilde, e_n, A_tilde or A2_over_p, optionally f_tilde and I)";
   options.check_header = [](const rheology::NumericCsv& csv) {
     auto refuse = [&](const std::string& why) {
       throw rheology::InputError("eval", csv.path + ":" + std::to_string(csv.header_line) + ": " + why +
@@ -39,7 +39,7 @@ EvalPoints read_eval_points(const std::string& path) {
     };
     for (const char* name : {"Gamma", "p_tilde", "e_n"})
       if (csv.column(name) < 0) refuse(std::string("no column '") + name + "'");
-    if ((csv.column("A_tilde") < 0) == (csv.column("A2_over_p") < 0)) refuse("one of the columns 'A_tilde' and 'A2_over_p'");
+    if ((csv.column("A_tilde") < 0) == (csv.column("A2_over_p") < 0)) refuse("exactly one of the columns 'A_tilde' and 'A2_over_p'");
   };
   const auto csv = rheology::read_numeric_csv("eval", path, options);
   const int Gamma = csv.column("Gamma"), p_tilde = csv.column("p_tilde"), e_n = csv.column("e_n"),

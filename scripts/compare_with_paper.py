@@ -276,6 +276,9 @@ def main():
         sys.exit(f"error: {a.fit}: not a readable fit JSON ({e})")
     if not isinstance(fit, dict) or "by_en" not in fit:
         sys.exit(f"error: {a.fit}: not the output of `vibrheo fit --json` (no by_en)")
+    missing = [k for k in ("local_betas", "sigmoid_tenth_over_half") if k not in fit]
+    if missing:
+        sys.exit(f"error: {a.fit}: no {', '.join(missing)}: written by an older `vibrheo fit --json`; fit again")
     text = table(fit, a.dataset) + forms_table(fit)
     if a.dataset:
         text += "\n" + cost_line(a.dataset)

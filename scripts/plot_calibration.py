@@ -3,7 +3,7 @@
 with the fitted curves when the output of `vibrheo fit ... --json` is given:
 
     scripts/plot_calibration.py DATASET.h5 [--fit FIT.json] [--law LAW.json] [--out-dir docs/figures]
-                                [--prefix calibration-] [--runs NAME ...] [--mu-s0 X | --mu-s0-by-group]
+                                [--prefix calibration-] [--runs NAME ...] [--mu-s0 X]
 
   1-strain         F_tau/F_p against strain of representative runs (unvibrated, intermediate and lowest
                    mu/mu_s0 among the vibrated), from /series
@@ -386,13 +386,14 @@ class Analysis:
                                 "open": float(m["open"]), "S": m.get("S_read"), "S_se": m.get("S_read_stderr"),
                                 "ratio": m.get("ratio"), "ratio_se": m.get("ratio_stderr"), "model": m.get("model")})
         with_minimum = {self.scan[m["i"]] for m in self.minima}
-        self.skipped = [members[0] for key, members in self.scans.items() if fit and key not in with_minimum]
+        self.skipped = [members[0] for key, members in self.scans.items()
+                        if fit and self.scan[members[0]] is not None and key not in with_minimum]
         if self.skipped:
             note(f"{len(self.skipped)} of {len(self.scans)} Gamma scans have no run in the fit's window "
                  f"({self.window_text(plain=True)}): no mu_min")
 
     def window_text(self, plain=False):
-        if not self.window:
+        if not self.window or self.f_tilde_max is None:
             return "the fit's window"
         g, f = (GAM, TF) if not plain else ("Gamma", "f_tilde")
         return f"{g} in [{self.window[0]:g}, {self.window[1]:g}], {f} < {self.f_tilde_max:g}"

@@ -139,8 +139,9 @@ def phase_diagram(d, col, phase, p_tilde, out):
     ax.text(1.1, H[1], "Dijksman Gamma = 1", color="w", fontsize=7, rotation=90, va="bottom")
     if "melosh_ratio" in phase:  # Melosh's (A~ Gamma/p~)^(1/2) = 1 as the C++ code evaluated it
         M = phase["melosh_ratio"].reshape(len(G), len(H)).T
-        ax.contour(G, H, M, levels=[1.0], colors="w", linestyles=":", linewidths=1.2)
-        ax.plot([], [], "w:", lw=1.2, label="Melosh = 1 (at this p~)")
+        if M.min() < 1.0 < M.max():
+            ax.contour(G, H, M, levels=[1.0], colors="w", linestyles=":", linewidths=1.2)
+            ax.plot([], [], "w:", lw=1.2, label="Melosh = 1 (at this p~)")
     colours = {(0, 0, 0): "0.6", (0, 1, 0): "C1", (1, 1, 0): "C3", (0, 1, 1): "m", (1, 1, 1): "r", (1, 0, 0): "C4",
                (0, 0, 1): "C2", (1, 0, 1): "C5"}
     seen = set()

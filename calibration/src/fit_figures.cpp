@@ -13,9 +13,10 @@ namespace vibrheo::calibration {
 
 namespace {
 
-// n points from lo to hi, equally spaced in log10.
+// n points from lo to hi, equally spaced in log10; none for bounds that are not 0 < lo <= hi (finite) or n < 2
+// (a curve not drawn rather than a fit's output lost).
 std::vector<double> log_grid(double lo, double hi, std::size_t n) {
-  if (!(lo > 0.0) || !(hi >= lo) || n < 2) throw std::invalid_argument("log_grid: needs 0 < lo <= hi and n >= 2");
+  if (!(lo > 0.0) || !(hi >= lo) || !std::isfinite(hi) || n < 2) return {};
   std::vector<double> x(n);
   const double a = std::log10(lo), b = std::log10(hi);
   for (std::size_t i = 0; i < n; ++i) x[i] = std::pow(10.0, a + (b - a) * static_cast<double>(i) / static_cast<double>(n - 1));
@@ -79,23 +80,23 @@ std::vector<MinimumReading> minimum_readings(const Calibration& c) {
 }
 
 Curve mu_of_I_curve(const Dataset& dataset, const Calibration& c, const std::string& form, std::size_t n) {
-  const auto& fit = form == "power" ? c.mu_of_I.power : form == "jfp" ? c.mu_of_I.jfp : std::nullopt;
-  if (!fit) return {};
+  const std::optional<LeastSquaresResult>* fit = form == "power" ? &c.mu_of_I.power : form == "jfp" ? &c.mu_of_I.jfp : nullptr;
+  if (!fit || !*fit) return {};
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   for (const auto& r : dataset.rows)
     if (const double I = inertial_number(r); is_unvibrated(r) && I > 0.0) {
       lo = std::min(lo, I);
       hi = std::max(hi, I);
     }
-  const auto mu_s = determined(*fit, "mu_s");
+  const auto mu_s = determined(**fit, "mu_s");
   if (!(hi > 0.0) || !mu_s) return {};
   rheology::RatePart rate;
   if (form == "power") {
-    const auto b = determined(*fit, "b"), a = determined(*fit, "a");
+    const auto b = determined(**fit, "b"), a = determined(**fit, "a");
     if (!b || !a) return {};
     rate = {"power", *b, *a, 0.0, 1.0};
   } else {
-    const auto mu_2 = determined(*fit, "mu_2"), log10_I_0 = determined(*fit, "log10_I_0");
+    const auto mu_2 = determined(**fit, "mu_2"), log10_I_0 = determined(**fit, "log10_I_0");
     if (!mu_2 || !log10_I_0) return {};
     rate = {"jfp", 0.0, 1.0, *mu_2, std::pow(10.0, *log10_I_0)};
   }

@@ -598,7 +598,6 @@ void SteadyGranularFlow<dim>::refine_mesh(bool globally) {
   ghosted_solution = solution;
 }
 
-// ||u - u_other|| / ||u|| over the domain, for u_other on the same mesh (owned vector).
 // The L2 norm of the velocity part of a finite-element field `u` minus `exact` (deal.II's integrate_difference,
 // summed over the ranks by compute_global_error).
 template <int dim>
@@ -613,7 +612,8 @@ double SteadyGranularFlow<dim>::velocity_l2_norm(const PETScWrappers::MPI::Vecto
 
 template <int dim>
 double SteadyGranularFlow<dim>::velocity_difference(const PETScWrappers::MPI::Vector& other) const {
-  // ||u - w|| / ||u||: the difference as a field, against zero.
+  // ||u - w|| / ||u|| over the domain, for w on the same mesh (an owned vector): the difference as a field,
+  // against zero.
   PETScWrappers::MPI::Vector difference = solution;
   difference.add(-1.0, other);
   PETScWrappers::MPI::Vector ghosted(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
@@ -627,13 +627,13 @@ double SteadyGranularFlow<dim>::velocity_difference(const PETScWrappers::MPI::Ve
 template <int dim>
 class ShearProfile : public Function<dim> {
 public:
-  explicit ShearProfile(const std::function<double(double)>& u_x_of_y) : Function<dim>(dim + 1), u_x_(u_x_of_y) {}
+  explicit ShearProfile(std::function<double(double)> u_x_of_y) : Function<dim>(dim + 1), u_x_(std::move(u_x_of_y)) {}
   double value(const Point<dim>& x, const unsigned int component) const override {
     return component == 0 ? u_x_(x[1]) : 0.0;
   }
 
 private:
-  const std::function<double(double)>& u_x_;
+  std::function<double(double)> u_x_;
 };
 
 template <int dim>

@@ -94,7 +94,7 @@ void read_ground_motion_record(const std::string& path, const std::string& key, 
   options.what = "ground-motion record (CSV)";
   options.expected_header = "t_s,A_m,f_Hz";
   options.check_header = [&key](const rheology::NumericCsv& csv) {
-    if (csv.header_text != "t_s,A_m,f_Hz")
+    if (csv.header != std::vector<std::string>{"t_s", "A_m", "f_Hz"})
       throw InputError(key, csv.path + ":" + std::to_string(csv.header_line) + ": expected the header t_s,A_m,f_Hz, got '" +
                                 csv.header_text + "'");
   };

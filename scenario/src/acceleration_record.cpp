@@ -70,7 +70,6 @@ void AccelerationRecord::validate(const std::string& key, bool require_uniform, 
 AccelerationRecord read_acceleration_record(const std::string& path, const std::string& key,
                                             const RecordReadOptions& options) {
   rheology::require_in_interval(key + " (sampling tolerance)", options.sampling_tolerance, 0.0, true, 0.5, false);
-  rheology::require_readable_file(key, path, "acceleration record (CSV)");
   rheology::NumericCsvOptions csv_options;
   csv_options.what = "acceleration record (CSV)";
   csv_options.expected_header = "t_s,a_m_s2";

@@ -218,6 +218,30 @@ TEST_CASE("a known row with a temperature profile supersedes one without, and --
   const auto rebuilt = cal::read_dataset(f.tmp.file("rebuilt.h5"));
   REQUIRE(rebuilt.rows.size() == 3);
   for (const auto& row : rebuilt.rows) CHECK(row.has_profile);
+  // A row that does not stand for its run (other inputs) in the first dataset does not hide a row that does in
+  // a later one; a run whose every row mismatches is pending with the first row's reason.
+  auto wrong = again;
+  for (auto& row : wrong.rows) row.p_tilde *= 1.01;
+  cal::write_dataset(f.tmp.file("wrong.h5"), wrong);
+  const auto later = f.tmp.write("later.toml", tiny_sweep("known = [\"wrong.h5\", \"old.h5\"]\n", three_runs));
+  const auto d2 = cal::read_sweep_file(later.string());
+  const cal::KnownRuns k2(d2.settings.known);
+  for (const auto& run : d2.runs) {
+    const auto m = k2.find(run);
+    REQUIRE(m.row != nullptr);
+    CHECK(fs::path(m.dataset).filename() == "old.h5");
+    CHECK(m.mismatch.empty());
+  }
+  const cal::KnownRuns only_wrong({f.tmp.file("wrong.h5")});
+  std::size_t pending = 0, with_reason = 0;
+  for (const auto& run : d2.runs) {
+    const auto m = only_wrong.find(run);
+    if (m.row) continue;
+    ++pending;
+    with_reason += m.mismatch.find("wrong.h5") != std::string::npos && m.mismatch.find("p_tilde") != std::string::npos;
+  }
+  CHECK(pending == 3);
+  CHECK(with_reason == 2);  // the third run has no row in wrong.h5 at all, and no reason
 }
 
 TEST_CASE("a known dataset that is missing, a folder or not a dataset is refused by name", "[calibration][known]") {

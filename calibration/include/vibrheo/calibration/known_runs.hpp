@@ -9,8 +9,8 @@
 ///   - the inputs the row records equal the run's (I, p_tilde, e_n, A_tilde, mu_g, L, strain, n_particles,
 ///     seed, steps_per_collision and which vibration group was given, that group to 1e-9),
 ///   - and it was measured by the DEM results version of this engine (dem::results_version()).
-/// A row of the run's name that fails a check is reported (why), and the run is pending. Where several known
-/// datasets hold rows that stand for a run, one with a granular-temperature profile is taken before one without
+/// A run none of whose rows (of its name, in any known dataset) stands for it is pending, and the first row's
+/// mismatch says why. Where several known datasets hold rows that stand for a run, one with a granular-temperature profile is taken before one without
 /// (a run measured again for its profile supersedes the older row); with `need_profile`, a run whose rows all
 /// lack a profile is pending (`vibrheo sweep --rerun-without-profiles`: every run gets one).
 
