@@ -206,28 +206,22 @@ TEST_CASE("vibrheo law --eval writes the library's own values of the law at ever
     }
     CHECK(rows == 4);
   }
+  // Each bad file: exit code 2 and a message that says where and what.
   const auto bad = box.path() / "bad.csv";
-  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde\n1,1,1,1\n";
-  Result r = run("law --eval " + bad.string(), box.path());
-  CHECK(r.rc == 2);
-  CHECK(r.err.find("eval") != std::string::npos);
-  CHECK(r.err.find("no column 'e_n'") != std::string::npos);
-  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,oops,1,1e-3,0.5\n";
-  r = run("law --eval " + bad.string(), box.path());
-  CHECK(r.rc == 2);
-  CHECK(r.err.find(":2: column f_tilde: 'oops' is not a number") != std::string::npos);
-  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,0.1,0.1,-1e-3,0.5\n";
-  r = run("law --eval " + bad.string(), box.path());
-  CHECK(r.rc == 2);
-  CHECK(r.err.find(":2) p_tilde: got -0.001; allowed: a finite number > 0") != std::string::npos);
-  std::ofstream(bad) << "Gamma,f_tilde,A_tilde,p_tilde,e_n\r\n# a comment\r\n1,0.1,0.1,1e-3,1.5\r\n";
-  r = run("law --eval " + bad.string(), box.path());
-  CHECK(r.rc == 2);
-  CHECK(r.err.find(":3) e_n") != std::string::npos);
-  std::ofstream(bad) << "Gamma,f_tilde,p_tilde,e_n\n1,0.1,1e-3,0.5\n";
-  r = run("law --eval " + bad.string(), box.path());
-  CHECK(r.rc == 2);
-  CHECK(r.err.find("one of the columns 'A_tilde' and 'A2_over_p'") != std::string::npos);
+  auto refused = [&](const std::string& text, const std::string& message) {
+    std::ofstream(bad) << text;
+    const Result r = run("law --eval " + bad.string(), box.path());
+    INFO(text << " -> " << r.err);
+    CHECK(r.rc == 2);
+    CHECK(r.err.find("eval") != std::string::npos);
+    CHECK(r.err.find(message) != std::string::npos);
+  };
+  refused("Gamma,f_tilde,A_tilde,p_tilde\n1,1,1,1\n", "no column 'e_n'");
+  refused("Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,oops,1,1e-3,0.5\n", ":2: column f_tilde: 'oops' is not a number");
+  refused("Gamma,f_tilde,A_tilde,p_tilde,e_n\n1,0.1,0.1,-1e-3,0.5\n", ":2) p_tilde: got -0.001; allowed: a finite number > 0");
+  refused("Gamma,f_tilde,A_tilde,p_tilde,e_n\r\n# a comment\r\n1,0.1,0.1,1e-3,1.5\r\n", ":3) e_n");
+  refused("Gamma,f_tilde,p_tilde,e_n\n1,0.1,1e-3,0.5\n", "exactly one of the columns 'A_tilde' and 'A2_over_p'");
+  refused("Gamma,f_tilde,A_tilde,A2_over_p,p_tilde,e_n\n1,0.1,0.1,10,1e-3,0.5\n", "exactly one of the columns");
 }
 
 TEST_CASE("vibrheo law --eval takes the phase diagram's axes: A2_over_p for A_tilde, f_tilde derived from Gamma",
