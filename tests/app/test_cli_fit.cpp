@@ -81,6 +81,16 @@ void write_synthetic(const std::string& path, const rh::VibrationLawParameters& 
   cal::write_dataset(path, d);
 }
 
+// The synthetic dataset of P written to DATA, fitted (staged values, --no-joint) into LAW: the --json output.
+nlohmann::json fit_synthetic(const rh::VibrationLawParameters& P, const std::string& data, const std::string& law,
+                             const fs::path& dir) {
+  write_synthetic(data, P);
+  const auto r = run("fit " + data + " --out " + law + " --json --no-joint", dir);
+  INFO(r.err);
+  REQUIRE(r.rc == 0);
+  return nlohmann::json::parse(r.out);
+}
+
 }  // namespace
 
 TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fit]") {
@@ -88,12 +98,7 @@ TEST_CASE("vibrheo fit writes a calibrated law file and prints by_en", "[cli][fi
   const auto& dir = tmp.path();
   const auto P = rh::VibrationLawParameters::paper_figures();
   const std::string data = (dir / "synthetic.h5").string(), law = (dir / "law.json").string();
-  write_synthetic(data, P);
-
-  const auto r = run("fit " + data + " --out " + law + " --json --no-joint", dir);
-  INFO(r.err);
-  REQUIRE(r.rc == 0);
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = fit_synthetic(P, data, law, dir);
   CHECK(j["mu_s0"].get<double>() == Approx(P.mu_s0).margin(0.005));
   REQUIRE(j["by_en"].size() == 3);
   for (std::size_t i = 0; i < 3; ++i) {
@@ -260,11 +265,7 @@ TEST_CASE("vibrheo fit --json writes what the calibration figures draw: runs, sc
   const auto P = rh::VibrationLawParameters::paper_figures();
   const rh::VibrationLaw truth(P);
   const std::string data = (dir / "synthetic.h5").string(), law = (dir / "law.json").string();
-  write_synthetic(data, P);
-  const auto r = run("fit " + data + " --out " + law + " --json --no-joint", dir);
-  INFO(r.err);
-  REQUIRE(r.rc == 0);
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = fit_synthetic(P, data, law, dir);
   const auto d = cal::read_dataset(data);
 
   // Every run's static part: mu less stage (a)'s rate part at the run's I (the power law won on this curve).
