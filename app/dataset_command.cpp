@@ -64,12 +64,18 @@ public:
       j["rows"] = r.rows;
       j["refused"] = r.refused;
       j["known"] = r.known;
+      j["engines"] = r.engines;
       j["output"] = r.output;
       fmt::print("{}\n", j.dump(2));
     } else {
       fmt::print("vibrheo dataset build: {} rows from {}{}{} -> {}\n", r.rows, dir_,
                  r.known ? fmt::format(" ({} merged from known datasets)", r.known) : "",
                  r.refused ? fmt::format(" ({} records refused, see the warnings)", r.refused) : "", r.output);
+      if (r.engines.size() > 1 || (r.engines.size() == 1 && r.engines.begin()->first != "vibrheo")) {
+        std::string list;
+        for (const auto& [engine, n] : r.engines) list += fmt::format("{}{} {}", list.empty() ? "" : ", ", n, engine);
+        fmt::print("  engines: {}\n", list);
+      }
     }
     return 0;
   }

@@ -37,6 +37,13 @@ public:
     sub_->add_flag("--rerun-without-profiles", rerun_without_profiles_,
                    "Known rows without a granular-temperature profile do not count as done: measure those runs again "
                    "(their records then carry the profile)");
+    sub_->add_option("--engine", engine_,
+                     "What shears each run: vibrheo (the embedded engine, default) or lammps (the cell prepared "
+                     "here, sheared by LAMMPS in DIR/runs/NAME.lammps/, read back into the same record)");
+    sub_->add_option("--lmp", lmp_, "With --engine lammps: the LAMMPS command (default lmp; e.g. \"mpirun -np 4 lmp\")");
+    sub_->add_option("--emit-jobs", emit_jobs_,
+                     "With --engine lammps: write the pending runs' decks and a job-array script (JOBS/lammps-array.sh) "
+                     "into JOBS instead of running LAMMPS; run the sweep again after the jobs to collect them");
     sub_->add_flag("--adaptive", adaptive_,
                    "Adaptive sampling: a coarse start, then each round the runs that most narrow the law's "
                    "parameters, refitting after every round, until --budget runs are done (DIR/adaptive.json)");
@@ -67,6 +74,10 @@ public:
       if (coarse_levels_ && (*coarse_levels_ < 2 || *coarse_levels_ > 1000))
         throw InputError("coarse-levels", "got " + std::to_string(*coarse_levels_) + "; allowed: an integer in [2, 1000]");
     }
+    if (engine_ != "lammps" && (lmp_ || emit_jobs_))
+      throw InputError(lmp_ ? "lmp" : "emit-jobs", "given without --engine lammps; allowed: with --engine lammps only");
+    if (adaptive_ && engine_ != "vibrheo")
+      throw InputError("engine", "got \"" + engine_ + "\" with --adaptive; allowed: vibrheo (the adaptive loop runs the embedded engine)");
     if (dry_run_) return dry_run(design);
     if (out_.empty()) throw InputError("out", "missing; allowed: a folder for the sweep (created if missing)");
     if (adaptive_) return adaptive(design);
@@ -91,7 +102,8 @@ public:
       j["size"] = options.share.size;
       j["share"] = {{"runs", r.share_total}, {"ran", r.ran},         {"resumed", r.resumed},
                     {"skipped", r.skipped},  {"failed_now", r.failed_now}, {"failed", failed_mine},
-                    {"busy", r.busy},        {"complete", r.share_complete}};
+                    {"busy", r.busy},        {"emitted", r.emitted},       {"complete", r.share_complete}};
+      j["engine"] = options.engine;
       j["sweep"] = {{"runs", st.runs.size()},      {"done", st.done},
                     {"known", st.known},           {"failed", st.failed},
                     {"pending", st.pending},       {"core_seconds", st.core_seconds},
@@ -107,6 +119,11 @@ public:
       fmt::print("  the sweep: {} runs: {} done ({} from known datasets), {} failed, {} pending; {:.3g} core-hours, "
                  "{:.3g} particle-steps\n",
                  st.runs.size(), st.done, st.known, st.failed, st.pending, st.core_seconds / 3600.0, st.particle_steps);
+      if (options.engine == "lammps")
+        fmt::print("  engine: LAMMPS ({}){}\n", options.lammps_command,
+                   r.emitted > 0 ? fmt::format("; {} decks emitted: run {}/lammps-array.sh, then this sweep again",
+                                               r.emitted, options.emit_jobs_dir)
+                                 : "");
       fmt::print("  status: {}\n", status_file);
       if (failed_mine > 0) fmt::print("  failed runs: see {}/runs/*.failed.json\n", out_);
     }
@@ -149,6 +166,9 @@ private:
     options.share = calibration::detect_mpi_share();
     options.retry_failed = retry_failed_;
     options.design_order = design_order_;
+    options.engine = engine_;
+    options.lammps_command = lmp_.value_or("lmp");
+    options.emit_jobs_dir = emit_jobs_.value_or("");
     if (terminal) options.progress = [](const calibration::SweepProgress& p) { print_progress(p); };
     options.warn = [terminal](const std::string& message) {
       fmt::print(stderr, "{}warning: {}\n", terminal ? "\r\x1b[K" : "", message);
@@ -379,6 +399,8 @@ private:
   std::optional<int> workers_;
   std::optional<long long> budget_, coarse_levels_;
   std::optional<std::string> replay_;
+  std::string engine_ = "vibrheo";
+  std::optional<std::string> lmp_, emit_jobs_;
   bool dry_run_ = false, retry_failed_ = false, design_order_ = false, json_ = false, adaptive_ = false;
   bool rerun_without_profiles_ = false;
 };

@@ -1,6 +1,6 @@
 // Cross-check of the vibrheo DEM against LAMMPS on the same shear cell.
 //
-//   vibrheo_lammps_crosscheck OUT_DIR [n_particles L I p_tilde e_n strain seed]
+//   vibrheo_lammps_crosscheck OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g]
 //
 // Prepares one cell with vibrheo, writes it (positions and velocities at the start of the shear) as a LAMMPS
 // data file with an input deck that reproduces the contact law, walls, load, time step and sampling, then
@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "vibrheo/dem/lammps_engine.hpp"
 #include "vibrheo/dem/lammps_export.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/dem/shear_cell.hpp"
@@ -27,29 +28,11 @@ using namespace vibrheo::dem;
 namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-std::vector<ShearSample> read_lammps_series(const std::string& path, double gamma_dot, double dt) {
-  std::ifstream in(path);
-  std::vector<ShearSample> out;
-  std::string line;
-  std::int64_t step0 = -1;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    ShearSample s;
-    ss >> s.step >> s.F_tau >> s.F_normal >> s.H;
-    if (!ss) continue;
-    if (step0 < 0) step0 = 0;
-    s.time = static_cast<double>(s.step) * dt;
-    s.strain = gamma_dot * s.time;
-    out.push_back(s);
-  }
-  return out;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [n_particles L I p_tilde e_n strain seed]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g]\n", argv[0]);
     return 2;
   }
   std::filesystem::create_directories(argv[1]);
@@ -62,6 +45,7 @@ int main(int argc, char** argv) {
   c.e_n = argc > 6 ? std::stod(argv[6]) : 0.5;
   c.strain = argc > 7 ? std::stod(argv[7]) : 2.0;
   c.seed = argc > 8 ? std::stoull(argv[8]) : 1;
+  c.mu_g = argc > 9 ? std::stod(argv[9]) : 0.0;  // > 0: Cundall-Strack (gran/hooke/history)
 
   ShearCell cell(c);
   cell.prepare();
@@ -87,7 +71,12 @@ int main(int argc, char** argv) {
   const auto ours = cell.summarise();
   write_run_record((out / "vibrheo_run.h5").string(), cell, ours);
   const double gamma_dot = cell.velocity() / cell.H_prepared();
-  const auto peer_samples = read_lammps_series(series, gamma_dot, cell.dt());
+  std::vector<ShearSample> peer_samples;
+  try {
+    peer_samples = read_lammps_series(series, gamma_dot, cell.dt());
+  } catch (const LammpsError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+  }
   if (lammps_rc != 0 || peer_samples.size() < 16) {
     std::fprintf(stderr, "LAMMPS failed (rc %d, %zu samples): see %s/log.lammps\n", lammps_rc, peer_samples.size(),
                  out.c_str());
@@ -115,6 +104,7 @@ int main(int argc, char** argv) {
       {"e_n", c.e_n},
       {"strain", c.strain},
       {"seed", c.seed},
+      {"mu_g", c.mu_g},
       {"vibrheo", {{"mu", ours.mu}, {"mu_stderr", ours.mu_stderr}, {"I", ours.I}, {"H_mean", ours.H_mean},
                    {"wall_s", cell.shear_wall_seconds()}, {"particle_steps_per_s", ours_rate}}},
       {"lammps", {{"mu", peer.mu}, {"mu_stderr", peer.mu_stderr}, {"I", peer.I}, {"H_mean", peer.H_mean},

@@ -5,6 +5,7 @@ add_library(vibrheo_dem
   src/contact_parameters.cpp
   src/hdf5_file.cpp
   src/lammps_export.cpp
+  src/lammps_engine.cpp
   src/neighbor_list.cpp
   src/height_profiles.cpp
   src/incline.cpp

@@ -21,7 +21,7 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libboost-math-dev libdeal.ii-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev libhwy-dev
   libhdf5-openmpi-dev catch2 libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev
-  python3-matplotlib python3-h5py python3-numpy openmpi-bin
+  python3-matplotlib python3-h5py python3-numpy openmpi-bin lammps
 )
 
 install_packages setup "${packages[@]}"

@@ -71,6 +71,7 @@ DatasetRow read_run_row(const std::string& record, std::size_t series_points) {
   row.record = path.filename().string();
   row.name = path.stem().string();
   row.code_version = r.code_version;
+  row.engine = r.engine;
   row.origin = "record " + path.string();
   row.results_version = r.results_version;
   row.vibration_input = c.A_tilde <= 0.0 ? "none" : c.Gamma ? "Gamma" : c.f_tilde ? "f_tilde" : "none";
@@ -177,6 +178,7 @@ const TextColumn text_columns[] = {
     {"code_version", &DatasetRow::code_version},
     {"vibration_input", &DatasetRow::vibration_input},
     {"origin", &DatasetRow::origin},
+    {"engine", &DatasetRow::engine},
 };
 
 // The profile arrays of a row, each once: name and member.
@@ -342,6 +344,7 @@ DatasetReport build_dataset(const std::string& dir, const std::string& out, cons
   }
   report.known = merge_known_rows(sweep_runs, options, d);
   report.rows = d.rows.size();
+  for (const auto& row : d.rows) ++report.engines[row.engine];
   if (d.rows.empty())
     throw std::runtime_error("dataset build: no readable run record in " + runs.string() + " (" +
                              std::to_string(records.size()) + " .h5 files, " + std::to_string(report.refused) +
@@ -421,6 +424,8 @@ Dataset read_dataset(const std::string& path, h5::LegacyFormat legacy) {
   }
   for (const auto& col : text_columns) {
     if (v1 && added_in_format_2(col.name)) continue;
+    // Datasets built before records named their engine have no engine column: their runs are vibrheo's.
+    if (std::string(col.name) == "engine" && !table.has(col.name)) continue;
     const auto v = table.read_strings(col.name, vlen);
     check(col.name, v.size());
     for (std::size_t k = 0; k < n; ++k) d.rows[k].*col.member = v[k];
@@ -516,7 +521,8 @@ std::string dataset_hash(const Dataset& d) {
       bytes(&flag, 1);
     }
     for (const auto& col : text_columns)
-      if (std::string(col.name) != "origin" && std::string(col.name) != "labels") text(row.*col.member);
+      if (std::string(col.name) != "origin" && std::string(col.name) != "labels" && std::string(col.name) != "engine")
+        text(row.*col.member);
     doubles(row.series_strain);
     doubles(row.series_mu);
     for (const auto& a : profile_arrays) doubles(row.*a.member);

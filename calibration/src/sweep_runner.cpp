@@ -23,6 +23,8 @@
 #include "record_info.hpp"
 #include "vibrheo/calibration/known_runs.hpp"
 #include "vibrheo/dem/hdf5_file.hpp"
+#include "vibrheo/dem/lammps_engine.hpp"
+#include "vibrheo/dem/lammps_export.hpp"
 #include "vibrheo/dem/run_record.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/file_lock.hpp"
@@ -83,11 +85,12 @@ namespace {
 
 struct RunPaths {
   fs::path record, checkpoint, failed, lock;
+  fs::path lammps;  ///< the LAMMPS engine's folder of the run (deck, data file, log, series)
 };
 
 RunPaths paths_of(const fs::path& runs, const std::string& name) {
   return {runs / (name + ".h5"), runs / (name + ".checkpoint"), runs / (name + ".failed.json"),
-          runs / (name + ".lock")};
+          runs / (name + ".lock"), runs / (name + ".lammps")};
 }
 
 // A run's lock: two processes never run the same run.
@@ -180,8 +183,14 @@ const char* kind_of(const std::exception& e) {
   if (dynamic_cast<const dem::Fluidised*>(&e)) return "fluidised";
   if (dynamic_cast<const std::invalid_argument*>(&e)) return "bad input";
   if (dynamic_cast<const dem::h5::Error*>(&e)) return "record";
+  if (dynamic_cast<const dem::LammpsError*>(&e)) return "lammps";
   return "error";
 }
+
+// Not a failure: with --emit-jobs the LAMMPS engine writes the run's deck and stops there.
+struct EmittedOnly : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace
 
@@ -364,6 +373,7 @@ public:
       status_ = result_.status;
     }
     write_json();
+    if (!emitted_.empty()) write_job_array();
     result_.share_complete = true;
     for (auto i : mine_)
       if (result_.status.runs[i].state != RunState::done) result_.share_complete = false;
@@ -371,6 +381,34 @@ public:
   }
 
 private:
+  // --emit-jobs: DIR/runs.txt lists the emitted runs' LAMMPS folders, one a line, and DIR/lammps-array.sh runs
+  // line N (a job array's task id: SLURM_ARRAY_TASK_ID, PBS_ARRAY_INDEX, SGE_TASK_ID, or its first argument),
+  // or every line in turn without one. The sweep run again afterwards collects what LAMMPS wrote.
+  void write_job_array() {
+    const fs::path dir = fs::absolute(options_.emit_jobs_dir);
+    fs::create_directories(dir);
+    std::sort(emitted_.begin(), emitted_.end());
+    std::string list;
+    for (const auto& name : emitted_) list += fs::absolute(paths_of(runs_dir_, name).lammps).string() + "\n";
+    rheology::write_file_atomically((dir / "runs.txt").string(), list);
+    const std::string script =
+        "#!/bin/sh\n"
+        "# LAMMPS runs of the vibrheo sweep " + design_.settings.name + " (" + std::to_string(emitted_.size()) + " runs).\n"
+        "# As a job array: sbatch --array=1-" + std::to_string(emitted_.size()) + " " + (dir / "lammps-array.sh").string() +
+        "\n# (or qsub -J / -t 1-" + std::to_string(emitted_.size()) + "); by hand: sh lammps-array.sh [N]. Then run the same\n"
+        "# `vibrheo sweep --engine lammps` again: it collects the finished runs into their records.\n"
+        "set -e\n"
+        "list='" + (dir / "runs.txt").string() + "'\n"
+        "lmp_command=${LMP:-'" + options_.lammps_command + "'}\n"
+        "n=${SLURM_ARRAY_TASK_ID:-${PBS_ARRAY_INDEX:-${SGE_TASK_ID:-$1}}}\n"
+        "run_one() { (cd \"$1\" && $lmp_command -in in.shear -log log.lammps -screen none > lmp.out 2>&1); }\n"
+        "if [ -n \"$n\" ]; then run_one \"$(sed -n \"${n}p\" \"$list\")\"; else\n"
+        "  while read -r d; do run_one \"$d\"; done < \"$list\"; fi\n";
+    const fs::path path = dir / "lammps-array.sh";
+    rheology::write_file_atomically(path.string(), script);
+    fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
+  }
+
   struct Slot {
     bool active = false;
     std::string name;
@@ -468,6 +506,13 @@ private:
         status_.runs[index] = now;
         attempts.clear();
         break;
+      } catch (const EmittedOnly&) {
+        const std::lock_guard g(state_);
+        ++result_.emitted;
+        emitted_.push_back(spec.name);
+        release(slot);
+        attempts.clear();
+        break;
       } catch (const std::exception& e) {
         a.kind = kind_of(e);
         a.message = e.what();
@@ -501,8 +546,72 @@ private:
     write_json();
   }
 
-  // Starts (or resumes) the run and takes it to its record.
+  // Starts (or resumes) the run and takes it to its record, with the sweep's engine.
   void attempt(const RunSpec& spec, const RunPaths& p, std::size_t slot, Attempt& a) {
+    if (options_.engine == "lammps") attempt_lammps(spec, p, slot, a);
+    else attempt_embedded(spec, p, slot, a);
+  }
+
+  // The LAMMPS engine: the cell prepared here (or the prepared state its checkpoint keeps), sheared by LAMMPS
+  // in RUNS/NAME.lammps/, its series taken back into the record. A finished LAMMPS run already in that folder
+  // (a deck emitted earlier and run by a batch job) is collected, not run again; an unfinished one starts
+  // over (LAMMPS keeps no checkpoint of ours).
+  void attempt_lammps(const RunSpec& spec, const RunPaths& p, std::size_t slot, Attempt& a) {
+    dem::check_lammps_exportable(spec.config);
+    auto cell = prepared_cell(spec, p, a);
+    {
+      const std::lock_guard g(state_);
+      auto& s = slots_[slot];
+      s.active = true;
+      s.name = spec.name;
+      s.strain = s.strain_start = 0.0;
+      s.strain_total = spec.config.strain;
+      s.weight = weight(spec.config);
+    }
+    cell->start_shear();
+    const dem::LammpsEngineOptions lo{options_.lammps_command, p.lammps.string()};
+    std::error_code ec;
+    const bool collected = fs::exists(p.lammps / "in.shear", ec) && dem::lammps_run_finished(lo.work_dir);
+    a.started_from = collected ? "a finished LAMMPS run in " + p.lammps.string() : "the prepared cell, through LAMMPS";
+    if (!options_.emit_jobs_dir.empty() && !collected) {
+      dem::write_lammps_run(*cell, lo);
+      throw EmittedOnly("deck written");
+    }
+    const auto shear = collected ? dem::collect_lammps_shear(*cell, lo.work_dir) : dem::run_lammps_shear(*cell, lo);
+    cell->adopt_peer_shear(shear.samples, shear.steps, shear.wall_s,
+                           shear.version.empty() ? std::string("LAMMPS") : shear.version);
+    const auto summary = cell->summarise();
+    {
+      const std::lock_guard hdf5(hdf5_);
+      dem::write_run_record(p.record.string(), *cell, summary);
+    }
+    fs::remove(p.checkpoint, ec);
+  }
+
+  // The run's prepared cell: from its checkpoint when that holds the prepared state (no shear yet), else
+  // prepared now and checkpointed (an embedded checkpoint part-way through the shear is not a LAMMPS start).
+  std::unique_ptr<dem::ShearCell> prepared_cell(const RunSpec& spec, const RunPaths& p, Attempt& a) {
+    std::error_code ec;
+    if (fs::exists(p.checkpoint, ec)) {
+      try {
+        auto cell = dem::ShearCell::resume(p.checkpoint.string(), spec.config);
+        if (cell->samples().empty() && cell->shear_steps() == 0) {
+          a.started_from = "the prepared cell's checkpoint";
+          return cell;
+        }
+      } catch (const std::exception& e) {
+        warn("run " + spec.name + ": its checkpoint cannot be resumed (" + e.what() + "); preparing it again");
+      }
+    }
+    auto cell = std::make_unique<dem::ShearCell>(spec.config);
+    cell->simulation().set_threads(1);
+    cell->prepare();
+    cell->save_checkpoint(p.checkpoint.string());
+    return cell;
+  }
+
+  // The embedded engine, from the run's checkpoint when there is one.
+  void attempt_embedded(const RunSpec& spec, const RunPaths& p, std::size_t slot, Attempt& a) {
     std::unique_ptr<dem::ShearCell> cell;
     std::error_code ec;
     if (fs::exists(p.checkpoint, ec)) {
@@ -654,6 +763,7 @@ private:
   SweepStatus status_;
   std::vector<Slot> slots_;
   SweepResult result_;
+  std::vector<std::string> emitted_;  ///< runs whose LAMMPS deck --emit-jobs wrote (state_ held)
   std::size_t done_before_ = 0, failed_before_ = 0, done_now_ = 0, failed_now_ = 0;
   double work_total_ = 0.0, work_done_ = 0.0;
   std::chrono::steady_clock::time_point t0_;
@@ -674,6 +784,12 @@ SweepResult run_sweep(const SweepDesign& design, const SweepOptions& options) {
       if (i >= design.runs.size())
         throw rheology::InputError("runs", "got run index " + std::to_string(i) + "; allowed: below the design's " +
                                                std::to_string(design.runs.size()) + " runs");
+  if (options.engine != "vibrheo" && options.engine != "lammps")
+    throw rheology::InputError("engine", "got \"" + options.engine + "\"; allowed: \"vibrheo\" or \"lammps\"");
+  if (!options.emit_jobs_dir.empty() && options.engine != "lammps")
+    throw rheology::InputError("emit-jobs", "needs engine \"lammps\" (it writes LAMMPS decks)");
+  if (options.engine == "lammps" && options.lammps_command.find_first_not_of(" \t") == std::string::npos)
+    throw rheology::InputError("lmp", "empty; allowed: the LAMMPS executable or launcher line (\"lmp\", \"mpirun -np 4 lmp\")");
   Runner runner(design, options);
   return runner.run();
 }

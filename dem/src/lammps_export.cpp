@@ -1,17 +1,50 @@
 #include "vibrheo/dem/lammps_export.hpp"
 
+#include "vibrheo/dem/contact_model.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace vibrheo::dem {
 
+void check_lammps_exportable(const ShearCellConfig& c) {
+  if (c.contact != "linear")
+    throw std::invalid_argument("LAMMPS export: contact.normal: got \"" + c.contact +
+                                "\"; allowed: \"linear\" (gran/hooke, gran/hooke/history)");
+  if (!c.damping.empty() && c.damping != "mean_pair")
+    throw std::invalid_argument("LAMMPS export: contact.damping: got \"" + c.damping +
+                                "\"; allowed: \"mean_pair\" (the per-mass gamma_n of gran/hooke)");
+}
+
+namespace {
+// The pair style: gran/hooke (frictionless) or gran/hooke/history (Cundall-Strack), with k_n, the per-mass
+// gamma_n of the mean pair and, with friction, k_t = kt_over_kn k_n, gamma_t = eta_t/eta_n gamma_n and mu_g
+// (dampflag 1: tangential damping on).
+std::string pair_style_lines(const ShearCell& cell, double gamma_n) {
+  const auto& c = cell.config();
+  const double k_n = cell.simulation().model().stiffness_parameter();
+  const ContactModelSpec spec;  // the shear cell's tangential ratios are the spec's defaults (scene_common)
+  std::ostringstream s;
+  s << std::setprecision(17);
+  if (c.mu_g > 0.0) {
+    s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair; Cundall-Strack\n"
+      << "pair_style gran/hooke/history " << k_n << " " << spec.kt_over_kn * k_n << " " << gamma_n << " "
+      << spec.eta_t_over_eta_n * gamma_n << " " << c.mu_g << " 1\npair_coeff * *\n";
+  } else {
+    s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair, frictionless\n"
+      << "pair_style gran/hooke " << k_n << " 0 " << gamma_n << " 0 0 0\npair_coeff * *\n";
+  }
+  return s.str();
+}
+}  // namespace
+
 void write_lammps_cell(const ShearCell& cell, const std::string& data_path, const std::string& input_path,
                        const std::string& series_path, const LammpsDeckOptions& options) {
   const auto& c = cell.config();
-  if (c.mu_g != 0.0 || c.contact != "linear" || (!c.damping.empty() && c.damping != "mean_pair"))
-    throw std::invalid_argument("LAMMPS export: only frictionless, linear mean_pair cells");
+  check_lammps_exportable(c);
   const auto& sim = cell.simulation();
   const auto& p = sim.particles();
   const auto& walls = sim.walls();
@@ -34,8 +67,11 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
           << box.fold_y(p.y[i]) << " " << p.z[i] << "\n";
     }
     out << "\nVelocities\n\n";
-    for (std::size_t i = 0; i < p.size(); ++i)
-      out << p.id[i] + 1 << " " << p.vx[i] << " " << p.vy[i] << " " << p.vz[i] << " 0 0 0\n";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      out << p.id[i] + 1 << " " << p.vx[i] << " " << p.vy[i] << " " << p.vz[i];
+      if (p.has_rotation()) out << " " << p.wx[i] << " " << p.wy[i] << " " << p.wz[i] << "\n";
+      else out << " 0 0 0\n";
+    }
     if (!out) throw std::runtime_error("cannot write " + data_path);
   }
   // H from the top wall's centre of mass: Z_origin = zcm - sum(m oz)/M.
@@ -58,9 +94,7 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
      << "units lj\natom_style sphere\ndimension 3\nboundary p p f\nnewton off\ncomm_modify vel yes\n"
      << "read_data " << data_path << "\n"
      << "group flow type 1\ngroup bottom type 2\ngroup top type 3\n"
-     << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair, frictionless\n"
-     << "pair_style gran/hooke " << cell.simulation().model().stiffness_parameter() << " 0 " << gamma_n
-     << " 0 0 0\npair_coeff * *\n"
+     << pair_style_lines(cell, gamma_n)
      << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3 "
      << "exclude type 2 3\n"
      << "timestep " << cell.dt() << "\n"
@@ -83,12 +117,21 @@ void write_lammps_cell(const ShearCell& cell, const std::string& data_path, cons
      << "fix wall top rigid single force * off off on torque * off off off\n"
      ;
   if (options.write_series)
+    // The columns of ShearSample, each averaged over the sample interval (step, F_tau, F_normal, H, F_tau_bottom,
+    // kinetic energy, coordination): the bottom wall's contact force is its atoms' force before freeze zeroes
+    // it (fix freeze's own output), the coordination LAMMPS's contacts per flow atom, walls included.
     in << "compute ftop top reduce sum fx fz\n"
      << "variable Ftau equal -c_ftop[1]\n"
      << "variable Fn equal c_ftop[2]+" << cell.F_p() << "\n"
      << "variable H equal xcm(top,z)-(" << top_shift << ")+(" << cell.top_surface_offset() << ")-(" << bottom_level
      << ")\n"
-     << "fix series all ave/time 1 " << every << " " << every << " v_Ftau v_Fn v_H file " << series_path << "\n"
+     << "variable Fbottom equal f_still[1]\n"
+     << "compute ke_t flow ke\n"
+     << (c.mu_g > 0.0 ? "compute ke_r flow erotate/sphere\nvariable Ekin equal c_ke_t+c_ke_r\n"
+                      : "variable Ekin equal c_ke_t\n")
+     << "compute contacts flow contact/atom\ncompute Z flow reduce ave c_contacts\n"
+     << "fix series all ave/time 1 " << every << " " << every
+     << " v_Ftau v_Fn v_H v_Fbottom v_Ekin c_Z file " << series_path << "\n"
      << "thermo " << 100 * every << "\nthermo_style custom step v_Ftau v_Fn v_H\nthermo_modify norm no\n";
   else
     in << "thermo " << steps << "\n";

@@ -156,6 +156,7 @@ void write_run_record(const std::string& path, const ShearCell& cell, const Shea
       prov.set_attribute("code_version", code_version());
       prov.set_attribute("results_version", static_cast<std::int64_t>(results_version()));
       prov.set_attribute("seed", static_cast<std::int64_t>(cell.config().seed));
+      prov.set_attribute("engine", cell.engine());
       std::string active;
       for (const auto& line : cell.active_physics()) active += line + "\n";
       prov.set_attribute("active_physics", active);
@@ -209,6 +210,7 @@ RunRecordSummary read_run_record(const std::string& path) {
   const auto prov = root.open_group("provenance");
   r.code_version = prov.attribute_string("code_version");
   if (prov.has_attribute("results_version")) r.results_version = static_cast<int>(prov.attribute_int("results_version"));
+  if (prov.has_attribute("engine")) r.engine = prov.attribute_string("engine");
   if (root.has("profiles")) {
     const auto g = root.open_group("profiles");
     HeightProfile prof;

@@ -179,17 +179,19 @@ void ShearCell::prepare() {
   const double n = static_cast<double>(config_.n_particles);
   double H_previous = current_H();
   // Compression: the top wall, loaded by F_p, pushes the loose grains down; drag removes the kinetic
-  // energy. Done when the height has stopped changing and the grains are at rest.
+  // energy. Done when the height has stopped changing and the grains are at rest. At rest means their
+  // translation: the drag does not act on rotation, so a frictional rattler (no contact to stop it) may
+  // spin on, which the packing does not feel.
   for (double t = 0.0;; t += 1.0) {
     sim.run(chunk);
     check_health("preparation");
     const double H = current_H();
-    const double ke = sim.kinetic_energy() / n;
+    const double ke = sim.translational_kinetic_energy() / n;
     if (t > 5.0 && std::abs(H - H_previous) < 5e-4 * H && ke < 1e-5) break;
     if (t > config_.preparation_max_time)
       throw std::runtime_error("preparation: the packing did not settle within preparation-max-time = " +
                                std::to_string(config_.preparation_max_time) + " (H = " + std::to_string(H) +
-                               ", kinetic energy per grain " + std::to_string(ke) +
+                               ", translational kinetic energy per grain " + std::to_string(ke) +
                                "); the lid compresses the loose grains against the drag of every grain ahead of "
                                "it, a time growing as n-particles x height: for a tall cell lower "
                                "preparation-drag (0.03 settles a 160 d cell in a few hundred time units) or raise "
@@ -331,8 +333,20 @@ HeightProfile ShearCell::height_profile(const ShearCellSummary& summary) const {
   return profiles_.steady(first, config_.L);
 }
 
+void ShearCell::adopt_peer_shear(std::vector<ShearSample> samples, std::int64_t steps, double wall_s,
+                                 std::string engine) {
+  if (!shear_started_ || shear_steps_ != 0)
+    throw std::logic_error("adopt_peer_shear: the cell must be at the start of its shear (start_shear(), no run)");
+  samples_ = std::move(samples);
+  shear_steps_ = steps;
+  shear_wall_s_ = wall_s;
+  engine_ = std::move(engine);
+}
+
 std::vector<std::string> ShearCell::active_physics() const {
   std::vector<std::string> lines;
+  if (engine_ != "vibrheo")
+    lines.push_back("engine: " + engine_ + " sheared the cell that vibrheo prepared (no height profiles)");
   lines.push_back("contact: " + sim_->model().description());
   lines.push_back(config_.mu_g > 0.0 ? "friction: on (mu_g = " + std::to_string(config_.mu_g) +
                                            "): Cundall-Strack springs and grain rotation integrated"
@@ -348,6 +362,7 @@ std::vector<std::string> ShearCell::active_physics() const {
   lines.push_back("time step: dt = t_c / " + std::to_string(config_.steps_per_collision) + " = " +
                   std::to_string(dt_) + " (t_c of the lightest pair, d = " +
                   std::to_string(1.0 - config_.diameter_cut * config_.polydispersity) + ")");
+  if (engine_ != "vibrheo") return lines;  // the peer's own threads and ranks are its business
   const int threads = sim_->threads();
   lines.push_back("threads: " + std::to_string(threads) +
                   (threads == 1 ? " (the free particles in one slab)"

@@ -675,11 +675,17 @@ void Simulation::run(std::int64_t n) {
   for (std::int64_t s = 0; s < n; ++s) step();
 }
 
-double Simulation::kinetic_energy() const {
+double Simulation::translational_kinetic_energy() const {
   const auto& p = particles_;
   double e = 0.0;
   for (std::size_t i = 0; i < p.n_free; ++i)
     e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+  return e;
+}
+
+double Simulation::kinetic_energy() const {
+  const auto& p = particles_;
+  double e = translational_kinetic_energy();
   if (p.has_rotation())
     for (std::size_t i = 0; i < p.n_free; ++i)
       e += 0.5 * p.inertia(i) * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);

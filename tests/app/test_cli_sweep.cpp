@@ -241,3 +241,66 @@ cell = { max_overlap = 0.01 }
   CHECK_THAT(r.err, Catch::Contains("no readable run record"));
   CHECK_FALSE(fs::exists(box.file("d3.h5")));
 }
+
+TEST_CASE("sweep --engine lammps: LAMMPS shears the runs into the same records; a failing LAMMPS is a failure record; "
+          "--emit-jobs writes decks that a later sweep collects",
+          "[cli][sweep][lammps]") {
+  if (std::system("command -v lmp > /dev/null 2>&1") != 0)
+    FAIL("lmp not found: the LAMMPS engine's tests need Debian's lammps (scripts/install_packages.sh)");
+  vibrheo::test::TempDir box("vibrheo-cli-sweep");
+  const auto file = box.write("s.toml", tiny_cell + R"(
+[[grid]]
+label = "plain"
+A_tilde = 0
+)");
+  const auto out = box.file("out");
+  // The LAMMPS options need the engine.
+  auto r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--lmp", "lmp"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("lmp") && Catch::Contains("--engine lammps"));
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "gromacs"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("engine") && Catch::Contains("\"vibrheo\" or \"lammps\""));
+
+  // A LAMMPS that exits non-zero: a failure record with its diagnosis, no number.
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "lammps", "--lmp", "false", "--json"});
+  CHECK(r.rc == 1);
+  auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("engine") == "lammps");
+  CHECK(j.at("sweep").at("failed") == 1);
+  fs::path failed;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "runs"))
+    if (e.path().string().ends_with(".failed.json")) failed = e.path();
+  REQUIRE_FALSE(failed.empty());
+  const auto record = nlohmann::json::parse(slurp(failed));
+  CHECK(record.at("kind") == "lammps");
+  CHECK_THAT(record.at("diagnosis").get<std::string>(), Catch::Contains("LAMMPS failed (exit status 1)"));
+
+  // --emit-jobs: the deck and the job array, no run; the run stays pending.
+  const auto jobs = box.file("jobs");
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "lammps", "--retry-failed", "--emit-jobs",
+                        jobs, "--json"});
+  INFO(r.err);
+  CHECK(r.rc == 0);
+  j = nlohmann::json::parse(r.out);
+  CHECK(j.at("share").at("emitted") == 1);
+  CHECK(j.at("sweep").at("pending") == 1);
+  REQUIRE(fs::exists(fs::path(jobs) / "lammps-array.sh"));
+  const auto run_dir = slurp(fs::path(jobs) / "runs.txt");
+  REQUIRE(run_dir.ends_with(".lammps\n"));
+  CHECK(fs::exists(fs::path(run_dir.substr(0, run_dir.size() - 1)) / "in.shear"));
+  // The job array's task 1, as a scheduler would start it; then the same sweep collects it.
+  REQUIRE(std::system(("sh " + quoted((fs::path(jobs) / "lammps-array.sh").string()) + " 1").c_str()) == 0);
+  r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "lammps", "--json"});
+  CHECK(r.rc == 0);
+  j = nlohmann::json::parse(r.out);
+  CHECK(j.at("share").at("ran") == 1);
+  CHECK(j.at("sweep").at("done") == 1);
+
+  // The record reads like an embedded one; the dataset counts it under its engine.
+  r = run_vibrheo(box, {"dataset", "build", out, "--out", box.file("d.h5"), "--json"});
+  CHECK(r.rc == 0);
+  const auto engines = nlohmann::json::parse(r.out).at("engines");
+  REQUIRE(engines.size() == 1);
+  CHECK_THAT(engines.begin().key(), Catch::StartsWith("LAMMPS ("));
+}

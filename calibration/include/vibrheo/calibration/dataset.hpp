@@ -9,11 +9,13 @@
 ///   /profiles/NAME/{z, grains, vx, T, T_inst, phi}   the steady height profiles, for runs that recorded them
 ///
 /// Units d = rho = p = 1, as in the run records. Format 1 files (no origin, results_version, T_bulk,
-/// T_inst_bulk, has_profile columns) still load: their rows are results version 1, origin "".
+/// T_inst_bulk, has_profile columns) still load: their rows are results version 1, origin "". A table without
+/// the engine column (built before records named their engine) is read with engine "vibrheo".
 
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,7 @@ struct DatasetRow {
   std::string record;           ///< the record's file name
   std::string labels;           ///< the sweep's design blocks that asked for it, comma-separated ("" if unknown)
   std::string code_version;     ///< of the code that ran it
+  std::string engine = "vibrheo";  ///< what sheared the cell: "vibrheo" or LAMMPS's banner (dem/lammps_engine.hpp)
   std::string vibration_input;  ///< "Gamma", "f_tilde" or "none": which group the run was given
   /// Where the row came from: "record DIR/runs/NAME.h5", or "known FILE (...)" for a row a sweep took
   /// from a committed dataset (sweep_design.hpp, SweepSettings::known).
@@ -77,6 +80,7 @@ struct DatasetReport {
   std::size_t rows = 0;         ///< records read
   std::size_t refused = 0;      ///< corrupt or unreadable records skipped
   std::size_t known = 0;        ///< of the rows, those merged from known datasets
+  std::map<std::string, std::size_t> engines;  ///< rows by the engine that sheared them
   std::string output;
 };
 
@@ -114,8 +118,8 @@ Dataset read_dataset_input(const std::string& field, const std::string& path,
 /// mu_stderr >= 0; p_tilde > 0; e_n in (0, 1]; I_target > 0; I >= 0; A_tilde, Gamma, f_tilde, A2_over_p >= 0).
 void check_rows(const Dataset& dataset);
 
-/// A hash of a dataset's content: every table column but `origin` and `labels` (where a row came from and which
-/// design blocks asked for it do not change what it says), row by row, with the series and profiles ("rows-fnv1a64:0123456789abcdef"). A dataset rebuilt from the
+/// A hash of a dataset's content: every table column but `origin`, `labels` and `engine` (where a row came from,
+/// which design blocks asked for it and which engine sheared it do not change what it says), row by row, with the series and profiles ("rows-fnv1a64:0123456789abcdef"). A dataset rebuilt from the
 /// same runs, from records or merged from a known dataset, hashes the same; the law file records it.
 std::string dataset_hash(const Dataset& dataset);
 

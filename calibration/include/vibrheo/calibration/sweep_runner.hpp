@@ -98,12 +98,20 @@ struct SweepOptions {
   double progress_interval_s = 1.0;
   /// Messages worth a line on stderr: a run failed, a corrupt record or checkpoint set aside.
   std::function<void(const std::string&)> warn;
+  /// What shears each run: "vibrheo" (the embedded engine) or "lammps" (the cell prepared here, sheared by
+  /// `lammps_command` in RUNS/NAME.lammps/, its series read back into the same record; dem/lammps_engine.hpp).
+  std::string engine = "vibrheo";
+  std::string lammps_command = "lmp";  ///< the LAMMPS executable or launcher line ("mpirun -np 4 lmp")
+  /// With engine "lammps": write the pending runs' decks and a job-array script into this folder instead of
+  /// running LAMMPS; the sweep run again collects the finished runs. Empty: run LAMMPS here.
+  std::string emit_jobs_dir;
 };
 
 struct SweepResult {
   SweepStatus status;                 ///< the whole sweep, as the directory says at the end
   std::size_t share_total = 0;        ///< runs of this process's share
   std::size_t ran = 0, resumed = 0, skipped = 0, failed_now = 0, busy = 0;
+  std::size_t emitted = 0;            ///< LAMMPS decks written for a batch scheduler (--emit-jobs)
   /// True when every run of this process's share is done (none failed, none left to another process).
   bool share_complete = false;
 };

@@ -19,11 +19,16 @@ struct LammpsDeckOptions {
   bool write_series = true;            ///< the sampled time series (off for a pure speed run)
 };
 
+/// Throws std::invalid_argument naming the field when LAMMPS's granular pair styles cannot reproduce the
+/// cell's contact law: the export covers linear mean_pair contacts, frictionless (gran/hooke) or with
+/// Cundall-Strack friction (gran/hooke/history, k_t and gamma_t in the engine's ratios).
+void check_lammps_exportable(const ShearCellConfig& config);
+
 /// Writes `data_path` (atom_style sphere; types 1 flow, 2 bottom wall, 3 top wall) with the cell's
 /// current state and `input_path`, which runs the cell's shear and writes `series_path`: one line per
-/// sample with step, F_tau, F_normal, H (the same averages as ShearSample). For a cross-check the cell
-/// is at the start of its shear (after start_shear()). Frictionless linear mean_pair cells; a vibrated
-/// bottom wall becomes fix move wiggle with the same phase (zero at the data file's time).
+/// sample with step, F_tau, F_normal, H, F_tau_bottom, kinetic energy and coordination (the averages of
+/// ShearSample over each sample interval). For a cross-check the cell is at the start of its shear (after
+/// start_shear()). A vibrated bottom wall moves with the same phase (zero at the data file's time).
 void write_lammps_cell(const ShearCell& cell, const std::string& data_path, const std::string& input_path,
                        const std::string& series_path, const LammpsDeckOptions& options = {});
 

@@ -9,7 +9,7 @@
 ///   /summary                    mu, mu_stderr, I, H_mean, steps, wall_s, particle_steps_per_s, ...
 ///   /profiles                   the steady height profiles (z, grains, vx, T, T_inst, phi; attributes T_bulk,
 ///                               T_inst_bulk, bin_width) and the raw blocks they sum (height_profiles.hpp)
-///   /provenance                 code version, results version, seed, what physics was active
+///   /provenance                 code version, results version, seed, engine, what physics was active
 ///
 /// Written atomically: a temporary file next to the target, renamed over it when complete.
 
@@ -41,6 +41,7 @@ struct RunRecordSummary {
   double Gamma = 0.0, f_tilde = 0.0, A2_over_p = 0.0;
   std::string code_version;
   int results_version = 1;                 ///< 1 for records that predate the attribute
+  std::string engine = "vibrheo";          ///< what sheared the cell ("vibrheo" for records that predate it)
   std::optional<HeightProfile> profile;    ///< absent in records that predate the profiles
   /// The raw blocks the profile sums (for its sampling error: HeightProfileAccumulator::steady_parts).
   std::optional<HeightProfileAccumulator> profile_blocks;

@@ -127,6 +127,13 @@ public:
   /// Rebuilds a cell from a checkpoint written for `config` (its strain may be larger, to extend a run);
   /// throws std::runtime_error naming the first field that differs, or for a corrupt file.
   static std::unique_ptr<ShearCell> resume(const std::string& path, const ShearCellConfig& config);
+  /// Takes a peer engine's shear of this cell (LAMMPS: lammps_engine.hpp) as its own: its samples, step count
+  /// and wall time replace the cell's, so that summarise() and the run record treat it as the cell's finished
+  /// run; `engine` names it in active_physics() and the record's provenance. The cell must have started its
+  /// shear and not run any of it (std::logic_error otherwise).
+  void adopt_peer_shear(std::vector<ShearSample> samples, std::int64_t steps, double wall_s, std::string engine);
+  /// The engine that sheared the cell: "vibrheo" or the peer's name.
+  const std::string& engine() const { return engine_; }
   /// Steady state, mu with its bootstrap error, I from <H>.
   ShearCellSummary summarise() const;
   /// The steady height profiles (velocity, solid fraction, granular temperature) from the snapshots at and
@@ -178,6 +185,7 @@ private:
   double shear_wall_s_ = 0.0, prep_wall_s_ = 0.0;
   std::vector<ShearSample> samples_;
   HeightProfileAccumulator profiles_;
+  std::string engine_ = "vibrheo";
 };
 
 }  // namespace vibrheo::dem

@@ -111,6 +111,8 @@ public:
   std::vector<PhaseTimes> thread_phase_times() const;
   /// Translational + rotational kinetic energy of the free particles.
   double kinetic_energy() const;
+  /// The translational part alone.
+  double translational_kinetic_energy() const;
   /// Exact dynamic state (particles, walls, list, clock), for checkpoints. load() expects a
   /// Simulation built from the same configuration; `format` 1 is the layout before particle ids
   /// (identity order), 2 the current one.

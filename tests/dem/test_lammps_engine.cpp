@@ -1,0 +1,147 @@
+// LAMMPS as the engine of a shear-cell run (dem/lammps_engine.hpp): its failures become errors with LAMMPS's own
+// message, its garbage is refused, and on the same prepared cell it measures the embedded engine's mu.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "test_support.hpp"
+#include "vibrheo/dem/lammps_engine.hpp"
+#include "vibrheo/dem/lammps_export.hpp"
+#include "vibrheo/dem/shear_cell.hpp"
+
+using namespace vibrheo::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small cell of the standard protocol, fast enough for a test: 200 grains, I = 1e-2, t_c/25.
+ShearCellConfig small_cell(double mu_g, double A_tilde, double strain) {
+  ShearCellConfig c;
+  c.n_particles = 200;
+  c.L = 5.0;
+  c.I = 1e-2;
+  c.p_tilde = 1e-3;
+  c.e_n = 0.5;
+  c.mu_g = mu_g;
+  c.strain = strain;
+  c.steps_per_collision = 25.0;
+  if (A_tilde > 0.0) {
+    c.A_tilde = A_tilde;
+    c.Gamma = 30.0;
+  }
+  return c;
+}
+
+// A stand-in for lmp: a shell script that writes the given log and series and exits with `rc`.
+std::string fake_lammps(const vibrheo::test::TempDir& box, const std::string& log, const std::string& series, int rc) {
+  const auto log_file = box.write("fake.log", log);
+  const auto series_file = box.write("fake.series", series);
+  const auto script = box.write("fake-lmp.sh", "#!/bin/sh\ncp '" + log_file.string() + "' log.lammps\ncp '" +
+                                                   series_file.string() + "' series.txt\nexit " + std::to_string(rc) +
+                                                   "\n");
+  return "sh '" + script.string() + "'";
+}
+
+bool lmp_available() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+
+}  // namespace
+
+TEST_CASE("read_lammps_series: a line that is not finite numbers is refused with its file and line", "[dem][lammps]") {
+  vibrheo::test::TempDir box("vibrheo-lammps");
+  const auto good = box.write("good.txt", "# Time-averaged data\n# TimeStep v_Ftau v_Fn v_H\n10 1.5 25 7.5\n20 1.25 24 7.25\n");
+  const auto s = read_lammps_series(good.string(), 0.1, 0.5);
+  REQUIRE(s.size() == 2);
+  CHECK(s[1].step == 20);
+  CHECK(s[1].time == Approx(10.0));
+  CHECK(s[1].strain == Approx(1.0));
+  CHECK(s[1].F_tau == 1.25);
+  const auto nan = box.write("nan.txt", "10 1.5 25 7.5\n20 nan 24 7.25\n");
+  CHECK_THROWS_WITH(read_lammps_series(nan.string(), 0.1, 0.5),
+                    Catch::Contains("nan.txt:2") && Catch::Contains("not a finite number"));
+  const auto cut = box.write("cut.txt", "10 1.5 25 7.5\n20 1.5 25\n");
+  CHECK_THROWS_WITH(read_lammps_series(cut.string(), 0.1, 0.5), Catch::Contains("cut.txt:2: 3 columns"));
+  CHECK_THROWS_AS(read_lammps_series(box.file("missing.txt"), 0.1, 0.5), LammpsError);
+}
+
+TEST_CASE("LAMMPS export: contact laws its pair styles cannot reproduce are refused naming the field", "[dem][lammps]") {
+  auto c = small_cell(0.0, 0.0, 0.1);
+  c.contact = "hertz";
+  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.normal") && Catch::Contains("linear"));
+  c.contact = "linear";
+  c.damping = "per_pair";
+  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.damping") && Catch::Contains("mean_pair"));
+  c.damping = "";
+  c.mu_g = 0.5;
+  CHECK_NOTHROW(check_lammps_exportable(c));
+}
+
+TEST_CASE("run_lammps_shear: a LAMMPS that fails or writes garbage is an error with its message, never a number",
+          "[dem][lammps]") {
+  vibrheo::test::TempDir box("vibrheo-lammps");
+  ShearCell cell(small_cell(0.0, 0.0, 0.1));
+  cell.prepare();
+  cell.start_shear();
+  LammpsEngineOptions o;
+  o.work_dir = box.file("run");
+  const std::string error_log = "LAMMPS (29 Sep 2021 - Update 2)\nERROR: Unknown pair style gran/hooke (src/force.cpp:271)\n";
+  o.command = fake_lammps(box, error_log, "", 1);
+  CHECK_THROWS_WITH(run_lammps_shear(cell, o), Catch::Contains("LAMMPS failed (exit status 1)") &&
+                                                   Catch::Contains("ERROR: Unknown pair style gran/hooke"));
+  // An ERROR in the log fails the run even when the launcher exits 0 (some MPI launchers do).
+  o.command = fake_lammps(box, error_log, "", 0);
+  CHECK_THROWS_WITH(run_lammps_shear(cell, o), Catch::Contains("ERROR: Unknown pair style"));
+  o.command = box.file("no-such-lmp");
+  CHECK_THROWS_WITH(run_lammps_shear(cell, o), Catch::Contains("LAMMPS failed (exit status 127)") &&
+                                                   Catch::Contains("not found"));
+  const std::string finished = "LAMMPS (29 Sep 2021 - Update 2)\nTotal wall time: 0:00:03\n";
+  o.command = fake_lammps(box, finished, "100 1 25 7\n200 1 25 7\n", 0);
+  CHECK_THROWS_WITH(run_lammps_shear(cell, o), Catch::Contains("LAMMPS wrote 2 samples of the"));
+  o.command = fake_lammps(box, finished, "100 1 25 7\n200 inf 25 7\n", 0);
+  CHECK_THROWS_WITH(run_lammps_shear(cell, o), Catch::Contains("series.txt:2") && Catch::Contains("not a finite"));
+  // A run is collected only from a finished log ("Total wall time", no ERROR).
+  CHECK(lammps_run_finished(o.work_dir));
+  std::ofstream(fs::path(o.work_dir) / "log.lammps") << "LAMMPS (29 Sep 2021 - Update 2)\nStep Temp\n";
+  CHECK_FALSE(lammps_run_finished(o.work_dir));
+  std::ofstream(fs::path(o.work_dir) / "log.lammps") << error_log << "Total wall time: 0:00:01\n";
+  CHECK_FALSE(lammps_run_finished(o.work_dir));
+}
+
+TEST_CASE("LAMMPS shears the prepared cell to the embedded engine's mu, frictionless and frictional",
+          "[dem][lammps][slow]") {
+  if (!lmp_available()) FAIL("lmp not found: the LAMMPS engine's tests need Debian's lammps (scripts/install_packages.sh)");
+  struct Case {
+    const char* what;
+    double mu_g, A_tilde;
+  };
+  for (const Case k : {Case{"frictionless", 0.0, 0.0}, Case{"frictionless, vibrated", 0.0, 0.1},
+                       Case{"frictional (Cundall-Strack, mu_g 0.5)", 0.5, 0.0}}) {
+    SECTION(k.what) {
+      vibrheo::test::TempDir box("vibrheo-lammps");
+      const auto c = small_cell(k.mu_g, k.A_tilde, 3.0);
+      ShearCell ours(c);
+      ours.prepare();
+      ours.start_shear();
+      // The peer starts from the same prepared state: a second cell built and prepared the same way.
+      ShearCell peer(c);
+      peer.prepare();
+      peer.start_shear();
+      LammpsEngineOptions o;
+      o.work_dir = box.file("run");
+      const auto shear = run_lammps_shear(peer, o);
+      CHECK_THAT(shear.version, Catch::StartsWith("LAMMPS ("));
+      peer.adopt_peer_shear(shear.samples, shear.steps, shear.wall_s, shear.version);
+      ours.run();
+      const auto a = ours.summarise(), b = peer.summarise();
+      const double combined = std::hypot(a.mu_stderr, b.mu_stderr);
+      INFO(k.what << ": vibrheo mu " << a.mu << " +- " << a.mu_stderr << ", LAMMPS " << b.mu << " +- " << b.mu_stderr);
+      CHECK(std::abs(a.mu - b.mu) < 3.0 * combined);
+      CHECK(b.H_mean == Approx(a.H_mean).epsilon(0.02));
+      CHECK(peer.engine() == shear.version);
+      CHECK_THAT(peer.active_physics().front(), Catch::StartsWith("engine: LAMMPS ("));
+      CHECK_THROWS_AS(peer.adopt_peer_shear(shear.samples, shear.steps, shear.wall_s, "again"), std::logic_error);
+    }
+  }
+}
