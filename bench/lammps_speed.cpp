@@ -2,6 +2,7 @@
 //
 //   vibrheo_bench_lammps_speed [--json] [--n 2000] [--L 10] [--steps 20000] [--rounds 5] [--core 0]
 //                              [--skins 0.2,0.3,0.4] [--lammps-skins 0.2,0.3,0.4,0.5] [--case plain|vibrated|both]
+//                              [--mu-g 0.5]
 //                              [--cache build/bench-cache] [--work build/bench-work]
 //
 // For each case (steady shear without vibration, and with Gamma = 10, A~ = 0.1) one cell is prepared (cached),
@@ -11,6 +12,7 @@
 // machine cancel in each round's ratio. LAMMPS's own "Loop time" is used (its start-up excluded); ours is the
 // wall time of Simulation::run. Throughput is particle-steps per second with every particle counted (flow and
 // wall), the same number for both codes. The table reports medians over rounds and the spread of the ratio.
+// --mu-g gives the grains Cundall-Strack friction (LAMMPS: gran/hooke/history with the same k_t and gamma_t).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -61,16 +63,18 @@ struct CaseResult {
 CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work, int core, bool verbose) {
   auto config = bench::standard_cell(vibrated, static_cast<std::size_t>(args.number("n", 2000)),
                                      args.number("L", 10.0));
+  config.mu_g = args.number("mu-g", 0.0);
   auto cell = bench::sheared_cell(config, args.text("cache", "build/bench-cache"), 0.02, verbose);
   auto& sim = cell->simulation();
   const auto K = static_cast<std::int64_t>(args.number("steps", 20000));
   const int rounds = static_cast<int>(args.number("rounds", 5));
   const double n = static_cast<double>(sim.particles().size());
   CaseResult r;
-  r.name = vibrated ? "vibrated (Gamma 10, A~ 0.1)" : "plain shear";
+  r.name = std::string(vibrated ? "vibrated (Gamma 10, A~ 0.1)" : "plain shear") +
+           (config.mu_g > 0.0 ? ", mu_g " + std::to_string(config.mu_g).substr(0, 4) : "");
   r.particles = sim.particles().size();
   r.dt = sim.dt();
-  const fs::path dir = work / (vibrated ? "vibrated" : "plain");
+  const fs::path dir = work / (std::string(vibrated ? "vibrated" : "plain") + (config.mu_g > 0.0 ? "-frictional" : ""));
   fs::create_directories(dir);
 
   auto time_ours = [&](std::int64_t steps) {
@@ -142,7 +146,7 @@ CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work
 
 int main(int argc, char** argv) try {
   bench::Args args(argc, argv, "vibrheo against LAMMPS on the same shear cell, interleaved (docs/performance.md)",
-                   {"n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work"});
+                   {"n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work", "mu-g"});
   if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
     std::fprintf(stderr,
                  "LAMMPS (lmp) not found. This benchmark compares against Debian's LAMMPS: install it with\n"
@@ -181,6 +185,7 @@ int main(int argc, char** argv) try {
                        {"contacts_per_grain", r.contacts_per_particle},
                        {"list_builds_per_1000_steps", r.list_builds_per_1000_steps}});
     const nlohmann::ordered_json j{{"benchmark", "lammps_speed"},
+                                   {"mu_g", args.number("mu-g", 0.0)},
                                    {"cpu", bench::cpu_name()},
                                    {"core", core},
                                    {"wall_s", cost},

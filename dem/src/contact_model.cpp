@@ -194,8 +194,9 @@ private:
         const double r2 = dx * dx + dy * dy + dz * dz;
         const double rs = ri + rad[j];
         double* xi_hist = &list.history[3 * k];
-        if (r2 >= rs * rs) {  // contact lost: forget the spring
-          xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;
+        if (r2 >= rs * rs) {  // no contact: forget the spring (written only when there is one to forget, so
+                              // that the entries never in contact leave their cache lines clean)
+          if (xi_hist[0] != 0.0 || xi_hist[1] != 0.0 || xi_hist[2] != 0.0) xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;
           continue;
         }
         const double r = std::sqrt(r2);

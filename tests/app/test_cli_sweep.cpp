@@ -242,7 +242,7 @@ cell = { max_overlap = 0.01 }
   CHECK_FALSE(fs::exists(box.file("d3.h5")));
 }
 
-TEST_CASE("sweep --engine lammps: LAMMPS shears the runs into the same records; a failing LAMMPS is a failure record; "
+TEST_CASE("sweep --engine lammps: LAMMPS shears the runs into the same records, a failing LAMMPS is a failure record, "
           "--emit-jobs writes decks that a later sweep collects",
           "[cli][sweep][lammps]") {
   if (std::system("command -v lmp > /dev/null 2>&1") != 0)
