@@ -1,6 +1,6 @@
 // Cross-check of the vibrheo DEM against LAMMPS on the same shear cell.
 //
-//   vibrheo_lammps_crosscheck OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g]
+//   vibrheo_lammps_crosscheck OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g contact]
 //
 // Prepares one cell with vibrheo, writes it (positions and velocities at the start of the shear) as a LAMMPS
 // data file with an input deck that reproduces the contact law, walls, load, time step and sampling, then
@@ -32,7 +32,7 @@ double now() { return std::chrono::duration<double>(std::chrono::steady_clock::n
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [n_particles L I p_tilde e_n strain seed mu_g contact]\n", argv[0]);
     return 2;
   }
   std::filesystem::create_directories(argv[1]);
@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   c.strain = argc > 7 ? std::stod(argv[7]) : 2.0;
   c.seed = argc > 8 ? std::stoull(argv[8]) : 1;
   c.mu_g = argc > 9 ? std::stod(argv[9]) : 0.0;  // > 0: Cundall-Strack (gran/hooke/history)
+  if (argc > 10) c.contact = argv[10];             // "hertz": pair granular with Tsuji damping
 
   ShearCell cell(c);
   cell.prepare();
@@ -105,6 +106,7 @@ int main(int argc, char** argv) {
       {"strain", c.strain},
       {"seed", c.seed},
       {"mu_g", c.mu_g},
+      {"contact", c.contact},
       {"vibrheo", {{"mu", ours.mu}, {"mu_stderr", ours.mu_stderr}, {"I", ours.I}, {"H_mean", ours.H_mean},
                    {"wall_s", cell.shear_wall_seconds()}, {"particle_steps_per_s", ours_rate}}},
       {"lammps", {{"mu", peer.mu}, {"mu_stderr", peer.mu_stderr}, {"I", peer.I}, {"H_mean", peer.H_mean},

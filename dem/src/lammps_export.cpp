@@ -1,6 +1,7 @@
 #include "vibrheo/dem/lammps_export.hpp"
 
 #include "vibrheo/dem/contact_model.hpp"
+#include "vibrheo/dem/contact_parameters.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -10,33 +11,89 @@
 
 namespace vibrheo::dem {
 
+
 void check_lammps_exportable(const ShearCellConfig& c) {
-  if (c.contact != "linear")
+  if (c.contact != "linear" && c.contact != "hertz")
     throw std::invalid_argument("LAMMPS export: contact.normal: got \"" + c.contact +
-                                "\"; allowed: \"linear\" (gran/hooke, gran/hooke/history)");
-  if (!c.damping.empty() && c.damping != "mean_pair")
-    throw std::invalid_argument("LAMMPS export: contact.damping: got \"" + c.damping +
-                                "\"; allowed: \"mean_pair\" (the per-mass gamma_n of gran/hooke)");
+                                "\"; allowed: \"linear\" or \"hertz\"");
+  const std::string damping = c.damping.empty() ? default_damping(c.contact) : c.damping;
+  if (damping != "per_pair" && !(damping == "mean_pair" && c.contact == "linear"))
+    throw std::invalid_argument("LAMMPS export: contact.damping: got \"" + damping + "\" with \"" + c.contact +
+                                "\"; allowed: \"mean_pair\" (linear only) or \"per_pair\"");
+  if (damping == "per_pair") (void)tsuji_restitution(per_pair_alpha(c));  // within the reach of pair granular's
 }
 
 namespace {
-// The pair style: gran/hooke (frictionless) or gran/hooke/history (Cundall-Strack), with k_n, the per-mass
-// gamma_n of the mean pair and, with friction, k_t = kt_over_kn k_n, gamma_t = eta_t/eta_n gamma_n and mu_g
-// (dampflag 1: tangential damping on).
+
+// pair granular's Tsuji damping, eta = alpha(e) sqrt(m_eff k), alpha the polynomial fit of Tsuji et al. (1992)
+// that LAMMPS evaluates at the restitution coefficient its pair_coeff gives (pair_granular.cpp).
+double tsuji_alpha(double e) {
+  const double c[] = {1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218};
+  double v = 0.0;
+  for (int k = 6; k >= 0; --k) v = v * e + c[k];
+  return v;
+}
+
+}  // namespace
+
+// The engine's per-pair damping, eta = 2 shape zeta(e_n) sqrt(m_eff S) with S the tangent stiffness, written as
+// pair granular's alpha sqrt(m_eff knfac) (F = knfac delta: knfac = k_n for hooke, k_n a for hertz): alpha = 2 zeta
+// for linear contacts (S = knfac, shape 1), 2 sqrt(5/6) sqrt(3/2) zeta = sqrt(5) zeta for Hertz (S = 2 Y* a =
+// (3/2) knfac with k_n = (4/3) Y*, shape sqrt(5/6)).
+double per_pair_alpha(const ShearCellConfig& c) {
+  return (c.contact == "hertz" ? std::sqrt(5.0) : 2.0) * damping_ratio(c.e_n);
+}
+
+double tsuji_restitution(double alpha) {
+  const double hi_alpha = tsuji_alpha(0.0), lo_alpha = tsuji_alpha(1.0);
+  if (!(alpha < hi_alpha && alpha > lo_alpha))
+    throw std::invalid_argument("LAMMPS export: contact.e_n: the per-pair damping's alpha = " + std::to_string(alpha) +
+                                " is outside what pair granular's Tsuji damping reaches (" + std::to_string(lo_alpha) +
+                                ", " + std::to_string(hi_alpha) + "): e_n too small for the export");
+  double lo = 0.0, hi = 1.0;  // tsuji_alpha(lo) > alpha > tsuji_alpha(hi)
+  for (int k = 0; k < 200 && hi - lo > 1e-16; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (tsuji_alpha(mid) > alpha ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+namespace {
+// The pair style. Linear contacts with the mean pair's damping: gran/hooke (frictionless) or gran/hooke/history
+// (Cundall-Strack), with k_n, the per-mass gamma_n of the mean pair and k_t = kt_over_kn k_n, gamma_t = eta_t/eta_n
+// gamma_n, mu_g (dampflag 1). Per-pair damping (linear or Hertz): pair granular with Tsuji damping (above) and the
+// tangential model linear_nohistory with nothing in it (frictionless) or linear_history with k_t, eta_t/eta_n
+// (pair granular's gamma_t is that ratio) and mu_g. Hertz: F = k_n sqrt(R* delta) delta, k_n = (4/3) Y*.
 std::string pair_style_lines(const ShearCell& cell, double gamma_n) {
   const auto& c = cell.config();
-  const double k_n = cell.simulation().model().stiffness_parameter();
+  const double stiffness = cell.simulation().model().stiffness_parameter();  // k_n, or Y* for Hertz
   const ContactModelSpec spec;  // the shear cell's tangential ratios are the spec's defaults (scene_common)
+  const bool hertz = c.contact == "hertz";
+  const std::string damping = c.damping.empty() ? default_damping(c.contact) : c.damping;
+  // k_t is a fraction of the normal model's stiffness scale: k_n, or Y* d_mean (d_mean = 1) for Hertz.
+  const double k_t = spec.kt_over_kn * stiffness;
   std::ostringstream s;
   s << std::setprecision(17);
-  if (c.mu_g > 0.0) {
-    s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair; Cundall-Strack\n"
-      << "pair_style gran/hooke/history " << k_n << " " << spec.kt_over_kn * k_n << " " << gamma_n << " "
-      << spec.eta_t_over_eta_n * gamma_n << " " << c.mu_g << " 1\npair_coeff * *\n";
-  } else {
-    s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair, frictionless\n"
-      << "pair_style gran/hooke " << k_n << " 0 " << gamma_n << " 0 0 0\npair_coeff * *\n";
+  if (damping == "mean_pair") {
+    const double k_n = stiffness;
+    if (c.mu_g > 0.0) {
+      s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair; Cundall-Strack\n"
+        << "pair_style gran/hooke/history " << k_n << " " << k_t << " " << gamma_n << " "
+        << spec.eta_t_over_eta_n * gamma_n << " " << c.mu_g << " 1\npair_coeff * *\n";
+    } else {
+      s << "# linear spring-dashpot, k_n = E d = 1/p_tilde, per-mass gamma_n of the mean pair, frictionless\n"
+        << "pair_style gran/hooke " << k_n << " 0 " << gamma_n << " 0 0 0\npair_coeff * *\n";
+    }
+    return s.str();
   }
+  const double alpha = per_pair_alpha(c);
+  const double k_n = hertz ? 4.0 / 3.0 * stiffness : stiffness;
+  s << "# " << (hertz ? "Hertz, k_n = (4/3) Y*" : "linear, k_n = E d") << ", per-pair damping as Tsuji's: the"
+    << " restitution given makes LAMMPS's alpha = " << alpha << " (e_n = " << c.e_n << ")\n"
+    << "pair_style granular\npair_coeff * * " << (hertz ? "hertz " : "hooke ") << k_n << " "
+    << tsuji_restitution(alpha) << " damping tsuji tangential ";
+  if (c.mu_g > 0.0) s << "linear_history " << k_t << " " << spec.eta_t_over_eta_n << " " << c.mu_g << "\n";
+  else s << "linear_nohistory 0 0\n";
   return s.str();
 }
 }  // namespace

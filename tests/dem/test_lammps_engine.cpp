@@ -68,14 +68,42 @@ TEST_CASE("read_lammps_series: a line that is not finite numbers is refused with
 
 TEST_CASE("LAMMPS export: contact laws its pair styles cannot reproduce are refused naming the field", "[dem][lammps]") {
   auto c = small_cell(0.0, 0.0, 0.1);
+  c.contact = "jkr";
+  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.normal") && Catch::Contains("hertz"));
   c.contact = "hertz";
-  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.normal") && Catch::Contains("linear"));
+  CHECK_NOTHROW(check_lammps_exportable(c));
+  c.damping = "mean_pair";
+  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.damping"));
   c.contact = "linear";
   c.damping = "per_pair";
-  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.damping") && Catch::Contains("mean_pair"));
-  c.damping = "";
   c.mu_g = 0.5;
   CHECK_NOTHROW(check_lammps_exportable(c));
+  // A restitution so low that Tsuji's alpha cannot match the engine's damping.
+  c.contact = "hertz";
+  c.e_n = 0.05;
+  CHECK_THROWS_WITH(check_lammps_exportable(c), Catch::Contains("contact.e_n"));
+}
+
+TEST_CASE("LAMMPS export: the restitution given to Tsuji's damping reproduces the engine's per-pair damping",
+          "[dem][lammps]") {
+  // Tsuji's alpha(e) at the returned e is the engine's alpha: 2 zeta (linear), sqrt(5) zeta (Hertz).
+  const auto tsuji = [](double e) {
+    return 1.2728 - 4.2783 * e + 11.087 * e * e - 22.348 * std::pow(e, 3) + 27.467 * std::pow(e, 4) -
+           18.022 * std::pow(e, 5) + 4.8218 * std::pow(e, 6);
+  };
+  for (const double e_n : {0.2, 0.5, 0.8, 0.95}) {
+    auto c = small_cell(0.0, 0.0, 0.1);
+    c.e_n = e_n;
+    const double zeta = -std::log(e_n) / std::sqrt(M_PI * M_PI + std::log(e_n) * std::log(e_n));
+    CHECK(per_pair_alpha(c) == Approx(2.0 * zeta).epsilon(1e-14));
+    c.contact = "hertz";
+    CHECK(per_pair_alpha(c) == Approx(std::sqrt(5.0) * zeta).epsilon(1e-14));
+    const double e = tsuji_restitution(per_pair_alpha(c));
+    CHECK(tsuji(e) == Approx(per_pair_alpha(c)).epsilon(1e-12));
+    CHECK(e < e_n);  // Tsuji's fit damps less than the engine's Hertz damping at the same e
+  }
+  CHECK_THROWS_AS(tsuji_restitution(1.5), std::invalid_argument);
+  CHECK_THROWS_AS(tsuji_restitution(0.0), std::invalid_argument);
 }
 
 TEST_CASE("run_lammps_shear: a LAMMPS that fails or writes garbage is an error with its message, never a number",
@@ -109,18 +137,21 @@ TEST_CASE("run_lammps_shear: a LAMMPS that fails or writes garbage is an error w
   CHECK_FALSE(lammps_run_finished(o.work_dir));
 }
 
-TEST_CASE("LAMMPS shears the prepared cell to the embedded engine's mu, frictionless and frictional",
+TEST_CASE("LAMMPS shears the prepared cell to the embedded engine's mu, frictionless, frictional and Hertz",
           "[dem][lammps][slow]") {
   if (!lmp_available()) FAIL("lmp not found: the LAMMPS engine's tests need Debian's lammps (scripts/install_packages.sh)");
   struct Case {
     const char* what;
     double mu_g, A_tilde;
+    const char* contact;
   };
-  for (const Case k : {Case{"frictionless", 0.0, 0.0}, Case{"frictionless, vibrated", 0.0, 0.1},
-                       Case{"frictional (Cundall-Strack, mu_g 0.5)", 0.5, 0.0}}) {
+  for (const Case k : {Case{"frictionless", 0.0, 0.0, "linear"}, Case{"frictionless, vibrated", 0.0, 0.1, "linear"},
+                       Case{"frictional (Cundall-Strack, mu_g 0.5)", 0.5, 0.0, "linear"},
+                       Case{"Hertz, per-pair damping", 0.0, 0.0, "hertz"}}) {
     SECTION(k.what) {
       vibrheo::test::TempDir box("vibrheo-lammps");
-      const auto c = small_cell(k.mu_g, k.A_tilde, 3.0);
+      auto c = small_cell(k.mu_g, k.A_tilde, 3.0);
+      c.contact = k.contact;
       ShearCell ours(c);
       ours.prepare();
       ours.start_shear();

@@ -20,9 +20,17 @@ struct LammpsDeckOptions {
 };
 
 /// Throws std::invalid_argument naming the field when LAMMPS's granular pair styles cannot reproduce the
-/// cell's contact law: the export covers linear mean_pair contacts, frictionless (gran/hooke) or with
-/// Cundall-Strack friction (gran/hooke/history, k_t and gamma_t in the engine's ratios).
+/// cell's contact law. The export covers linear contacts with the mean pair's damping (gran/hooke, or
+/// gran/hooke/history with Cundall-Strack friction) and linear or Hertz contacts with per-pair damping (pair
+/// granular with Tsuji damping; tangential linear_history with friction), k_t and gamma_t in the engine's ratios.
 void check_lammps_exportable(const ShearCellConfig& config);
+
+/// The restitution coefficient to give pair granular's Tsuji damping, eta = alpha(e) sqrt(m_eff knfac) with
+/// alpha(e) Tsuji's polynomial, so that its alpha is `alpha` (the root of alpha(e) = alpha on [0, 1], where alpha(e)
+/// decreases); std::invalid_argument when alpha is outside (alpha(1), alpha(0)).
+double tsuji_restitution(double alpha);
+/// The alpha of the engine's per-pair damping for the cell's contacts: 2 zeta(e_n) linear, sqrt(5) zeta(e_n) Hertz.
+double per_pair_alpha(const ShearCellConfig& config);
 
 /// Writes `data_path` (atom_style sphere; types 1 flow, 2 bottom wall, 3 top wall) with the cell's
 /// current state and `input_path`, which runs the cell's shear and writes `series_path`: one line per
