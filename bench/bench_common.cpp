@@ -45,7 +45,8 @@ std::unique_ptr<dem::ShearCell> sheared_cell(const dem::ShearCellConfig& config,
   key << "cell-n" << config.n_particles << "-L" << config.L << "-I" << config.I << "-p" << config.p_tilde << "-en"
       << config.e_n << "-A" << config.A_tilde << "-G" << config.Gamma.value_or(0.0) << "-f"
       << config.f_tilde.value_or(0.0) << "-spc" << config.steps_per_collision << "-skin" << config.skin << "-seed"
-      << config.seed << (config.mu_g > 0.0 ? "-mug" + std::to_string(config.mu_g) : std::string()) << "-warm"
+      << config.seed << (config.mu_g > 0.0 ? "-mug" + std::to_string(config.mu_g) : std::string())
+      << (config.contact != "linear" ? "-" + config.contact : std::string()) << "-warm"
       << warm_strain << ".ckpt";
   std::filesystem::create_directories(cache_dir);
   const std::string path = (std::filesystem::path(cache_dir) / key.str()).string();

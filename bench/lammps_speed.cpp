@@ -2,7 +2,7 @@
 //
 //   vibrheo_bench_lammps_speed [--json] [--n 2000] [--L 10] [--steps 20000] [--rounds 5] [--core 0]
 //                              [--skins 0.2,0.3,0.4] [--lammps-skins 0.2,0.3,0.4,0.5] [--case plain|vibrated|both]
-//                              [--mu-g 0.5]
+//                              [--mu-g 0.5] [--contact hertz]
 //                              [--cache build/bench-cache] [--work build/bench-work]
 //
 // For each case (steady shear without vibration, and with Gamma = 10, A~ = 0.1) one cell is prepared (cached),
@@ -12,7 +12,8 @@
 // machine cancel in each round's ratio. LAMMPS's own "Loop time" is used (its start-up excluded); ours is the
 // wall time of Simulation::run. Throughput is particle-steps per second with every particle counted (flow and
 // wall), the same number for both codes. The table reports medians over rounds and the spread of the ratio.
-// --mu-g gives the grains Cundall-Strack friction (LAMMPS: gran/hooke/history with the same k_t and gamma_t).
+// --mu-g gives the grains Cundall-Strack friction (LAMMPS: gran/hooke/history with the same k_t and gamma_t);
+// --contact hertz Hertz contacts with per-pair damping (LAMMPS: pair granular with Tsuji damping).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -64,6 +65,7 @@ CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work
   auto config = bench::standard_cell(vibrated, static_cast<std::size_t>(args.number("n", 2000)),
                                      args.number("L", 10.0));
   config.mu_g = args.number("mu-g", 0.0);
+  config.contact = args.text("contact", "linear");
   auto cell = bench::sheared_cell(config, args.text("cache", "build/bench-cache"), 0.02, verbose);
   auto& sim = cell->simulation();
   const auto K = static_cast<std::int64_t>(args.number("steps", 20000));
@@ -71,10 +73,12 @@ CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work
   const double n = static_cast<double>(sim.particles().size());
   CaseResult r;
   r.name = std::string(vibrated ? "vibrated (Gamma 10, A~ 0.1)" : "plain shear") +
-           (config.mu_g > 0.0 ? ", mu_g " + std::to_string(config.mu_g).substr(0, 4) : "");
+           (config.mu_g > 0.0 ? ", mu_g " + std::to_string(config.mu_g).substr(0, 4) : "") +
+           (config.contact != "linear" ? ", " + config.contact : "");
   r.particles = sim.particles().size();
   r.dt = sim.dt();
-  const fs::path dir = work / (std::string(vibrated ? "vibrated" : "plain") + (config.mu_g > 0.0 ? "-frictional" : ""));
+  const fs::path dir = work / (std::string(vibrated ? "vibrated" : "plain") + (config.mu_g > 0.0 ? "-frictional" : "") +
+                                (config.contact != "linear" ? "-" + config.contact : ""));
   fs::create_directories(dir);
 
   auto time_ours = [&](std::int64_t steps) {
@@ -146,7 +150,7 @@ CaseResult run_case(bool vibrated, const bench::Args& args, const fs::path& work
 
 int main(int argc, char** argv) try {
   bench::Args args(argc, argv, "vibrheo against LAMMPS on the same shear cell, interleaved (docs/performance.md)",
-                   {"n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work", "mu-g"});
+                   {"n", "L", "steps", "rounds", "core", "skins", "lammps-skins", "case", "cache", "work", "mu-g", "contact"});
   if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
     std::fprintf(stderr,
                  "LAMMPS (lmp) not found. This benchmark compares against Debian's LAMMPS: install it with\n"
@@ -186,6 +190,7 @@ int main(int argc, char** argv) try {
                        {"list_builds_per_1000_steps", r.list_builds_per_1000_steps}});
     const nlohmann::ordered_json j{{"benchmark", "lammps_speed"},
                                    {"mu_g", args.number("mu-g", 0.0)},
+                                   {"contact", args.text("contact", "linear")},
                                    {"cpu", bench::cpu_name()},
                                    {"core", core},
                                    {"wall_s", cost},
