@@ -61,8 +61,9 @@ built=$(date +%s)
 # The tests of those programs (ctest names "rheology:...", ...) and the fuzz ctests; the slow ones apart.
 include='^(rheology|dem|calibration|scenario|fuzz):'
 # The tests that run long shear cells, sweeps or fits: each 15 s to 9 min under ASan here (2309 s for all 153,
-# 2100 of them in these 18); the code they run is run by the shorter tests kept (a 200-grain cell's steps, the
-# record and dataset readers and writers, the sweep expansion, the fits on synthetic data).
+# 2100 of them in the first 18); the code they run is run by the shorter tests kept (a 200-grain cell's steps, the
+# record and dataset readers and writers, the sweep expansion, the fits on synthetic data; the LAMMPS engine's
+# series reader and failure handling).
 slow_tests=(
   'dem: ?a vibrated wall heats the grains'
   'dem: ?hard cases run to the end'
@@ -73,6 +74,7 @@ slow_tests=(
   'dem: ?the neighbour list holds every contact'
   'dem: ?e_n = 1: energy is conserved'
   'dem: ?a lid thrown off the bed'
+  'dem: ?LAMMPS shears the prepared cell'
   'calibration: ?cross-validation: noise-level error'
   'calibration: ?cross-validation gives the same folds'
   'calibration: ?a sweep killed'

@@ -790,6 +790,15 @@ SweepResult run_sweep(const SweepDesign& design, const SweepOptions& options) {
     throw rheology::InputError("emit-jobs", "needs engine \"lammps\" (it writes LAMMPS decks)");
   if (options.engine == "lammps" && options.lammps_command.find_first_not_of(" \t") == std::string::npos)
     throw rheology::InputError("lmp", "empty; allowed: the LAMMPS executable or launcher line (\"lmp\", \"mpirun -np 4 lmp\")");
+  // Every run LAMMPS is to shear must have a contact law its decks reproduce: refused here, before any work.
+  if (options.engine == "lammps")
+    for (const auto& run : design.runs) {
+      try {
+        dem::check_lammps_exportable(run.config);
+      } catch (const std::invalid_argument& e) {
+        throw rheology::InputError("engine", "run " + run.name + ": " + e.what());
+      }
+    }
   Runner runner(design, options);
   return runner.run();
 }

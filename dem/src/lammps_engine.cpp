@@ -61,9 +61,10 @@ std::string write_lammps_run(const ShearCell& cell, const LammpsEngineOptions& o
     throw std::invalid_argument("LAMMPS work folder: got '" + options.work_dir + "'; allowed: a path without '");
   fs::create_directories(options.work_dir);
   const fs::path dir = fs::absolute(options.work_dir);
-  // The deck names its files relative to the folder LAMMPS runs in.
-  const std::string data = (dir / "cell.data").string();
-  write_lammps_cell(cell, data, (dir / "in.shear").string(), "series.txt");
+  // The deck names its files relative to the folder LAMMPS runs in (a batch job may run it elsewhere).
+  LammpsDeckOptions deck;
+  deck.data_path_in_deck = "cell.data";
+  write_lammps_cell(cell, (dir / "cell.data").string(), (dir / "in.shear").string(), "series.txt", deck);
   return "cd '" + dir.string() + "' && " + options.command + " -in in.shear -log log.lammps -screen none";
 }
 

@@ -262,6 +262,19 @@ A_tilde = 0
   CHECK(r.rc == 2);
   CHECK_THAT(r.err, Catch::Contains("engine") && Catch::Contains("\"vibrheo\" or \"lammps\""));
 
+  // A contact law the decks cannot reproduce is refused before any run, naming the run and the field.
+  const auto low_e = box.write("low-e.toml", tiny_cell + R"(contact = "hertz"
+e_n = 0.05
+
+[[grid]]
+label = "plain"
+A_tilde = 0
+)");
+  r = run_vibrheo(box, {"sweep", "--config", low_e, "--out", box.file("low-e"), "--engine", "lammps"});
+  CHECK(r.rc == 2);
+  CHECK_THAT(r.err, Catch::Contains("engine: run en0.05_") && Catch::Contains("contact.e_n"));
+  CHECK_FALSE(fs::exists(box.file("low-e")));
+
   // A LAMMPS that exits non-zero: a failure record with its diagnosis, no number.
   r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "lammps", "--lmp", "false", "--json"});
   CHECK(r.rc == 1);
@@ -288,7 +301,9 @@ A_tilde = 0
   REQUIRE(fs::exists(fs::path(jobs) / "lammps-array.sh"));
   const auto run_dir = slurp(fs::path(jobs) / "runs.txt");
   REQUIRE(run_dir.ends_with(".lammps\n"));
-  CHECK(fs::exists(fs::path(run_dir.substr(0, run_dir.size() - 1)) / "in.shear"));
+  const fs::path deck = fs::path(run_dir.substr(0, run_dir.size() - 1)) / "in.shear";
+  REQUIRE(fs::exists(deck));
+  CHECK_THAT(slurp(deck), Catch::Contains("read_data cell.data\n"));  // the folder can move to a cluster
   // The job array's task 1, as a scheduler would start it; then the same sweep collects it.
   REQUIRE(std::system(("sh " + quoted((fs::path(jobs) / "lammps-array.sh").string()) + " 1").c_str()) == 0);
   r = run_vibrheo(box, {"sweep", "--config", file, "--out", out, "--engine", "lammps", "--json"});

@@ -17,6 +17,9 @@ struct LammpsDeckOptions {
   std::optional<double> skin;          ///< neighbour skin (default: the cell's)
   std::optional<std::int64_t> steps;   ///< steps to run (default: the cell's configured strain)
   bool write_series = true;            ///< the sampled time series (off for a pure speed run)
+  /// The data file as the deck's read_data names it (default: data_path as given), e.g. a name relative to the
+  /// folder LAMMPS runs in, so that the folder can be moved to another machine.
+  std::optional<std::string> data_path_in_deck;
 };
 
 /// Throws std::invalid_argument naming the field when LAMMPS's granular pair styles cannot reproduce the
