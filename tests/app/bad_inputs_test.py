@@ -153,6 +153,15 @@ def main():
     os.makedirs(os.path.join(w, "sw", "runs"))
     case(exe, w, "dataset build onto its own records", ["dataset", "build", "sw", "--out", "sw/runs/x.h5"],
          "folder of the run records", ["sw/runs/x.h5"])
+    # 7b. The LAMMPS engine: options that need it, and a contact law its decks cannot reproduce.
+    tiny = ('[sweep]\nname = "t"\n\n[cell]\nn_particles = 100\nL = 4\nI = 1e-2\nstrain = 0.1\n'
+            'steps_per_collision = 25\n')
+    write(os.path.join(w, "tiny.toml"), tiny + '\n[[grid]]\nA_tilde = 0\n')
+    case(exe, w, "sweep --lmp without --engine lammps", ["sweep", "--config", "tiny.toml", "--out", "S", "--lmp", "lmp"],
+         "--engine lammps", ["S"])
+    write(os.path.join(w, "hertz.toml"), tiny + 'contact = "hertz"\ne_n = 0.05\n\n[[grid]]\nA_tilde = 0\n')
+    case(exe, w, "sweep --engine lammps of Hertz grains at e_n 0.05 (beyond Tsuji's damping)",
+         ["sweep", "--config", "hertz.toml", "--out", "S", "--engine", "lammps"], "contact.e_n", ["S"])
     # 8. Exit codes.
     case(exe, w, "dataset build of a missing folder", ["dataset", "build", "nowhere", "--out", "d.h5"],
          "does not exist", ["d.h5"])
