@@ -556,18 +556,10 @@ private:
   // in RUNS/NAME.lammps/, its series taken back into the record. A finished LAMMPS run already in that folder
   // (a deck emitted earlier and run by a batch job) is collected, not run again; an unfinished one starts
   // over (LAMMPS keeps no checkpoint of ours).
+  // (run_sweep has checked that the decks reproduce every run's contact law.)
   void attempt_lammps(const RunSpec& spec, const RunPaths& p, std::size_t slot, Attempt& a) {
-    dem::check_lammps_exportable(spec.config);
     auto cell = prepared_cell(spec, p, a);
-    {
-      const std::lock_guard g(state_);
-      auto& s = slots_[slot];
-      s.active = true;
-      s.name = spec.name;
-      s.strain = s.strain_start = 0.0;
-      s.strain_total = spec.config.strain;
-      s.weight = weight(spec.config);
-    }
+    occupy(slot, spec, 0.0);
     cell->start_shear();
     const dem::LammpsEngineOptions lo{options_.lammps_command, p.lammps.string()};
     std::error_code ec;
@@ -603,11 +595,27 @@ private:
         warn("run " + spec.name + ": its checkpoint cannot be resumed (" + e.what() + "); preparing it again");
       }
     }
+    return freshly_prepared(spec, p);
+  }
+
+  // A new cell, prepared on one thread and checkpointed (the preparation is not lost either).
+  static std::unique_ptr<dem::ShearCell> freshly_prepared(const RunSpec& spec, const RunPaths& p) {
     auto cell = std::make_unique<dem::ShearCell>(spec.config);
     cell->simulation().set_threads(1);
     cell->prepare();
     cell->save_checkpoint(p.checkpoint.string());
     return cell;
+  }
+
+  // The worker slot now runs `spec`, from strain `start`.
+  void occupy(std::size_t slot, const RunSpec& spec, double start) {
+    const std::lock_guard g(state_);
+    auto& s = slots_[slot];
+    s.active = true;
+    s.name = spec.name;
+    s.strain = s.strain_start = start;
+    s.strain_total = spec.config.strain;
+    s.weight = weight(spec.config);
   }
 
   // The embedded engine, from the run's checkpoint when there is one.
@@ -630,21 +638,8 @@ private:
       const std::lock_guard g(state_);
       ++result_.resumed;
     }
-    {
-      const std::lock_guard g(state_);
-      auto& s = slots_[slot];
-      s.active = true;
-      s.name = spec.name;
-      s.strain = s.strain_start = start;
-      s.strain_total = spec.config.strain;
-      s.weight = weight(spec.config);
-    }
-    if (!cell) {
-      cell = std::make_unique<dem::ShearCell>(spec.config);
-      cell->simulation().set_threads(1);
-      cell->prepare();
-      cell->save_checkpoint(p.checkpoint.string());  // preparation is not lost either
-    }
+    occupy(slot, spec, start);
+    if (!cell) cell = freshly_prepared(spec, p);
     cell->simulation().set_threads(1);
     dem::ShearRunOptions run_options;
     run_options.checkpoint_path = p.checkpoint.string();

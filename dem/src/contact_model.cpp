@@ -301,6 +301,10 @@ std::string default_damping(const std::string& normal) {
   return damping;
 }
 
+std::string damping_or_default(const std::string& normal, const std::string& damping) {
+  return damping.empty() ? default_damping(normal) : damping;
+}
+
 void require_contact_part(const std::string& field, const std::string& value, const std::vector<std::string>& allowed) {
   for (const auto& a : allowed)
     if (a == value) return;

@@ -11,12 +11,11 @@
 
 namespace vibrheo::dem {
 
-
 void check_lammps_exportable(const ShearCellConfig& c) {
   if (c.contact != "linear" && c.contact != "hertz")
     throw std::invalid_argument("LAMMPS export: contact.normal: got \"" + c.contact +
                                 "\"; allowed: \"linear\" or \"hertz\"");
-  const std::string damping = c.damping.empty() ? default_damping(c.contact) : c.damping;
+  const std::string damping = damping_or_default(c.contact, c.damping);
   if (damping != "per_pair" && !(damping == "mean_pair" && c.contact == "linear"))
     throw std::invalid_argument("LAMMPS export: contact.damping: got \"" + damping + "\" with \"" + c.contact +
                                 "\"; allowed: \"mean_pair\" (linear only) or \"per_pair\"");
@@ -69,7 +68,7 @@ std::string pair_style_lines(const ShearCell& cell, double gamma_n) {
   const double stiffness = cell.simulation().model().stiffness_parameter();  // k_n, or Y* for Hertz
   const ContactModelSpec spec;  // the shear cell's tangential ratios are the spec's defaults (scene_common)
   const bool hertz = c.contact == "hertz";
-  const std::string damping = c.damping.empty() ? default_damping(c.contact) : c.damping;
+  const std::string damping = damping_or_default(c.contact, c.damping);
   // k_t is a fraction of the normal model's stiffness scale: k_n, or Y* d_mean (d_mean = 1) for Hertz.
   const double k_t = spec.kt_over_kn * stiffness;
   std::ostringstream s;

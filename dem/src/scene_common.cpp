@@ -83,7 +83,7 @@ std::unique_ptr<ContactModel> grain_contact_model(const std::string& contact, co
                                                   double e_n, double mu_g) {
   ContactModelSpec spec;
   spec.normal = contact;
-  spec.damping = damping.empty() ? default_damping(contact) : damping;
+  spec.damping = damping_or_default(contact, damping);
   spec.tangential = mu_g > 0.0 ? "cundall_strack" : "none";
   spec.E = E;
   spec.e_n = e_n;

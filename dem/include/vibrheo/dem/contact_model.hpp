@@ -116,6 +116,8 @@ std::vector<std::string> damping_model_names();
 std::vector<std::string> tangential_model_names();
 /// The damping model a normal model takes when none is named ("" for an unknown normal model).
 std::string default_damping(const std::string& normal);
+/// The damping model a configuration means: `damping`, or the normal model's default when it is empty.
+std::string damping_or_default(const std::string& normal, const std::string& damping);
 /// Throws std::invalid_argument "FIELD: got "VALUE"; allowed: "a", "b"" unless `value` is one of `allowed`.
 void require_contact_part(const std::string& field, const std::string& value, const std::vector<std::string>& allowed);
 
