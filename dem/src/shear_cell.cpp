@@ -23,10 +23,13 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
-// Height profiles: bins of one d over twice the prepared gap (grains above go in the last bin), snapshots
-// summed in blocks of 4 samples (~200 blocks over a strain of 2 at the default 400 samples per strain).
+// Height profiles: bins of a quarter d over twice the prepared gap (grains above go in the last bin), fine
+// enough to resolve the first grain layer at a vibrated wall, where a weakened bed slides; snapshots summed in
+// blocks of 4 samples (~200 blocks over a strain of 2 at the default 400 samples per strain).
+constexpr double profile_bin_width = 0.25;
 HeightProfileAccumulator profile_accumulator(double H_prepared) {
-  return HeightProfileAccumulator(static_cast<std::size_t>(std::ceil(2.0 * H_prepared)) + 1, 1.0, 4);
+  const auto n_bins = static_cast<std::size_t>(std::ceil(2.0 * H_prepared / profile_bin_width)) + 1;
+  return HeightProfileAccumulator(n_bins, profile_bin_width, 4);
 }
 using packing::draw_diameter;
 using packing::sphere_mass;
