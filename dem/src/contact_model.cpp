@@ -22,7 +22,9 @@ void ContactWorkspace::reserve(std::size_t n) {
   // Some slack, so that a growing list does not reallocate at every build.
   const std::size_t size = n + n / 4 + 64;
   ij.resize(size);
+  entry.resize(size);
   for (auto* v : {&dx, &dy, &dz, &r2, &rs, &gx, &gy, &gz, &delta}) v->resize(size);
+  friction.resize(8 * size);
 }
 
 namespace {
@@ -100,15 +102,7 @@ private:
           simd::linear_mean_pair_accumulate(buffers, m, pass.vel4, normal_.k_n, damping_.gamma_n, limit_damping_,
                                             pass.fx, pass.fy, pass.fz, dl, static_cast<std::uint32_t>(p.n_free),
                                             free_free);
-      stats.contacts += m;
-      stats.free_free_contacts += free_free;
-      if (m > 0 && max_overlap > stats.max_overlap) {
-        // The particle of the largest overlap: a search that only ends early.
-        std::size_t c = 0;
-        while (c + 1 < m && dl[c] != max_overlap) ++c;
-        stats.max_overlap = max_overlap;
-        stats.max_overlap_particle = static_cast<std::uint32_t>(ws.ij[c]);
-      }
+      record_contacts(ws, m, free_free, max_overlap, stats);
       return;
     } else {
       const double* vel4 = pass.vel4;
@@ -164,87 +158,117 @@ private:
     }
   }
 
-  // Contacts with tangential history: one pass over the entries (the spring of an entry that lost
-  // contact is reset, so every entry is visited anyway).
+  // Adds a vectorised block's contacts to the statistics; the particle of the largest overlap is found by a
+  // search of the block's overlaps that only ends early.
+  static void record_contacts(const ContactWorkspace& ws, std::size_t m, std::size_t free_free, double max_overlap,
+                              ContactStats& stats) {
+    stats.contacts += m;
+    stats.free_free_contacts += free_free;
+    if (m > 0 && max_overlap > stats.max_overlap) {
+      std::size_t c = 0;
+      while (c + 1 < m && ws.delta[c] != max_overlap) ++c;
+      stats.max_overlap = max_overlap;
+      stats.max_overlap_particle = static_cast<std::uint32_t>(ws.ij[c]);
+    }
+  }
+
+  // Contacts with tangential history: the same compaction (pass 1) keeps each contact's list index, through
+  // which its spring is read and written; the springs of entries that stopped touching are reset lazily
+  // (NeighborList::claim_history). Blocks as in compute_compacted.
   void compute_with_history(const ForcePass& pass, ContactStats& stats) const {
+    const NeighborList& list = *pass.list;
+    ContactWorkspace& ws = *pass.workspace;
+    const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
+    constexpr std::size_t block = 2048;
+    if (ws.ij.size() < block + 16) ws.reserve(block + 16);
+    for (std::size_t kb = k0; kb < k1; kb += block) history_block(pass, kb, std::min(k1, kb + block), stats);
+  }
+
+  void history_block(const ForcePass& pass, std::size_t k0, std::size_t k1, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
     NeighborList& list = *pass.list;
-    const double* pos4 = pass.pos4;
+    ContactWorkspace& ws = *pass.workspace;
+    const simd::ContactBuffers buffers{ws.ij.data(), ws.dx.data(), ws.dy.data(), ws.dz.data(),
+                                       ws.r2.data(), ws.rs.data(), ws.entry.data()};
+    const std::size_t m = simd::compact_contacts(list.owner.data(), list.neighbors.data(), k0, k1, pass.pos4,
+                                                 pass.Lx, pass.Ly, buffers);
+    if constexpr (std::is_same_v<Normal, contact::LinearNormal> &&
+                  std::is_same_v<Damping, contact::MeanPairDamping> &&
+                  std::is_same_v<Tangential, contact::CundallStrack>) {
+      // Passes 2 and 3 vectorised (contact_passes_simd.cpp), the same model as tangential_.force.
+      const simd::FrictionKernel kernel{normal_.k_n, damping_.gamma_n, tangential_.k_t, tangential_.eta_ratio,
+                                        tangential_.mu_g, pass.dt, limit_damping_, pass.vel4, pass.spin4,
+                                        pass.fx, pass.fy, pass.fz,
+                                        pass.tx, pass.ty, pass.tz, static_cast<std::uint32_t>(p.n_free),
+                                        ws.gx.data(), ws.gy.data(), ws.gz.data(), ws.friction.data(),
+                                        ws.friction.size() / 8};
+      std::size_t free_free = 0;
+      double* dl = ws.delta.data();
+      const double max_overlap =
+          simd::linear_mean_pair_friction_accumulate(buffers, m, kernel, list, dl, free_free);
+      record_contacts(ws, m, free_free, max_overlap, stats);
+      return;
+    }
+    // Otherwise passes 2 and 3 together, one contact at a time.
     const double* vel4 = pass.vel4;
     const double* wx = p.wx.data();
     const double* wy = p.wy.data();
     const double* wz = p.wz.data();
     const double* rad = p.radius.data();
-    const double* shx = list.image_dx();
-    const double* shy = list.image_dy();
     double* fx = pass.fx;
     double* fy = pass.fy;
     double* fz = pass.fz;
+    const auto n_free = static_cast<std::uint32_t>(p.n_free);
     const double dt = pass.dt;
-    for (std::size_t i = pass.row_begin; i < pass.row_end; ++i) {
-      const double xi = pos4[4 * i], yi = pos4[4 * i + 1], zi = pos4[4 * i + 2], ri = rad[i];
-      const double* vi = vel4 + 4 * i;
-      double fxi = 0.0, fyi = 0.0, fzi = 0.0;
-      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const std::uint32_t e = list.neighbors[k];
-        const std::uint32_t j = NeighborList::index_of(e), s = NeighborList::image_of(e);
-        const double* pj = pos4 + 4 * std::size_t{j};
-        const double* vj = vel4 + 4 * std::size_t{j};
-        const double dx = xi - pj[0] + shx[s], dy = yi - pj[1] + shy[s], dz = zi - pj[2];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double rs = ri + rad[j];
-        double* xi_hist = &list.history[3 * k];
-        if (r2 >= rs * rs) {  // no contact: forget the spring (written only when there is one to forget, so
-                              // that the entries never in contact leave their cache lines clean)
-          if (xi_hist[0] != 0.0 || xi_hist[1] != 0.0 || xi_hist[2] != 0.0) xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;
-          continue;
-        }
-        const double r = std::sqrt(r2);
-        const double delta = rs - r;
-        const double inv_r = 1.0 / r;
-        const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-        const double m_eff = 1.0 / (vi[3] + vj[3]);
-        const double R_star = ri * rad[j] / rs;
-        const double dvx = vi[0] - vj[0], dvy = vi[1] - vj[1], dvz = vi[2] - vj[2];
-        const double vn = dvx * nx + dvy * ny + dvz * nz;
-        const auto elastic = normal_(delta, R_star);
-        const double eta = damping_.eta(m_eff, elastic.stiffness);
-        double fn = elastic.force - eta * vn;
-        if (limit_damping_ && fn < 0.0) fn = 0.0;
-        // Relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n.
-        const double sx = ri * wx[i] + rad[j] * wx[j], sy = ri * wy[i] + rad[j] * wy[j],
-                     sz = ri * wz[i] + rad[j] * wz[j];
-        const double cx = sy * nz - sz * ny, cy = sz * nx - sx * nz, cz = sx * ny - sy * nx;
-        const double vt[3] = {dvx - vn * nx - cx, dvy - vn * ny - cy, dvz - vn * nz - cz};
-        const double nvec[3] = {nx, ny, nz};
-        double ft[3];
-        tangential_.force(xi_hist, nvec, vt, std::abs(fn), eta, dt, ft);
-        const double gx = fn * nx + ft[0], gy = fn * ny + ft[1], gz = fn * nz + ft[2];
-        // Torques: -r n x F_t on both grains.
-        const double tcx = ny * ft[2] - nz * ft[1], tcy = nz * ft[0] - nx * ft[2], tcz = nx * ft[1] - ny * ft[0];
-        pass.tx[i] -= ri * tcx;
-        pass.ty[i] -= ri * tcy;
-        pass.tz[i] -= ri * tcz;
-        pass.tx[j] -= rad[j] * tcx;
-        pass.ty[j] -= rad[j] * tcy;
-        pass.tz[j] -= rad[j] * tcz;
-        fxi += gx;
-        fyi += gy;
-        fzi += gz;
-        fx[j] -= gx;
-        fy[j] -= gy;
-        fz[j] -= gz;
-        ++stats.contacts;
-        if (p.body[i] < 0 && p.body[j] < 0) ++stats.free_free_contacts;
-        if (delta > stats.max_overlap) {
-          stats.max_overlap = delta;
-          stats.max_overlap_particle = i;
-        }
+    for (std::size_t c = 0; c < m; ++c) {
+      const auto i = static_cast<std::uint32_t>(ws.ij[c]), j = static_cast<std::uint32_t>(ws.ij[c] >> 32);
+      const std::size_t k = ws.entry[c];
+      double* xi_hist = &list.history[3 * k];
+      if (!list.claim_history(k)) xi_hist[0] = xi_hist[1] = xi_hist[2] = 0.0;  // a new contact: no spring yet
+      const double* vi = vel4 + 4 * std::size_t{i};
+      const double* vj = vel4 + 4 * std::size_t{j};
+      const double ri = rad[i], rj = rad[j];
+      const double r = std::sqrt(ws.r2[c]);
+      const double inv_r = 1.0 / r;
+      const double delta = ws.rs[c] - r;
+      const double nx = ws.dx[c] * inv_r, ny = ws.dy[c] * inv_r, nz = ws.dz[c] * inv_r;
+      const double m_eff = 1.0 / (vi[3] + vj[3]);
+      const double R_star = ri * rj / ws.rs[c];
+      const double dvx = vi[0] - vj[0], dvy = vi[1] - vj[1], dvz = vi[2] - vj[2];
+      const double vn = dvx * nx + dvy * ny + dvz * nz;
+      const auto elastic = normal_(delta, R_star);
+      const double eta = damping_.eta(m_eff, elastic.stiffness);
+      double fn = elastic.force - eta * vn;
+      if (limit_damping_ && fn < 0.0) fn = 0.0;
+      // Relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n.
+      const double sx = ri * wx[i] + rj * wx[j], sy = ri * wy[i] + rj * wy[j], sz = ri * wz[i] + rj * wz[j];
+      const double cx = sy * nz - sz * ny, cy = sz * nx - sx * nz, cz = sx * ny - sy * nx;
+      const double vt[3] = {dvx - vn * nx - cx, dvy - vn * ny - cy, dvz - vn * nz - cz};
+      const double nvec[3] = {nx, ny, nz};
+      double ft[3];
+      tangential_.force(xi_hist, nvec, vt, std::abs(fn), eta, dt, ft);
+      const double gx = fn * nx + ft[0], gy = fn * ny + ft[1], gz = fn * nz + ft[2];
+      // Torques: -r n x F_t on both grains.
+      const double tcx = ny * ft[2] - nz * ft[1], tcy = nz * ft[0] - nx * ft[2], tcz = nx * ft[1] - ny * ft[0];
+      pass.tx[i] -= ri * tcx;
+      pass.ty[i] -= ri * tcy;
+      pass.tz[i] -= ri * tcz;
+      pass.tx[j] -= rj * tcx;
+      pass.ty[j] -= rj * tcy;
+      pass.tz[j] -= rj * tcz;
+      fx[i] += gx;
+      fy[i] += gy;
+      fz[i] += gz;
+      fx[j] -= gx;
+      fy[j] -= gy;
+      fz[j] -= gz;
+      stats.free_free_contacts += static_cast<std::size_t>(j < n_free);
+      if (delta > stats.max_overlap) {
+        stats.max_overlap = delta;
+        stats.max_overlap_particle = i;
       }
-      fx[i] += fxi;
-      fy[i] += fyi;
-      fz[i] += fzi;
     }
+    stats.contacts += m;
   }
 
   Normal normal_;

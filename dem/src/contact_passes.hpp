@@ -1,5 +1,5 @@
 #pragma once
-// The vectorised passes of the frictionless force kernel (Highway, dispatched at run time to the best of
+// The vectorised passes of the force kernels (Highway, dispatched at run time to the best of
 // AVX-512, AVX2, SSE4 or portable code for the CPU that runs it). Particle data come as packed records of
 // four doubles: positions (x, y, z, radius) and velocities (vx, vy, vz, contact inverse mass).
 #include <cstddef>
@@ -19,6 +19,7 @@ struct ContactBuffers {
   double* dz;
   double* r2;
   double* rs;  ///< r_i + r_j
+  std::uint32_t* entry = nullptr;  ///< the list index k of each contact (written only when not null)
 };
 
 /// Pass 1: the list entries [k0, k1) (packed j and image code, with their owner i) whose spheres overlap,
@@ -33,6 +34,25 @@ std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* en
 double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n,
                                    double gamma_n, bool limit, double* fx, double* fy, double* fz, double* delta,
                                    std::uint32_t n_free, std::size_t& free_free);
+
+/// Passes 2 and 3 for the linear spring with mean-pair damping and Cundall-Strack friction (the model of
+/// contact/tangential_cundall_strack.hpp, 4 contacts at a time): for contacts [0, m) with their list entries in
+/// c.entry, the spring of each is claimed from `list` (zero for a new contact), rotated into the tangent plane,
+/// advanced by v_t dt and capped at mu_g |F_n|; F_n n + F_t is added to f_i and subtracted from f_j, and
+/// -r n x F_t added to the torques of both. The overlaps go to `delta` (m + 8 entries). Returns the largest
+/// overlap and counts the contacts whose j is a free particle (j < n_free) in `free_free`.
+struct FrictionKernel {
+  double k_n, gamma_n, k_t, eta_ratio, mu_g, dt;
+  bool limit;
+  const double *vel4, *spin4;  ///< packed (vx, vy, vz, contact 1/m) and (wx, wy, wz, radius)
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  std::uint32_t n_free;
+  double *gx, *gy, *gz;  ///< scratch of m + 8 doubles each: the contacts' forces on i
+  double* scratch;       ///< 8 arrays of `stride` >= m + 8 doubles: n x F_t, r_i, r_j, the new springs
+  std::size_t stride;
+};
+double linear_mean_pair_friction_accumulate(const ContactBuffers& c, std::size_t m, const FrictionKernel& k,
+                                            NeighborList& list, double* delta, std::size_t& free_free);
 
 /// The first half of a velocity-Verlet step for the free particles [0, n), in one pass: v += (dt/2) F/m,
 /// x += dt v, the packed records (x, y, z, radius) and (v + (dt/2) F/m, contact 1/m) for the force kernel;

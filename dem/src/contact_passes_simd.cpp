@@ -20,19 +20,19 @@ namespace hn = hwy::HWY_NAMESPACE;
 using D = hn::CappedTag<double, 4>;
 using V = hn::Vec<D>;
 
-// Loads the records rec[idx[l]] (four doubles each) of the N lanes and transposes them into
-// (a, b, c, w) vectors: one lane per record. Record loads and in-register shuffles are much cheaper
-// than gathers on current x86 CPUs.
-template <class DD, class VV = hn::Vec<DD>>
+// Loads the records rec[idx[l]] (four doubles each, `stride` doubles apart) of the N lanes and transposes
+// them into (a, b, c, w) vectors: one lane per record. Record loads and in-register shuffles are much cheaper
+// than gathers on current x86 CPUs. (A stride of 3 reads records of three doubles and one of the next.)
+template <std::size_t stride = 4, class DD, class VV = hn::Vec<DD>>
 HWY_INLINE void load_records(DD d, const double* HWY_RESTRICT rec, const std::uint32_t* idx, VV& a, VV& b, VV& c,
                              VV& w) {
   constexpr std::size_t N = hn::MaxLanes(DD());
   // (Unqualified calls: found by argument-dependent lookup only in the branches a target instantiates.)
   if constexpr (N == 4) {
-    const VV r0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]});
-    const VV r1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]});
-    const VV r2 = hn::LoadU(d, rec + 4 * std::size_t{idx[2]});
-    const VV r3 = hn::LoadU(d, rec + 4 * std::size_t{idx[3]});
+    const VV r0 = hn::LoadU(d, rec + stride * std::size_t{idx[0]});
+    const VV r1 = hn::LoadU(d, rec + stride * std::size_t{idx[1]});
+    const VV r2 = hn::LoadU(d, rec + stride * std::size_t{idx[2]});
+    const VV r3 = hn::LoadU(d, rec + stride * std::size_t{idx[3]});
     const VV t0 = InterleaveLower(d, r0, r1);  // a0 a1 | c0 c1
     const VV t1 = InterleaveUpper(d, r0, r1);  // b0 b1 | w0 w1
     const VV t2 = InterleaveLower(d, r2, r3);
@@ -41,16 +41,33 @@ HWY_INLINE void load_records(DD d, const double* HWY_RESTRICT rec, const std::ui
     c = ConcatUpperUpper(d, t2, t0);
     b = ConcatLowerLower(d, t3, t1);
     w = ConcatUpperUpper(d, t3, t1);
+  } else if constexpr (N == 8) {
+#if HWY_TARGET <= HWY_AVX3
+    // Records (0, 2), (1, 3), (4, 6), (5, 7) in the halves of four vectors; interleaving within 128-bit blocks
+    // and picking blocks across two vectors completes the 8x4 transpose.
+    const hn::Half<DD> dh;
+    auto record = [&](std::size_t l) { return hn::LoadU(dh, rec + stride * std::size_t{idx[l]}); };
+    const VV v0 = hn::Combine(d, record(2), record(0)), v1 = hn::Combine(d, record(3), record(1));
+    const VV v2 = hn::Combine(d, record(6), record(4)), v3 = hn::Combine(d, record(7), record(5));
+    const VV t0 = InterleaveLower(d, v0, v1);  // a0 a1 | c0 c1 | a2 a3 | c2 c3
+    const VV t1 = InterleaveUpper(d, v0, v1);  // b0 b1 | w0 w1 | b2 b3 | w2 w3
+    const VV t2 = InterleaveLower(d, v2, v3);  // a4 a5 | c4 c5 | a6 a7 | c6 c7
+    const VV t3 = InterleaveUpper(d, v2, v3);
+    a = VV{_mm512_shuffle_f64x2(t0.raw, t2.raw, _MM_SHUFFLE(2, 0, 2, 0))};
+    c = VV{_mm512_shuffle_f64x2(t0.raw, t2.raw, _MM_SHUFFLE(3, 1, 3, 1))};
+    b = VV{_mm512_shuffle_f64x2(t1.raw, t3.raw, _MM_SHUFFLE(2, 0, 2, 0))};
+    w = VV{_mm512_shuffle_f64x2(t1.raw, t3.raw, _MM_SHUFFLE(3, 1, 3, 1))};
+#endif
   } else if constexpr (N == 2) {
-    const VV lo0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]}), hi0 = hn::LoadU(d, rec + 4 * std::size_t{idx[0]} + 2);
-    const VV lo1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]}), hi1 = hn::LoadU(d, rec + 4 * std::size_t{idx[1]} + 2);
+    const VV lo0 = hn::LoadU(d, rec + stride * std::size_t{idx[0]}), hi0 = hn::LoadU(d, rec + stride * std::size_t{idx[0]} + 2);
+    const VV lo1 = hn::LoadU(d, rec + stride * std::size_t{idx[1]}), hi1 = hn::LoadU(d, rec + stride * std::size_t{idx[1]} + 2);
     a = InterleaveLower(d, lo0, lo1);
     b = InterleaveUpper(d, lo0, lo1);
     c = InterleaveLower(d, hi0, hi1);
     w = InterleaveUpper(d, hi0, hi1);
   } else {
-    static_assert(N == 1, "one, two or four lanes");
-    const double* r = rec + 4 * std::size_t{idx[0]};
+    static_assert(N == 1, "one, two, four or eight lanes");
+    const double* r = rec + stride * std::size_t{idx[0]};
     a = hn::Set(d, r[0]);
     b = hn::Set(d, r[1]);
     c = hn::Set(d, r[2]);
@@ -194,6 +211,9 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
     hn::StoreU(hn::Compress(dz, touch), d, out.dz + m);
     hn::StoreU(hn::Compress(r2, touch), d, out.r2 + m);
     hn::StoreU(hn::Compress(rs, touch), d, out.rs + m);
+    if (out.entry != nullptr)
+      hn::StoreU(hn::TruncateTo(du32, hn::Compress(hn::Iota(du64, std::uint64_t{k}), hn::RebindMask(du64, touch))),
+                 du32, out.entry + m);
     m += hn::CountTrue(d, touch);
   }
   for (; k < k1; ++k) {  // the last few entries
@@ -210,6 +230,7 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
     out.dz[m] = dz;
     out.r2[m] = r2;
     out.rs[m] = rs;
+    if (out.entry != nullptr) out.entry[m] = static_cast<std::uint32_t>(k);
     m += static_cast<std::size_t>(r2 < rs * rs);
   }
   // Pad one block with a harmless pair (0, 0) so that pass 2 may read whole vectors.
@@ -219,6 +240,7 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
     out.dy[p] = out.dz[p] = 0.0;
     out.r2[p] = 1.0;
     out.rs[p] = 0.5;
+    if (out.entry != nullptr) out.entry[p] = 0;
   }
   return m;
 }
@@ -253,9 +275,9 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
     V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
     if (limit) fn = hn::Max(fn, zero);
-    hn::Store(hn::Mul(fn, nx), d, gx);
-    hn::Store(hn::Mul(fn, ny), d, gy);
-    hn::Store(hn::Mul(fn, nz), d, gz);
+    hn::Store(hn::Mul(fn, nx), d, gx + q);
+    hn::Store(hn::Mul(fn, ny), d, gy + q);
+    hn::Store(hn::Mul(fn, nz), d, gz + q);
     hn::StoreU(delta, d, delta_out + q);
     const std::size_t lanes = std::min(N, m - q);
     // The padding lanes of the last block (pair 0, 0) carry delta = -0.5: they never win the maximum.
@@ -274,6 +296,164 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
   return hn::GetLane(hn::MaxOfLanes(d, max_delta));
 }
 
+// Eight lanes where the vectors hold eight doubles: the kernel's long chain of square roots and divisions
+// then covers twice the contacts per instruction.
+#if HWY_TARGET <= HWY_AVX3
+using DF = hn::CappedTag<double, 8>;
+#else
+using DF = D;
+#endif
+
+double LinearMeanPairFrictionAccumulate(const ContactBuffers& c, std::size_t m, const FrictionKernel& K,
+                                        NeighborList& list, double* HWY_RESTRICT delta_out, std::size_t& free_free) {
+  const DF d;
+  using VF = hn::Vec<DF>;
+  constexpr std::size_t N = hn::MaxLanes(DF());
+  const VF k = hn::Set(d, K.k_n), g = hn::Set(d, K.gamma_n), kt = hn::Set(d, K.k_t), ratio = hn::Set(d, K.eta_ratio),
+          mu = hn::Set(d, K.mu_g), vdt = hn::Set(d, K.dt), one = hn::Set(d, 1.0), zero = hn::Zero(d);
+  const VF neg_inv_kt = hn::Set(d, -1.0 / K.k_t);
+  HWY_ALIGN std::uint32_t ii[N], jj[N], ee[N];
+  // Pass 3 reads what the vector loop wrote to these buffers (rather than from per-block arrays just
+  // stored, whose narrow reloads wait on the wide stores).
+  double* HWY_RESTRICT gx = K.gx;
+  double* HWY_RESTRICT gy = K.gy;
+  double* HWY_RESTRICT gz = K.gz;
+  double* HWY_RESTRICT tcx = K.scratch;
+  double* HWY_RESTRICT tcy = K.scratch + K.stride;
+  double* HWY_RESTRICT tcz = K.scratch + 2 * K.stride;
+  double* HWY_RESTRICT ri_ = K.scratch + 3 * K.stride;
+  double* HWY_RESTRICT rj_ = K.scratch + 4 * K.stride;
+  double* HWY_RESTRICT hx = K.scratch + 5 * K.stride;
+  double* HWY_RESTRICT hy = K.scratch + 6 * K.stride;
+  double* HWY_RESTRICT hz = K.scratch + 7 * K.stride;
+  double* history = list.history.data();
+  VF max_delta = hn::Set(d, -1.0);
+  std::size_t ff = 0;
+  for (std::size_t q = 0; q < m; q += N) {
+    const std::size_t lanes = std::min(N, m - q);
+    for (std::size_t l = 0; l < N; ++l) {
+      ii[l] = static_cast<std::uint32_t>(c.ij[q + l]);
+      jj[l] = static_cast<std::uint32_t>(c.ij[q + l] >> 32);
+      ee[l] = c.entry[q + l];
+      // A new contact starts with no spring: zeroed in place before the record load (rare, so the load's
+      // wait for these stores costs little). The padding lanes (entry 0) claim nothing and read entry 0.
+      if (l < lanes && !list.claim_history(ee[l])) {
+        double* h = history + 3 * std::size_t{ee[l]};
+        h[0] = h[1] = h[2] = 0.0;
+      }
+    }
+    VF vxi, vyi, vzi, mi, vxj, vyj, vzj, mj, wxi, wyi, wzi, ri, wxj, wyj, wzj, rj, xx, xy, xz, unused;
+    load_records(d, K.vel4, ii, vxi, vyi, vzi, mi);
+    load_records(d, K.vel4, jj, vxj, vyj, vzj, mj);
+    load_records(d, K.spin4, ii, wxi, wyi, wzi, ri);
+    load_records(d, K.spin4, jj, wxj, wyj, wzj, rj);
+    load_records<3>(d, history, ee, xx, xy, xz, unused);
+    if (lanes < N) {  // the padding lanes keep no spring
+      const auto real = hn::FirstN(d, lanes);
+      xx = hn::IfThenElseZero(real, xx);
+      xy = hn::IfThenElseZero(real, xy);
+      xz = hn::IfThenElseZero(real, xz);
+    }
+    hn::StoreU(ri, d, ri_ + q);
+    hn::StoreU(rj, d, rj_ + q);
+    const VF r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
+    const VF inv_r = hn::Div(one, r);
+    const VF delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
+    const VF nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
+    const VF ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
+    const VF nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+    const VF dvx = hn::Sub(vxi, vxj), dvy = hn::Sub(vyi, vyj), dvz = hn::Sub(vzi, vzj);
+    const VF vn = hn::MulAdd(dvz, nz, hn::MulAdd(dvy, ny, hn::Mul(dvx, nx)));
+    const VF m_eff = hn::Div(one, hn::Add(mi, mj));
+    // Normal force: F_n = k_n delta - eta_n v_n with eta_n = m_eff gamma_n.
+    const VF eta = hn::Mul(g, m_eff);
+    VF fn = hn::NegMulAdd(eta, vn, hn::Mul(k, delta));
+    if (K.limit) fn = hn::Max(fn, zero);
+    // Relative velocity at the contact point: v_t = dv - v_n n - (r_i w_i + r_j w_j) x n.
+    const VF sx = hn::MulAdd(ri, wxi, hn::Mul(rj, wxj));
+    const VF sy = hn::MulAdd(ri, wyi, hn::Mul(rj, wyj));
+    const VF sz = hn::MulAdd(ri, wzi, hn::Mul(rj, wzj));
+    const VF vtx = hn::Sub(hn::NegMulAdd(vn, nx, dvx), hn::MulSub(sy, nz, hn::Mul(sz, ny)));
+    const VF vty = hn::Sub(hn::NegMulAdd(vn, ny, dvy), hn::MulSub(sz, nx, hn::Mul(sx, nz)));
+    const VF vtz = hn::Sub(hn::NegMulAdd(vn, nz, dvz), hn::MulSub(sx, ny, hn::Mul(sy, nx)));
+    // The spring, rotated into the current tangent plane at its old length, then advanced by v_t dt.
+    const VF xn = hn::MulAdd(xz, nz, hn::MulAdd(xy, ny, hn::Mul(xx, nx)));
+    const VF old_len2 = hn::MulAdd(xz, xz, hn::MulAdd(xy, xy, hn::Mul(xx, xx)));
+    xx = hn::NegMulAdd(xn, nx, xx);
+    xy = hn::NegMulAdd(xn, ny, xy);
+    xz = hn::NegMulAdd(xn, nz, xz);
+    const VF new_len2 = hn::MulAdd(xz, xz, hn::MulAdd(xy, xy, hn::Mul(xx, xx)));
+    const auto has_spring = hn::Gt(new_len2, zero);
+    const VF scale = hn::IfThenElse(has_spring, hn::Sqrt(hn::Div(old_len2, hn::IfThenElse(has_spring, new_len2, one))), one);
+    xx = hn::MulAdd(vtx, vdt, hn::Mul(xx, scale));
+    xy = hn::MulAdd(vty, vdt, hn::Mul(xy, scale));
+    xz = hn::MulAdd(vtz, vdt, hn::Mul(xz, scale));
+    // F_t = -k_t xi - eta_t v_t, capped at mu_g |F_n| (sliding: the spring set to the capped force).
+    const VF eta_t = hn::Mul(ratio, eta);
+    VF ftx = hn::Neg(hn::MulAdd(kt, xx, hn::Mul(eta_t, vtx)));
+    VF fty = hn::Neg(hn::MulAdd(kt, xy, hn::Mul(eta_t, vty)));
+    VF ftz = hn::Neg(hn::MulAdd(kt, xz, hn::Mul(eta_t, vtz)));
+    const VF ft_len = hn::Sqrt(hn::MulAdd(ftz, ftz, hn::MulAdd(fty, fty, hn::Mul(ftx, ftx))));
+    const VF cap = hn::Mul(mu, hn::Abs(fn));
+    // (No branch on whether a lane slides: which ones do is random, and a mispredicted branch costs more.)
+    const auto slides = hn::Gt(ft_len, cap);
+    const VF s = hn::Div(cap, hn::IfThenElse(slides, ft_len, one));
+    ftx = hn::IfThenElse(slides, hn::Mul(ftx, s), ftx);
+    fty = hn::IfThenElse(slides, hn::Mul(fty, s), fty);
+    ftz = hn::IfThenElse(slides, hn::Mul(ftz, s), ftz);
+    xx = hn::IfThenElse(slides, hn::Mul(hn::MulAdd(eta_t, vtx, ftx), neg_inv_kt), xx);
+    xy = hn::IfThenElse(slides, hn::Mul(hn::MulAdd(eta_t, vty, fty), neg_inv_kt), xy);
+    xz = hn::IfThenElse(slides, hn::Mul(hn::MulAdd(eta_t, vtz, ftz), neg_inv_kt), xz);
+    hn::StoreU(xx, d, hx + q);
+    hn::StoreU(xy, d, hy + q);
+    hn::StoreU(xz, d, hz + q);
+    hn::StoreU(hn::MulAdd(fn, nx, ftx), d, gx + q);
+    hn::StoreU(hn::MulAdd(fn, ny, fty), d, gy + q);
+    hn::StoreU(hn::MulAdd(fn, nz, ftz), d, gz + q);
+    // n x F_t (the torque on each grain is -r n x F_t).
+    hn::StoreU(hn::MulSub(ny, ftz, hn::Mul(nz, fty)), d, tcx + q);
+    hn::StoreU(hn::MulSub(nz, ftx, hn::Mul(nx, ftz)), d, tcy + q);
+    hn::StoreU(hn::MulSub(nx, fty, hn::Mul(ny, ftx)), d, tcz + q);
+    hn::StoreU(delta, d, delta_out + q);
+    max_delta = hn::Max(max_delta, delta);
+  }
+  // Pass 3, in two loops that each keep their pointers in registers: the springs back into the list and the
+  // forces onto the grains, then the torques.
+  const std::uint64_t* HWY_RESTRICT ij = c.ij;
+  const std::uint32_t* HWY_RESTRICT entry = c.entry;
+  double* HWY_RESTRICT fx = K.fx;
+  double* HWY_RESTRICT fy = K.fy;
+  double* HWY_RESTRICT fz = K.fz;
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto i = static_cast<std::uint32_t>(ij[q]), j = static_cast<std::uint32_t>(ij[q] >> 32);
+    double* h = history + 3 * std::size_t{entry[q]};
+    h[0] = hx[q];
+    h[1] = hy[q];
+    h[2] = hz[q];
+    fx[i] += gx[q];
+    fy[i] += gy[q];
+    fz[i] += gz[q];
+    fx[j] -= gx[q];
+    fy[j] -= gy[q];
+    fz[j] -= gz[q];
+    ff += static_cast<std::size_t>(j < K.n_free);
+  }
+  double* HWY_RESTRICT tx = K.tx;
+  double* HWY_RESTRICT ty = K.ty;
+  double* HWY_RESTRICT tz = K.tz;
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto i = static_cast<std::uint32_t>(ij[q]), j = static_cast<std::uint32_t>(ij[q] >> 32);
+    tx[i] -= ri_[q] * tcx[q];
+    ty[i] -= ri_[q] * tcy[q];
+    tz[i] -= ri_[q] * tcz[q];
+    tx[j] -= rj_[q] * tcx[q];
+    ty[j] -= rj_[q] * tcy[q];
+    tz[j] -= rj_[q] * tcz[q];
+  }
+  free_free = ff;
+  return hn::GetLane(hn::MaxOfLanes(d, max_delta));
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace vibrheo::dem::simd
 HWY_AFTER_NAMESPACE();
@@ -284,6 +464,12 @@ namespace vibrheo::dem::simd {
 HWY_EXPORT(CompactContacts);
 HWY_EXPORT(LinearMeanPairAccumulate);
 HWY_EXPORT(KickDriftPack);
+HWY_EXPORT(LinearMeanPairFrictionAccumulate);
+
+double linear_mean_pair_friction_accumulate(const ContactBuffers& c, std::size_t m, const FrictionKernel& k,
+                                            NeighborList& list, double* delta, std::size_t& free_free) {
+  return HWY_DYNAMIC_DISPATCH(LinearMeanPairFrictionAccumulate)(c, m, k, list, delta, free_free);
+}
 
 DisplacementBox kick_drift_pack(const DriftArrays& a, std::size_t n, double dt) {
   return HWY_DYNAMIC_DISPATCH(KickDriftPack)(a, n, dt);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "binary_io.hpp"
@@ -32,7 +33,7 @@ void NeighborList::save(std::ostream& out) const {
   binary::put(out, builds_);
   binary::put(out, offsets);
   binary::put(out, neighbors);
-  binary::put(out, history);
+  binary::put(out, settled_history());
   binary::put(out, x0_);
   binary::put(out, y0_);
   binary::put(out, z0_);
@@ -49,6 +50,39 @@ void NeighborList::load(std::istream& in) {
   binary::get(in, y0_);
   binary::get(in, z0_);
   fill_owner();
+  // The saved history is settled: every entry's spring is live. (Checkpoints written before the padding
+  // existed hold the pairs' doubles only.)
+  if (history_width_ > 0 && history.size() == neighbors.size() * static_cast<std::size_t>(history_width_))
+    history.push_back(0.0);
+  pass_ = 0;
+  touched_.assign(history_width_ > 0 ? neighbors.size() : 0, pass_);
+}
+
+void NeighborList::finish_force_pass() {
+  if (history_width_ == 0) return;
+  ++pass_;
+  if (pass_ == std::numeric_limits<std::uint32_t>::max() - 1) {  // before the stamps wrap round
+    settle_history();
+    pass_ = 0;
+    std::fill(touched_.begin(), touched_.end(), pass_);
+  }
+}
+
+std::vector<double> NeighborList::settled_history() const {
+  std::vector<double> h = history;
+  const auto w = static_cast<std::size_t>(history_width_);
+  for (std::size_t k = 0; k < touched_.size(); ++k)
+    if (touched_[k] != pass_) std::fill(h.begin() + k * w, h.begin() + (k + 1) * w, 0.0);
+  return h;
+}
+
+void NeighborList::settle_history() {
+  const auto w = static_cast<std::size_t>(history_width_);
+  for (std::size_t k = 0; k < touched_.size(); ++k)
+    if (touched_[k] != pass_) {
+      std::fill(history.begin() + k * w, history.begin() + (k + 1) * w, 0.0);
+      touched_[k] = pass_;
+    }
 }
 
 void NeighborList::fill_owner() {
@@ -121,6 +155,7 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
   std::vector<double> old_history;
   const bool transfer = history_width_ > 0 && offsets.size() == n + 1;
   if (transfer) {
+    settle_history();
     old_offsets.swap(offsets);
     old_neighbors.swap(neighbors);
     old_history.swap(history);
@@ -175,6 +210,10 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
     offsets[i + 1] = static_cast<std::uint32_t>(neighbors.size());
   }
   fill_owner();
+  if (history_width_ > 0) {
+    history.push_back(0.0);                      // the padding
+    touched_.assign(neighbors.size(), pass_);  // every spring carried over is live
+  }
   x0_ = p.x;
   y0_ = p.y;
   z0_ = p.z;

@@ -89,6 +89,8 @@ void Simulation::update_inverse_masses() {
   const auto& p = particles_;
   inv_mass_.resize(p.n_free);
   for (std::size_t i = 0; i < p.n_free; ++i) inv_mass_[i] = 1.0 / p.mass[i];
+  inv_inertia_.resize(p.has_rotation() ? p.n_free : 0);
+  for (std::size_t i = 0; i < inv_inertia_.size(); ++i) inv_inertia_[i] = 1.0 / p.inertia(i);
 }
 
 void Simulation::use_current_velocities() { pack(0, particles_.size()); }
@@ -115,6 +117,20 @@ void Simulation::pack(std::size_t first, std::size_t last) {
     v[1] = p.vy[i];
     v[2] = p.vz[i];
     v[3] = p.contact_inv_mass[i];
+  }
+  pack_spins(first, last);
+}
+
+void Simulation::pack_spins(std::size_t first, std::size_t last) {
+  const auto& p = particles_;
+  if (!p.has_rotation()) return;
+  spin4_.resize(4 * p.size());
+  for (std::size_t i = first; i < last; ++i) {
+    double* w = &spin4_[4 * i];
+    w[0] = p.wx[i];
+    w[1] = p.wy[i];
+    w[2] = p.wz[i];
+    w[3] = p.radius[i];
   }
 }
 
@@ -379,6 +395,7 @@ void Simulation::force_pass(int t, std::size_t row_begin, std::size_t row_end, b
   pass.particles = &p;
   pass.pos4 = pos4_.data();
   pass.vel4 = vel4_.data();
+  pass.spin4 = spin4_.data();
   pass.Lx = box_.Lx;
   pass.Ly = box_.Ly;
   pass.list = &list_;
@@ -533,14 +550,16 @@ void Simulation::compute_forces() {
     team_->barrier();
     finish_forces_part(t);
   });
+  list_.finish_force_pass();
   merge_stats();
 }
 
 void Simulation::kick_rotation(double h, std::size_t first, std::size_t last) {
   auto& p = particles_;
   if (!p.has_rotation()) return;
+  const double* inv_I = inv_inertia_.data();
   for (std::size_t i = first; i < last; ++i) {
-    const double a = h / p.inertia(i);
+    const double a = h * inv_I[i];
     p.wx[i] += a * p.tx[i];
     p.wy[i] += a * p.ty[i];
     p.wz[i] += a * p.tz[i];
@@ -582,6 +601,7 @@ void Simulation::drift_part(int t, double t_new) {
   // itself would make the restitution coefficient an O(dt) error.) The pass also finds the largest
   // displacement since the list was built.
   kick_rotation(0.5 * dt, a, part.row_end);
+  pack_spins(a, part.row_end);
   const bool have_reference = list_.valid();
   const double* x0 = have_reference ? list_.built_x().data() : p.x.data();
   const double* y0 = have_reference ? list_.built_y().data() : p.y.data();
@@ -651,6 +671,7 @@ void Simulation::step() {
     }
   });
   if (rebuild_error) std::rethrow_exception(rebuild_error);
+  list_.finish_force_pass();
   merge_stats();
   time_ = t_new;
   ++steps_;

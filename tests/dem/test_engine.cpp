@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include "vibrheo/dem/contact_model.hpp"
 #include "vibrheo/dem/contact_parameters.hpp"
@@ -104,6 +105,53 @@ void brute_force(const ParticleSystem& p, const PeriodicBox& box, double k_n, do
           const double fn = k_n * (rs - r) - m_eff * gamma_n * vn;
           f[3 * i] += fn * nx, f[3 * i + 1] += fn * ny, f[3 * i + 2] += fn * nz;
           f[3 * j] -= fn * nx, f[3 * j + 1] -= fn * ny, f[3 * j + 2] -= fn * nz;
+        }
+    }
+}
+
+// Frictional forces and torques by brute force at a first contact pass (every spring starts at zero, so a
+// touching pair's spring is xi = v_t dt): F_t = -k_t xi - eta_t v_t, capped at mu_g |F_n|; torque -r n x F_t.
+struct FrictionParameters {
+  double k_n, gamma_n, k_t, eta_ratio, mu_g, dt;
+};
+void brute_force_friction(const ParticleSystem& p, const PeriodicBox& box, const FrictionParameters& c,
+                          std::vector<double>& f, std::vector<double>& torque) {
+  const std::size_t n = p.size();
+  f.assign(3 * n, 0.0);
+  torque.assign(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (p.body[i] >= 0 && p.body[j] >= 0) continue;
+      for (int ix = -1; ix <= 1; ++ix)
+        for (int iy = -1; iy <= 1; ++iy) {
+          const double d[3] = {p.x[i] - p.x[j] + ix * box.Lx, p.y[i] - p.y[j] + iy * box.Ly, p.z[i] - p.z[j]};
+          const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+          const double ri = p.radius[i], rj = p.radius[j];
+          if (r >= ri + rj) continue;
+          const double nv[3] = {d[0] / r, d[1] / r, d[2] / r};
+          const double m_eff = 1.0 / (p.contact_inv_mass[i] + p.contact_inv_mass[j]);
+          const double dv[3] = {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]};
+          const double vn = dv[0] * nv[0] + dv[1] * nv[1] + dv[2] * nv[2];
+          const double fn = c.k_n * (ri + rj - r) - m_eff * c.gamma_n * vn;
+          const double s[3] = {ri * p.wx[i] + rj * p.wx[j], ri * p.wy[i] + rj * p.wy[j], ri * p.wz[i] + rj * p.wz[j]};
+          const double sxn[3] = {s[1] * nv[2] - s[2] * nv[1], s[2] * nv[0] - s[0] * nv[2], s[0] * nv[1] - s[1] * nv[0]};
+          double ft[3], len2 = 0.0;
+          for (int a = 0; a < 3; ++a) {
+            const double vt = dv[a] - vn * nv[a] - sxn[a];
+            ft[a] = -c.k_t * vt * c.dt - c.eta_ratio * m_eff * c.gamma_n * vt;
+            len2 += ft[a] * ft[a];
+          }
+          const double cap = c.mu_g * std::abs(fn);
+          if (std::sqrt(len2) > cap)
+            for (double& v : ft) v *= cap / std::sqrt(len2);
+          const double nxf[3] = {nv[1] * ft[2] - nv[2] * ft[1], nv[2] * ft[0] - nv[0] * ft[2],
+                                 nv[0] * ft[1] - nv[1] * ft[0]};
+          for (int a = 0; a < 3; ++a) {
+            f[3 * i + a] += fn * nv[a] + ft[a];
+            f[3 * j + a] -= fn * nv[a] + ft[a];
+            torque[3 * i + a] -= ri * nxf[a];
+            torque[3 * j + a] -= rj * nxf[a];
+          }
         }
     }
 }
@@ -227,6 +275,50 @@ TEST_CASE("same inputs give bit-identical trajectories", "[engine][determinism]"
   CHECK(trajectory() == trajectory());
 }
 
+TEST_CASE("frictional forces and torques equal a brute-force sum at the first contact pass", "[engine][friction]") {
+  // Random spins and velocities, so that every term of the contact-point velocity counts; a third of the
+  // pairs slide (the spring's force v_t dt k_t + eta_t v_t beyond mu_g |F_n|), the rest stick.
+  const double L = 6.0;
+  ParticleSystem p = random_grains(300, L, 1.0, 5.0, 13, 0.4);
+  std::vector<RigidWall> walls;
+  add_wall(p, walls, L, 0.6, 0.8);
+  p.enable_rotation();
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t i = 0; i < p.n_free; ++i) p.wx[i] = u(rng), p.wy[i] = u(rng), p.wz[i] = u(rng);
+  auto spec = linear(0.5);
+  spec.tangential = "cundall_strack";
+  spec.mu_g = 0.4;
+  for (const auto& set : simd_instruction_sets()) {
+    INFO("instruction set " << set);
+    use_simd_instruction_set(set);
+    auto model = make_contact_model(spec);
+    const FrictionParameters c{1e3, model->mean_pair_gamma_n(), spec.kt_over_kn * 1e3, spec.eta_t_over_eta_n,
+                               spec.mu_g, 1e-3};
+    SimulationOptions opt;
+    opt.dt = c.dt;
+    opt.skin = 0.3;
+    const PeriodicBox box{L, L};
+    Simulation sim(box, p, walls, std::move(model), opt);
+    std::vector<double> f, torque;
+    brute_force_friction(sim.particles(), box, c, f, torque);
+    const auto& q = sim.particles();
+    double worst_f = 0.0, worst_t = 0.0, torque_scale = 0.0;
+    for (std::size_t i = 0; i < q.n_free; ++i) {
+      const double scale = 1.0 + std::abs(f[3 * i]) + std::abs(f[3 * i + 1]) + std::abs(f[3 * i + 2]);
+      worst_f = std::max({worst_f, std::abs(q.fx[i] - f[3 * i]) / scale, std::abs(q.fy[i] - f[3 * i + 1]) / scale,
+                          std::abs(q.fz[i] - f[3 * i + 2]) / scale});
+      worst_t = std::max({worst_t, std::abs(q.tx[i] - torque[3 * i]) / scale,
+                          std::abs(q.ty[i] - torque[3 * i + 1]) / scale, std::abs(q.tz[i] - torque[3 * i + 2]) / scale});
+      torque_scale = std::max(torque_scale, std::abs(torque[3 * i + 2]));
+    }
+    CHECK(worst_f < 1e-12);
+    CHECK(worst_t < 1e-12);
+    CHECK(torque_scale > 0.1);  // the torques are not all zero: the test measured something
+  }
+  use_simd_instruction_set("");
+}
+
 TEST_CASE("every SIMD instruction set this CPU runs gives the brute-force forces and the same trajectory",
           "[engine][simd]") {
   // The binary carries AVX-512, AVX2, SSE4 and portable versions of the kernels and picks one at run
@@ -271,7 +363,7 @@ namespace {
 
 // A slab of grains between a fixed bottom wall and a vibrating top wall, as a Simulation with the given
 // threads, particle reordering and friction.
-Simulation vibrated_slab(int threads, bool cell_order, double mu_g) {
+Simulation vibrated_slab(int threads, bool cell_order, double mu_g, double skin = 0.2) {
   const double L = 14.0;
   ParticleSystem p = random_gas(1500, L, 1.0, 16.0, 5, 0.5);
   std::vector<RigidWall> walls;
@@ -287,7 +379,7 @@ Simulation vibrated_slab(int threads, bool cell_order, double mu_g) {
   }
   SimulationOptions opt;
   opt.dt = 2e-3;
-  opt.skin = 0.2;
+  opt.skin = skin;
   opt.gravity = {0.0, 0.0, -1.0};
   opt.threads = threads;
   opt.cell_order = cell_order;
@@ -348,6 +440,29 @@ TEST_CASE("threads and cell-order reordering give one thread's forces and trajec
       CHECK(sim.contact_stats().contacts == ref.contact_stats().contacts);
     }
   }
+}
+
+TEST_CASE("a frictional run resumed from a checkpoint ends bit for bit where an uninterrupted one does",
+          "[engine][friction][checkpoint]") {
+  // The springs of pairs that stopped touching are forgotten lazily (NeighborList::claim_history) and a
+  // checkpoint writes them zeroed: the resumed run can only match if forgetting late equals forgetting at once.
+  // A wide skin keeps the list (and the stale springs in it) over many steps between rebuilds.
+  Simulation straight = vibrated_slab(1, false, 0.5, 0.8);
+  straight.run(300);
+  const auto& list = straight.neighbor_list();
+  REQUIRE(list.settled_history() != list.history);  // some springs are stale at the checkpoint
+  std::stringstream checkpoint;
+  straight.save(checkpoint);
+  const auto builds = list.builds();
+  straight.run(400);
+  REQUIRE(straight.neighbor_list().builds() > builds);  // the continuation crosses a rebuild
+  Simulation resumed = vibrated_slab(1, false, 0.5, 0.8);
+  resumed.load(checkpoint);
+  resumed.run(400);
+  CHECK(resumed.particles().x == straight.particles().x);
+  CHECK(resumed.particles().vz == straight.particles().vz);
+  CHECK(resumed.particles().wy == straight.particles().wy);
+  CHECK(resumed.neighbor_list().settled_history() == straight.neighbor_list().settled_history());
 }
 
 TEST_CASE("an idle two-thread team sleeps instead of burning a core, and wakes for the next step",

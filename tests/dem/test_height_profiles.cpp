@@ -104,13 +104,25 @@ TEST_CASE("a vibrated wall heats the grains next to it: T falls with the distanc
   const auto p = plain.height_profile(plain.summarise());
   const auto s = shaken.height_profile(shaken.summarise());
   REQUIRE(s.z.size() >= 10);
-  INFO("T_bulk plain " << p.T_bulk << ", shaken " << s.T_bulk << "; shaken T(z0) " << s.T.front() << ", T(mid) "
-                       << s.T[s.T.size() / 2]);
+  // The first grain layer (centres within 1.5 d of the wall) against two d at mid-gap, grain-weighted: the
+  // bins are narrower than a grain, and a bin holding a grain or two measures no fluctuation about its mean.
+  auto layer = [](const HeightProfile& q, const std::vector<double>& field, double lo, double hi) {
+    double sum = 0.0, grains = 0.0;
+    for (std::size_t k = 0; k < q.z.size(); ++k)
+      if (q.z[k] >= lo && q.z[k] < hi) sum += q.grains[k] * field[k], grains += q.grains[k];
+    return sum / grains;
+  };
+  const double mid = 0.5 * s.z.back();
+  const double T_wall = layer(s, s.T, 0.0, 1.5), T_mid = layer(s, s.T, mid - 1.0, mid + 1.0);
+  const double Ti_wall = layer(s, s.T_inst, 0.0, 1.5), Ti_mid = layer(s, s.T_inst, mid - 1.0, mid + 1.0);
+  INFO("T_bulk plain " << p.T_bulk << ", shaken " << s.T_bulk << "; shaken T at the wall " << T_wall << ", mid-gap "
+                       << T_mid << "; T_inst " << Ti_wall << ", " << Ti_mid);
   CHECK(s.T_bulk > 2.0 * p.T_bulk);
-  CHECK(s.T.front() > 5.0 * s.T[s.T.size() / 2]);
-  CHECK(s.T_inst.front() > 5.0 * s.T_inst[s.T_inst.size() / 2]);
-  // Without vibration no wall is special: the bottom bin within a factor 3 of mid-gap.
-  CHECK(p.T.front() < 3.0 * p.T[p.T.size() / 2]);
+  CHECK(T_wall > 5.0 * T_mid);
+  CHECK(Ti_wall > 5.0 * Ti_mid);
+  // Without vibration no wall is special: the first layer within a factor 3 of mid-gap.
+  const double p_mid = 0.5 * p.z.back();
+  CHECK(layer(p, p.T, 0.0, 1.5) < 3.0 * layer(p, p.T, p_mid - 1.0, p_mid + 1.0));
   // The shear profile: <vx> grows from the fixed bottom wall to the moving top wall.
   CHECK(p.vx.back() > p.vx.front() + 0.5 * plain.velocity());
 }

@@ -51,8 +51,10 @@ struct ContactStats {
 /// force loop never allocates.
 struct ContactWorkspace {
   std::vector<std::uint64_t> ij;                 ///< i | j << 32 of each contact
+  std::vector<std::uint32_t> entry;              ///< its index in the neighbour list (for its history)
   std::vector<double> dx, dy, dz, r2, rs;        ///< its geometry
   std::vector<double> gx, gy, gz, delta;         ///< its force on i and overlap
+  std::vector<double> friction;                  ///< per contact: n x F_t, r_i, r_j and the new spring
   void reserve(std::size_t n);
 };
 
@@ -61,6 +63,7 @@ struct ForcePass {
   const ParticleSystem* particles = nullptr;
   const double* pos4 = nullptr;  ///< packed (x, y, z, radius) per particle
   const double* vel4 = nullptr;  ///< packed (vx, vy, vz, contact 1/m): the velocities the dashpots see
+  const double* spin4 = nullptr; ///< packed (wx, wy, wz, radius) (rotation only)
   double Lx = 0.0, Ly = 0.0;     ///< periodic box
   NeighborList* list = nullptr;
   double dt = 0.0;

@@ -9,6 +9,12 @@
 /// diagonal of the particles' displacements' bounding box (DisplacementBox).  With tangential history,
 /// each entry carries three doubles that survive rebuilds for pairs that persist.
 ///
+/// The history of a pair that stops touching is reset lazily: every force pass has a number, a contact pass
+/// stamps each entry it finds touching with it (claim_history), and a stamp older than the previous pass
+/// means the contact ended in between, so the spring counts as zero. Entries that leave contact are never
+/// written, which keeps the cache lines of the many entries not in contact clean. Rebuilds and checkpoints
+/// see the settled history (stale springs zeroed).
+///
 /// An entry packs j (low 28 bits) with the periodic image of j that is nearest to i at
 /// the build (high 4 bits): the pair's separation is x_i - x_j + image_dx[code], with no
 /// rounding or division per pair.  Positions are not folded between builds, so the image
@@ -97,13 +103,32 @@ public:
   /// False before the first build and after set_skin().
   bool valid() const { return !x0_.empty(); }
 
+  /// Ends a force pass (once per force evaluation, after every contact pass of it).
+  void finish_force_pass();
+  /// For a contact pass that finds entry k touching: stamps the entry with the pass in progress and returns
+  /// whether its history is live (it touched at the previous pass too); a pass that gets false must start
+  /// the spring from zero. Entries of different rows may be claimed from different threads.
+  bool claim_history(std::size_t k) {
+    const bool live = touched_[k] == pass_;
+    touched_[k] = pass_ + 1;
+    return live;
+  }
+  /// The history with the springs of ended contacts zeroed (what an eager reset would hold).
+  std::vector<double> settled_history() const;
+
   std::vector<std::uint32_t> offsets;    ///< n + 1 row starts
   std::vector<std::uint32_t> neighbors;  ///< packed (j, image) of each pair (j > i)
-  std::vector<double> history;           ///< history_width per pair
+  /// history_width doubles per pair (live only as claim_history says), then one double of padding, so that a
+  /// vectorised pass may load four doubles from any pair's start.
+  std::vector<double> history;
   std::vector<std::uint32_t> owner;      ///< i of each entry (for passes over the flat list)
 
 private:
   void fill_owner();
+  /// Zeroes the stale springs and stamps every entry as touched at the current pass.
+  void settle_history();
+  std::vector<std::uint32_t> touched_;   ///< the last pass at which each entry touched
+  std::uint32_t pass_ = 0;               ///< force passes finished (the one in progress is pass_ + 1)
   double skin_;
   int history_width_;
   std::int64_t builds_ = 0;

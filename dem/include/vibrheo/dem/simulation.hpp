@@ -198,12 +198,15 @@ private:
   std::int64_t steps_ = 0;
   /// Packed records for the force kernel: (x, y, z, radius) and (vx, vy, vz, contact 1/m), where the
   /// velocity is the one the dashpots see: v(t + dt/2) + (dt/2) F(t)/m for free particles, the wall's for walls.
-  std::vector<double> pos4_, vel4_;
+  std::vector<double> pos4_, vel4_, spin4_;
   /// Writes the records of particles [first, last) from the arrays (velocities as they are).
   void pack(std::size_t first, std::size_t last);
   /// Writes only their position records.
   void pack_positions(std::size_t first, std::size_t last);
+  /// Writes only their spin records (wx, wy, wz, radius), when the grains rotate.
+  void pack_spins(std::size_t first, std::size_t last);
   std::vector<double> inv_mass_;                 ///< 1/m of the free particles
+  std::vector<double> inv_inertia_;              ///< their 1/I (rotation only)
   std::unique_ptr<WorkerTeam> team_;
   std::vector<ThreadPart> parts_;
   std::vector<int> wall_owner_;
