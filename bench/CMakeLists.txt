@@ -22,3 +22,6 @@ target_link_libraries(vibrheo_bench_threads PRIVATE vibrheo_bench_common vibrheo
 add_executable(vibrheo_bench_adaptive_sampling adaptive_sampling.cpp)
 target_link_libraries(vibrheo_bench_adaptive_sampling PRIVATE
   vibrheo::calibration CLI11::CLI11 nlohmann_json::nlohmann_json vibrheo_warnings)
+
+add_executable(vibrheo_bench_cost_model cost_model.cpp)
+target_link_libraries(vibrheo_bench_cost_model PRIVATE vibrheo_bench_common vibrheo_warnings)

@@ -101,6 +101,15 @@ HWY_INLINE void store_records(DD d, VV a, VV b, VV c, VV w, double* HWY_RESTRICT
   }
 }
 
+// Eight lanes where the vectors hold eight doubles (AVX-512), for the frictional kernel: twice the contacts per
+// instruction shortens its chains of square roots and divisions per contact. (The compaction stays 4-wide: with
+// eight lanes it ran at half the speed, measured.)
+#if HWY_TARGET <= HWY_AVX3
+using DF = hn::CappedTag<double, 8>;
+#else
+using DF = D;
+#endif
+
 DisplacementBox KickDriftPack(const DriftArrays& q, std::size_t n, double dt) {
   const D d;
   constexpr std::size_t N = hn::MaxLanes(D());
@@ -295,14 +304,6 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
   free_free = ff;
   return hn::GetLane(hn::MaxOfLanes(d, max_delta));
 }
-
-// Eight lanes where the vectors hold eight doubles: the kernel's long chain of square roots and divisions
-// then covers twice the contacts per instruction.
-#if HWY_TARGET <= HWY_AVX3
-using DF = hn::CappedTag<double, 8>;
-#else
-using DF = D;
-#endif
 
 double LinearMeanPairFrictionAccumulate(const ContactBuffers& c, std::size_t m, const FrictionKernel& K,
                                         NeighborList& list, double* HWY_RESTRICT delta_out, std::size_t& free_free) {
