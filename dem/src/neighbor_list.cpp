@@ -91,7 +91,7 @@ void NeighborList::fill_owner() {
     std::fill(owner.begin() + offsets[i], owner.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
 }
 
-void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
+void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box, const std::vector<std::uint32_t>* old_index) {
   const std::size_t n = p.size();
   if (n > index_mask) throw std::length_error("neighbour list: more than 2^28 particles");
   double r_max = 0.0, z_min = INFINITY, z_max = -INFINITY;
@@ -193,13 +193,20 @@ void NeighborList::build(const ParticleSystem& p, const PeriodicBox& box) {
     for (const std::uint32_t e : row_) {
       neighbors.push_back(e);
       if (history_width_ > 0) {
-        // Carry over the pair's history if it was in the old list.
+        // Carry over the pair's history if it was in the old list: in the row of the pair's lower former
+        // index; a spring seen from the other grain (the pair's order turned) changes sign.
         const std::uint32_t j = index_of(e);
+        auto former = [&](std::uint32_t k) {
+          return old_index != nullptr && k < old_index->size() ? (*old_index)[k] : k;
+        };
+        const std::uint32_t oi = former(static_cast<std::uint32_t>(i)), oj = former(j);
+        const std::uint32_t row = std::min(oi, oj), other = std::max(oi, oj);
+        const double sign = oi < oj ? 1.0 : -1.0;
         bool found = false;
         if (transfer)
-          for (std::uint32_t k = old_offsets[i]; k < old_offsets[i + 1]; ++k)
-            if (index_of(old_neighbors[k]) == j) {
-              for (int h = 0; h < history_width_; ++h) history.push_back(old_history[k * history_width_ + h]);
+          for (std::uint32_t k = old_offsets[row]; k < old_offsets[row + 1]; ++k)
+            if (index_of(old_neighbors[k]) == other) {
+              for (int h = 0; h < history_width_; ++h) history.push_back(sign * old_history[k * history_width_ + h]);
               found = true;
               break;
             }

@@ -181,12 +181,12 @@ void Simulation::add_wall_displacement(std::size_t w, DisplacementBox& box) cons
   box.add(p.x[i] - list_.built_x()[i], p.y[i] - list_.built_y()[i], p.z[i] - list_.built_z()[i]);
 }
 
-bool Simulation::reorders_particles() const { return options_.cell_order && model_->history_width() == 0; }
+bool Simulation::reorders_particles() const { return options_.cell_order; }
 
-void Simulation::sort_free_particles() {
+bool Simulation::sort_free_particles() {
   auto& p = particles_;
   const std::size_t nf = p.n_free;
-  if (!reorders_particles() || nf < 2) return;
+  if (!reorders_particles() || nf < 2) return false;
   // z-major order: slabs in z are index ranges.
   double r_max = 0.0, z_min = INFINITY, z_max = -INFINITY;
   for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
@@ -222,7 +222,7 @@ void Simulation::sort_free_particles() {
     order_[k] = static_cast<std::uint32_t>(i);
     identity = identity && k == i;
   }
-  if (identity) return;
+  if (identity) return false;
   p.permute_free(order_);
   // The records of the predicted velocities move with their particles (positions are repacked after the build).
   std::vector<double> v(4 * nf);
@@ -230,6 +230,8 @@ void Simulation::sort_free_particles() {
     for (int c = 0; c < 4; ++c) v[4 * k + c] = vel4_[4 * std::size_t{order_[k]} + c];
   std::copy(v.begin(), v.end(), vel4_.begin());
   update_inverse_masses();
+  pack_spins(0, nf);  // the spins as the drift packed them, now in the new order
+  return true;
 }
 
 void Simulation::rebuild_list() {
@@ -244,8 +246,8 @@ void Simulation::rebuild_list() {
     wall.Y = box_.fold_y(wall.Y);
   }
   place_walls();
-  if (vel4_.size() == 4 * p.size()) sort_free_particles();
-  list_.build(p, box_);
+  const bool reordered = vel4_.size() == 4 * p.size() && sort_free_particles();
+  list_.build(p, box_, reordered ? &order_ : nullptr);
   // Folding moved the particles: repack the positions (the velocity records stay as they are).
   pack_positions(0, p.size());
   plan_parts();

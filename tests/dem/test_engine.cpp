@@ -409,7 +409,7 @@ TEST_CASE("threads and cell-order reordering give one thread's forces and trajec
     for (const int threads : {1, 2, 3}) {
       INFO("threads = " << threads);
       Simulation sim = vibrated_slab(threads, true, mu_g);
-      CHECK(sim.reorders_particles() == (mu_g == 0.0));
+      CHECK(sim.reorders_particles());  // frictional grains too: their springs follow the reorder
       const auto fz0 = by_id(sim.particles(), sim.particles().fz);
       double worst_f = 0.0;
       for (std::size_t i = 0; i < fz0.size(); ++i)

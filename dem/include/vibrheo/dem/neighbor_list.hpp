@@ -69,8 +69,10 @@ public:
   /// `history_width` doubles of per-pair state (0: none, 3 for Cundall-Strack springs).
   explicit NeighborList(double skin = 0.3, int history_width = 0);
 
-  /// Builds from the current positions (which must be folded into the box by the caller).
-  void build(const ParticleSystem& p, const PeriodicBox& box);
+  /// Builds from the current positions (which must be folded into the box by the caller). When the free
+  /// particles were renumbered since the last build, `old_index[k]` is the former index of free particle k:
+  /// the springs of persisting pairs follow their particles (negated where the pair's order turned).
+  void build(const ParticleSystem& p, const PeriodicBox& box, const std::vector<std::uint32_t>* old_index = nullptr);
 
   double skin() const { return skin_; }
   /// Sets the image shift tables for the box (build() does it; a loaded list needs it).

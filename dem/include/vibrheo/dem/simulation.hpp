@@ -42,8 +42,8 @@ struct SimulationOptions {
   /// work; each thread integrates its slab and computes the forces of its rows of the half list.
   int threads = 1;
   /// Reorder the free particles in cell order (z-major) at every list build: neighbours become neighbours
-  /// in memory, and the threads' slabs share only a thin boundary layer. Frictionless models only (a
-  /// reorder would have to carry the tangential history along).
+  /// in memory, and the threads' slabs share only a thin boundary layer. The list build carries the
+  /// tangential springs of frictional pairs through the reorder.
   bool cell_order = true;
 };
 
@@ -172,7 +172,8 @@ private:
   void add_buffer(const ThreadPart& src, std::size_t first, std::size_t last);
   void rebuild_list();
   /// Reorders the free particles in cell order (before a build).
-  void sort_free_particles();
+  /// Reorders the free particles; true when the order changed (order_ then maps new indices to old).
+  bool sort_free_particles();
   /// Splits the rows among the threads (after every build or load): the four stages below.
   void plan_parts();
   /// Each thread's share of the list entries, from its measured speed since the last plan.
