@@ -60,11 +60,20 @@ public:
     return normal_.time_scales(gamma, m_eff, R_star, v_ref, damping_ratio(e_n_));
   }
 
+  // The list entries in blocks whose contact buffers stay in the L1/L2 cache between the passes (a pass over
+  // all entries of a large cell would stream megabytes through memory three times).
   void compute(const ForcePass& pass, ContactStats& stats) const override {
-    if constexpr (Tangential::active)
-      compute_with_history(pass, stats);
-    else
-      compute_compacted(pass, stats);
+    const NeighborList& list = *pass.list;
+    ContactWorkspace& ws = *pass.workspace;
+    const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
+    constexpr std::size_t block = 2048;
+    if (ws.ij.size() < block + 16) ws.reserve(block + 16);
+    for (std::size_t kb = k0; kb < k1; kb += block) {
+      if constexpr (Tangential::active)
+        history_block(pass, kb, std::min(k1, kb + block), stats);
+      else
+        compute_block(pass, kb, std::min(k1, kb + block), stats);
+    }
   }
 
 private:
@@ -73,17 +82,6 @@ private:
   // mispredicts often); pass 2 computes the force of each contact; pass 3 adds them to the particles.
   // Passes 1 and 2 are vectorised (contact_passes_simd.cpp) for the linear, mean-pair model; the other
   // normal and damping parts share pass 1 and run pass 2 here, one contact at a time.
-  void compute_compacted(const ForcePass& pass, ContactStats& stats) const {
-    const NeighborList& list = *pass.list;
-    ContactWorkspace& ws = *pass.workspace;
-    const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
-    // The entries in blocks whose contact buffers stay in the L1/L2 cache between the passes (a pass
-    // over all entries of a large cell would stream megabytes through memory three times).
-    constexpr std::size_t block = 2048;
-    if (ws.ij.size() < block + 16) ws.reserve(block + 16);
-    for (std::size_t kb = k0; kb < k1; kb += block) compute_block(pass, kb, std::min(k1, kb + block), stats);
-  }
-
   void compute_block(const ForcePass& pass, std::size_t k0, std::size_t k1, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
     const NeighborList& list = *pass.list;
@@ -174,16 +172,7 @@ private:
 
   // Contacts with tangential history: the same compaction (pass 1) keeps each contact's list index, through
   // which its spring is read and written; the springs of entries that stopped touching are reset lazily
-  // (NeighborList::claim_history). Blocks as in compute_compacted.
-  void compute_with_history(const ForcePass& pass, ContactStats& stats) const {
-    const NeighborList& list = *pass.list;
-    ContactWorkspace& ws = *pass.workspace;
-    const std::size_t k0 = list.offsets[pass.row_begin], k1 = list.offsets[pass.row_end];
-    constexpr std::size_t block = 2048;
-    if (ws.ij.size() < block + 16) ws.reserve(block + 16);
-    for (std::size_t kb = k0; kb < k1; kb += block) history_block(pass, kb, std::min(k1, kb + block), stats);
-  }
-
+  // (NeighborList::claim_history).
   void history_block(const ForcePass& pass, std::size_t k0, std::size_t k1, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
     NeighborList& list = *pass.list;
