@@ -7,7 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <cerrno>
+#include <csignal>
+#include <sys/prctl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "vibrheo/dem/lammps_export.hpp"
 
@@ -65,7 +69,8 @@ std::string write_lammps_run(const ShearCell& cell, const LammpsEngineOptions& o
   LammpsDeckOptions deck;
   deck.data_path_in_deck = "cell.data";
   write_lammps_cell(cell, (dir / "cell.data").string(), (dir / "in.shear").string(), "series.txt", deck);
-  return "cd '" + dir.string() + "' && " + options.command + " -in in.shear -log log.lammps -screen none";
+  // exec: the shell becomes LAMMPS (or its launcher), so that a signal to the shell's process reaches it.
+  return "cd '" + dir.string() + "' && exec " + options.command + " -in in.shear -log log.lammps -screen none";
 }
 
 namespace {
@@ -80,6 +85,25 @@ std::string log_line(const fs::path& log, const std::string& prefix) {
 }
 
 // What the shell's status says: "exit status N" or "killed by signal N".
+// Runs `line` with /bin/sh -c and waits for it; returns its wait status (-1 when it could not start), as
+// std::system does. Unlike std::system, the child is asked to die with the thread that started it
+// (PR_SET_PDEATHSIG, kept across the shell's exec of LAMMPS): a sweep that is killed leaves no LAMMPS behind.
+int run_shell_line(const std::string& line) {
+  const pid_t parent = ::getpid();
+  const pid_t child = ::fork();
+  if (child < 0) return -1;
+  if (child == 0) {  // only async-signal-safe calls until exec
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);  // the parent died before the request took hold
+    ::execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return status;
+}
+
 std::string describe_status(int status) {
   if (status == -1) return "could not start the shell";
   if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
@@ -126,7 +150,7 @@ LammpsShear run_lammps_shear(const ShearCell& cell, const LammpsEngineOptions& o
   // LAMMPS's own screen output and the shell's (a missing executable) go to lmp.out.
   const std::string line = command + " > lmp.out 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(line.c_str());
+  const int status = run_shell_line(line);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string error = log_line(dir / "log.lammps", "ERROR");
   if (status != 0 || !error.empty()) {

@@ -6,6 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+
+#include <csignal>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "test_support.hpp"
 #include "vibrheo/dem/lammps_engine.hpp"
@@ -135,6 +140,53 @@ TEST_CASE("run_lammps_shear: a LAMMPS that fails or writes garbage is an error w
   CHECK_FALSE(lammps_run_finished(o.work_dir));
   std::ofstream(fs::path(o.work_dir) / "log.lammps") << error_log << "Total wall time: 0:00:01\n";
   CHECK_FALSE(lammps_run_finished(o.work_dir));
+}
+
+TEST_CASE("a sweep killed while LAMMPS runs leaves no LAMMPS behind", "[dem][lammps]") {
+  vibrheo::test::TempDir box("vibrheo-lammps-orphan");
+  ShearCell cell(small_cell(0.0, 0.0, 0.1));
+  cell.prepare();
+  cell.start_shear();
+  // A stand-in LAMMPS that says who it is and runs for a minute.
+  const std::string pid_file = box.file("lmp.pid");
+  const auto script = box.write("slow-lmp.sh", "#!/bin/sh\necho $$ > '" + pid_file + ".tmp'\nmv '" + pid_file +
+                                                   ".tmp' '" + pid_file + "'\nexec sleep 60\n");
+  LammpsEngineOptions o;
+  o.work_dir = box.file("run");
+  o.command = "sh '" + script.string() + "'";
+  const pid_t runner = ::fork();  // the process that gets killed (this test's process stays)
+  REQUIRE(runner >= 0);
+  if (runner == 0) {
+    try {
+      run_lammps_shear(cell, o);
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  int lmp = 0;
+  for (int k = 0; k < 200 && lmp == 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream(pid_file) >> lmp;
+  }
+  REQUIRE(lmp > 0);
+  ::kill(runner, SIGKILL);
+  int status = 0;
+  ::waitpid(runner, &status, 0);
+  // Gone, or a zombie waiting for the system to reap it: either way no longer running.
+  auto running = [lmp] {
+    std::ifstream stat("/proc/" + std::to_string(lmp) + "/stat");
+    std::string s;
+    if (!std::getline(stat, s)) return false;
+    const auto close = s.rfind(')');
+    return close != std::string::npos && close + 2 < s.size() && s[close + 2] != 'Z';
+  };
+  bool still = running();
+  for (int k = 0; k < 100 && still; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    still = running();
+  }
+  CHECK_FALSE(still);
+  if (still) ::kill(lmp, SIGKILL);
 }
 
 TEST_CASE("LAMMPS shears the prepared cell to the embedded engine's mu, frictionless, frictional and Hertz",

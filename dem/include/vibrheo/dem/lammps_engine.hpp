@@ -42,7 +42,7 @@ public:
 std::vector<ShearSample> read_lammps_series(const std::string& path, double gamma_dot, double dt);
 
 /// Writes the cell's deck into options.work_dir (cell.data, in.shear; the series goes to series.txt) and
-/// returns the command line that runs it there.
+/// returns the command line that runs it there ("cd DIR && exec COMMAND -in in.shear ...").
 std::string write_lammps_run(const ShearCell& cell, const LammpsEngineOptions& options);
 
 /// Whether work_dir holds a finished LAMMPS run (its log closes with "Total wall time" and has no ERROR): a
@@ -56,7 +56,8 @@ LammpsShear collect_lammps_shear(const ShearCell& cell, const std::string& work_
 
 /// Shears the cell (prepared, at the start of its shear) through LAMMPS. Throws LammpsError with LAMMPS's
 /// own message when it exits non-zero or logs an ERROR, and when its series is missing, short (fewer samples
-/// than the deck asks for) or not finite: a failed run never becomes a number.
+/// than the deck asks for) or not finite: a failed run never becomes a number. LAMMPS runs as a child that is
+/// sent SIGTERM when the calling thread dies: a sweep that is killed leaves no LAMMPS running.
 LammpsShear run_lammps_shear(const ShearCell& cell, const LammpsEngineOptions& options);
 
 }  // namespace vibrheo::dem
