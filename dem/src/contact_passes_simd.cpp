@@ -284,9 +284,9 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
     V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
     if (limit) fn = hn::Max(fn, zero);
-    hn::Store(hn::Mul(fn, nx), d, gx + q);
-    hn::Store(hn::Mul(fn, ny), d, gy + q);
-    hn::Store(hn::Mul(fn, nz), d, gz + q);
+    hn::Store(hn::Mul(fn, nx), d, gx);
+    hn::Store(hn::Mul(fn, ny), d, gy);
+    hn::Store(hn::Mul(fn, nz), d, gz);
     hn::StoreU(delta, d, delta_out + q);
     const std::size_t lanes = std::min(N, m - q);
     // The padding lanes of the last block (pair 0, 0) carry delta = -0.5: they never win the maximum.
