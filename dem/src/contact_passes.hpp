@@ -36,8 +36,9 @@ double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const
                                    std::uint32_t n_free, std::size_t& free_free);
 
 /// Passes 2 and 3 for the linear spring with mean-pair damping and Cundall-Strack friction (the model of
-/// contact/tangential_cundall_strack.hpp, 4 contacts at a time): for contacts [0, m) with their list entries in
-/// c.entry, the spring of each is claimed from `list` (zero for a new contact), rotated into the tangent plane,
+/// contact/tangential_cundall_strack.hpp, 8 contacts at a time on AVX-512, 4 or fewer elsewhere): for contacts
+/// [0, m) with their list entries in c.entry, the spring of each is claimed from `list` (zero for a new contact),
+/// rotated into the tangent plane,
 /// advanced by v_t dt and capped at mu_g |F_n|; F_n n + F_t is added to f_i and subtracted from f_j, and
 /// -r n x F_t added to the torques of both. The overlaps go to `delta` (m + 8 entries). Returns the largest
 /// overlap and counts the contacts whose j is a free particle (j < n_free) in `free_free`.
