@@ -82,14 +82,22 @@ private:
   // mispredicts often); pass 2 computes the force of each contact; pass 3 adds them to the particles.
   // Passes 1 and 2 are vectorised (contact_passes_simd.cpp) for the linear, mean-pair model; the other
   // normal and damping parts share pass 1 and run pass 2 here, one contact at a time.
+  // Pass 1 of both paths: the entries [k0, k1) in contact, into the workspace's buffers, with each contact's list
+  // index when `with_entries` (the frictional path reaches the contact's spring through it); returns how many.
+  static std::size_t compact(const ForcePass& pass, std::size_t k0, std::size_t k1, bool with_entries,
+                             simd::ContactBuffers& buffers) {
+    ContactWorkspace& ws = *pass.workspace;
+    buffers = {ws.ij.data(), ws.dx.data(), ws.dy.data(), ws.dz.data(),
+               ws.r2.data(), ws.rs.data(), with_entries ? ws.entry.data() : nullptr};
+    return simd::compact_contacts(pass.list->owner.data(), pass.list->neighbors.data(), k0, k1, pass.pos4, pass.Lx,
+                                  pass.Ly, buffers);
+  }
+
   void compute_block(const ForcePass& pass, std::size_t k0, std::size_t k1, ContactStats& stats) const {
     const ParticleSystem& p = *pass.particles;
-    const NeighborList& list = *pass.list;
     ContactWorkspace& ws = *pass.workspace;
-    const simd::ContactBuffers buffers{ws.ij.data(), ws.dx.data(), ws.dy.data(),
-                                       ws.dz.data(), ws.r2.data(), ws.rs.data()};
-    const std::size_t m = simd::compact_contacts(list.owner.data(), list.neighbors.data(), k0, k1, pass.pos4,
-                                                 pass.Lx, pass.Ly, buffers);
+    simd::ContactBuffers buffers{};
+    const std::size_t m = compact(pass, k0, k1, false, buffers);
     double* gx = ws.gx.data();
     double* gy = ws.gy.data();
     double* gz = ws.gz.data();
@@ -177,10 +185,8 @@ private:
     const ParticleSystem& p = *pass.particles;
     NeighborList& list = *pass.list;
     ContactWorkspace& ws = *pass.workspace;
-    const simd::ContactBuffers buffers{ws.ij.data(), ws.dx.data(), ws.dy.data(), ws.dz.data(),
-                                       ws.r2.data(), ws.rs.data(), ws.entry.data()};
-    const std::size_t m = simd::compact_contacts(list.owner.data(), list.neighbors.data(), k0, k1, pass.pos4,
-                                                 pass.Lx, pass.Ly, buffers);
+    simd::ContactBuffers buffers{};
+    const std::size_t m = compact(pass, k0, k1, true, buffers);
     if constexpr (std::is_same_v<Normal, contact::LinearNormal> &&
                   std::is_same_v<Damping, contact::MeanPairDamping> &&
                   std::is_same_v<Tangential, contact::CundallStrack>) {

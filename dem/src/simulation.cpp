@@ -93,7 +93,10 @@ void Simulation::update_inverse_masses() {
   for (std::size_t i = 0; i < inv_inertia_.size(); ++i) inv_inertia_[i] = 1.0 / p.inertia(i);
 }
 
-void Simulation::use_current_velocities() { pack(0, particles_.size()); }
+void Simulation::use_current_velocities() {
+  pack(0, particles_.size());
+  pack_spins(0, particles_.size());  // the walls' spin records are written here only: they never change
+}
 
 void Simulation::pack_positions(std::size_t first, std::size_t last) {
   const auto& p = particles_;
@@ -118,7 +121,6 @@ void Simulation::pack(std::size_t first, std::size_t last) {
     v[2] = p.vz[i];
     v[3] = p.contact_inv_mass[i];
   }
-  pack_spins(first, last);
 }
 
 void Simulation::pack_spins(std::size_t first, std::size_t last) {

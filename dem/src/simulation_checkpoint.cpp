@@ -68,8 +68,8 @@ void Simulation::load(std::istream& in, int format) {
   update_inverse_masses();
   plan_parts();
   // The records: positions as loaded; velocities are re-derived at the next step (free particles in the
-  // drift, walls from their state), so the loaded velocities serve until then.
-  pack(0, p.size());
+  // drift, walls from their state), so the loaded velocities serve until then; the spins likewise.
+  use_current_velocities();
 }
 
 }  // namespace vibrheo::dem
