@@ -15,6 +15,8 @@ add_executable(vibrheo
   dataset_command.cpp
   fit_command.cpp
   fit_figures_json.cpp
+  fit_output.cpp
+  fit_temperature.cpp
   run_command.cpp)
 target_link_libraries(vibrheo PRIVATE
   vibrheo::rheology vibrheo::dem vibrheo::calibration vibrheo::fem vibrheo::scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json

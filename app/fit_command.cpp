@@ -11,6 +11,8 @@
 
 #include "commands.hpp"
 #include "fit_figures_json.hpp"
+#include "fit_output.hpp"
+#include "fit_temperature.hpp"
 #include "vibrheo/calibration/cross_validation.hpp"
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
@@ -25,18 +27,6 @@ using json = nlohmann::ordered_json;
 json optional_pair(const std::optional<double>& lo, const std::optional<double>& hi, bool log10_value) {
   if (!lo || !hi) return nullptr;
   return log10_value ? json::array({std::pow(10.0, *lo), std::pow(10.0, *hi)}) : json::array({*lo, *hi});
-}
-
-json estimate_json(const calibration::ParameterEstimate& e) {
-  if (e.held) return {{"identifiable", false}, {"held", true}, {"value", e.value}};
-  if (!e.identifiable) return {{"identifiable", false}};
-  return {{"value", e.value}, {"ci95", optional_pair(e.ci_lo, e.ci_hi, false)}, {"at_bound", e.at_bound}};
-}
-
-json fit_json(const calibration::LeastSquaresResult& f) {
-  json pars = json::object();
-  for (const auto& e : f.parameters) pars[e.name] = estimate_json(e);
-  return {{"parameters", pars}, {"rss", f.rss}, {"n", f.n}, {"aic", f.aic}, {"algorithm", f.algorithm}};
 }
 
 class FitCommand final : public Command {
@@ -56,7 +46,7 @@ public:
                    "out-of-sample error, in the law file and the output (one refit per group)");
     cmd_->add_option("--form", form_text_,
                      "The law's form (docs/calibration.md, \"Law forms\"): paper (the default), shifted, shifted-curved, "
-                     "full, or key=value pairs: gates=multiply|shift, beta=constant|log-linear, mu_s0=constant|pressure, "
+                     "full, temperature (the temperature law: docs/calibration.md, \"The temperature law\"), or key=value pairs: gates=multiply|shift, beta=constant|log-linear, mu_s0=constant|pressure, "
                      "rate=independent|fade");
     cmd_->add_flag("--anchor-single-pressure", anchor_single_pressure_,
                    "Give every e_n with an identifiable sigmoid an anchor, even at one pressure only (the joint fit "
@@ -74,6 +64,15 @@ public:
     const calibration::Dataset d = calibration::read_dataset_input("dataset", dataset_);
     const std::string hash = calibration::dataset_hash(d);
     if (d.rows.empty()) throw rheology::InputError("dataset", "'" + dataset_ + "' has no rows");
+    if (form_text_ == "temperature") {
+      // The temperature law has its own stages: the gated fit's options do not apply.
+      const std::pair<const char*, bool> gated_only[] = {{"--bootstrap", bootstrap_ > 0},     {"--restage", restage_ > 0},
+                                                         {"--no-joint", no_joint_},           {"--compare-forms", compare_forms_},
+                                                         {"--anchor-single-pressure", anchor_single_pressure_}};
+      for (const auto& [flag, given] : gated_only)
+        if (given) throw rheology::InputError(flag, "not allowed with --form temperature (a gated law's option)");
+      return fit_temperature_law(d, {dataset_, hash, out_, cross_validate_, json_});
+    }
     calibration::CalibrationOptions o;
     o.joint = !no_joint_;
     o.bootstrap = bootstrap_;
@@ -221,46 +220,8 @@ private:
                                                        const calibration::CalibrationOptions& o) {
     calibration::CrossValidationOptions cvo;
     cvo.fit = o;
-    if (::isatty(2))
-      cvo.progress = [](std::size_t done, std::size_t all) {
-        fmt::print(stderr, "\r\x1b[Kcross-validation: fold {}/{}", done, all);
-        if (done == all) fmt::print(stderr, "\n");
-        std::fflush(stderr);
-      };
+    cvo.progress = fold_progress();
     return calibration::cross_validate(d, cvo);
-  }
-
-  static rheology::CrossValidationRecord cross_validation_record(const calibration::CrossValidation& cv) {
-    auto group = [](const calibration::CrossValidationError& e) {
-      return rheology::CrossValidationRecord::Group{e.group, static_cast<long long>(e.n), e.rms, e.max};
-    };
-    rheology::CrossValidationRecord r;
-    r.method = "leave one Gamma scan (or one unvibrated (e_n, p_tilde) group) out, refit, predict; |d(mu/mu_s0)|";
-    r.folds = static_cast<long long>(cv.folds);
-    r.folds_failed = static_cast<long long>(cv.folds_failed);
-    r.all = group(cv.all);
-    for (const auto& g : cv.by_group) r.by_group.push_back(group(g));
-    return r;
-  }
-
-  // cv_rms, cv_max, cv_by_group and every prediction (for the figure).
-  static void add_cross_validation(json& j, const calibration::CrossValidation& cv) {
-    j["cv_rms"] = cv.all.rms;
-    j["cv_max"] = cv.all.max;
-    j["cv_n"] = cv.all.n;
-    j["cv_folds"] = cv.folds;
-    j["cv_folds_failed"] = cv.folds_failed;
-    json groups = json::array();
-    for (const auto& g : cv.by_group) groups.push_back({{"group", g.group}, {"n", g.n}, {"rms", g.rms}, {"max", g.max}});
-    j["cv_by_group"] = groups;
-    json preds = json::array();
-    for (const auto& p : cv.predictions)
-      preds.push_back({{"name", p.name},         {"group", p.group},         {"e_n", p.e_n},
-                       {"p_tilde", p.p_tilde},   {"A2_over_p", p.A2_over_p}, {"Gamma", p.Gamma},
-                       {"f_tilde", p.f_tilde},   {"I", p.I},                 {"measured", p.measured},
-                       {"predicted", p.predicted}, {"stderr", p.stderr_}});
-    j["cv_predictions"] = preds;
-    j["cv_notes"] = cv.notes;
   }
 
   json result_json(const calibration::Calibration& c) const {

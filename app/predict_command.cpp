@@ -15,6 +15,7 @@
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/input_error.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/rheology/temperature_law.hpp"
 
 namespace vibrheo::app {
 namespace {
@@ -50,7 +51,7 @@ public:
       inputs_.add_number(*sub_, name, "", "DEM numerics (accepted, not used by the prediction)");
     for (const char* name : {"threads", "damping", "out"})
       inputs_.add_text(*sub_, name, "DEM option (accepted, not used by the prediction)");
-    sub_->add_option("--law", law_path_, "Law file (default: the reference calibration, builtin:calibrated)");
+    sub_->add_option("--law", law_path_, "Law file (default: the reference calibration, builtin:calibrated); a temperature law (form \"temperature\") predicts with its own cell solution");
     sub_->add_option("--config", config_path_, "TOML file with any of the keys above (flags override it)");
     sub_->add_flag("--json", json_, "Print the prediction as one JSON object");
   }
@@ -80,6 +81,9 @@ public:
     s.H = h_of_inputs();
     s.decay_length = *inputs_.number("decay-length");
     if (inputs_.number("cells")) s.cells = static_cast<unsigned int>(integer_input(inputs_, "cells", 1, 100000));
+    if (!law_path_.empty() && !rheology::names_builtin_law(law_path_) &&
+        rheology::law_file_kind(rheology::read_text_file("law", law_path_, "law file (JSON)"), law_path_) == "temperature")
+      return predict_with_temperature_law(s);
     const rheology::VibrationLaw law(rheology::load_law(law_path_));
     const auto r = fem::predict_shear_cell(s, law);
     const bool shaken = s.A_tilde > 0.0;
@@ -129,6 +133,50 @@ public:
   }
 
 private:
+  // The temperature law's own steady solution of the cell (rheology/temperature_law.hpp): Theta(z) from the heat
+  // equation with the vibrated wall's source, the wall friction at which the local rates add up to v = I H.
+  int predict_with_temperature_law(const fem::ShearCellState& s) const {
+    if (s.decay_length > 0.0)
+      throw InputError("decay-length", "not used with a temperature law, which carries its own boundary layer (heat.diffusion_length)");
+    if (inputs_.number("cells")) throw InputError("cells", "not used with a temperature law (its cell solution is closed-form)");
+    const rheology::TemperatureLaw law(rheology::read_temperature_law_file(law_path_));
+    const rheology::VibrationState state{s.Gamma, s.A_tilde > 0.0 ? rheology::f_tilde_from_groups(s.Gamma, s.A_tilde, s.p_tilde) : 0.0,
+                                         s.A_tilde, s.p_tilde, s.e_n};
+    const double mu = law.cell_friction(state, s.I, s.H);
+    const auto T = law.profile(state, s.I, s.H);
+    std::vector<double> z, Theta, I;
+    double lower = 0.0;
+    const int n = 200;
+    for (int i = 0; i < n; ++i) {
+      const double zi = s.H * (i + 0.5) / n;
+      z.push_back(zi);
+      Theta.push_back(T.at(zi));
+      I.push_back(law.I_of_mu(mu, Theta.back(), s.p_tilde));
+      if (zi < 0.5 * s.H) lower += I.back() * s.H / n;
+    }
+    const double share = lower / (s.I * s.H);
+    const std::vector<std::string> active = {
+        "temperature law (law file form \"temperature\"): local mu(I, Theta), Theta from the steady heat equation across "
+        "the gap with the vibrated wall's source (Theta_w = " + rheology::format_short(T.Theta_w) + ") and the bulk's (" +
+            rheology::format_short(T.Theta_b) + "); the cell's closed-form solution, not the FEM"};
+    if (json_) {
+      nlohmann::json j{{"mu", mu},           {"v_top", s.I * s.H}, {"H", s.H},       {"I", s.I},
+                       {"p_tilde", s.p_tilde}, {"e_n", s.e_n},     {"A_tilde", s.A_tilde}, {"Gamma", s.Gamma},
+                       {"f_tilde", state.f_tilde}, {"law", law.parameters().label}, {"law_form", "temperature"},
+                       {"lower_half_share", share}, {"Theta_wall", T.Theta_w}, {"Theta_bulk", T.Theta_b},
+                       {"diffusion_length", T.ell}, {"active", active},
+                       {"profile", {{"z", z}, {"Theta", Theta}, {"I", I}}}};
+      fmt::print("{}\n", j.dump());
+      return 0;
+    }
+    fmt::print("predicted shear cell (temperature law \"{}\"): H = {:.3g} d, I = {:.3g}, p_tilde = {:.3g}, e_n = {:.3g}\n",
+               law.parameters().label, s.H, s.I, s.p_tilde, s.e_n);
+    fmt::print("  Theta at the vibrated wall {:.3g}, in the bulk {:.3g}, over ell = {:.3g} d\n", T.at(0.0), T.Theta_b, T.ell);
+    fmt::print("  mu = tau/p = {:.4f} (the wall friction); lower half takes {:.3f} of the velocity jump\n", mu, share);
+    for (const auto& a : active) fmt::print("  active: {}\n", a);
+    return 0;
+  }
+
   // H from --H, or from the grain count: n grains of mean volume (pi/6) <d^3>, <d^3> = 1 + 3 s^2 for the DEM's
   // diameters (mean 1, standard deviation s, the shear cell's polydispersity; the truncation at 2.5 s changes
   // it by under 0.1 %), packed at phi in an L x L box.

@@ -12,7 +12,8 @@ add_library(vibrheo_calibration
   src/least_squares.cpp
   src/record_info.cpp
   src/sweep_design.cpp
-  src/sweep_runner.cpp)
+  src/sweep_runner.cpp
+  src/temperature_fit.cpp)
 add_library(vibrheo::calibration ALIAS vibrheo_calibration)
 target_include_directories(vibrheo_calibration PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -24,6 +24,9 @@ add_library(vibrheo_rheology
   src/dimensionless_groups.cpp
   src/input_error.cpp
   src/law_file.cpp
+  src/law_json.cpp
+  src/temperature_law.cpp
+  src/temperature_law_file.cpp
   src/mu_of_i.cpp
   src/numeric_csv.cpp
   src/order_statistics.cpp

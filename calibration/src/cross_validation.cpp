@@ -58,16 +58,14 @@ CrossValidationPrediction law_prediction(const DatasetRow& r, const rheology::Vi
   return p;
 }
 
-CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options) {
+CrossValidation leave_groups_out(const Dataset& dataset, const RefitAndPredict& refit_and_predict,
+                                 const std::function<void(std::size_t, std::size_t)>& progress, std::size_t threads_wanted) {
   // The folds: one per group, in the order of the groups' names.
   std::map<std::string, std::vector<std::size_t>> folds;
   for (std::size_t i = 0; i < dataset.rows.size(); ++i) folds[cross_validation_group(dataset.rows[i])].push_back(i);
   if (folds.size() < 2)
     throw std::runtime_error("cross-validation: the dataset has " + std::to_string(folds.size()) +
                              " group(s) of runs; leaving one out needs at least 2");
-  CalibrationOptions fit = options.fit;
-  fit.bootstrap = 0;
-  fit.note = nullptr;
   CrossValidation cv;
   cv.folds = folds.size();
   // Each fold's refit and predictions, made on `threads` threads (the folds are independent), kept in fold order
@@ -88,14 +86,11 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
     for (auto i : rows) out[i] = true;
     for (std::size_t i = 0; i < dataset.rows.size(); ++i)
       if (!out[i]) train.rows.push_back(dataset.rows[i]);
+    std::vector<const DatasetRow*> left_out;
+    for (auto i : rows) left_out.push_back(&dataset.rows[i]);
     try {
-      const auto c = calibrate(train, fit);
-      const rheology::VibrationLaw law(c.law);
-      for (auto i : rows) {
-        auto p = law_prediction(dataset.rows[i], law);
-        p.group = group;
-        results[k].predictions.push_back(std::move(p));
-      }
+      results[k].predictions = refit_and_predict(train, left_out);
+      for (auto& p : results[k].predictions) p.group = group;
     } catch (const std::exception& e) {
       results[k].failure = "fold '" + group + "' (" + std::to_string(rows.size()) + " runs): the refit failed (" +
                            e.what() + "); its runs are not predicted";
@@ -107,14 +102,14 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
     for (std::size_t k; (k = next.fetch_add(1)) < order.size();) {
       run_fold(k);
       const std::size_t d = done.fetch_add(1) + 1;
-      if (options.progress) {
+      if (progress) {
         const std::lock_guard<std::mutex> lock(progress_mutex);
-        options.progress(d, order.size());
+        progress(d, order.size());
       }
     }
   };
   const std::size_t threads =
-      std::clamp<std::size_t>(options.threads ? options.threads : std::thread::hardware_concurrency(), 1, order.size());
+      std::clamp<std::size_t>(threads_wanted ? threads_wanted : std::thread::hardware_concurrency(), 1, order.size());
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
@@ -138,6 +133,19 @@ CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOpti
   for (const auto& [e, v] : by_en) cv.by_group.push_back(cross_validation_error("e_n " + short_number(e), v));
   for (const auto& [p, v] : by_p) cv.by_group.push_back(cross_validation_error("p_tilde " + short_number(p), v));
   return cv;
+}
+
+CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options) {
+  CalibrationOptions fit = options.fit;
+  fit.bootstrap = 0;
+  fit.note = nullptr;
+  auto refit_and_predict = [&fit](const Dataset& train, const std::vector<const DatasetRow*>& left_out) {
+    const rheology::VibrationLaw law(calibrate(train, fit).law);
+    std::vector<CrossValidationPrediction> out;
+    for (const auto* row : left_out) out.push_back(law_prediction(*row, law));
+    return out;
+  };
+  return leave_groups_out(dataset, refit_and_predict, options.progress, options.threads);
 }
 
 std::vector<rheology::LawForm> candidate_forms() {

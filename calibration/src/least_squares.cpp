@@ -12,16 +12,25 @@ namespace vibrheo::calibration {
 
 namespace {
 
+// The RSS, and the best point evaluated: BOBYQA stopped by its evaluation limit hands back its last trust-region
+// centre, which can be worse than where it started.
 struct Objective {
   const LeastSquaresProblem* problem;
   std::vector<double> r;
   int evaluations = 0;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_x;
   double operator()(const std::vector<double>& x) {
     ++evaluations;
     problem->residuals(std::span<const double>(x), std::span<double>(r));
     double s = 0.0;
     for (double v : r) s += v * v;
-    return std::isfinite(s) ? s : std::numeric_limits<double>::max();
+    s = std::isfinite(s) ? s : std::numeric_limits<double>::max();
+    if (s < best) {
+      best = s;
+      best_x = x;
+    }
+    return s;
   }
 };
 
@@ -41,6 +50,11 @@ double local_minimise(Objective& objective, std::vector<double>& x, const LeastS
     hi[j] = pars[j].hi;
     x[j] = std::clamp(x[j], lo[j], hi[j]);
     step[j] = 0.1 * (hi[j] - lo[j]);
+    // BOBYQA moves a start closer than its first step to a bound onto that step: keep the step inside.
+    if (options.steps_within_bounds) {
+      const double room = std::min(x[j] - lo[j], hi[j] - x[j]);
+      step[j] = room > 0.0 ? std::min(step[j], 0.5 * room) : 1e-3 * (hi[j] - lo[j]);
+    }
   }
   auto run = [&](nlopt::algorithm which, std::vector<double>& xx) {
     nlopt::opt opt(which, p);
@@ -52,7 +66,12 @@ double local_minimise(Objective& objective, std::vector<double>& x, const LeastS
     opt.set_maxeval(options.max_evaluations);
     opt.set_initial_step(step);
     double f = 0.0;
+    objective.best = std::numeric_limits<double>::infinity();
     opt.optimize(xx, f);
+    if (objective.best < f) {
+      xx = objective.best_x;
+      f = objective.best;
+    }
     return f;
   };
   std::vector<double> trial = x;

@@ -15,8 +15,10 @@
 
 #include "vibrheo/calibration/dataset.hpp"
 #include "vibrheo/calibration/fit.hpp"
+#include "vibrheo/calibration/temperature_fit.hpp"
 #include "vibrheo/rheology/dimensionless_groups.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/rheology/temperature_law.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -345,4 +347,89 @@ TEST_CASE("vibrheo fit --json writes what the calibration figures draw: runs, sc
     const double x = e["A2_over_p_tenth"], p = j["p_tilde_ref"];
     CHECK(fitted.amplitude_sigmoid(std::sqrt(x * p), p, e["en"]) == Approx(0.1).epsilon(1e-9));
   }
+}
+
+TEST_CASE("vibrheo fit --form temperature writes a temperature law that vibrheo predict uses, and refuses gated options",
+          "[cli][fit][temperature]") {
+  const auto dir = fs::temp_directory_path() / ("vibrheo-cli-tfit-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // Runs made by a known temperature law: unvibrated ones for mu_0(I, p_tilde), shaken ones with 1 d profiles.
+  auto P = cal::temperature_fit_start();
+  P.label = "truth";
+  P.envelope = {{0, 1e4}, {0, 10}, {0, 1}, {1e-5, 1e-2}, {0.2, 0.8}, {0, 1e4}, {1e-5, 0.2}};
+  const rh::TemperatureLaw law(P);
+  cal::Dataset d;
+  d.source = "synthetic";
+  d.code_version = "test";
+  auto add = [&](double e_n, double p, double I, double A2p, double f) {
+    cal::DatasetRow r;
+    r.name = "run" + std::to_string(d.rows.size());
+    r.record = r.name + ".h5";
+    r.e_n = e_n;
+    r.p_tilde = p;
+    r.I = r.I_target = I;
+    r.H_mean = 18.5;
+    r.mu_stderr = 0.002;
+    r.seed = 1;
+    r.n_particles = 2000;
+    r.vibration_input = A2p > 0.0 ? "f_tilde" : "none";
+    if (A2p > 0.0) {
+      r.A_tilde = std::sqrt(A2p * p);
+      r.A2_over_p = A2p;
+      r.f_tilde = f;
+      r.Gamma = r.A_tilde * f * f / p;
+    }
+    const rh::VibrationState s{r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n};
+    r.mu = law.cell_friction(s, I, r.H_mean);
+    const auto T = law.profile(s, I, r.H_mean);
+    r.has_profile = true;
+    for (double z = 0.5; z < r.H_mean; z += 1.0) {
+      r.profile_z.push_back(z);
+      r.profile_grains.push_back(50.0);
+      r.profile_vx.push_back(0.0);
+      r.profile_T.push_back(T.mean(z - 0.5, std::min(z + 0.5, r.H_mean)));
+      r.profile_T_inst.push_back(r.profile_T.back());
+      r.profile_phi.push_back(0.6);
+    }
+    d.rows.push_back(r);
+  };
+  for (double p : {1e-4, 1e-3, 1e-2})
+    for (double I : {1e-3, 1e-2, 1e-1}) add(0.5, p, I, 0.0, 0.0);
+  for (double e_n : {0.2, 0.8})
+    for (double A2p : {1.0, 30.0})
+      for (double f : {0.03, 0.3, 1.0, 2.0}) add(e_n, 1e-3, 1e-3, A2p, f);
+  const auto dataset = (dir / "t.h5").string();
+  cal::write_dataset(dataset, d);
+
+  const auto law_file = (dir / "tlaw.json").string();
+  const auto fit = run("fit " + dataset + " --form temperature --out " + law_file + " --json", dir);
+  INFO(fit.err);
+  REQUIRE(fit.rc == 0);
+  const auto j = nlohmann::json::parse(fit.out);
+  CHECK(j.at("form") == "temperature");
+  CHECK(j.at("n_profiles") == d.rows.size());
+  CHECK(j.at("stages").contains("sources"));
+  CHECK(j.at("law_predictions").size() == d.rows.size());
+  CHECK(rh::read_temperature_law_file(law_file).calibration->n_runs == static_cast<long long>(d.rows.size()));
+
+  // A gated law's option is refused, naming it, and writes nothing.
+  const auto refused = run("fit " + dataset + " --form temperature --bootstrap 5 --out " + (dir / "x.json").string(), dir);
+  CHECK(refused.rc == 2);
+  CHECK(refused.err.find("--bootstrap") != std::string::npos);
+  CHECK(!fs::exists(dir / "x.json"));
+
+  // vibrheo predict takes the temperature law: its cell solution, which a taller cell at the same I makes stronger.
+  const std::string cell = "predict shear-cell --law " + law_file + " --p-tilde 0.001 --en 0.5 --A-tilde 0.1 --Gamma 30 --json";
+  const auto short_cell = run(cell + " --H 18", dir), tall_cell = run(cell + " --H 72", dir);
+  INFO(short_cell.err);
+  REQUIRE(short_cell.rc == 0);
+  REQUIRE(tall_cell.rc == 0);
+  const auto a = nlohmann::json::parse(short_cell.out), b = nlohmann::json::parse(tall_cell.out);
+  CHECK(a.at("law_form") == "temperature");
+  CHECK(a.at("mu").get<double>() < law.unvibrated(1e-3, 1e-3));
+  CHECK(b.at("mu").get<double>() > a.at("mu").get<double>());
+  const auto decay = run(cell + " --H 18 --decay-length 2", dir);
+  CHECK(decay.rc == 2);
+  CHECK(decay.err.find("decay-length") != std::string::npos);
+  fs::remove_all(dir);
 }

@@ -3,7 +3,8 @@ add_executable(vibrheo_calibration_tests
   test_sweep_runner.cpp
   test_fit.cpp
   test_adaptive.cpp
-  test_known_runs.cpp)
+  test_known_runs.cpp
+  test_temperature_fit.cpp)
 target_link_libraries(vibrheo_calibration_tests PRIVATE
   vibrheo_test_support vibrheo::calibration nlohmann_json::nlohmann_json Catch2::Catch2WithMain vibrheo_warnings)
 target_compile_definitions(vibrheo_calibration_tests PRIVATE VIBRHEO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -44,7 +44,7 @@ file(GLOB fuzz_records CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/records/
 
 # NAME  default mutations  then the seeds and options (the driver adds the seeds it writes with the project's
 # writers: the paper-figures laws, a small run record, a small dataset).
-set(fuzz_law_file 20000 ${PROJECT_SOURCE_DIR}/data/reference-law.json)
+set(fuzz_law_file 20000 ${PROJECT_SOURCE_DIR}/data/reference-law.json ${PROJECT_SOURCE_DIR}/data/reference-temperature-law.json)
 set(fuzz_sweep_file 6000 --sweep-origin ${PROJECT_SOURCE_DIR}/data/fuzz-sweep.toml
     ${PROJECT_SOURCE_DIR}/data/reference-sweep.toml ${PROJECT_SOURCE_DIR}/data/paper-resolution-sweep.toml
     ${fuzz_corpus}/sweep_file)

@@ -1,11 +1,13 @@
 // The harnesses of the law file (JSON) and the sweep file (TOML): each feeds the bytes to the parser as the
 // file's text, lets the documented input errors out to run_harness(), and on an accepted input checks what the
 // parser promises about it, throwing Finding when a promise is broken. Needs rheology and calibration only.
+#include <cmath>
 #include <string>
 
 #include "fuzz_harness.hpp"
 #include "vibrheo/calibration/sweep_design.hpp"
 #include "vibrheo/rheology/law_file.hpp"
+#include "vibrheo/rheology/temperature_law.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 
 namespace vibrheo::fuzz {
@@ -14,8 +16,33 @@ namespace vibrheo::fuzz {
 // Promised for an accepted law: to_law_json writes it, and the written text reads back to parameters that
 // write the same text (the law file round-trips); the law builds a VibrationLaw (no throw: its parameters
 // validated) and evaluates at a few states, inside and outside its envelope, without a crash or UB.
+// A temperature law (form "temperature") is read by its own parser, with the same promises, and evaluated: its
+// friction, inverse, profile and a cell's friction.
+void temperature_law_file(const std::string& text) {
+  const auto P = rheology::parse_temperature_law_json(text, "fuzz.json");
+  const std::string written = rheology::to_temperature_law_json(P);
+  rheology::TemperatureLawParameters back;
+  try {
+    back = rheology::parse_temperature_law_json(written, "written");
+  } catch (const std::exception& e) {
+    throw Finding(std::string("law_file: an accepted temperature law does not read back: ") + e.what());
+  }
+  if (rheology::to_temperature_law_json(back) != written)
+    throw Finding("law_file: an accepted temperature law reads back to different parameters");
+  const rheology::TemperatureLaw law(P);
+  for (const double Gamma : {0.0, 3.0, 1e3})
+    for (const double f_tilde : {1e-3, 0.5, 5.0}) {
+      const rheology::VibrationState s{Gamma, f_tilde, 0.1, 1e-3, 0.5};
+      const double mu = law.cell_friction(s, 1e-3, 20.0);
+      if (!(mu >= 0.0) || !std::isfinite(mu)) throw Finding("law_file: a temperature law's cell friction is not a finite mu >= 0");
+      (void)law.I_of_mu(0.5 * mu, law.profile(s, 1e-3, 20.0).at(0.0), 1e-3);
+    }
+}
+
 void law_file(Bytes input) {
-  const auto P = rheology::parse_law_json(as_text(input), "fuzz.json");
+  const std::string text = as_text(input);
+  if (rheology::law_file_kind(text, "fuzz.json") == "temperature") return temperature_law_file(text);
+  const auto P = rheology::parse_law_json(text, "fuzz.json");
   const std::string written = rheology::to_law_json(P);
   rheology::VibrationLawParameters back;
   try {

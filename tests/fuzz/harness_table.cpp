@@ -7,8 +7,8 @@ namespace vibrheo::fuzz {
 
 const std::vector<Harness>& harnesses() {
   static const std::vector<Harness> all{
-      {"law_file", "rheology::parse_law_json; an accepted law writes (to_law_json) and reads back to the same text, "
-                   "builds a VibrationLaw and evaluates it",
+      {"law_file", "rheology::parse_law_json (parse_temperature_law_json for a temperature law); an accepted law "
+                   "writes and reads back to the same text, builds its law and evaluates it",
        InputKind::text, &law_file},
       {"sweep_file", "calibration::parse_sweep; every run of an accepted design has a name, a description and a "
                      "canonical text, every scan a coverage",

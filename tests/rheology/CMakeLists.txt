@@ -9,6 +9,7 @@ add_executable(vibrheo_rheology_tests
   test_law_file.cpp
   test_scenario.cpp
   test_toml_table.cpp
+  test_temperature_law.cpp
   test_well_posedness.cpp)
 target_link_libraries(vibrheo_rheology_tests PRIVATE vibrheo_test_support vibrheo::rheology Catch2::Catch2WithMain vibrheo_warnings)
 vibrheo_discover_tests(vibrheo_rheology_tests "rheology: ")

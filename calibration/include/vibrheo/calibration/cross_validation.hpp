@@ -65,7 +65,19 @@ std::string cross_validation_group(const DatasetRow& row);
 CrossValidationError cross_validation_error(const std::string& group,
                                             const std::vector<const CrossValidationPrediction*>& predictions);
 
-/// Leave-one-group-out over the dataset's rows. Throws std::runtime_error for a dataset with fewer than 2 groups.
+/// Refits a law on `train` and predicts each run of `left_out` (mu / the law's mu_s0); throws when the refit fails.
+using RefitAndPredict = std::function<std::vector<CrossValidationPrediction>(
+    const Dataset& train, const std::vector<const DatasetRow*>& left_out)>;
+
+/// Leave-one-group-out with any law: the folds of cross_validation_group, refitted on `threads` threads (0: one
+/// per hardware thread; the result does not depend on it), the errors all, per e_n and per p_tilde. A fold whose
+/// refit throws predicts nothing and is named in the notes. Throws std::runtime_error for fewer than 2 groups.
+CrossValidation leave_groups_out(const Dataset& dataset, const RefitAndPredict& refit_and_predict,
+                                 const std::function<void(std::size_t, std::size_t)>& progress = {},
+                                 std::size_t threads = 0);
+
+/// Leave-one-group-out over the dataset's rows with the gated law (calibrate()). Throws std::runtime_error for a
+/// dataset with fewer than 2 groups.
 CrossValidation cross_validate(const Dataset& dataset, const CrossValidationOptions& options);
 
 /// One law form's score: its cross-validated error on the folds every form shares, and the parameters its fit to

@@ -46,6 +46,9 @@ struct LeastSquaresOptions {
   /// covariance (J^T J)^-1 (s^2 = 1) and normal 1.96-sigma intervals, instead of no interval. For a fit whose
   /// data carry their own errors (stage (c): the sigmoids' A*^2 intervals).
   bool known_errors_when_exact = false;
+  /// First steps of at most half the distance from the start to its nearer bound (BOBYQA otherwise moves a start
+  /// that lies closer to a bound than a tenth of the range): for a good start in a wide range.
+  bool steps_within_bounds = false;
 };
 
 /// A parameter's estimate.  `identifiable` false: the value is meaningless and ci95 is empty.
