@@ -200,8 +200,10 @@ double friction_rms(const TemperatureLawParameters& P, const std::vector<const D
   return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(rows.size(), 1)));
 }
 
+// The stage's estimates in the record; a parameter a later stage refits replaces the earlier stage's entry.
 void add_estimates(rheology::CalibrationRecord& record, const LeastSquaresResult& fit) {
   for (const auto& e : fit.parameters) {
+    std::erase_if(record.parameters, [&](const rheology::ParameterUncertainty& u) { return u.name == e.name; });
     rheology::ParameterUncertainty u;
     u.name = e.name;
     u.identifiable = e.identifiable;
