@@ -42,8 +42,7 @@ CrossValidationError cross_validation_error(const std::string& group,
   return e;
 }
 
-CrossValidationPrediction law_prediction(const DatasetRow& r, const rheology::VibrationLaw& law) {
-  const double mu_s0 = law.parameters().mu_s0;
+CrossValidationPrediction run_prediction(const DatasetRow& r, double mu_predicted, double mu_s0) {
   CrossValidationPrediction p;
   p.name = r.name;
   p.e_n = r.e_n;
@@ -53,9 +52,14 @@ CrossValidationPrediction law_prediction(const DatasetRow& r, const rheology::Vi
   p.f_tilde = r.f_tilde;
   p.I = inertial_number(r);
   p.measured = r.mu / mu_s0;
-  p.predicted = law.mu(p.I, {r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n}).value / mu_s0;
+  p.predicted = mu_predicted / mu_s0;
   p.stderr_ = r.mu_stderr / mu_s0;
   return p;
+}
+
+CrossValidationPrediction law_prediction(const DatasetRow& r, const rheology::VibrationLaw& law) {
+  const double mu = law.mu(inertial_number(r), {r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n}).value;
+  return run_prediction(r, mu, law.parameters().mu_s0);
 }
 
 CrossValidation leave_groups_out(const Dataset& dataset, const RefitAndPredict& refit_and_predict,

@@ -258,19 +258,7 @@ double friction_from_measured_profile(const DatasetRow& row, const TemperatureLa
 }
 
 CrossValidationPrediction temperature_law_prediction(const DatasetRow& r, const TemperatureLaw& law) {
-  const double mu_s0 = law.parameters().mu_s0;
-  CrossValidationPrediction p;
-  p.name = r.name;
-  p.e_n = r.e_n;
-  p.p_tilde = r.p_tilde;
-  p.A2_over_p = r.A2_over_p;
-  p.Gamma = r.Gamma;
-  p.f_tilde = r.f_tilde;
-  p.I = inertial_number(r);
-  p.measured = r.mu / mu_s0;
-  p.predicted = law.cell_friction(state_of(r), p.I, r.H_mean) / mu_s0;
-  p.stderr_ = r.mu_stderr / mu_s0;
-  return p;
+  return run_prediction(r, law.cell_friction(state_of(r), inertial_number(r), r.H_mean), law.parameters().mu_s0);
 }
 
 TemperatureCalibration calibrate_temperature(const Dataset& dataset, const TemperatureFitOptions& options) {

@@ -36,17 +36,7 @@ void TemperatureLawParameters::validate() const {
                                             format_number(2.0 * wall_V2_exponent) + ", 20] (no heating as f_tilde -> infinity)");
   require_non_negative("bulk.c", bulk_c);
   require_positive("bulk.f_tilde", bulk_f_tilde);
-  auto check_range = [](const std::string& key, const Range& r) {
-    require_non_negative(key + "[0]", r.lo);
-    require_in_interval(key + "[1]", r.hi, r.lo, true, infinity, true);
-  };
-  check_range("envelope.Gamma", envelope.Gamma);
-  check_range("envelope.f_tilde", envelope.f_tilde);
-  check_range("envelope.A_tilde", envelope.A_tilde);
-  check_range("envelope.p_tilde", envelope.p_tilde);
-  check_range("envelope.en", envelope.e_n);
-  check_range("envelope.A2_over_p", envelope.A2_over_p);
-  check_range("envelope.I", envelope.I);
+  envelope.validate();
   require_in_interval("weakened_below", weakened_below, 0.0, false, 1.0, false);
 }
 

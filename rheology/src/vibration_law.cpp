@@ -123,6 +123,20 @@ VibrationLawParameters VibrationLawParameters::paper_figures() {
   return p;
 }
 
+void ValidityEnvelope::validate() const {
+  auto check_range = [](const std::string& key, const Range& r) {
+    require_non_negative(key + "[0]", r.lo);
+    require_in_interval(key + "[1]", r.hi, r.lo, true, infinity, true);
+  };
+  check_range("envelope.Gamma", Gamma);
+  check_range("envelope.f_tilde", f_tilde);
+  check_range("envelope.A_tilde", A_tilde);
+  check_range("envelope.p_tilde", p_tilde);
+  check_range("envelope.en", e_n);
+  check_range("envelope.A2_over_p", A2_over_p);
+  check_range("envelope.I", I);
+}
+
 void VibrationLawParameters::validate() const {
   require_in_interval("mu_s0", mu_s0, 0.0, false, 2.0, true);
   if (form.mu_s0 == LawForm::StaticFriction::pressure) {
@@ -170,17 +184,7 @@ void VibrationLawParameters::validate() const {
   if (rate.form != "power" && rate.form != "jfp")
     throw InputError("rate.form", "got '" + rate.form + "'; allowed: \"power\" or \"jfp\"");
   make_rate_law(rate, mu_s0);  // validates the rate parameters
-  auto check_range = [](const std::string& key, const Range& r) {
-    require_non_negative(key + "[0]", r.lo);
-    require_in_interval(key + "[1]", r.hi, r.lo, true, infinity, true);
-  };
-  check_range("envelope.Gamma", envelope.Gamma);
-  check_range("envelope.f_tilde", envelope.f_tilde);
-  check_range("envelope.A_tilde", envelope.A_tilde);
-  check_range("envelope.p_tilde", envelope.p_tilde);
-  check_range("envelope.en", envelope.e_n);
-  check_range("envelope.A2_over_p", envelope.A2_over_p);
-  check_range("envelope.I", envelope.I);
+  envelope.validate();
   require_in_interval("weakened_below", weakened_below, 0.0, false, 1.0, false);
 }
 

@@ -41,6 +41,8 @@ struct CrossValidationPrediction {
 /// A law's prediction of one run beside its measurement, both as mu / mu_s0 with the law's mu_s0 parameter (the
 /// fit's own figures and every cross-validation fold; `group` is left empty).
 CrossValidationPrediction law_prediction(const DatasetRow& row, const rheology::VibrationLaw& law);
+/// A run's measurement beside a predicted mu, both divided by mu_s0 (any law's prediction; `group` left empty).
+CrossValidationPrediction run_prediction(const DatasetRow& row, double mu_predicted, double mu_s0);
 
 /// RMS and max |d| of a set of predictions.
 struct CrossValidationError {

@@ -85,6 +85,8 @@ struct Range {
 /// The ranges of the groups that the law's parameters were drawn from.
 struct ValidityEnvelope {
   Range Gamma, f_tilde, A_tilde, p_tilde, e_n, A2_over_p, I;
+  /// Throws InputError naming "envelope.NAME[0]" or "[1]" unless every range is 0 <= low <= high.
+  void validate() const;
 };
 
 /// The rate part: the unvibrated mu(I) law whose static value is mu_s0.
