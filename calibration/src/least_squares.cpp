@@ -19,7 +19,7 @@ struct Objective {
   std::vector<double> r;
   int evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
-  std::vector<double> best_x;
+  std::vector<double> best_x{};
   double operator()(const std::vector<double>& x) {
     ++evaluations;
     problem->residuals(std::span<const double>(x), std::span<double>(r));
