@@ -2,6 +2,7 @@
 // the fit recovers the law's parameters and its predictions of runs it did not see.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "vibrheo/calibration/temperature_fit.hpp"
@@ -57,8 +58,9 @@ DatasetRow synthetic_run(const rheology::TemperatureLaw& law, double e_n, double
   }
   const rheology::VibrationState s{r.Gamma, r.f_tilde, r.A_tilde, r.p_tilde, r.e_n};
   r.mu = law.cell_friction(s, I, r.H_mean);
-  r.name = "e" + std::to_string(e_n) + "_p" + std::to_string(p) + "_I" + std::to_string(I) + "_A" + std::to_string(A2p) +
-           "_f" + std::to_string(f);
+  std::ostringstream name;  // (a literal assigned to r.name trips GCC 12's false -Wrestrict)
+  name << "e" << e_n << "_p" << p << "_I" << I << "_A" << A2p << "_f" << f;
+  r.name = name.str();
   const auto T = law.profile(s, I, r.H_mean);
   r.has_profile = true;
   for (double z = 0.5; z < r.H_mean; z += 1.0) {
