@@ -81,9 +81,11 @@ public:
     s.H = h_of_inputs();
     s.decay_length = *inputs_.number("decay-length");
     if (inputs_.number("cells")) s.cells = static_cast<unsigned int>(integer_input(inputs_, "cells", 1, 100000));
-    if (!law_path_.empty() && !rheology::names_builtin_law(law_path_) &&
-        rheology::law_file_kind(rheology::read_text_file("law", law_path_, "law file (JSON)"), law_path_) == "temperature")
-      return predict_with_temperature_law(s);
+    if (!law_path_.empty() && !rheology::names_builtin_law(law_path_)) {
+      const std::string text = rheology::read_text_file("law", law_path_, "law file (JSON)");
+      if (rheology::law_file_kind(text, law_path_) == "temperature")
+        return predict_with_temperature_law(s, rheology::parse_temperature_law_json(text, law_path_));
+    }
     const rheology::VibrationLaw law(rheology::load_law(law_path_));
     const auto r = fem::predict_shear_cell(s, law);
     const bool shaken = s.A_tilde > 0.0;
@@ -135,11 +137,11 @@ public:
 private:
   // The temperature law's own steady solution of the cell (rheology/temperature_law.hpp): Theta(z) from the heat
   // equation with the vibrated wall's source, the wall friction at which the local rates add up to v = I H.
-  int predict_with_temperature_law(const fem::ShearCellState& s) const {
+  int predict_with_temperature_law(const fem::ShearCellState& s, rheology::TemperatureLawParameters parameters) const {
     if (s.decay_length > 0.0)
       throw InputError("decay-length", "not used with a temperature law, which carries its own boundary layer (heat.diffusion_length)");
     if (inputs_.number("cells")) throw InputError("cells", "not used with a temperature law (its cell solution is closed-form)");
-    const rheology::TemperatureLaw law(rheology::read_temperature_law_file(law_path_));
+    const rheology::TemperatureLaw law(std::move(parameters));
     const rheology::VibrationState state{s.Gamma, s.A_tilde > 0.0 ? rheology::f_tilde_from_groups(s.Gamma, s.A_tilde, s.p_tilde) : 0.0,
                                          s.A_tilde, s.p_tilde, s.e_n};
     const double mu = law.cell_friction(state, s.I, s.H);

@@ -85,9 +85,8 @@ LeastSquaresResult fit_unvibrated(const std::vector<const DatasetRow*>& rows, Te
 }
 
 // (b) the weakening from the measured profiles.
-LeastSquaresResult fit_weakening(const std::vector<const DatasetRow*>& rows, TemperatureLawParameters& P) {
-  std::vector<GapPieces> pieces;
-  for (const auto* r : rows) pieces.push_back(gap_pieces(*r));
+LeastSquaresResult fit_weakening(const std::vector<const DatasetRow*>& rows, const std::vector<GapPieces>& pieces,
+                                 TemperatureLawParameters& P) {
   LeastSquaresProblem problem;
   problem.parameters = stage_parameters(P, {{"weakening.Theta_scale", 0, 0.05, 100.0},
                                             {"weakening.I_c", 0, 1e-5, 0.1},
@@ -123,16 +122,6 @@ void profile_residuals(const TemperatureLaw& law, const std::vector<const Datase
   }
 }
 
-std::vector<GapPieces> all_pieces(const std::vector<const DatasetRow*>& rows, std::size_t& n_bins) {
-  std::vector<GapPieces> pieces;
-  n_bins = 0;
-  for (const auto* r : rows) {
-    pieces.push_back(gap_pieces(*r));
-    n_bins += pieces.back().z.size();
-  }
-  return pieces;
-}
-
 // The wall's and the bulk's parameters, which stages (c) and (d) fit.
 const std::initializer_list<FitParameter> source_ranges = {
     {"wall.c0", 0, 1e-5, 10.0},       {"wall.en_slope", 0, -10.0, 10.0}, {"wall.V2_exponent", 0, 0.1, 1.5},
@@ -140,8 +129,8 @@ const std::initializer_list<FitParameter> source_ranges = {
     {"bulk.c", 0, 0.0, 5.0},          {"bulk.f_tilde", 0, 1e-3, 1.0}};
 
 // (c) the heat equation and its sources from the profiles alone.
-LeastSquaresResult fit_heat(const std::vector<const DatasetRow*>& rows, TemperatureLawParameters& P, std::size_t& n_bins) {
-  const auto pieces = all_pieces(rows, n_bins);
+LeastSquaresResult fit_heat(const std::vector<const DatasetRow*>& rows, const std::vector<GapPieces>& pieces,
+                            std::size_t n_bins, TemperatureLawParameters& P) {
   LeastSquaresProblem problem;
   problem.parameters = stage_parameters(P, {{"heat.diffusion_length", 0, 0.2, 10.0}, {"heat.shear_temperature", 0, 1e-3, 10.0}});
   for (const auto& f : stage_parameters(P, source_ranges)) problem.parameters.push_back(f);
@@ -162,10 +151,9 @@ LeastSquaresResult fit_heat(const std::vector<const DatasetRow*>& rows, Temperat
 // equation, [mu_predicted - mu] / mu_s0, with the profiles' residuals kept at `profile_weight` so that Theta stays
 // the DEM's temperature.
 LeastSquaresResult fit_sources_on_friction(const std::vector<const DatasetRow*>& vibrated,
-                                           const std::vector<const DatasetRow*>& profiled, TemperatureLawParameters& P,
-                                           double profile_weight) {
-  std::size_t n_bins = 0;
-  const auto pieces = all_pieces(profiled, n_bins);
+                                           const std::vector<const DatasetRow*>& profiled,
+                                           const std::vector<GapPieces>& pieces, std::size_t n_bins,
+                                           TemperatureLawParameters& P, double profile_weight) {
   LeastSquaresProblem problem;
   problem.parameters = stage_parameters(P, source_ranges);
   problem.parameters.push_back(stage_parameters(P, {{"heat.diffusion_length", 0, 0.2, 10.0}}).front());
@@ -265,9 +253,15 @@ TemperatureCalibration calibrate_temperature(const Dataset& dataset, const Tempe
   TemperatureCalibration c;
   c.n_rows = dataset.rows.size();
   std::vector<const DatasetRow*> unvibrated, profiled;
+  std::vector<GapPieces> pieces;  // each profiled run's gap, read once for stages (b) - (d)
   for (const auto& r : dataset.rows) {
     if (is_unvibrated(r)) unvibrated.push_back(&r);
-    if (r.has_profile && r.H_mean > 0.0 && !gap_pieces(r).z.empty()) profiled.push_back(&r);
+    if (!r.has_profile || !(r.H_mean > 0.0)) continue;
+    GapPieces g = gap_pieces(r);
+    if (g.z.empty()) continue;
+    profiled.push_back(&r);
+    c.n_bins += g.z.size();
+    pieces.push_back(std::move(g));
   }
   c.n_unvibrated = unvibrated.size();
   c.n_profiles = profiled.size();
@@ -279,13 +273,13 @@ TemperatureCalibration calibrate_temperature(const Dataset& dataset, const Tempe
                              std::to_string(profiled.size()) + " (vibrheo sweep --rerun-without-profiles records them)");
   TemperatureLawParameters P = options.start;
   c.unvibrated = fit_unvibrated(unvibrated, P);
-  c.weakening = fit_weakening(profiled, P);
-  c.heat = fit_heat(profiled, P, c.n_bins);
+  c.weakening = fit_weakening(profiled, pieces, P);
+  c.heat = fit_heat(profiled, pieces, c.n_bins, P);
   std::vector<const DatasetRow*> vibrated;
   for (const auto& r : dataset.rows)
     if (!is_unvibrated(r) && r.H_mean > 0.0) vibrated.push_back(&r);
   const double rms_c_friction = friction_rms(P, vibrated);
-  c.sources = fit_sources_on_friction(vibrated, profiled, P, options.profile_weight);
+  c.sources = fit_sources_on_friction(vibrated, profiled, pieces, c.n_bins, P, options.profile_weight);
   P.label = "temperature law";
   P.source = "vibrheo fit --form temperature";
   // The envelope: the groups of the runs the law was fitted to.
@@ -303,7 +297,10 @@ TemperatureCalibration calibrate_temperature(const Dataset& dataset, const Tempe
   record.method = "staged: (a) mu_0(I, p_tilde) from " + std::to_string(unvibrated.size()) +
                   " unvibrated runs; (b) the weakening from " + std::to_string(profiled.size()) +
                   " runs' measured Theta(z) (wall friction from the local rates); (c) the heat equation from their " +
-                  std::to_string(c.n_bins) + " profile bins (ln T); linearised 95 % intervals";
+                  std::to_string(c.n_bins) + " profile bins (ln T); (d) the wall's and bulk's sources and ell again on the " +
+                  std::to_string(vibrated.size()) + " vibrated runs' wall friction through the heat equation, the profiles " +
+                  "kept at weight " + rheology::format_short(options.profile_weight) +
+                  "; linearised 95 % intervals (each parameter's last stage)";
   add_estimates(record, c.unvibrated);
   add_estimates(record, c.weakening);
   add_estimates(record, c.heat);
