@@ -11,6 +11,9 @@
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/lac/block_sparse_matrix.h>
+#include <deal.II/lac/block_sparsity_pattern.h>
+#include <deal.II/lac/block_vector.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
@@ -189,22 +192,42 @@ namespace {
 // The depth-resolved layer, in the layout of deal.II's tutorial programs (as SteadyGranularFlow in flow_2d.cpp):
 // setup_system, assemble, the solves (steady: Newton continued in the regularisation; transient: SUNDIALS IDA),
 // the outputs (snapshot, history_row, write_vtu_series) and run.
+//
+// The unknowns are one block, the velocity u, with the gated law; with the temperature law a second block, the
+// granular temperature Theta on the same Q_k elements (one dof numbering for both: dof i of block 1 sits where dof i
+// of block 0 does), solved together with u (one Newton, one IDA). Its equation (docs/theory.md, "The temperature
+// field in the FEM"):
+//
+//   ell^2 Theta'' = Theta - Theta_b(|gamma_dot|, p, A, f),   Theta(0) = Theta_b(0) + Theta_w(p(0), A(0), f),
+//   Theta'(h) = 0,
+//
+// weakly: R_Theta,i = int [ell^2 Theta' N_i' + (Theta - Theta_b) N_i] dz (the natural condition is the insulating
+// top), the base row replaced by its Dirichlet condition, which moves with the base's shear rate through Theta_b.
+// The temperature relaxes in a few grain times d sqrt(rho_s / p), far shorter than any flow time the layer resolves:
+// in the transient it is quasi-steady (an algebraic block of IDA's DAE, consistent at every step).
 class DepthResolvedLayer {
 public:
   DepthResolvedLayer(const Layer1DScene& s, const rheology::VibrationLaw& law)
       : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation) {}
+  DepthResolvedLayer(const Layer1DScene& s, const rheology::TemperatureLaw& law)
+      : scene(s), rheology(law, s.material, s.regularisation), fe(s.degree), dof_handler(triangulation),
+        thermal(true) {}
   Layer1DResult run();
   /// The last solution at depth coordinate z (finite-element interpolation).
   double velocity(double z) const;
+  /// The last solution's temperature at z (thermal layers only).
+  double temperature(double z) const;
   void error_quadrature(std::vector<double>& z, std::vector<double>& w) const;
-  std::vector<double> values_at(const std::vector<double>& z) const;
+  std::vector<double> values_at(const std::vector<double>& z, unsigned int block = 0) const;
   std::vector<std::string> write_vtu_series(const std::string& dir) const;
 
 private:
   void setup_system();
   double local_amplitude(double t, double z) const;
-  bool assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent);
-  void apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const;
+  bool assemble(double t, const BlockVector<double>& y, BlockVector<double>& residual, bool tangent);
+  void apply_dirichlet(const BlockVector<double>& y, BlockVector<double>& residual, BlockSparseMatrix<double>* matrix) const;
+  void apply_temperature_base(double t, const BlockVector<double>& y, BlockVector<double>& residual,
+                              BlockSparseMatrix<double>* matrix) const;
   bool factorize_jacobian(std::string& why);
   bool solve_steady(Layer1DResult& result);
   bool solve_stage(Layer1DResult& result);
@@ -216,20 +239,30 @@ private:
   // show the law where the solver evaluates it.
   QGauss<1> quadrature() const { return QGauss<1>(scene.degree + 2); }
 
+  unsigned int n_blocks() const { return thermal ? 2u : 1u; }
+  std::vector<types::global_dof_index> block_sizes() const {
+    return std::vector<types::global_dof_index>(n_blocks(), dof_handler.n_dofs());
+  }
+
   Layer1DScene scene;
   GranularRheology rheology;
   Triangulation<1> triangulation;
   FE_Q<1> fe;
   DoFHandler<1> dof_handler;
-  SparsityPattern sparsity;
-  SparseMatrix<double> jacobian, mass;
-  Vector<double> solution;
-  Vector<double> newton_residual, newton_update, trial, trial_residual;  // the steady solve's Newton iterations
-  std::map<types::global_dof_index, double> dirichlet;  // dof -> value (u(0) = 0; u(h) = U)
+  bool thermal = false;  // Theta is the second block
+  BlockSparsityPattern sparsity;
+  BlockSparseMatrix<double> jacobian, mass;
+  BlockVector<double> solution;
+  BlockVector<double> newton_residual, newton_update, trial, trial_residual;  // the steady solve's Newton iterations
+  std::map<types::global_dof_index, double> dirichlet;  // velocity dof -> value (u(0) = 0; u(h) = U)
   SparseDirectUMFPACK direct;
   double pressure_scale = 1.0;
-  types::global_dof_index top_dof = 0;  // the dof at z = h
-  std::vector<std::pair<double, Vector<double>>> stored;  // the solution at each output time
+  // The temperature rows are multiplied by this (pressure_scale / h), so that the Newton test's one tolerance on the
+  // residual's max norm weighs both equations alike.
+  double temperature_row_scale = 1.0;
+  types::global_dof_index top_dof = 0;   // the dof at z = h
+  types::global_dof_index base_dof = 0;  // the dof at z = 0
+  std::vector<std::pair<double, BlockVector<double>>> stored;  // the solution at each output time
 };
 
 // Mesh, dofs, the Dirichlet values, the sparsity of the Jacobian, the mass matrix.
@@ -244,21 +277,28 @@ void DepthResolvedLayer::setup_system() {
   GridTools::transform([h, q](const Point<1>& p) { return Point<1>(h * (1.0 - std::pow(1.0 - p[0], q))); },
                        triangulation);
   dof_handler.distribute_dofs(fe);
+  // Every block couples to every block through the cells' dofs: the one-field pattern in each.
   DynamicSparsityPattern dsp(dof_handler.n_dofs());
   DoFTools::make_sparsity_pattern(dof_handler, dsp);
-  sparsity.copy_from(dsp);
+  sparsity.reinit(n_blocks(), n_blocks());
+  for (unsigned int a = 0; a < n_blocks(); ++a)
+    for (unsigned int b = 0; b < n_blocks(); ++b) sparsity.block(a, b).copy_from(dsp);
+  sparsity.collect_sizes();
   jacobian.reinit(sparsity);
   mass.reinit(sparsity);
-  solution.reinit(dof_handler.n_dofs());
-  // The dof at z = h: the vertex dof of the right end of the top cell.
-  for (const auto& cell : dof_handler.active_cell_iterators())
+  solution.reinit(block_sizes());
+  // The dofs at z = h and z = 0: the vertex dofs of the top cell's right end and the base cell's left end.
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (cell->at_boundary(1)) top_dof = cell->vertex_dof_index(1, 0);
+    if (cell->at_boundary(0)) base_dof = cell->vertex_dof_index(0, 0);
+  }
   dirichlet.clear();
   VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<1>(), dirichlet);
   if (scene.drive == LayerDrive::top_velocity)
     VectorTools::interpolate_boundary_values(dof_handler, 1, Functions::ConstantFunction<1>(scene.top_value),
                                              dirichlet);
   pressure_scale = std::max(scene.pressure(0.0), 1e-12);
+  temperature_row_scale = pressure_scale / h;
   rheology.set_pressure_floor(1e-12 * pressure_scale);
   // M_ij = int phi rho_s N_i N_j dz.
   const QGauss<1> quadrature = this->quadrature();
@@ -276,7 +316,7 @@ void DepthResolvedLayer::setup_system() {
           cell_m(i, j) += rho_bulk * fv.shape_value(i, qp) * fv.shape_value(j, qp) * fv.JxW(qp);
     cell->get_dof_indices(idx);
     for (unsigned int i = 0; i < n; ++i)
-      for (unsigned int j = 0; j < n; ++j) mass.add(idx[i], idx[j], cell_m(i, j));
+      for (unsigned int j = 0; j < n; ++j) mass.block(0, 0).add(idx[i], idx[j], cell_m(i, j));
   }
 }
 
@@ -287,58 +327,148 @@ double DepthResolvedLayer::local_amplitude(double t, double z) const {
 // R(u) = int tau(u_z) N_i' dz - int phi rho_s [g sin(theta) + a_b(t)] N_i dz - tau_top N_i(h): the stationary part of
 // the residual (the inertia term M du/dt is added by the time integrator). With `tangent`, also
 // K_ij = dR_i/du_j = int (d tau/d gamma_dot) N_j' N_i' dz (Newton's Jacobian; p is given, so no dp term
-// in 1D). Returns false on a non-finite value.
-bool DepthResolvedLayer::assemble(double t, const Vector<double>& u, Vector<double>& residual, bool tangent) {
+// in 1D). A thermal layer adds the temperature rows (scaled by temperature_row_scale) and the couplings:
+// d tau/d Theta = gamma_dot d eta/d Theta in the velocity rows, -d Theta_b/d gamma_dot in the temperature rows.
+// Returns false on a non-finite value.
+bool DepthResolvedLayer::assemble(double t, const BlockVector<double>& y, BlockVector<double>& residual, bool tangent) {
   const QGauss<1> quadrature = this->quadrature();
   FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
   const unsigned int n = fe.n_dofs_per_cell();
-  Vector<double> cell_r(n);
-  FullMatrix<double> cell_k(n, n);
+  Vector<double> cell_r(n), cell_rt(n);
+  FullMatrix<double> cell_k(n, n), cell_kut(n, n), cell_ktu(n, n), cell_ktt(n, n);
   std::vector<types::global_dof_index> idx(n);
-  std::vector<Tensor<1, 1>> grad(quadrature.size());
-  residual.reinit(dof_handler.n_dofs());
+  std::vector<Tensor<1, 1>> grad(quadrature.size()), theta_grad(quadrature.size());
+  std::vector<double> theta(quadrature.size(), 0.0);
+  residual.reinit(block_sizes());
   if (tangent) jacobian = 0.0;
   // The body force per volume: gravity's downslope part and the base's inertial forcing (in the base's frame).
   const double body =
       scene.material.phi * scene.material.rho_s * (scene.gravity * std::sin(scene.angle) + scene.base_acceleration_at(t));
   const double f = scene.shaking.frequency_at(t);
+  const double ell2 = thermal ? std::pow(rheology.diffusion_length(), 2) : 0.0;
+  const double st = temperature_row_scale;
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     fv.reinit(cell);
-    fv.get_function_gradients(u, grad);
+    fv.get_function_gradients(y.block(0), grad);
+    if (thermal) {
+      fv.get_function_values(y.block(1), theta);
+      fv.get_function_gradients(y.block(1), theta_grad);
+    }
     cell_r = 0.0;
     cell_k = 0.0;
+    cell_rt = 0.0;
+    cell_kut = 0.0;
+    cell_ktu = 0.0;
+    cell_ktt = 0.0;
     for (unsigned int qp = 0; qp < quadrature.size(); ++qp) {
-      const double z = fv.quadrature_point(qp)[0];
-      const double gdot = grad[qp][0];
-      const auto v = rheology.viscosity(gdot, scene.pressure(z), local_amplitude(t, z), f);
+      const double z = fv.quadrature_point(qp)[0], JxW = fv.JxW(qp);
+      const double gdot = grad[qp][0], p = scene.pressure(z), A = local_amplitude(t, z);
+      const auto v = rheology.viscosity(gdot, p, A, f, theta[qp]);
       const double tau = v.eta * gdot;
       for (unsigned int i = 0; i < n; ++i) {
-        cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * fv.JxW(qp);
+        cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * JxW;
         if (tangent)
           for (unsigned int j = 0; j < n; ++j)
-            cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * fv.JxW(qp);
+            cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * JxW;
+      }
+      if (!thermal) continue;
+      // Theta_b's derivative by the signed gamma_dot: d/d|gamma_dot| times its sign.
+      const auto b = rheology.bulk_temperature(gdot, p, A, f);
+      const double db = b.d_gamma_dot * (gdot > 0.0 ? 1.0 : gdot < 0.0 ? -1.0 : 0.0);
+      const double dtau_dtheta = gdot * v.d_eta_d_Theta;
+      for (unsigned int i = 0; i < n; ++i) {
+        const double Ni = fv.shape_value(i, qp), dNi = fv.shape_grad(i, qp)[0];
+        cell_rt(i) += st * (ell2 * theta_grad[qp][0] * dNi + (theta[qp] - b.value) * Ni) * JxW;
+        if (tangent)
+          for (unsigned int j = 0; j < n; ++j) {
+            const double Nj = fv.shape_value(j, qp), dNj = fv.shape_grad(j, qp)[0];
+            cell_kut(i, j) += dtau_dtheta * Nj * dNi * JxW;
+            cell_ktu(i, j) -= st * db * dNj * Ni * JxW;
+            cell_ktt(i, j) += st * (ell2 * dNj * dNi + Nj * Ni) * JxW;
+          }
       }
     }
     cell->get_dof_indices(idx);
     for (unsigned int i = 0; i < n; ++i) {
-      residual(idx[i]) += cell_r(i);
+      residual.block(0)(idx[i]) += cell_r(i);
+      if (thermal) residual.block(1)(idx[i]) += cell_rt(i);
       if (tangent)
-        for (unsigned int j = 0; j < n; ++j) jacobian.add(idx[i], idx[j], cell_k(i, j));
+        for (unsigned int j = 0; j < n; ++j) {
+          jacobian.block(0, 0).add(idx[i], idx[j], cell_k(i, j));
+          if (thermal) {
+            jacobian.block(0, 1).add(idx[i], idx[j], cell_kut(i, j));
+            jacobian.block(1, 0).add(idx[i], idx[j], cell_ktu(i, j));
+            jacobian.block(1, 1).add(idx[i], idx[j], cell_ktt(i, j));
+          }
+        }
     }
   }
-  if (scene.drive == LayerDrive::top_stress) residual(top_dof) -= scene.top_value;
+  if (scene.drive == LayerDrive::top_stress) residual.block(0)(top_dof) -= scene.top_value;
+  if (thermal) apply_temperature_base(t, y, residual, tangent ? &jacobian : nullptr);
   for (double r : residual)
     if (!std::isfinite(r)) return false;
   return true;
 }
 
-// Dirichlet rows: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is unsymmetric).
-void DepthResolvedLayer::apply_dirichlet(const Vector<double>& u, Vector<double>& residual, SparseMatrix<double>* matrix) const {
+// The temperature's base row: s (Theta(0) - Theta_b(0) - Theta_w(p(0), A(t, 0), f)) = 0 with s = pressure_scale
+// (Theta is dimensionless), Theta_b(0) = c_s I(0) + Theta_v. I(0) is not taken from u'(0), which converges one order
+// slower than u, but from the wall stress: the base row's residual before its velocity condition replaces it is the
+// reaction, R_0 = -tau(0) (to the inertia of the base cell's mass, O(dz), in a transient), which converges faster than
+// u itself; I(0) is then the law's inversion mu(I, Theta(0), p_tilde(0)) = |tau(0)| / p(0) (0 for a base at rest
+// below yield). In the Jacobian: s on the diagonal, less s c_s dI(0)/dy_j, whose dependence on y runs through R_0
+// (the base velocity row's own Jacobian row) and through Theta(0). Without shaking Theta_w = Theta_v = 0.
+void DepthResolvedLayer::apply_temperature_base(double t, const BlockVector<double>& y, BlockVector<double>& residual,
+                                                BlockSparseMatrix<double>* matrix) const {
+  const double p0 = std::max(scene.pressure(0.0), rheology.pressure_floor());
+  const double A0 = local_amplitude(t, 0.0), f = scene.shaking.frequency_at(t);
+  const auto& law = rheology.temperature_law();
+  const double p_tilde0 = rheology::p_tilde(p0, scene.material.E);
+  const double Theta0 = y.block(1)(base_dof);
+  const double R0 = residual.block(0)(base_dof);
+  const double I0 = law.I_of_mu(std::abs(R0) / p0, Theta0, p_tilde0);
+  const double c_s = law.parameters().shear_temperature;
+  const double target = c_s * (std::isfinite(I0) ? I0 : 0.0) + rheology.vibration_temperature(p0, A0, f).value +
+                        rheology.wall_temperature(p0, A0, f).value;
+  const double s = pressure_scale;
+  residual.block(1)(base_dof) = s * (Theta0 - target);
+  if (!matrix) return;
+  // dI(0)/d mu_wall = 1 / mu_I and dI(0)/d Theta(0) = -mu_Theta / mu_I where the base flows; 0 at rest.
+  double dI_dmu = 0.0, dI_dTheta = 0.0;
+  if (I0 > 0.0 && std::isfinite(I0)) {
+    const auto mu = law.mu(I0, Theta0, p_tilde0);
+    if (mu.d_I > 0.0 && std::isfinite(mu.d_I)) {
+      dI_dmu = 1.0 / mu.d_I;
+      dI_dTheta = -mu.d_Theta / mu.d_I;
+    }
+  }
+  // d mu_wall / d y_j = sign(R_0) (dR_0/dy_j) / p0, from the base velocity row (blocks (0,0) and (0,1)).
+  const double k = -s * c_s * dI_dmu * (R0 >= 0.0 ? 1.0 : -1.0) / p0;
+  std::vector<std::pair<types::global_dof_index, double>> row_u, row_T;
+  for (auto it = matrix->block(0, 0).begin(base_dof); it != matrix->block(0, 0).end(base_dof); ++it)
+    row_u.emplace_back(it->column(), k * it->value());
+  for (auto it = matrix->block(0, 1).begin(base_dof); it != matrix->block(0, 1).end(base_dof); ++it)
+    row_T.emplace_back(it->column(), k * it->value());
+  for (unsigned int c = 0; c < 2; ++c) {
+    auto& row_block = matrix->block(1, c);
+    for (auto it = row_block.begin(base_dof); it != row_block.end(base_dof); ++it) it->value() = 0.0;
+  }
+  for (const auto& [j, v] : row_u) matrix->block(1, 0).add(base_dof, j, v);
+  for (const auto& [j, v] : row_T) matrix->block(1, 1).add(base_dof, j, v);
+  matrix->block(1, 1).add(base_dof, base_dof, s * (1.0 - c_s * dI_dTheta));
+}
+
+// Dirichlet rows of the velocity: residual u_i - g_i, Jacobian row e_i (column entries stay: the solve is
+// unsymmetric).
+void DepthResolvedLayer::apply_dirichlet(const BlockVector<double>& y, BlockVector<double>& residual,
+                                         BlockSparseMatrix<double>* matrix) const {
   for (const auto& [i, g] : dirichlet) {
-    residual(i) = u(i) - g;
+    residual.block(0)(i) = y.block(0)(i) - g;
     if (matrix) {
-      for (auto it = matrix->begin(i); it != matrix->end(i); ++it) it->value() = 0.0;
-      matrix->set(i, i, 1.0);
+      for (unsigned int c = 0; c < n_blocks(); ++c) {
+        auto& row_block = matrix->block(0, c);
+        for (auto it = row_block.begin(i); it != row_block.end(i); ++it) it->value() = 0.0;
+      }
+      matrix->block(0, 0).set(i, i, 1.0);
     }
   }
 }
@@ -352,17 +482,21 @@ bool DepthResolvedLayer::factorize_jacobian(std::string& why) {
     return true;
   } catch (const std::exception&) {
     std::size_t non_finite = 0;
-    for (auto it = jacobian.begin(); it != jacobian.end(); ++it)
-      if (!std::isfinite(it->value())) ++non_finite;
+    for (unsigned int a = 0; a < n_blocks(); ++a)
+      for (unsigned int b = 0; b < n_blocks(); ++b)
+        for (auto it = jacobian.block(a, b).begin(); it != jacobian.block(a, b).end(); ++it)
+          if (!std::isfinite(it->value())) ++non_finite;
     if (non_finite > 0) {
       why = "the Jacobian has " + std::to_string(non_finite) +
             " non-finite entries (the law's tangent stiffness overflowed): UMFPACK cannot factorise it";
       return false;
     }
+    // The velocity rows' diagonal (the temperature rows' holds ell^2/dz + dz > 0 whatever the flow).
     double largest = 0.0, weakest = std::numeric_limits<double>::infinity();
     types::global_dof_index at = 0;
-    for (types::global_dof_index i = 0; i < jacobian.m(); ++i) {
-      const double a = std::abs(jacobian.diag_element(i));
+    const auto& velocity_rows = jacobian.block(0, 0);
+    for (types::global_dof_index i = 0; i < velocity_rows.m(); ++i) {
+      const double a = std::abs(velocity_rows.diag_element(i));
       largest = std::max(largest, a);
       if (a < weakest) {
         weakest = a;
@@ -387,8 +521,8 @@ bool DepthResolvedLayer::factorize_jacobian(std::string& why) {
 // stage starting from the last (the unregularised yield problem has no good start of its own).
 bool DepthResolvedLayer::solve_steady(Layer1DResult& result) {
   const auto stages = scene.regularisation.continuation(continuation_start_rate(scene.material, pressure_scale));
-  for (const auto& [i, g] : dirichlet) solution(i) = g;
-  newton_update.reinit(dof_handler.n_dofs());
+  for (const auto& [i, g] : dirichlet) solution.block(0)(i) = g;
+  newton_update.reinit(block_sizes());
   for (const auto& stage : stages) {
     rheology.set_regularisation(stage);
     if (!solve_stage(result)) return false;
@@ -454,7 +588,7 @@ double DepthResolvedLayer::line_search(double norm) {
 }
 
 bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
-  using VectorType = Vector<double>;
+  using VectorType = BlockVector<double>;
   typename SUNDIALS::IDA<VectorType>::AdditionalData data(
       0.0, scene.t_end, scene.initial_step > 0.0 ? scene.initial_step : scene.t_end / 1000.0, scene.output_every,
       1e-14 * scene.t_end, 5, 10, 0.0,
@@ -464,9 +598,8 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
                       std::sqrt(std::max(scene.gravity, 1e-3) * scene.thickness)),
       1e-6);
   SUNDIALS::IDA<VectorType> ida(data);
-  Vector<double> residual_buffer;
   std::string failure;
-  ida.reinit_vector = [this](VectorType& v) { v.reinit(dof_handler.n_dofs()); };
+  ida.reinit_vector = [this](VectorType& v) { v.reinit(block_sizes()); };
   // A budget of residual evaluations: IDA that creeps forward in ever smaller steps is stopped with a
   // diagnosis rather than left to run for hours.
   std::size_t evaluations = 0;
@@ -487,7 +620,7 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
     return 0;
   };
   ida.setup_jacobian = [&](const double t, const VectorType& y, const VectorType&, const double alpha) -> int {
-    Vector<double> r;
+    BlockVector<double> r;
     if (!assemble(t, y, r, true)) return 1;
     jacobian.add(alpha, mass);  // J = alpha M + K
     apply_dirichlet(y, r, &jacobian);
@@ -504,10 +637,12 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
     return 0;
   };
   ida.differential_components = [&]() {
-    IndexSet differential(dof_handler.n_dofs());
+    // The velocity's free dofs; its Dirichlet dofs and the whole temperature block (quasi-steady) are algebraic.
+    const auto size = static_cast<types::global_dof_index>(solution.size());
+    IndexSet differential(size);
     differential.add_range(0, dof_handler.n_dofs());
     for (const auto& [i, g] : dirichlet) differential.subtract_set([&] {
-        IndexSet one(dof_handler.n_dofs());
+        IndexSet one(size);
         one.add_index(i);
         return one;
       }());
@@ -556,7 +691,7 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
   // The initial state: the steady state of the scene at t = 0 (a layer pre-stressed by its load, resting or
   // creeping under it before anything changes), so that the initial condition is consistent (du/dt = 0)
   // and IDA does not have to resolve a nanosecond start-up transient of a suddenly applied load.
-  VectorType y(dof_handler.n_dofs()), y_dot(dof_handler.n_dofs());
+  VectorType y(block_sizes()), y_dot(block_sizes());
   {
     Layer1DResult initial;
     if (solve_steady(initial)) {
@@ -564,7 +699,7 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
       result.newton_iterations += initial.newton_iterations;
     } else {
       solution = 0.0;
-      for (const auto& [i, g] : dirichlet) y(i) = g;
+      for (const auto& [i, g] : dirichlet) y.block(0)(i) = g;
     }
     rheology.set_regularisation(scene.regularisation);
   }
@@ -595,16 +730,18 @@ LayerSnapshot DepthResolvedLayer::snapshot(double t) const {
   // mu_s_ratio).
   const QGauss<1> quadrature = this->quadrature();
   FEValues<1> fv(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
-  std::vector<double> val(quadrature.size());
+  std::vector<double> val(quadrature.size()), theta(quadrature.size(), 0.0);
   std::vector<Tensor<1, 1>> grad(quadrature.size());
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     fv.reinit(cell);
-    fv.get_function_values(solution, val);
-    fv.get_function_gradients(solution, grad);
+    fv.get_function_values(solution.block(0), val);
+    fv.get_function_gradients(solution.block(0), grad);
+    if (thermal) fv.get_function_values(solution.block(1), theta);
     for (unsigned int q = 0; q < quadrature.size(); ++q) {
       const double z = fv.quadrature_point(q)[0], p = scene.pressure(z), A = local_amplitude(t, z);
-      const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.frequency_at(t));
+      const auto v = rheology.viscosity(grad[q][0], p, A, scene.shaking.frequency_at(t), theta[q]);
       s.z.push_back(z);
+      if (thermal) s.Theta.push_back(theta[q]);
       s.u.push_back(val[q]);
       s.gamma_dot.push_back(grad[q][0]);
       s.tau.push_back(v.eta * grad[q][0]);
@@ -627,7 +764,7 @@ LayerHistoryRow DepthResolvedLayer::history_row(const LayerSnapshot& s) const {
   LayerHistoryRow row;
   row.t = s.t;
   row.shaking = scene.shaking.active(s.t);
-  row.slip_rate = solution(top_dof);
+  row.slip_rate = solution.block(0)(top_dof);
   // The bulk's velocity: the mass-weighted median of u (density uniform: the weights are the assembly's JxW).
   {
     std::vector<std::pair<double, double>> uw;
@@ -688,8 +825,21 @@ Layer1DResult DepthResolvedLayer::run() {
                                     (s.shaking.attenuation_length > 0.0
                                          ? ", attenuated over " + rheology::format_short(s.shaking.attenuation_length) + " m"
                                          : "") +
-                                    "): the weakening law is evaluated where the shaking is on"
-                              : "vibration: off (no shaking in the scene): the unvibrated mu(I) law alone");
+                                    (thermal ? "): it heats the layer, at the base (Theta_w) and in the bulk (Theta_v)"
+                                             : "): the weakening law is evaluated where the shaking is on")
+                              : std::string("vibration: off (no shaking in the scene)") +
+                                    (thermal ? ": the layer's temperature is the shear's own" : ": the unvibrated mu(I) law alone"));
+  if (thermal) {
+    const auto& m = s.material;
+    const double p_ref = pressure_scale;
+    result.active.push_back(
+        "law: the temperature law, mu(I, Theta, p_tilde) with the granular temperature Theta = rho_s T / p a second field "
+        "(ell^2 Theta'' = Theta - Theta_b, ell = " + rheology::format_short(rheology.diffusion_length()) +
+        " m; Theta(0) = Theta_b + Theta_w at the base, insulating top); quasi-steady in time (it relaxes in a few grain "
+        "times, d sqrt(rho_s / p) = " + rheology::format_short(m.d * std::sqrt(m.rho_s / p_ref)) + " s at the base)");
+  } else {
+    result.active.push_back("law: the gated vibration-weakening law (mu(I) weakened by the local shaking's groups)");
+  }
   if (!s.base_acceleration_t.empty()) {
     double a_max = 0.0;
     for (double a : s.base_acceleration) a_max = std::max(a_max, std::abs(a));
@@ -745,7 +895,9 @@ Layer1DResult DepthResolvedLayer::run() {
     Layer1DScene fine_scene = s;
     fine_scene.cells = 2 * s.cells;
     fine_scene.resolution_check = false;
-    Layer1D fine(fine_scene, rheology.law());
+    std::unique_ptr<Layer1D> fine_layer = thermal ? std::make_unique<Layer1D>(fine_scene, rheology.temperature_law())
+                                                  : std::make_unique<Layer1D>(fine_scene, rheology.law());
+    Layer1D& fine = *fine_layer;
     const auto fine_result = fine.run();
     if (fine_result.converged) {
       std::vector<double> z, w;
@@ -790,7 +942,8 @@ std::vector<std::string> DepthResolvedLayer::write_vtu_series(const std::string&
   for (std::size_t k = 0; k < stored.size(); ++k) {
     DataOut<1> data_out;
     data_out.attach_dof_handler(dof_handler);
-    data_out.add_data_vector(stored[k].second, "velocity");
+    data_out.add_data_vector(stored[k].second.block(0), "velocity");
+    if (thermal) data_out.add_data_vector(stored[k].second.block(1), "Theta");
     data_out.build_patches(scene.degree);
     char name[64];
     std::snprintf(name, sizeof name, "solution-%04zu.vtu", k);
@@ -810,8 +963,14 @@ std::vector<std::string> DepthResolvedLayer::write_vtu_series(const std::string&
 }
 
 double DepthResolvedLayer::velocity(double z) const {
-  Functions::FEFieldFunction<1> u(dof_handler, solution);
+  Functions::FEFieldFunction<1> u(dof_handler, solution.block(0));
   return u.value(Point<1>(std::clamp(z, 0.0, scene.thickness)));
+}
+
+double DepthResolvedLayer::temperature(double z) const {
+  if (!thermal) throw std::logic_error("temperature(): the layer has no temperature field (a gated law)");
+  Functions::FEFieldFunction<1> Theta(dof_handler, solution.block(1));
+  return Theta.value(Point<1>(std::clamp(z, 0.0, scene.thickness)));
 }
 
 void DepthResolvedLayer::error_quadrature(std::vector<double>& z, std::vector<double>& w) const {
@@ -828,13 +987,14 @@ void DepthResolvedLayer::error_quadrature(std::vector<double>& z, std::vector<do
   }
 }
 
-std::vector<double> DepthResolvedLayer::values_at(const std::vector<double>& z) const {
+std::vector<double> DepthResolvedLayer::values_at(const std::vector<double>& z, unsigned int block) const {
+  if (block >= n_blocks()) throw std::logic_error("values_at: no such field");
   const QGauss<1> quadrature(scene.degree + 3);
   FEValues<1> fv(fe, quadrature, update_values);
   std::vector<double> out, val(quadrature.size());
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     fv.reinit(cell);
-    fv.get_function_values(solution, val);
+    fv.get_function_values(solution.block(block), val);
     out.insert(out.end(), val.begin(), val.end());
   }
   if (out.size() != z.size()) throw std::logic_error("values_at: points are not the error quadrature's");
@@ -846,9 +1006,15 @@ std::vector<double> DepthResolvedLayer::values_at(const std::vector<double>& z) 
 struct Layer1D::Impl {
   DepthResolvedLayer layer;
   Impl(const Layer1DScene& s, const rheology::VibrationLaw& law) : layer(s, law) {}
+  Impl(const Layer1DScene& s, const rheology::TemperatureLaw& law) : layer(s, law) {}
 };
 
 Layer1D::Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law) {
+  scene.validate();
+  impl_ = std::make_unique<Impl>(scene, law);
+}
+
+Layer1D::Layer1D(const Layer1DScene& scene, const rheology::TemperatureLaw& law) {
   scene.validate();
   impl_ = std::make_unique<Impl>(scene, law);
 }
@@ -858,7 +1024,11 @@ Layer1D::~Layer1D() = default;
 Layer1DResult Layer1D::run() { return impl_->layer.run(); }
 std::vector<std::string> Layer1D::write_vtu_series(const std::string& dir) const { return impl_->layer.write_vtu_series(dir); }
 double Layer1D::velocity(double z) const { return impl_->layer.velocity(z); }
+double Layer1D::temperature(double z) const { return impl_->layer.temperature(z); }
 void Layer1D::error_quadrature(std::vector<double>& z, std::vector<double>& w) const { impl_->layer.error_quadrature(z, w); }
 std::vector<double> Layer1D::values_at(const std::vector<double>& z) const { return impl_->layer.values_at(z); }
+std::vector<double> Layer1D::temperature_values_at(const std::vector<double>& z) const {
+  return impl_->layer.values_at(z, 1);
+}
 
 }  // namespace vibrheo::fem

@@ -38,4 +38,29 @@ rheology::VibrationLawParameters near_yield_jfp_parameters() {
   return P;
 }
 
+rheology::TemperatureLawParameters reference_like_temperature_parameters() {
+  rheology::TemperatureLawParameters P;
+  P.label = "test: reference-like temperature law";
+  P.mu_s0 = 0.112;
+  P.mu_s0_p_tilde_c = 0.057;
+  P.mu_s0_exponent = 0.67;
+  P.rate.form = "power";
+  P.rate.b = 0.33;
+  P.rate.a = 0.5;
+  P.Theta_scale = 5.9;
+  P.I_c = 7.4e-4;
+  P.weakening_exponent = 1.0;
+  P.diffusion_length = 1.78;
+  P.shear_temperature = 0.143;
+  P.wall_c0 = 3.5e-3;
+  P.wall_en_slope = 5.27;
+  P.wall_V2_exponent = 0.62;
+  P.wall_A2p_exponent = -0.04;
+  P.wall_f_tilde = 0.83;
+  P.wall_f_exponent = 4.5;
+  P.bulk_c = 0.29;
+  P.bulk_f_tilde = 0.065;
+  return P;
+}
+
 }  // namespace vibrheo::test

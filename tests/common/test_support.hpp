@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "vibrheo/rheology/temperature_law.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 
 namespace vibrheo::test {
@@ -32,5 +33,9 @@ private:
 /// law's vibration terms: a law whose near-yield flows stall a plain Newton solve, used by the 1D and 2D
 /// solvers' near-yield tests.
 rheology::VibrationLawParameters near_yield_jfp_parameters();
+
+/// A temperature law with the reference calibration's values (data/reference-temperature-law.json, rounded), used by
+/// the solvers' temperature-field tests.
+rheology::TemperatureLawParameters reference_like_temperature_parameters();
 
 }  // namespace vibrheo::test

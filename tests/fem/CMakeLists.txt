@@ -1,6 +1,7 @@
 add_executable(vibrheo_fem_tests
   test_granular_rheology.cpp
   test_layer_1d.cpp
+  test_temperature_layer.cpp
   test_solver_messages.cpp
   test_shear_cell_prediction.cpp
   test_incline_prediction.cpp)

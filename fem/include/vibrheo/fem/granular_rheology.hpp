@@ -19,12 +19,19 @@
 ///    mu_s, and d eta/d p carries its dependence on mu_s.
 /// Where the scene has no shaking (A = 0 or f = 0, or outside the shaking window), the vibration terms are
 /// not evaluated at all: mu = mu_0(I), the unvibrated rate law.
+///
+/// With the temperature law (rheology/temperature_law.hpp) mu = mu(I, Theta, p_tilde) takes the local granular
+/// temperature Theta = rho_s T / p, a second field of the solver, and the class also gives that field's heat
+/// equation its coefficients in SI: the diffusion length ell d, the bulk value Theta_b = c_s I + Theta_v (the shear's
+/// own temperature and that of a bed shaken as a whole) and the value the vibrated boundary adds, Theta_w. The
+/// Barker-Gray branch is the gated law's (its indicator is for a curve mu(I) without a temperature) and is refused.
 
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "vibrheo/rheology/temperature_law.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 #include "vibrheo/rheology/well_posedness.hpp"
 
@@ -100,9 +107,10 @@ struct Viscosity {
   double d_eta_d_gamma_dot = 0.0;  ///< with respect to |gamma_dot|
   double d_eta_d_p = 0.0;
   double mu = 0.0, d_mu_d_gamma_dot = 0.0, d_mu_d_p = 0.0;
+  double d_mu_d_Theta = 0.0, d_eta_d_Theta = 0.0;  ///< the temperature law's (0 for the gated law)
   double I = 0.0;
   double Gamma = 0.0, A_tilde = 0.0, f_tilde = 0.0, p_tilde = 0.0;
-  double mu_s_ratio = 1.0;  ///< mu_s / mu_s0 (1 where no shaking)
+  double mu_s_ratio = 1.0;  ///< mu_s / mu_s0 (1 where no shaking); the temperature law: mu / mu_0(I, p_tilde)
   /// Barker et al.'s indicator C(I) of the local curve mu_s + r(I) at this I: ill posed where >= 0.
   double well_posedness = 0.0;
   bool regularised_branch = false;  ///< mu came from the Barker-Gray branch
@@ -110,13 +118,32 @@ struct Viscosity {
   double tangent = 0.0;
 };
 
+/// A coefficient of the temperature field's equation with its derivatives by |gamma_dot| and p.
+struct TemperatureCoefficient {
+  double value = 0.0, d_gamma_dot = 0.0, d_p = 0.0;
+};
+
 class GranularRheology {
 public:
   GranularRheology(const rheology::VibrationLaw& law, GrainMaterial material, Regularisation regularisation);
+  /// The temperature law (InputError naming numerics.regularisation for barker_gray).
+  GranularRheology(const rheology::TemperatureLaw& law, GrainMaterial material, Regularisation regularisation);
 
   /// eta at shear rate |gamma_dot| and pressure p (floored at pressure_floor()), shaken with local
-  /// amplitude A and frequency f (A = 0: no shaking terms).
-  Viscosity viscosity(double gamma_dot, double p, double A, double f) const;
+  /// amplitude A and frequency f (A = 0: no shaking terms), at granular temperature Theta (the temperature
+  /// law's; the gated law ignores it).
+  Viscosity viscosity(double gamma_dot, double p, double A, double f, double Theta = 0.0) const;
+
+  /// Whether the law is the temperature law (the solver then carries Theta as a field).
+  bool has_temperature() const { return temperature_law_ != nullptr; }
+  /// The temperature law's bulk value Theta_b = c_s I + Theta_v at |gamma_dot|, p, A, f.
+  TemperatureCoefficient bulk_temperature(double gamma_dot, double p, double A, double f) const;
+  /// Its vibration part alone, Theta_v (0 without shaking).
+  TemperatureCoefficient vibration_temperature(double p, double A, double f) const;
+  /// What a vibrated boundary at pressure p shaken with A, f adds to Theta there: Theta_w (0 without shaking).
+  TemperatureCoefficient wall_temperature(double p, double A, double f) const;
+  /// The heat equation's diffusion length ell d [m].
+  double diffusion_length() const;
   /// Pressures below this are taken as this (a free surface has p = 0 exactly, where I and Gamma diverge).
   double pressure_floor() const { return pressure_floor_; }
   void set_pressure_floor(double p) { pressure_floor_ = p; }
@@ -124,10 +151,13 @@ public:
   const GrainMaterial& material() const { return material_; }
   const Regularisation& regularisation() const { return regularisation_; }
   void set_regularisation(const Regularisation& r);
-  const rheology::VibrationLaw& law() const { return law_; }
+  /// The gated law (std::logic_error for a temperature law) or the temperature law (for a gated one).
+  const rheology::VibrationLaw& law() const;
+  const rheology::TemperatureLaw& temperature_law() const;
 
 private:
-  const rheology::VibrationLaw& law_;
+  const rheology::VibrationLaw* law_ = nullptr;
+  const rheology::TemperatureLaw* temperature_law_ = nullptr;
   GrainMaterial material_;
   Regularisation regularisation_;
   std::optional<rheology::BarkerGrayBranch> unshaken_branch_;  ///< the branch at mu_s0 (Barker-Gray only)
@@ -135,6 +165,16 @@ private:
   /// point's branch interpolates it instead of root-finding at every quadrature point.
   std::vector<double> branch_log_I1_;
   std::optional<rheology::BarkerGrayBranch> branch_for(double mu_s, bool shaken) const;
+  /// The shear rate that enters I and the viscosity, and I with its derivatives.
+  struct Rate {
+    double g = 0.0, g_reg = 0.0, dg_reg = 1.0, pe = 0.0, I = 0.0, dI_dg = 0.0, dI_dp = 0.0;
+    bool floored = false, be_rate = true;
+  };
+  Rate rate(double gamma_dot, double p) const;
+  /// The paper's groups at pressure pe shaken with A, f.
+  rheology::VibrationState groups(double pe, double A, double f) const;
+  /// eta from mu and its derivatives (the regularisation's formula), into v.
+  void eta_from_mu(const Rate& r, double mu, double dmu_dI, double dmu_dp_direct, double dmu_dTheta, Viscosity& v) const;
   double pressure_floor_ = 1e-9;
 };
 

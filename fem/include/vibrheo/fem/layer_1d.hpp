@@ -10,6 +10,13 @@
 ///   phi rho_s du/dt = d tau/dz + phi rho_s [g sin(theta) + a_b(t)],   tau = eta(|du/dz|, p) du/dz,
 ///   u(0) = 0;  at z = h: tau = 0 (gravity), tau = tau_top (stress) or u = U (velocity).
 ///
+/// With the temperature law (rheology/temperature_law.hpp) the layer carries a second field, the granular
+/// temperature Theta = rho_s T / p, with mu = mu(I, Theta, p_tilde) and (ell the law's diffusion length)
+///
+///   ell^2 d^2 Theta/dz^2 = Theta - Theta_b(I, A(z), f),   Theta(0) = Theta_b + Theta_w(p(0), A(0), f),   dTheta/dz(h) = 0,
+///
+/// quasi-steady in a transient run (docs/theory.md, "The temperature field in the FEM").
+///
 /// u is the velocity relative to the base; a_b(t) (optional, transient runs only) is the inertial forcing of a
 /// base that accelerates: the slope-parallel ground acceleration taken positive where it drives the layer
 /// downslope (the sign convention of Newmark's sliding block, so that both see the same record).
@@ -67,6 +74,7 @@ struct LayerSnapshot {
   double t = 0.0;
   std::vector<double> z, u, gamma_dot, tau, p, mu, I, Gamma, A2_over_p, f_tilde, mu_s_ratio;
   std::vector<double> well_posedness;  ///< Barker et al.'s C(I) (ill posed where >= 0)
+  std::vector<double> Theta;           ///< the granular temperature (the temperature law; empty otherwise)
   std::vector<double> weight;          ///< quadrature weight of each point [m]
 };
 
@@ -107,11 +115,15 @@ struct Layer1DResult {
 class Layer1D {
 public:
   Layer1D(const Layer1DScene& scene, const rheology::VibrationLaw& law);
+  /// The layer with the temperature law: Theta is a second field (numerics.regularisation barker_gray refused).
+  Layer1D(const Layer1DScene& scene, const rheology::TemperatureLaw& law);
   ~Layer1D();
   /// Solves the scene (steady or transient).
   Layer1DResult run();
   /// The velocity at depth coordinate z of the last solution (finite-element interpolation).
   double velocity(double z) const;
+  /// The temperature at z of the last solution (std::logic_error for a gated law's layer).
+  double temperature(double z) const;
   /// Relative L2 error of the last solution against u_exact(z) (Gauss quadrature of degree + 3 points).
   template <typename F>
   double relative_l2_error(F&& u_exact) const;
@@ -119,6 +131,8 @@ public:
   void error_quadrature(std::vector<double>& z, std::vector<double>& w) const;
   /// Values of the last solution at those points.
   std::vector<double> values_at(const std::vector<double>& z) const;
+  /// The temperature at those points.
+  std::vector<double> temperature_values_at(const std::vector<double>& z) const;
   /// Writes DIR/solution-NNNN.vtu for each output time of the last run and DIR/solution.pvd indexing them
   /// (ParaView), atomically; returns the paths.
   std::vector<std::string> write_vtu_series(const std::string& dir) const;
