@@ -115,6 +115,7 @@ class LawFields : public DataPostprocessor<dim> {
 public:
   LawFields(const GranularRheology& rheology, std::function<double(const Point<dim>&)> amplitude, double frequency)
       : rheology_(rheology), amplitude_(std::move(amplitude)), frequency_(frequency) {}
+  // With the temperature law the solution's last component is Theta.
 
   void evaluate_vector_field(const DataPostprocessorInputs::Vector<dim>& in,
                              std::vector<Vector<double>>& out) const override {
@@ -123,7 +124,8 @@ public:
       for (unsigned int i = 0; i < dim; ++i)
         for (unsigned int j = i; j < dim; ++j) D[i][j] = 0.5 * (in.solution_gradients[q][i][j] + in.solution_gradients[q][j][i]);
       const double g = std::sqrt(2.0 * (D * D));
-      const auto v = rheology_.viscosity(g, in.solution_values[q][dim], amplitude_(in.evaluation_points[q]), frequency_);
+      const double Theta = rheology_.has_temperature() ? in.solution_values[q][dim + 1] : 0.0;
+      const auto v = rheology_.viscosity(g, in.solution_values[q][dim], amplitude_(in.evaluation_points[q]), frequency_, Theta);
       out[q](0) = v.I;
       out[q](1) = v.mu;
       out[q](2) = g;
@@ -146,30 +148,46 @@ private:
 
 // The steady solver, in the layout of deal.II's tutorial programs (step-22 for Taylor-Hood Stokes, step-57
 // for Newton on a nonlinear flow, step-40 for the distributed mesh).
+//
+// With the temperature law the granular temperature Theta is a third field on the velocity's elements (Q_k), solved
+// with (u, p) in one Newton system (docs/theory.md, "The temperature field in the FEM"):
+//   -ell^2 lap Theta + Theta = Theta_b(|gamma_dot|, p, A, f)  in the domain,   Theta = Theta_b + Theta_w on the base,
+//   d Theta/dn = 0 elsewhere (an insulating free surface, wall or symmetry line).
+// The base value moves with the solution (|gamma_dot| and p there), so it is imposed weakly, by Nitsche's method
+// (symmetric, penalty 10 k^2 ell^2 / h), whose face integrals see the flow at their own quadrature points.
 template <int dim>
 class SteadyGranularFlow {
 public:
-  SteadyGranularFlow(const Flow2DScene& s, const rheology::VibrationLaw& l)
+  template <class Law>
+  SteadyGranularFlow(const Flow2DScene& s, const Law& l)
       : scene(s),
-        law(l),
+        mu_s0(l.parameters().mu_s0),
         rheology(l, s.material, s.regularisation),
         mpi_communicator(MPI_COMM_WORLD),
         triangulation(mpi_communicator, typename Triangulation<dim>::MeshSmoothing(
                                             Triangulation<dim>::smoothing_on_refinement |
                                             Triangulation<dim>::smoothing_on_coarsening)),
-        fe(FE_Q<dim>(s.degree), dim, FE_Q<dim>(s.degree - 1), 1),
+        fe_velocity(s.degree),
+        fe_pressure(s.degree - 1),
+        fe(base_elements(rheology.has_temperature()), multiplicities(rheology.has_temperature())),
         dof_handler(triangulation),
+        thermal(rheology.has_temperature()),
         velocities(0),
-        pressure(dim) {
+        pressure(dim),
+        temperature(dim + 1) {
     rheology.set_pressure_floor(1e-9 * scene.pressure_scale());
     // Gravity: in the strip's frame x is downslope; a slope cross-section has gravity straight down.
     const double theta = scene.geometry == Flow2DGeometry::strip ? scene.angle : 0.0;
     gravity[0] = scene.gravity * std::sin(theta);
     gravity[1] = -scene.gravity * std::cos(theta);
+    const double depth = scene.geometry == Flow2DGeometry::strip ? scene.thickness : scene.height;
+    temperature_row_scale = scene.pressure_scale() / (depth > 0.0 ? depth : 1.0);
   }
 
   Flow2DResult run();
   double relative_l2_error(const std::function<double(double)>& u_x_of_y) const;
+  /// Relative L2 error of Theta against Theta(y) (thermal flows).
+  double relative_temperature_l2_error(const std::function<double(double)>& Theta_of_y) const;
   double velocity_difference(const PETScWrappers::MPI::Vector& other) const;
   double velocity_l2_norm(const PETScWrappers::MPI::Vector& u, const Function<dim>& exact,
                           unsigned int quadrature_degree) const;
@@ -182,7 +200,9 @@ private:
   // Assembles the residual R(u, p) (returned in system_rhs as -R, constrained rows zeroed) and, when
   // `matrix`, the matrix: the Picard (frozen-viscosity) operator or Newton's Jacobian. Returns false if
   // the law gave a non-finite value anywhere (on any rank).
-  enum class Operator { none, stokes, picard, newton };
+  // `load`: the residual at rest without the temperature's rows (the load the tolerance is relative to: at rest p = 0,
+  // where the vibration's groups, ~1/p, and so the temperature's sources diverge).
+  enum class Operator { none, load, stokes, picard, newton };
   bool assemble(const PETScWrappers::MPI::Vector& ghosted, Operator op);
   double residual_norm(const PETScWrappers::MPI::Vector& owned);
   void solve_linear();
@@ -200,16 +220,34 @@ private:
   double local_amplitude(const Point<dim>& x) const {
     return scene.shaking.amplitude_at(0.0, std::max(0.0, x[1] - y_min));
   }
+  std::vector<const FiniteElement<dim>*> base_elements(bool with_temperature) const {
+    if (with_temperature) return {&fe_velocity, &fe_pressure, &fe_velocity};
+    return {&fe_velocity, &fe_pressure};
+  }
+  static std::vector<unsigned int> multiplicities(bool with_temperature) {
+    if (with_temperature) return {static_cast<unsigned int>(dim), 1u, 1u};
+    return {static_cast<unsigned int>(dim), 1u};
+  }
+  // The temperature terms of one base face (Nitsche), added to the cell's -R and matrix.
+  void assemble_temperature_base(const typename DoFHandler<dim>::active_cell_iterator& cell, unsigned int face_no,
+                                 const PETScWrappers::MPI::Vector& ghosted, Operator op, FEFaceValues<dim>& face_values,
+                                 Vector<double>& cell_rhs, FullMatrix<double>& cell_matrix) const;
 
   const Flow2DScene& scene;
-  const rheology::VibrationLaw& law;
+  double mu_s0;  // the law's static friction (the initial Stokes solve's viscosity scale)
   GranularRheology rheology;
   MPI_Comm mpi_communicator;
   parallel::distributed::Triangulation<dim> triangulation;
+  FE_Q<dim> fe_velocity, fe_pressure;
   FESystem<dim> fe;
   DoFHandler<dim> dof_handler;
+  bool thermal = false;
   const FEValuesExtractors::Vector velocities;
   const FEValuesExtractors::Scalar pressure;
+  const FEValuesExtractors::Scalar temperature;  // thermal only
+  // The temperature rows are multiplied by this (pressure_scale / depth), so that one tolerance on the residual
+  // weighs both equations alike.
+  double temperature_row_scale = 1.0;
   Tensor<1, dim> gravity;
   double y_min = 0.0;
 
@@ -310,7 +348,7 @@ void SteadyGranularFlow<dim>::setup_system() {
   if (scene.geometry == Flow2DGeometry::strip)
     DoFTools::make_periodicity_constraints(dof_handler, boundary::periodic_left, boundary::periodic_right, 0,
                                            constraints);
-  VectorTools::interpolate_boundary_values(dof_handler, boundary::base, Functions::ZeroFunction<dim>(dim + 1),
+  VectorTools::interpolate_boundary_values(dof_handler, boundary::base, Functions::ZeroFunction<dim>(fe.n_components()),
                                            constraints, fe.component_mask(velocities));
   VectorTools::compute_no_normal_flux_constraints(dof_handler, 0, {boundary::free_slip}, constraints);
   constraints.close();
@@ -334,13 +372,18 @@ void SteadyGranularFlow<dim>::setup_system() {
 // constant viscosity eta_0 instead of eta. The matrix is unsymmetric (the eta_p column).
 template <int dim>
 bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted, Operator op) {
-  const bool with_matrix = op != Operator::none;
+  const bool with_matrix = op != Operator::none && op != Operator::load;
+  // The temperature's rows; the initial Stokes solve (at p = 0) starts them cold, without sources.
+  const bool temperature_rows = thermal && op != Operator::load, sources = op != Operator::stokes;
   if (with_matrix) system_matrix = 0.0;
   system_rhs = 0.0;
   const QGauss<dim> quadrature(scene.degree + 1);
   const QGauss<dim - 1> face_quadrature(scene.degree + 1);
   FEValues<dim> fe_values(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
   FEFaceValues<dim> fe_face_values(fe, face_quadrature, update_values | update_normal_vectors | update_JxW_values);
+  FEFaceValues<dim> base_face_values(fe, face_quadrature,
+                                     update_values | update_gradients | update_normal_vectors | update_quadrature_points |
+                                         update_JxW_values);
   const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
   FullMatrix<double> cell_matrix(n, n);
   Vector<double> cell_rhs(n);
@@ -350,9 +393,11 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
   std::vector<SymmetricTensor<2, dim>> Dphi(n);
   std::vector<double> div_phi(n), psi(n);
   std::vector<Tensor<1, dim>> phi(n);
+  std::vector<double> Theta(nq, 0.0), chi(n);
+  std::vector<Tensor<1, dim>> grad_Theta(nq), grad_chi(n);
   const double rho_b = scene.bulk_density();
-  const double eta_0 = law.parameters().mu_s0 * scene.pressure_scale() /
-                       continuation_start_rate(scene.material, scene.pressure_scale());
+  const double eta_0 = mu_s0 * scene.pressure_scale() / continuation_start_rate(scene.material, scene.pressure_scale());
+  const double ell2 = thermal ? std::pow(rheology.diffusion_length(), 2) : 0.0, st = temperature_row_scale;
   Tensor<1, dim> top_traction;
   top_traction[0] = scene.geometry == Flow2DGeometry::strip ? scene.top_shear : 0.0;
   bool finite = true;
@@ -363,13 +408,18 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
     cell_rhs = 0.0;
     fe_values[velocities].get_function_symmetric_gradients(ghosted, D);
     fe_values[pressure].get_function_values(ghosted, p);
+    if (temperature_rows) {
+      fe_values[temperature].get_function_values(ghosted, Theta);
+      fe_values[temperature].get_function_gradients(ghosted, grad_Theta);
+    }
     for (unsigned int q = 0; q < nq; ++q) {
       const double g = std::sqrt(2.0 * (D[q] * D[q]));
+      const double A = local_amplitude(fe_values.quadrature_point(q)), f = scene.shaking.frequency_at(0.0);
       Viscosity v;
       if (op == Operator::stokes) {
         v.eta = eta_0;
       } else {
-        v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
+        v = rheology.viscosity(g, p[q], A, f, Theta[q]);
         if (!std::isfinite(v.eta) || !std::isfinite(v.d_eta_d_gamma_dot) || !std::isfinite(v.d_eta_d_p)) finite = false;
       }
       const double JxW = fe_values.JxW(q);
@@ -378,7 +428,16 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
         div_phi[k] = fe_values[velocities].divergence(k, q);
         phi[k] = fe_values[velocities].value(k, q);
         psi[k] = fe_values[pressure].value(k, q);
+        if (temperature_rows) {
+          chi[k] = fe_values[temperature].value(k, q);
+          grad_chi[k] = fe_values[temperature].gradient(k, q);
+        }
       }
+      // The temperature's rows: st [ell^2 grad Theta . grad chi + (Theta - Theta_b) chi]; Newton's couplings:
+      // 2 eta_Theta chi_j (D:Dphi_i) in the momentum rows, -st chi_i (b_g dg_j + b_p psi_j) in the temperature rows.
+      TemperatureCoefficient b;
+      if (temperature_rows && sources) b = rheology.bulk_temperature(g, p[q], A, f);
+      const double c_T = op == Operator::newton ? 2.0 * v.d_eta_d_Theta : 0.0;
       const double div_u = trace(D[q]);
       // Newton's extra terms: 4 (eta_g/g) (D:Dphi_j)(D:Dphi_i) and 2 eta_p psi_j (D:Dphi_i).
       const bool newton = op == Operator::newton;
@@ -388,14 +447,26 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
         const double D_Dphi_i = D[q] * Dphi[i];
         // -R
         cell_rhs(i) -= (2.0 * v.eta * D_Dphi_i - p[q] * div_phi[i] - psi[i] * div_u - rho_b * (gravity * phi[i])) * JxW;
+        if (temperature_rows) cell_rhs(i) -= st * (ell2 * (grad_Theta[q] * grad_chi[i]) + (Theta[q] - b.value) * chi[i]) * JxW;
         if (!with_matrix) continue;
         for (unsigned int j = 0; j < n; ++j) {
           double a = 2.0 * v.eta * (Dphi[i] * Dphi[j]) - psi[j] * div_phi[i] - psi[i] * div_phi[j];
           if (newton) a += c_g * (D[q] * Dphi[j]) * D_Dphi_i + c_p * psi[j] * D_Dphi_i;
+          if (temperature_rows) {
+            a += st * (ell2 * (grad_chi[j] * grad_chi[i]) + chi[j] * chi[i]);
+            if (newton) {
+              const double dg_j = g > 1e-300 ? 2.0 * (D[q] * Dphi[j]) / g : 0.0;
+              a += c_T * chi[j] * D_Dphi_i - st * chi[i] * (b.d_gamma_dot * dg_j + b.d_p * psi[j]);
+            }
+          }
           cell_matrix(i, j) += a * JxW;
         }
       }
     }
+    if (temperature_rows)
+      for (const unsigned int face_no : cell->face_indices())
+        if (cell->face(face_no)->at_boundary() && cell->face(face_no)->boundary_id() == boundary::base)
+          assemble_temperature_base(cell, face_no, ghosted, op, base_face_values, cell_rhs, cell_matrix);
     // Traction boundary: t = -sigma_top n + top_shear e_x (the strip's top; elsewhere a free surface when
     // sigma_top = 0).
     for (const auto& face : cell->face_iterators())
@@ -417,6 +488,58 @@ bool SteadyGranularFlow<dim>::assemble(const PETScWrappers::MPI::Vector& ghosted
   if (with_matrix) system_matrix.compress(VectorOperation::add);
   system_rhs.compress(VectorOperation::add);
   return Utilities::MPI::min(finite ? 1 : 0, mpi_communicator) == 1 && std::isfinite(system_rhs.l2_norm());
+}
+
+// Nitsche's weak Dirichlet condition Theta = Theta_B := Theta_b + Theta_w on a base face, with the temperature rows'
+// scale st, penalty sigma = 10 k^2 ell^2 / h (h the cell's size normal to the face):
+//   st int_F [-ell^2 (dTheta/dn chi + dchi/dn (Theta - Theta_B)) + sigma (Theta - Theta_B) chi] ds,
+// symmetric in Theta and chi, consistent (the exact solution satisfies it), and coercive for sigma large enough.
+// Theta_B moves with |gamma_dot| and p on the face: Newton's Jacobian carries that through dTheta_B.
+template <int dim>
+void SteadyGranularFlow<dim>::assemble_temperature_base(const typename DoFHandler<dim>::active_cell_iterator& cell,
+                                                        unsigned int face_no, const PETScWrappers::MPI::Vector& ghosted,
+                                                        Operator op, FEFaceValues<dim>& face_values,
+                                                        Vector<double>& cell_rhs, FullMatrix<double>& cell_matrix) const {
+  face_values.reinit(cell, face_no);
+  const unsigned int n = fe.n_dofs_per_cell(), nq = face_values.n_quadrature_points;
+  std::vector<SymmetricTensor<2, dim>> D(nq);
+  std::vector<double> p(nq), Theta(nq);
+  std::vector<Tensor<1, dim>> grad_Theta(nq);
+  face_values[velocities].get_function_symmetric_gradients(ghosted, D);
+  face_values[pressure].get_function_values(ghosted, p);
+  face_values[temperature].get_function_values(ghosted, Theta);
+  face_values[temperature].get_function_gradients(ghosted, grad_Theta);
+  const double ell2 = std::pow(rheology.diffusion_length(), 2), st = temperature_row_scale;
+  const double h = cell->measure() / cell->face(face_no)->measure();
+  const double sigma = 10.0 * scene.degree * scene.degree * ell2 / h;
+  const bool with_matrix = op != Operator::none && op != Operator::load, newton = op == Operator::newton;
+  const double f = scene.shaking.frequency_at(0.0);
+  for (unsigned int q = 0; q < nq; ++q) {
+    const Tensor<1, dim>& normal = face_values.normal_vector(q);
+    const double g = std::sqrt(2.0 * (D[q] * D[q])), A = local_amplitude(face_values.quadrature_point(q));
+    // The initial Stokes solve starts the temperature cold: no base value either.
+    const bool sources = op != Operator::stokes;
+    const auto b = sources ? rheology.bulk_temperature(g, p[q], A, f) : TemperatureCoefficient{};
+    const auto w = sources ? rheology.wall_temperature(p[q], A, f) : TemperatureCoefficient{};
+    const double jump = Theta[q] - b.value - w.value, dTheta_dn = grad_Theta[q] * normal, JxW = face_values.JxW(q);
+    for (unsigned int i = 0; i < n; ++i) {
+      const double chi_i = face_values[temperature].value(i, q);
+      const double dchi_i = face_values[temperature].gradient(i, q) * normal;
+      cell_rhs(i) -= st * (-ell2 * (dTheta_dn * chi_i + dchi_i * jump) + sigma * jump * chi_i) * JxW;
+      if (!with_matrix) continue;
+      for (unsigned int j = 0; j < n; ++j) {
+        const double chi_j = face_values[temperature].value(j, q);
+        const double dchi_j = face_values[temperature].gradient(j, q) * normal;
+        double a = -ell2 * (dchi_j * chi_i + dchi_i * chi_j) + sigma * chi_j * chi_i;
+        if (newton) {
+          const double dg_j = g > 1e-300 ? 2.0 * (D[q] * face_values[velocities].symmetric_gradient(j, q)) / g : 0.0;
+          const double dB_j = b.d_gamma_dot * dg_j + (b.d_p + w.d_p) * face_values[pressure].value(j, q);
+          a += (ell2 * dchi_i - sigma * chi_i) * dB_j;
+        }
+        cell_matrix(i, j) += st * a * JxW;
+      }
+    }
+  }
 }
 
 template <int dim>
@@ -452,7 +575,7 @@ bool SteadyGranularFlow<dim>::solve_nonlinear(Flow2DCycle& cycle, Flow2DResult& 
   {
     PETScWrappers::MPI::Vector zero(locally_owned_dofs, mpi_communicator);
     ghosted_solution = zero;
-    assemble(ghosted_solution, Operator::none);
+    assemble(ghosted_solution, Operator::load);
     load_norm = std::max(system_rhs.l2_norm(), 1e-300);
   }
   if (first_cycle) {
@@ -603,7 +726,7 @@ void SteadyGranularFlow<dim>::refine_mesh(bool globally) {
 template <int dim>
 double SteadyGranularFlow<dim>::velocity_l2_norm(const PETScWrappers::MPI::Vector& u, const Function<dim>& exact,
                                                  unsigned int quadrature_degree) const {
-  const ComponentSelectFunction<dim> velocity_only(std::make_pair(0u, static_cast<unsigned int>(dim)), dim + 1);
+  const ComponentSelectFunction<dim> velocity_only(std::make_pair(0u, static_cast<unsigned int>(dim)), fe.n_components());
   Vector<double> per_cell(triangulation.n_active_cells());
   VectorTools::integrate_difference(dof_handler, u, exact, per_cell, QGauss<dim>(quadrature_degree),
                                     VectorTools::L2_norm, &velocity_only);
@@ -618,30 +741,49 @@ double SteadyGranularFlow<dim>::velocity_difference(const PETScWrappers::MPI::Ve
   difference.add(-1.0, other);
   PETScWrappers::MPI::Vector ghosted(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
   ghosted = difference;
-  const Functions::ZeroFunction<dim> zero(dim + 1);
+  const Functions::ZeroFunction<dim> zero(fe.n_components());
   const double e = velocity_l2_norm(ghosted, zero, scene.degree + 2), n = velocity_l2_norm(ghosted_solution, zero, scene.degree + 2);
   return n > 0.0 ? e / n : 0.0;
 }
 
-// The closed form u_x(y) (u_y = 0) as a deal.II function of the solution's dim + 1 components.
+// A closed form f(y) as one component of a deal.II function of the solution's components (u_x for a shear profile,
+// Theta for a temperature profile), the others 0.
 template <int dim>
-class ShearProfile : public Function<dim> {
+class ProfileFunction : public Function<dim> {
 public:
-  explicit ShearProfile(std::function<double(double)> u_x_of_y) : Function<dim>(dim + 1), u_x_(std::move(u_x_of_y)) {}
+  ProfileFunction(std::function<double(double)> f_of_y, unsigned int components, unsigned int component)
+      : Function<dim>(components), f_(std::move(f_of_y)), component_(component) {}
   double value(const Point<dim>& x, const unsigned int component) const override {
-    return component == 0 ? u_x_(x[1]) : 0.0;
+    return component == component_ ? f_(x[1]) : 0.0;
   }
 
 private:
-  std::function<double(double)> u_x_;
+  std::function<double(double)> f_;
+  unsigned int component_;
 };
 
 template <int dim>
 double SteadyGranularFlow<dim>::relative_l2_error(const std::function<double(double)>& u_x_of_y) const {
-  const ShearProfile<dim> exact(u_x_of_y);
+  const ProfileFunction<dim> exact(u_x_of_y, fe.n_components(), 0);
   PETScWrappers::MPI::Vector zero(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
   const double e = velocity_l2_norm(ghosted_solution, exact, scene.degree + 3);
   const double n = velocity_l2_norm(zero, exact, scene.degree + 3);
+  return n > 0.0 ? e / n : e;
+}
+
+template <int dim>
+double SteadyGranularFlow<dim>::relative_temperature_l2_error(const std::function<double(double)>& Theta_of_y) const {
+  if (!thermal) throw std::logic_error("relative_temperature_l2_error: the flow has no temperature (a gated law)");
+  const ProfileFunction<dim> exact(Theta_of_y, fe.n_components(), dim + 1);
+  const ComponentSelectFunction<dim> temperature_only(dim + 1, fe.n_components());
+  auto norm = [&](const PETScWrappers::MPI::Vector& u) {
+    Vector<double> per_cell(triangulation.n_active_cells());
+    VectorTools::integrate_difference(dof_handler, u, exact, per_cell, QGauss<dim>(scene.degree + 3),
+                                      VectorTools::L2_norm, &temperature_only);
+    return VectorTools::compute_global_error(triangulation, per_cell, VectorTools::L2_norm);
+  };
+  PETScWrappers::MPI::Vector zero(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
+  const double e = norm(ghosted_solution), n = norm(zero);
   return n > 0.0 ? e / n : e;
 }
 
@@ -661,6 +803,7 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
   std::vector<Tensor<1, dim>> uf(face_quadrature.size());
   std::vector<SymmetricTensor<2, dim>> Df(face_quadrature.size());
   std::vector<double> pf(face_quadrature.size());
+  std::vector<double> Theta(quadrature.size(), 0.0), Thetaf(face_quadrature.size(), 0.0);
   double area = 0.0, ill = 0.0, ill_flowing = 0.0, flux = 0.0, max_speed = 0.0;
   double surface_u = 0.0, surface_len = 0.0;
   Tensor<1, dim> base_force;
@@ -670,10 +813,12 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
     fe_values[velocities].get_function_values(ghosted_solution, u);
     fe_values[velocities].get_function_symmetric_gradients(ghosted_solution, D);
     fe_values[pressure].get_function_values(ghosted_solution, p);
+    if (thermal) fe_values[temperature].get_function_values(ghosted_solution, Theta);
     for (unsigned int q = 0; q < quadrature.size(); ++q) {
       const double JxW = fe_values.JxW(q);
       const double g = std::sqrt(2.0 * (D[q] * D[q]));
-      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
+      const auto v = rheology.viscosity(g, p[q], local_amplitude(fe_values.quadrature_point(q)),
+                                        scene.shaking.frequency_at(0.0), Theta[q]);
       area += JxW;
       if (v.well_posedness >= 0.0) {
         ill += JxW;
@@ -690,6 +835,7 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
       face_values[velocities].get_function_values(ghosted_solution, uf);
       face_values[velocities].get_function_symmetric_gradients(ghosted_solution, Df);
       face_values[pressure].get_function_values(ghosted_solution, pf);
+      if (thermal) face_values[temperature].get_function_values(ghosted_solution, Thetaf);
       for (unsigned int q = 0; q < face_quadrature.size(); ++q) {
         const double JxW = face_values.JxW(q);
         max_speed = std::max(max_speed, uf[q].norm());
@@ -700,7 +846,8 @@ void SteadyGranularFlow<dim>::evaluate(Flow2DResult& result) const {
         }
         // The force the flow exerts on the base: -sigma n with sigma = -p 1 + 2 eta D (n the outward normal).
         const double g = std::sqrt(2.0 * (Df[q] * Df[q]));
-        const auto v = rheology.viscosity(g, pf[q], local_amplitude(face_values.quadrature_point(q)), scene.shaking.frequency_at(0.0));
+        const auto v = rheology.viscosity(g, pf[q], local_amplitude(face_values.quadrature_point(q)),
+                                          scene.shaking.frequency_at(0.0), Thetaf[q]);
         const SymmetricTensor<2, dim> sigma = -pf[q] * unit_symmetric_tensor<dim>() + 2.0 * v.eta * Df[q];
         base_force -= sigma * face_values.normal_vector(q) * JxW;
       }
@@ -737,8 +884,16 @@ Flow2DResult SteadyGranularFlow<dim>::run() {
                               ? "shaking: on (A = " + rheology::format_short(s.shaking.amplitude_at(0.0, 0.0)) +
                                     " m, f = " + rheology::format_short(s.shaking.frequency_at(0.0)) + " Hz from the base" +
                                     (s.shaking.attenuation_length > 0.0 ? ", attenuated" : "") +
-                                    "): the vibration-weakened law, d mu/d p in the Jacobian"
-                              : "shaking: off (no A and f, or not on at t = 0): the unvibrated mu(I) law only");
+                                    (thermal ? "): it heats the flow at the base (Theta_w) and in the bulk (Theta_v)"
+                                             : "): the vibration-weakened law, d mu/d p in the Jacobian")
+                              : std::string("shaking: off (no A and f, or not on at t = 0): ") +
+                                    (thermal ? "the temperature is the shear's own" : "the unvibrated mu(I) law only"));
+  result.active.push_back(
+      thermal ? "law: the temperature law, mu(I, Theta, p_tilde), Theta a third field on Q" + std::to_string(s.degree) +
+                    " (-ell^2 lap Theta + Theta = Theta_b, ell = " + rheology::format_short(rheology.diffusion_length()) +
+                    " m; Theta = Theta_b + Theta_w on the base by Nitsche's method, insulating elsewhere), solved with "
+                    "(u, p) in one Newton system"
+              : "law: the gated vibration-weakening law (mu(I) weakened by the local shaking's groups)");
   result.active.push_back("regularisation: " + s.regularisation.describe());
   if (s.refinement_cycles > 0)
     result.active.push_back("adaptive refinement: " + std::to_string(s.refinement_cycles) +
@@ -824,9 +979,11 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
     if (cell->is_locally_owned()) rank(cell->active_cell_index()) = static_cast<float>(triangulation.locally_owned_subdomain());
   std::vector<std::string> names(dim, "velocity");
   names.emplace_back("pressure");
+  if (thermal) names.emplace_back("Theta");
   std::vector<DataComponentInterpretation::DataComponentInterpretation> kinds(
       dim, DataComponentInterpretation::component_is_part_of_vector);
   kinds.push_back(DataComponentInterpretation::component_is_scalar);
+  if (thermal) kinds.push_back(DataComponentInterpretation::component_is_scalar);
   DataOut<dim> out;
   out.attach_dof_handler(dof_handler);
   out.add_data_vector(ghosted_solution, names, DataOut<dim>::type_dof_data, kinds);
@@ -853,29 +1010,37 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
   if (scene.geometry == Flow2DGeometry::strip) {
     // u_x averaged over x in bins of y: the profile to lay beside the 1D solver's.
     const unsigned int bins = std::max(16u, 4 * scene.cells_y);
-    std::vector<double> wu(bins, 0.0), w(bins, 0.0);
+    std::vector<double> wu(bins, 0.0), wT(bins, 0.0), w(bins, 0.0);
     const QGauss<dim> quadrature(scene.degree + 1);
     FEValues<dim> fv(fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     std::vector<Tensor<1, dim>> u(quadrature.size());
+    std::vector<double> Theta(quadrature.size(), 0.0);
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       fv.reinit(cell);
       fv[velocities].get_function_values(ghosted_solution, u);
+      if (thermal) fv[temperature].get_function_values(ghosted_solution, Theta);
       for (unsigned int q = 0; q < quadrature.size(); ++q) {
         const auto b = std::min<unsigned int>(bins - 1, static_cast<unsigned int>(fv.quadrature_point(q)[1] /
                                                                                   scene.thickness * bins));
         wu[b] += u[q][0] * fv.JxW(q);
+        wT[b] += Theta[q] * fv.JxW(q);
         w[b] += fv.JxW(q);
       }
     }
     Utilities::MPI::sum(wu, mpi_communicator, wu);
+    Utilities::MPI::sum(wT, mpi_communicator, wT);
     Utilities::MPI::sum(w, mpi_communicator, w);
     if (Utilities::MPI::this_mpi_process(mpi_communicator) == 0) {
       std::ostringstream o;
       o.precision(10);
-      o << "y_m,u_x_m_per_s\n";
+      o << (thermal ? "y_m,u_x_m_per_s,Theta\n" : "y_m,u_x_m_per_s\n");
       for (unsigned int b = 0; b < bins; ++b)
-        if (w[b] > 0.0) o << (b + 0.5) * scene.thickness / bins << ',' << wu[b] / w[b] << '\n';
+        if (w[b] > 0.0) {
+          o << (b + 0.5) * scene.thickness / bins << ',' << wu[b] / w[b];
+          if (thermal) o << ',' << wT[b] / w[b];
+          o << '\n';
+        }
       const std::string path = dir + "/profile.csv";
       rheology::write_file_atomically(path, o);
       files.push_back(path);
@@ -888,7 +1053,8 @@ std::vector<std::string> SteadyGranularFlow<dim>::write_outputs(const std::strin
 
 // ------------------------------------------------------------------------------------------------ Flow2D
 struct Flow2D::Impl {
-  Impl(const Flow2DScene& s, const rheology::VibrationLaw& law) : scene(s), solver(scene, law) {}
+  template <class Law>
+  Impl(const Flow2DScene& s, const Law& law) : scene(s), solver(scene, law) {}
   Flow2DScene scene;
   SteadyGranularFlow<2> solver;
 };
@@ -896,6 +1062,13 @@ struct Flow2D::Impl {
 Flow2D::Flow2D(const Flow2DScene& scene, const rheology::VibrationLaw& law) {
   scene.validate();
   impl_ = std::make_unique<Impl>(scene, law);
+}
+Flow2D::Flow2D(const Flow2DScene& scene, const rheology::TemperatureLaw& law) {
+  scene.validate();
+  impl_ = std::make_unique<Impl>(scene, law);
+}
+double Flow2D::relative_temperature_l2_error(const std::function<double(double)>& Theta_of_y) const {
+  return impl_->solver.relative_temperature_l2_error(Theta_of_y);
 }
 Flow2D::~Flow2D() = default;
 void Flow2D::set_reference(std::function<double(double)> u_x_of_y) { impl_->solver.reference = std::move(u_x_of_y); }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "vibrheo/rheology/temperature_law.hpp"
@@ -37,5 +38,16 @@ rheology::VibrationLawParameters near_yield_jfp_parameters();
 /// A temperature law with the reference calibration's values (data/reference-temperature-law.json, rounded), used by
 /// the solvers' temperature-field tests.
 rheology::TemperatureLawParameters reference_like_temperature_parameters();
+
+/// The exact steady solution of a plane-shear layer of thickness h [m] under a uniform pressure p and shear stress tau
+/// [Pa], its base (y = 0) shaken at A [m], f [Hz], heated by the base alone (the law's c_s must be 0):
+/// Theta(y) = Theta_v + Theta_w cosh((h - y)/ell)/cosh(h/ell) and u(y) = int_0^y I(tau/p, Theta) sqrt(p/rho_s)/d
+/// (the law's own inversion, five-point Gauss-Legendre on 200 panels). Grains d, rho_s, E, e_n.
+struct BaseHeatedShear {
+  double Theta_w = 0.0, Theta_v = 0.0;
+  std::function<double(double)> Theta, u;
+};
+BaseHeatedShear base_heated_shear(const rheology::TemperatureLaw& law, double h, double p, double tau, double A, double f,
+                                  double d, double rho_s, double E, double e_n);
 
 }  // namespace vibrheo::test

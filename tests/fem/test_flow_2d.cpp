@@ -275,3 +275,102 @@ TEST_CASE("2D Gmsh mesh: the slope read from a .msh file gives the generated slo
   CHECK(b.surface_velocity == Approx(a.surface_velocity).epsilon(1e-8));
   CHECK(a.max_speed > 1e-3);
 }
+
+namespace {
+
+// The 1D temperature tests' cell as a strip: 20 grains under sigma_top = 1e5 Pa and a shear stress 0.15 of it, no
+// gravity, the base shaken at A_tilde 0.1, f = 2e4 Hz.
+fem::Flow2DScene heated_strip(unsigned cells_y) {
+  fem::Flow2DScene s;
+  s.geometry = fem::Flow2DGeometry::strip;
+  s.thickness = 0.02;
+  s.length = 0.005;
+  s.gravity = 0.0;
+  s.sigma_top = 1e5;
+  s.top_shear = 0.15 * s.sigma_top;
+  s.shaking.A = 1e-4;
+  s.shaking.f = 2e4;
+  s.cells_x = 1;
+  s.cells_y = cells_y;
+  s.regularisation.lambda = 1e-6;
+  s.resolution_check = false;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("2D strip with the temperature law, heated by its base alone: u and Theta converge at rate 3 (Q2) to the "
+          "exact solution",
+          "[fem][flow2d][temperature]") {
+  auto P = test::reference_like_temperature_parameters();
+  P.shear_temperature = 0.0;
+  const rheology::TemperatureLaw law(P);
+  const auto probe = heated_strip(4);
+  const auto& m = probe.material;
+  const auto exact = test::base_heated_shear(law, probe.thickness, probe.sigma_top, probe.top_shear, probe.shaking.A,
+                                             probe.shaking.f, m.d, m.rho_s, m.E, m.e_n);
+  std::vector<double> eu, eT;
+  for (const unsigned n : {4u, 8u, 16u, 32u}) {
+    fem::Flow2D flow(heated_strip(n), law);
+    flow.set_reference(exact.u);
+    const auto result = flow.run();
+    INFO("cells " << n << ": " << result.diagnosis);
+    REQUIRE(result.converged);
+    CHECK(result.newton_iterations < 80);
+    eu.push_back(result.cycles.back().l2_error);
+    eT.push_back(flow.relative_temperature_l2_error(exact.Theta));
+  }
+  for (std::size_t k = 2; k < eu.size(); ++k) {
+    INFO("u errors " << eu[k - 1] << " -> " << eu[k] << ", Theta errors " << eT[k - 1] << " -> " << eT[k]);
+    CHECK(rate(eu[k - 1], eu[k]) > 2.65);
+    CHECK(rate(eT[k - 1], eT[k]) > 2.65);
+  }
+  CHECK(eu.back() < 1e-4);
+  CHECK(eT.back() < 3e-4);  // 32 cells of 0.35 ell: the base's boundary layer is the error
+}
+
+TEST_CASE("2D strip with the temperature law and the shear's own heating: the same flow and temperature as the 1D layer",
+          "[fem][flow2d][temperature]") {
+  // The base value's shear part comes from the face's own shear rate in 2D and from the wall reaction in 1D: both
+  // converge to the same continuum solution.
+  const rheology::TemperatureLaw law(test::reference_like_temperature_parameters());
+  const auto scene = heated_strip(32);
+  auto layer_scene = as_layer(scene);
+  layer_scene.degree = 2;
+  layer_scene.cells = 128;
+  layer_scene.resolution_check = false;
+  fem::Layer1D layer(layer_scene, law);
+  REQUIRE(layer.run().converged);
+  fem::Flow2D flow(scene, law);
+  flow.set_reference([&](double y) { return layer.velocity(y); });
+  const auto result = flow.run();
+  INFO(result.diagnosis);
+  REQUIRE(result.converged);
+  CHECK(result.cycles.back().l2_error < 1e-3);
+  CHECK(flow.relative_temperature_l2_error([&](double y) { return layer.temperature(y); }) < 1e-3);
+  // And weakened: the strip's surface runs faster than the unshaken one's.
+  auto cold = scene;
+  cold.shaking = fem::GroundMotion{};
+  fem::Flow2D unshaken(cold, law);
+  const auto r0 = unshaken.run();
+  REQUIRE(r0.converged);
+  CHECK(result.surface_velocity > 1.5 * r0.surface_velocity);
+}
+
+TEST_CASE("2D slope with the temperature law: shaking heats and weakens a face the cold law holds", "[fem][flow2d][temperature]") {
+  const rheology::TemperatureLaw law(test::reference_like_temperature_parameters());
+  auto s = slope(1.2, 4, 2);  // face 5.2 degrees: below atan(mu_s0 0.112) = 6.4 degrees
+  s.regularisation.lambda = 1e-5;
+  fem::Flow2D cold(s, law);
+  const auto a = cold.run();
+  INFO(a.diagnosis);
+  REQUIRE(a.converged);
+  s.shaking.A = 2e-4;
+  s.shaking.f = 300.0;
+  fem::Flow2D shaken(s, law);
+  const auto b = shaken.run();
+  INFO(b.diagnosis);
+  REQUIRE(b.converged);
+  CHECK(a.max_speed < 1e-3);
+  CHECK(b.max_speed > 100.0 * a.max_speed);
+}

@@ -103,26 +103,10 @@ TEST_CASE("temperature layer heated by its base alone: u and Theta converge to t
   P.shear_temperature = 0.0;
   const rheology::TemperatureLaw law(P);
   const auto probe = shaken_cell(1, 8);
-  const auto g = base_groups(probe);
-  const double Theta_w = law.wall_temperature(g).value, Theta_v = law.bulk_temperature(g).value;
-  REQUIRE(Theta_w > 1e-2);  // the base heats the layer enough to weaken it
   const auto& m = probe.material;
-  const double h = probe.thickness, ell = P.diffusion_length * m.d, p = probe.sigma_top, mu = probe.top_value / p;
-  auto Theta_exact = [&](double z) { return Theta_v + Theta_w * std::cosh((h - z) / ell) / std::cosh(h / ell); };
-  auto rate = [&](double z) { return law.I_of_mu(mu, Theta_exact(z), g.p_tilde) * std::sqrt(p / m.rho_s) / m.d; };
-  auto u_exact = [&](double z) {
-    // Five-point Gauss-Legendre on 200 panels of [0, z].
-    static const double x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
-    static const double w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
-                                0.2369268850561891};
-    const int panels = 200;
-    double u = 0.0;
-    for (int k = 0; k < panels; ++k) {
-      const double a = z * k / panels, b = z * (k + 1) / panels;
-      for (int q = 0; q < 5; ++q) u += 0.5 * (b - a) * w[q] * rate(0.5 * (a + b) + 0.5 * (b - a) * x[q]);
-    }
-    return u;
-  };
+  const auto exact = test::base_heated_shear(law, probe.thickness, probe.sigma_top, probe.top_value, probe.shaking.A,
+                                             probe.shaking.f, m.d, m.rho_s, m.E, m.e_n);
+  REQUIRE(exact.Theta_w > 1e-2);  // the base heats the layer enough to weaken it
   for (const unsigned degree : {1u, 2u}) {
     std::vector<double> eu, eT;
     for (const unsigned cells : {8u, 16u, 32u, 64u}) {
@@ -135,8 +119,8 @@ TEST_CASE("temperature layer heated by its base alone: u and Theta converge to t
       layer.error_quadrature(z, w);
       std::vector<double> ue(z.size()), Te(z.size());
       for (std::size_t q = 0; q < z.size(); ++q) {
-        ue[q] = u_exact(z[q]);
-        Te[q] = Theta_exact(z[q]);
+        ue[q] = exact.u(z[q]);
+        Te[q] = exact.Theta(z[q]);
       }
       eu.push_back(relative_l2(w, layer.values_at(z), ue));
       eT.push_back(relative_l2(w, layer.temperature_values_at(z), Te));

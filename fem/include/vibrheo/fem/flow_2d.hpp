@@ -10,6 +10,10 @@
 ///   -div(2 eta(|gamma_dot|, p) D(u)) + grad p = phi rho_s g,   div u = 0,
 ///   eta = mu(I, Gamma, f_tilde, A_tilde, p_tilde, e_n) p / |gamma_dot|,   |gamma_dot| = sqrt(2 D:D),
 ///
+/// With the temperature law (rheology/temperature_law.hpp) the granular temperature Theta is a third field, on the
+/// velocity's elements, with mu = mu(I, Theta, p_tilde) and -ell^2 lap Theta + Theta = Theta_b(I, A, f), Theta = Theta_b
+/// + Theta_w on the base (weakly, Nitsche), d Theta/dn = 0 elsewhere; solved with (u, p) in one Newton system.
+///
 /// x runs downslope along the strip (gravity tilted by the angle), y up from the base. Boundary ids (also
 /// those a Gmsh file's physical lines must carry): 1 = no-slip base (the shaking source), 2 = traction
 /// (free surface, or the top's normal and shear stress), 3 = free slip (u.n = 0), 4 and 5 = the strip's
@@ -98,12 +102,16 @@ class Flow2D {
 public:
   /// The solver on MPI_COMM_WORLD (MPI must be initialised: see MpiSession).
   Flow2D(const Flow2DScene& scene, const rheology::VibrationLaw& law);
+  /// The flow with the temperature law (numerics.regularisation barker_gray refused).
+  Flow2D(const Flow2DScene& scene, const rheology::TemperatureLaw& law);
   ~Flow2D();
   /// A reference velocity u_x(y) for the strip (e.g. Bagnold's): each cycle then reports its L2 error.
   void set_reference(std::function<double(double)> u_x_of_y);
   Flow2DResult run();
   /// Relative L2 error of the velocity against (u_x(y), 0), over the whole domain (collective).
   double relative_l2_error(const std::function<double(double)>& u_x_of_y) const;
+  /// Relative L2 error of Theta against Theta(y), over the whole domain (temperature law only; collective).
+  double relative_temperature_l2_error(const std::function<double(double)>& Theta_of_y) const;
   /// Writes DIR/solution_NN.pvtu (+ one VTU per rank) of the last solution and, for the strip, rank 0 writes
   /// DIR/profile.csv (u_x averaged over x in bins of y); collective; returns the files written (rank 0).
   std::vector<std::string> write_outputs(const std::string& dir) const;
