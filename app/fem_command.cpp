@@ -28,13 +28,26 @@ public:
 
   int run() override {
     const auto scene = fem::read_scene_file(config_);
+    if (scene.law_form == "temperature") {
+      const rheology::TemperatureLaw law(fem::scene_temperature_law(scene));
+      if (scene.two_dimensional()) return run_2d(scene, law, nullptr);
+      fem::Layer1D layer(scene.layer, law);
+      return report_1d(scene, layer, law.parameters().label, nullptr);
+    }
     const rheology::VibrationLaw law(fem::scene_law(scene));
-    if (scene.two_dimensional()) return run_2d(scene, law);
+    if (scene.two_dimensional()) return run_2d(scene, law, &law);
     fem::Layer1D layer(scene.layer, law);
+    return report_1d(scene, layer, law.parameters().label, &law);
+  }
+
+private:
+  // The 1D layer's solve and summary; `gated` is the gated law (the analytic references need it), or null.
+  int report_1d(const fem::Scene& scene, fem::Layer1D& layer, const std::string& law_label,
+                const rheology::VibrationLaw* gated) {
     const auto result = layer.run();
     std::optional<double> l2;
-    if (result.converged && scene.reference != "none")
-      l2 = layer.relative_l2_error(reference(scene, law));
+    if (result.converged && scene.reference != "none" && gated)
+      l2 = layer.relative_l2_error(reference(scene, *gated));
     std::vector<std::string> files;
     if (!out_.empty()) files = fem::write_layer_outputs(layer, result, out_);
     const auto& last = result.history.empty() ? fem::LayerHistoryRow{} : result.history.back();
@@ -59,14 +72,15 @@ public:
       j["ill_posed_flowing_fraction"] = result.ill_posed_flowing_fraction;
       j["active"] = result.active;
       j["solver_messages"] = result.solver_messages;
-      j["law"] = law.parameters().label;
+      j["law"] = law_label;
+      j["law_form"] = scene.law_form;
       if (!result.converged) j["diagnosis"] = result.diagnosis;
       j["outputs"] = files;
       fmt::print("{}\n", j.dump(2));
     } else {
       fmt::print("vibrheo fem: {} ({} dofs)\n", scene.path, result.n_dofs);
       for (const auto& line : result.active) fmt::print("  {}\n", line);
-      fmt::print("  law: {}\n", law.parameters().label);
+      fmt::print("  law: {} ({})\n", law_label, scene.law_form);
       if (result.converged) {
         fmt::print("  converged: {} Newton iterations{}, {:.3f} s\n", result.newton_iterations,
                    scene.layer.steady ? "" : fmt::format(", {} time steps", result.time_steps), result.wall_s);
@@ -86,18 +100,18 @@ public:
     return 0;
   }
 
-private:
   static std::function<double(double)> reference(const fem::Scene& scene, const rheology::VibrationLaw& law) {
     if (scene.reference == "bagnold") return [&](double z) { return fem::bagnold_velocity(scene.layer, law, z); };
     return [&](double z) { return fem::plane_shear_velocity(scene.layer, law, z); };
   }
 
-  // The 2D solver: MPI for this process (one rank without mpirun), rank 0 prints.
-  int run_2d(const fem::Scene& scene, const rheology::VibrationLaw& law) {
+  // The 2D solver: MPI for this process (one rank without mpirun), rank 0 prints. `gated` as in report_1d.
+  template <class Law>
+  int run_2d(const fem::Scene& scene, const Law& law, const rheology::VibrationLaw* gated) {
     const fem::MpiSession mpi;
     const bool root = fem::MpiSession::rank() == 0;
     fem::Flow2D flow(scene.flow, law);
-    if (scene.reference != "none") flow.set_reference(reference(scene, law));
+    if (scene.reference != "none" && gated) flow.set_reference(reference(scene, *gated));
     const auto result = flow.run();
     std::vector<std::string> files;
     if (!out_.empty() && result.converged) files = flow.write_outputs(out_);
@@ -135,6 +149,7 @@ private:
       j["cycles"] = cycles;
       j["active"] = result.active;
       j["law"] = law.parameters().label;
+      j["law_form"] = scene.law_form;
       if (!result.converged) j["diagnosis"] = result.diagnosis;
       j["outputs"] = files;
       fmt::print("{}\n", j.dump(2));
@@ -142,7 +157,7 @@ private:
       fmt::print("vibrheo fem: {} ({} cells, {} dofs, {} rank(s))\n", scene.path, result.n_cells, result.n_dofs,
                  result.ranks);
       for (const auto& line : result.active) fmt::print("  {}\n", line);
-      fmt::print("  law: {}\n", law.parameters().label);
+      fmt::print("  law: {} ({})\n", law.parameters().label, scene.law_form);
       for (const auto& c : result.cycles)
         fmt::print("  {}: {} cells, {} dofs, {} Picard + {} Newton iterations{}, {:.2f} s\n",
                    c.check ? "check" : "cycle", c.cells, c.dofs,

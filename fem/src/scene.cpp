@@ -139,14 +139,34 @@ void read_shaking(const toml::table& root, const std::string& origin, Scene& sce
   }
 }
 
-// [law]: the law file (relative to the scene's folder), or a built-in law.
+// [law]: the law's form and its file (relative to the scene's folder), or a built-in gated law. A temperature law
+// needs its file; a form that contradicts the file's own is refused by name.
 void read_law(const toml::table& root, const std::string& origin, Scene& scene) {
   const auto law = TomlTable::in(root, "law", origin);
-  law.allow({"file"});
+  law.allow({"file", "form"});
   law.read("file", scene.law_file);
+  const bool form_given = law.has("form");
+  law.read("form", scene.law_form);
+  if (scene.law_form != "gated" && scene.law_form != "temperature")
+    throw InputError("law.form", law.where("form") + ": got '" + scene.law_form +
+                                     "'; allowed: gated (the vibration-weakening law), temperature (mu(I, Theta) with a "
+                                     "temperature field)");
   if (!scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file) &&
       std::filesystem::path(scene.law_file).is_relative())
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
+  const bool file = !scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file);
+  if (scene.law_form == "temperature" && !file)
+    throw InputError("law.file", law.where("form") + ": a temperature law needs its law file (vibrheo fit --form "
+                                                     "temperature writes one; data/reference-temperature-law.json is the "
+                                                     "reference calibration)");
+  if (file) {
+    const std::string kind =
+        rheology::law_file_kind(rheology::read_text_file("law.file", scene.law_file, "law file (JSON)"), scene.law_file);
+    if (form_given && kind != scene.law_form)
+      throw InputError("law.form", law.where("form") + ": got '" + scene.law_form + "', but " + scene.law_file +
+                                       " holds a " + kind + " law");
+    scene.law_form = kind;
+  }
 }
 
 // [numerics]: the solver's settings (the 1D layer's, or the 2D flow's).
@@ -213,6 +233,10 @@ void read_reference(const toml::table& root, const std::string& origin, Scene& s
   if (!layer && scene.kind != "strip" && scene.reference != "none")
     throw InputError("reference.solution", reference.where("solution") +
                                                ": the analytic references are for the layer and the strip");
+  if (scene.law_form == "temperature" && scene.reference != "none")
+    throw InputError("reference.solution", reference.where("solution") +
+                                               ": the analytic references are the gated law's (mu(I) without a "
+                                               "temperature); allowed with the temperature law: none");
   if (scene.reference == "bagnold" &&
       (s.drive != LayerDrive::gravity || s.sigma_top != 0.0 || !s.steady || s.shaking.present()))
     throw InputError("reference.solution", origin +
@@ -255,6 +279,12 @@ Scene read_scene_file(const std::string& path) {
   return parse_scene(rheology::read_text_file("config", path, "FEM scene file (TOML)"), path);
 }
 
+rheology::TemperatureLawParameters scene_temperature_law(const Scene& scene) {
+  if (scene.law_form != "temperature")
+    throw InputError("law.form", "the scene's law is the gated law, not a temperature law");
+  return rheology::read_temperature_law_file(scene.law_file);
+}
+
 rheology::VibrationLawParameters scene_law(const Scene& scene) {
   return rheology::load_law(scene.law_file);
 }
@@ -271,12 +301,18 @@ std::vector<std::string> write_layer_outputs(const Layer1D& layer, const Layer1D
   {
     std::ostringstream o;
     o.precision(10);
-    o << "t_s,z_m,u_m_per_s,gamma_dot_per_s,tau_Pa,p_Pa,mu,I,Gamma,A2_over_p,f_tilde,mu_s_over_mu_s0,well_posedness_C\n";
+    // A temperature law's layer adds its Theta (and mu_s_over_mu_s0 is then mu / mu_0(I, p_tilde)).
+    const bool thermal = !result.snapshots.empty() && !result.snapshots.front().Theta.empty();
+    o << "t_s,z_m,u_m_per_s,gamma_dot_per_s,tau_Pa,p_Pa,mu,I,Gamma,A2_over_p,f_tilde,mu_s_over_mu_s0,well_posedness_C"
+      << (thermal ? ",Theta\n" : "\n");
     for (const auto& s : result.snapshots)
-      for (std::size_t k = 0; k < s.z.size(); ++k)
+      for (std::size_t k = 0; k < s.z.size(); ++k) {
         o << s.t << ',' << s.z[k] << ',' << s.u[k] << ',' << s.gamma_dot[k] << ',' << s.tau[k] << ',' << s.p[k]
           << ',' << s.mu[k] << ',' << s.I[k] << ',' << s.Gamma[k] << ',' << s.A2_over_p[k] << ',' << s.f_tilde[k]
-          << ',' << s.mu_s_ratio[k] << ',' << s.well_posedness[k] << '\n';
+          << ',' << s.mu_s_ratio[k] << ',' << s.well_posedness[k];
+        if (thermal) o << ',' << s.Theta[k];
+        o << '\n';
+      }
     put("profiles.csv", o);
   }
   {

@@ -366,7 +366,8 @@ std::vector<HistoryRow> read_history(const fs::path& path) {
 TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there is a reference", "[cli][fem]") {
   static vibrheo::test::TempDir box("vibrheo-cli-test");
   const std::string examples = std::string(VIBRHEO_SOURCE_DIR) + "/examples/fem/";
-  for (const std::string name : {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge", "fault-gouge-rate"}) {
+  for (const std::string name :
+       {"bagnold-1d", "near-yield", "shaking-onset", "fault-gouge", "fault-gouge-rate", "fault-gouge-rate-temperature"}) {
     INFO(name);
     const auto out = box.path() / name;
     const Result r = run({"fem", "--config", examples + name + ".toml", "--out", out.string(), "--json"});
@@ -386,7 +387,8 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
     CHECK(fs::exists(out / "history.csv"));
     CHECK(fs::exists(out / "solution.pvd"));
     // The shaken transients restart IDA where the shaking switches on and off (t = 0.1 s and 1.1 s).
-    if (name == "fault-gouge" || name == "fault-gouge-rate") CHECK(j["restarts"] == 2);
+    if (name.rfind("fault-gouge", 0) == 0) CHECK(j["restarts"] == 2);
+    CHECK(j["law_form"] == (name == "fault-gouge-rate-temperature" ? "temperature" : "gated"));
     if (name == "fault-gouge") {
       // The pre-stressed gouge slips while shaken (cm/s) and locks after: back to the regularisation's creep.
       double before = 0.0, during = 0.0, after = 0.0;
@@ -400,7 +402,7 @@ TEST_CASE("fem: every shipped 1D scene runs, with the Bagnold error where there 
       CHECK(after < 1e-2 * during);
       CHECK(j["slip"].get<double>() > 0.01);
     }
-    if (name == "fault-gouge-rate") {
+    if (name == "fault-gouge-rate" || name == "fault-gouge-rate-temperature") {
       // The shaken gouge's friction drops below the unshaken value and comes back.
       double before = 0.0, during = 1.0, after = 0.0;
       for (const auto& row : read_history(out / "history.csv")) {
@@ -485,4 +487,18 @@ TEST_CASE("fem: bad scene files are refused with the key and its line", "[cli][f
                    "malformed TOML");
   expect_bad_input({"fem", "--config", box.write("en.toml", ok + "[material]\ne_n = 0\n").string()}, "material.e_n",
                    "(0, 1]");
+  // The law's form: a name it does not know, a temperature law without its file, a form the file contradicts, and an
+  // analytic reference (the gated law's) with the temperature law.
+  const std::string temperature_law = std::string(VIBRHEO_SOURCE_DIR) + "/data/reference-temperature-law.json";
+  expect_bad_input({"fem", "--config", box.write("form.toml", ok + "[law]\nform = \"kinetic\"\n").string()}, "law.form",
+                   "allowed: gated");
+  expect_bad_input({"fem", "--config", box.write("nofile.toml", ok + "[law]\nform = \"temperature\"\n").string()},
+                   "law.file", "needs its law file");
+  expect_bad_input({"fem", "--config",
+                    box.write("clash.toml", ok + "[law]\nform = \"gated\"\nfile = \"" + temperature_law + "\"\n").string()},
+                   "law.form", "holds a temperature law");
+  expect_bad_input({"fem", "--config",
+                    box.write("ref.toml", ok + "[law]\nfile = \"" + temperature_law + "\"\n[reference]\nsolution = \"bagnold\"\n")
+                        .string()},
+                   "reference.solution", "the gated law's");
 }
