@@ -11,7 +11,15 @@ file(READ ${vibrheo_default_law_file} VIBRHEO_DEFAULT_LAW_JSON)
 if(VIBRHEO_DEFAULT_LAW_JSON MATCHES "\\)vibrheo_law\"")
   message(FATAL_ERROR "${vibrheo_default_law_file} contains the raw-string delimiter )vibrheo_law\"")
 endif()
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vibrheo_default_law_file})
+# The reference temperature law (data/reference-temperature-law.json, vibrheo fit --form temperature) likewise: the
+# built-in "builtin:temperature".
+set(VIBRHEO_TEMPERATURE_LAW_RELATIVE data/reference-temperature-law.json)
+set(vibrheo_temperature_law_file ${CMAKE_CURRENT_SOURCE_DIR}/../${VIBRHEO_TEMPERATURE_LAW_RELATIVE})
+file(READ ${vibrheo_temperature_law_file} VIBRHEO_TEMPERATURE_LAW_JSON)
+if(VIBRHEO_TEMPERATURE_LAW_JSON MATCHES "\\)vibrheo_law\"")
+  message(FATAL_ERROR "${vibrheo_temperature_law_file} contains the raw-string delimiter )vibrheo_law\"")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vibrheo_default_law_file} ${vibrheo_temperature_law_file})
 configure_file(src/default_law.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_law.cpp @ONLY)
 
 add_library(vibrheo_rheology

@@ -9,7 +9,8 @@ add_library(vibrheo_scenario
   src/jibson2007.cpp
   src/newmark.cpp
   src/record_analysis.cpp
-  src/synthetic_record.cpp)
+  src/synthetic_record.cpp
+  src/temperature_verdict.cpp)
 add_library(vibrheo::scenario ALIAS vibrheo_scenario)
 target_include_directories(vibrheo_scenario PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

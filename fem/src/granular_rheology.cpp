@@ -346,11 +346,14 @@ void GranularRheology::eta_from_mu(const Rate& r, double mu, double dmu_dI, doub
   v.tangent = v.eta + g * v.d_eta_d_gamma_dot;
 }
 
-TemperatureCoefficient GranularRheology::bulk_temperature(double gamma_dot, double p, double A, double f) const {
+TemperatureCoefficient GranularRheology::bulk_temperature(double gamma_dot, double p, double A, double f,
+                                                         double bulk_share) const {
   const Rate r = rate(gamma_dot, p);
   const double c_s = temperature_law().parameters().shear_temperature;
-  // Theta_b = c_s I + Theta_v.
+  // Theta_b = c_s I + s_v Theta_v.
   TemperatureCoefficient out = vibration_temperature(p, A, f);
+  out.value *= bulk_share;
+  out.d_p *= bulk_share;
   out.value += c_s * r.I;
   out.d_gamma_dot += c_s * r.dI_dg;
   out.d_p += c_s * r.dI_dp;

@@ -58,6 +58,7 @@ void Layer1DScene::validate() const {
   if (cells < 1 || cells > 100000)
     throw rheology::InputError("numerics.cells", "got " + std::to_string(cells) + "; allowed: 1 - 100000");
   rheology::require_in_interval("numerics.grading", grading, 1.0, true, 4.0, true);
+  rheology::require_in_interval("law.bulk_temperature_share", bulk_temperature_share, 0.0, true, 1.0, true);
   if (!steady) {
     rheology::require_positive("numerics.t_end", t_end, "s");
     rheology::require_positive("numerics.output_every", output_every, "s");
@@ -373,7 +374,7 @@ bool DepthResolvedLayer::assemble(double t, const BlockVector<double>& y, BlockV
       }
       if (!thermal) continue;
       // Theta_b's derivative by the signed gamma_dot: d/d|gamma_dot| times its sign.
-      const auto b = rheology.bulk_temperature(gdot, p, A, f);
+      const auto b = rheology.bulk_temperature(gdot, p, A, f, scene.bulk_temperature_share);
       const double db = b.d_gamma_dot * (gdot > 0.0 ? 1.0 : gdot < 0.0 ? -1.0 : 0.0);
       const double dtau_dtheta = gdot * v.d_eta_d_Theta;
       for (unsigned int i = 0; i < n; ++i) {
@@ -427,7 +428,8 @@ void DepthResolvedLayer::apply_temperature_base(double t, const BlockVector<doub
   const double R0 = residual.block(0)(base_dof);
   const double I0 = law.I_of_mu(std::abs(R0) / p0, Theta0, p_tilde0);
   const double c_s = law.parameters().shear_temperature;
-  const double target = c_s * (std::isfinite(I0) ? I0 : 0.0) + rheology.vibration_temperature(p0, A0, f).value +
+  const double target = c_s * (std::isfinite(I0) ? I0 : 0.0) +
+                        scene.bulk_temperature_share * rheology.vibration_temperature(p0, A0, f).value +
                         rheology.wall_temperature(p0, A0, f).value;
   const double s = pressure_scale;
   residual.block(1)(base_dof) = s * (Theta0 - target);

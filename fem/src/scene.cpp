@@ -155,10 +155,13 @@ void read_law(const toml::table& root, const std::string& origin, Scene& scene) 
       std::filesystem::path(scene.law_file).is_relative())
     scene.law_file = (std::filesystem::path(origin).parent_path() / scene.law_file).string();
   const bool file = !scene.law_file.empty() && !rheology::names_builtin_law(scene.law_file);
-  if (scene.law_form == "temperature" && !file)
-    throw InputError("law.file", law.where("form") + ": a temperature law needs its law file (vibrheo fit --form "
-                                                     "temperature writes one; data/reference-temperature-law.json is the "
-                                                     "reference calibration)");
+  if (scene.law_form == "temperature" && !file && !scene.law_file.empty() && scene.law_file != "builtin:temperature")
+    throw InputError("law.file", law.where("file") + ": got '" + scene.law_file +
+                                     "' with form = \"temperature\"; allowed: builtin:temperature (the reference "
+                                     "calibration, the default for this form) or a temperature law file's path");
+  if (!form_given && scene.law_file == "builtin:temperature") scene.law_form = "temperature";
+  if (scene.law_form == "gated" && scene.law_file == "builtin:temperature")
+    throw InputError("law.form", law.where("form") + ": got 'gated' with the built-in temperature law");
   if (file) {
     const std::string kind =
         rheology::law_file_kind(rheology::read_text_file("law.file", scene.law_file, "law file (JSON)"), scene.law_file);
@@ -282,7 +285,7 @@ Scene read_scene_file(const std::string& path) {
 rheology::TemperatureLawParameters scene_temperature_law(const Scene& scene) {
   if (scene.law_form != "temperature")
     throw InputError("law.form", "the scene's law is the gated law, not a temperature law");
-  return rheology::read_temperature_law_file(scene.law_file);
+  return rheology::load_temperature_law(scene.law_file);
 }
 
 rheology::VibrationLawParameters scene_law(const Scene& scene) {

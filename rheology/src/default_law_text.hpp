@@ -7,5 +7,8 @@ namespace vibrheo::rheology::detail {
 const char* default_law_text();
 /// Where it came from, relative to the source tree (e.g. "data/reference-law.json").
 const char* default_law_path();
+/// The reference temperature law's JSON text and where it came from (data/reference-temperature-law.json).
+const char* default_temperature_law_text();
+const char* default_temperature_law_path();
 
 }  // namespace vibrheo::rheology::detail

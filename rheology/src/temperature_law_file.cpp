@@ -1,6 +1,7 @@
 // The temperature law's law file (format "vibrheo-law", version 3, form "temperature"; docs/law-file.md).
 #include <utility>
 
+#include "default_law_text.hpp"
 #include "law_json.hpp"
 #include "vibrheo/rheology/atomic_write.hpp"
 #include "vibrheo/rheology/input_error.hpp"
@@ -120,6 +121,26 @@ TemperatureLawParameters parse_temperature_law_json(const std::string& text, con
 
 TemperatureLawParameters read_temperature_law_file(const std::string& path) {
   return parse_temperature_law_json(read_text_file("law", path, "law file (JSON)"), path);
+}
+
+namespace {
+constexpr std::string_view builtin_temperature = "builtin:temperature";
+}
+
+TemperatureLawParameters load_temperature_law(const std::string& spec) {
+  if (spec.empty() || spec == builtin_temperature)
+    return parse_temperature_law_json(detail::default_temperature_law_text(),
+                                      std::string("built-in ") + detail::default_temperature_law_path());
+  if (spec.rfind("builtin:", 0) == 0)
+    throw InputError("law", "no built-in temperature law '" + spec + "'; allowed: " + std::string(builtin_temperature) +
+                                " (the reference calibration) or a temperature law file's path");
+  return read_temperature_law_file(spec);
+}
+
+std::string temperature_law_origin(const std::string& spec) {
+  if (spec.empty() || spec == builtin_temperature)
+    return std::string("built-in \"temperature\" (") + detail::default_temperature_law_path() + ", the reference calibration)";
+  return spec;
 }
 
 void write_temperature_law_file(const std::string& path, const TemperatureLawParameters& parameters) {

@@ -44,6 +44,39 @@ std::vector<std::string> undetermined_parameters(const rheology::VibrationLawPar
   return out;
 }
 
+// The temperature law's section of the report: its column verdict beside the gated law's, where they differ, the
+// lift-off numbers that set the column's temperature, and the FEM layer with each law.
+std::string temperature_law_section(const FieldResult& r) {
+  const auto& v = *r.temperature;
+  std::ostringstream m;
+  m << "\n## The temperature law's verdict\n\n"
+    << "Law: " << v.law_origin << " (mu = mu_0(I, p_tilde) / [1 + (Theta / (K (I + I_c)))^n] with a heat equation "
+    << "for Theta, docs/theory.md). The column is shaken as a whole: no wall vibrates against it, so its temperature at "
+    << "rest is the law's bulk term Theta_v taken with the share s_v = Lambda^4 / (1 + Lambda^4) of its lift-off number "
+    << "Lambda = (1 - n) Gamma z / d = a sigma_v / (g sigma'), the number at which the project's DEM cells lose their "
+    << "support (docs/theory.md, \"The temperature law in a field column\").\n\n";
+  double lo = INFINITY, hi = 0.0;
+  for (const auto& row : v.column) {
+    lo = std::min(lo, row.lift_off);
+    hi = std::max(hi, row.lift_off);
+  }
+  m << "- Lift-off number down the column: " << fmt::format("{:.3g}", lo) << " - " << fmt::format("{:.3g}", hi) << "\n";
+  m << "- **Weakened (mu/mu_0 < " << format_short(v.weakened_below) << " at rest)**: " << depth_intervals_text(v.weakened)
+    << "\n";
+  m << "- The gated law: " << depth_intervals_text(r.vibrheo) << "\n";
+  m << "- " << (v.disagreement.empty() ? std::string("The two laws agree at every depth.") : "They differ: " + v.disagreement + ".")
+    << "\n\n";
+  m << "The FEM layer with the temperature law (the same load and shaking; its bulk term's share " << fmt::format("{:.3g}", v.fem_bulk_share)
+    << " at the lift-off number " << fmt::format("{:.3g}", v.fem_lift_off) << " of the layer's base): ";
+  if (v.fem_converged)
+    m << "final slip " << format_short(v.final_slip) << " m (the gated law: " << format_short(r.fem.final_slip)
+      << " m), lowest tau/sigma at the base " << fmt::format("{:.4f}", v.friction_min) << ", largest Theta at the base "
+      << fmt::format("{:.3g}", v.Theta_base_max) << ".\n";
+  else
+    m << "**the solve did not finish:** " << v.fem_diagnosis << "\n";
+  return m.str();
+}
+
 }  // namespace
 
 std::string weakened_range_text(const DepthUncertainty& u) {
@@ -122,6 +155,29 @@ std::string field_summary_json(const FieldResult& r) {
                   {"jibson_median", c.jibson ? json(c.jibson->median) : json(nullptr)},
                   {"jibson_2sigma", c.jibson ? json::array({c.jibson->lower, c.jibson->upper}) : json(nullptr)},
                   {"departure", c.departure}};
+  }
+  if (r.temperature) {
+    const auto& v = *r.temperature;
+    json column = json::array();
+    for (const auto& row : v.column)
+      column.push_back({{"z", row.z}, {"lift_off", row.lift_off}, {"bulk_share", row.bulk_share}, {"Theta", row.Theta},
+                        {"mu_ratio", row.mu_ratio}, {"weakened", row.weakened}});
+    j["temperature_law"] = {{"origin", v.law_origin},
+                            {"label", v.law_label},
+                            {"weakened_below", v.weakened_below},
+                            {"weakened_depths", intervals_json(v.weakened)},
+                            {"disagreement", v.disagreement},
+                            {"column", column},
+                            {"fem", {{"converged", v.fem_converged},
+                                     {"diagnosis", v.fem_diagnosis},
+                                     {"lift_off", v.fem_lift_off},
+                                     {"bulk_share", v.fem_bulk_share},
+                                     {"final_slip", v.final_slip},
+                                     {"final_bulk_displacement", v.final_bulk_displacement},
+                                     {"friction_min", v.friction_min},
+                                     {"Theta_base_max", v.Theta_base_max},
+                                     {"active", v.fem_active},
+                                     {"solver_messages", v.solver_messages}}}};
   }
   j["active"] = r.active;
   j["warnings"] = r.warnings;
@@ -342,6 +398,8 @@ std::string field_report_markdown(const FieldResult& r, const std::vector<std::s
     m << " |\n| vibrheo 1D FEM layer, its surface (the slip above) | " << format_short(r.fem.final_slip) << " m |\n\n"
       << c.departure << ".\n";
   }
+
+  if (r.temperature) m << temperature_law_section(r);
 
   m << "\n## What was active and why\n\n";
   for (const auto& a : r.active) m << "- " << a << "\n";

@@ -170,8 +170,17 @@ FieldScene parse_field_scene(const std::string& text, const std::string& origin)
   fe.read("output_every", s.fem_output_every);
 
   const auto law = rheology::TomlTable::in(root, "law", origin);
-  law.allow({"file", "mu_s0"});
+  law.allow({"file", "mu_s0", "temperature"});
   law.read("file", s.law_file);
+  law.read("temperature", s.temperature_law);
+  if (law.has("temperature") && s.temperature_law.empty())
+    throw InputError("law.temperature", law.where("temperature") + ": empty; allowed: builtin:temperature or a "
+                                                                   "temperature law file's path");
+  if (!s.temperature_law.empty() && !rheology::names_builtin_law(s.temperature_law)) {
+    std::filesystem::path p(s.temperature_law);
+    if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
+    s.temperature_law = p.string();
+  }
   if (!s.law_file.empty() && !rheology::names_builtin_law(s.law_file)) {
     std::filesystem::path p(s.law_file);
     if (p.is_relative() && origin.front() != '(') p = std::filesystem::path(origin).parent_path() / p;
@@ -333,17 +342,6 @@ rheology::PhysicalInputs inputs_at(const FieldScene& s, const ShakingState& st, 
   return in;
 }
 
-// Intervals [top, bottom] of consecutive depths where `flag(i)` holds; each bounded by the grid points.
-template <typename F>
-DepthIntervals intervals_of(const std::vector<double>& z, F&& flag) {
-  DepthIntervals out;
-  for (std::size_t i = 0; i < z.size(); ++i) {
-    if (!flag(i)) continue;
-    if (i > 0 && flag(i - 1)) out.back().second = z[i];
-    else out.emplace_back(z[i], z[i]);
-  }
-  return out;
-}
 
 // The lowest mu_s/mu_s0 over the states at one depth, and which state gives it.
 std::pair<double, std::size_t> weakest(const FieldScene& s, const GroundMotionInput& g, double sigma,
@@ -852,6 +850,17 @@ FieldResult run_field_scenario(const FieldScene& scene, const FieldProgress& pro
   run_fem_draws(scene, L, drawn_laws, r);
   explain_slope_departure(r);
   r.active.push_back("fem: 1D depth-resolved layer (laterally uniform), " + r.fem.setup);
+
+  if (!scene.temperature_law.empty()) {
+    say("temperature law");
+    r.temperature = evaluate_temperature_verdict(scene, r, L, rheology::load_temperature_law(scene.temperature_law));
+    r.active.push_back("temperature law: " + r.temperature->law_origin +
+                       " beside the gated law (law.temperature): the column's temperature from its bulk term where the "
+                       "column loses its support (lift-off number Lambda = (1 - n) Gamma z / d), the FEM layer again "
+                       "with Theta as a second field");
+  } else {
+    r.active.push_back("temperature law: not asked for (law.temperature): the gated law alone");
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -492,8 +492,9 @@ TEST_CASE("fem: bad scene files are refused with the key and its line", "[cli][f
   const std::string temperature_law = std::string(VIBRHEO_SOURCE_DIR) + "/data/reference-temperature-law.json";
   expect_bad_input({"fem", "--config", box.write("form.toml", ok + "[law]\nform = \"kinetic\"\n").string()}, "law.form",
                    "allowed: gated");
-  expect_bad_input({"fem", "--config", box.write("nofile.toml", ok + "[law]\nform = \"temperature\"\n").string()},
-                   "law.file", "needs its law file");
+  expect_bad_input({"fem", "--config",
+                    box.write("nofile.toml", ok + "[law]\nform = \"temperature\"\nfile = \"builtin:paper-figures\"\n").string()},
+                   "law.file", "allowed: builtin:temperature");
   expect_bad_input({"fem", "--config",
                     box.write("clash.toml", ok + "[law]\nform = \"gated\"\nfile = \"" + temperature_law + "\"\n").string()},
                    "law.form", "holds a temperature law");

@@ -136,8 +136,9 @@ public:
 
   /// Whether the law is the temperature law (the solver then carries Theta as a field).
   bool has_temperature() const { return temperature_law_ != nullptr; }
-  /// The temperature law's bulk value Theta_b = c_s I + Theta_v at |gamma_dot|, p, A, f.
-  TemperatureCoefficient bulk_temperature(double gamma_dot, double p, double A, double f) const;
+  /// The temperature law's bulk value Theta_b = c_s I + s_v Theta_v at |gamma_dot|, p, A, f, with the shaking of the
+  /// bed as a whole counted with the share s_v = `bulk_share` (1 in the law's own shear cell).
+  TemperatureCoefficient bulk_temperature(double gamma_dot, double p, double A, double f, double bulk_share = 1.0) const;
   /// Its vibration part alone, Theta_v (0 without shaking).
   TemperatureCoefficient vibration_temperature(double p, double A, double f) const;
   /// What a vibrated boundary at pressure p shaken with A, f adds to Theta there: Theta_w (0 without shaking).

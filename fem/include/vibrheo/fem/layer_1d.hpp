@@ -42,6 +42,10 @@ struct Layer1DScene {
   double top_value = 0.0;  ///< tau_top [Pa] or U [m/s]
   GrainMaterial material;
   GroundMotion shaking;    ///< source at the base (z = 0), distance = z
+  /// The temperature law only: the share of its bulk term Theta_v (the bed shaken as a whole) the layer takes, in
+  /// [0, 1]; 1 is the law's own shear cell, a field scene sets it from whether its column loses its support
+  /// (docs/theory.md, "The temperature law in a field column").
+  double bulk_temperature_share = 1.0;
   /// The base's inertial forcing a_b(t) [m/s^2] at times base_acceleration_t [s] (strictly increasing),
   /// linear between samples, 0 outside; empty = none. Transient runs only.
   std::vector<double> base_acceleration_t, base_acceleration;

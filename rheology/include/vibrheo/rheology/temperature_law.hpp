@@ -137,6 +137,12 @@ std::string to_temperature_law_json(const TemperatureLawParameters& parameters);
 /// Parses and validates a temperature law file's text; `origin` prefixes error messages.
 TemperatureLawParameters parse_temperature_law_json(const std::string& text, const std::string& origin = "law file");
 TemperatureLawParameters read_temperature_law_file(const std::string& path);
+/// A temperature law as a scene names it: "" or "builtin:temperature" is the reference calibration built into the
+/// library (data/reference-temperature-law.json), otherwise a file's path; InputError naming "law" for another
+/// built-in name.
+TemperatureLawParameters load_temperature_law(const std::string& spec);
+/// Where load_temperature_law(spec) takes its law from, for reports.
+std::string temperature_law_origin(const std::string& spec);
 /// Written atomically.
 void write_temperature_law_file(const std::string& path, const TemperatureLawParameters& parameters);
 /// Sets or reads the parameter named by its law-file key ("mu_s0", "mu_s0_pressure.p_tilde_c", "rate.b",

@@ -23,6 +23,7 @@
 #include "vibrheo/scenario/jibson2007.hpp"
 #include "vibrheo/scenario/newmark.hpp"
 #include "vibrheo/scenario/record_analysis.hpp"
+#include "vibrheo/scenario/temperature_verdict.hpp"
 
 namespace vibrheo::scenario {
 
@@ -59,6 +60,9 @@ struct FieldScene {
   // [law]
   std::string law_file;               ///< a path, "builtin:NAME", or empty: the library's default law
   std::optional<double> law_mu_s0;    ///< replaces the law's mu_s0 (its weakening ratios kept)
+  /// [law] temperature: the temperature law to report beside the gated one ("builtin:temperature" or a path), or
+  /// empty: the gated law alone.
+  std::string temperature_law;
   // [uncertainty]
   unsigned int samples = 200;         ///< draws of the law's parameters from their calibrated intervals
   unsigned long long seed = 1;
@@ -114,6 +118,18 @@ struct ColumnRow {
 
 /// Depth intervals [top, bottom] (grid resolution).
 using DepthIntervals = rheology::DepthIntervals;
+
+/// Intervals [top, bottom] of consecutive depths z[i] where `flag(i)` holds; each bounded by the grid points.
+template <typename F>
+DepthIntervals intervals_of(const std::vector<double>& z, F&& flag) {
+  DepthIntervals out;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (!flag(i)) continue;
+    if (i > 0 && flag(i - 1)) out.back().second = z[i];
+    else out.emplace_back(z[i], z[i]);
+  }
+  return out;
+}
 
 /// The weakened depth range under the law's uncertainty.
 struct DepthUncertainty {
@@ -175,6 +191,8 @@ struct FieldResult {
   DepthUncertainty uncertainty;
   FemResponse fem;
   std::optional<SlopeComparison> slope;
+  /// The temperature law's verdict (temperature_verdict.hpp), when the scene asks for it.
+  std::optional<TemperatureVerdict> temperature;
   std::vector<std::string> active;            ///< which parts of the model ran, and why
   std::vector<std::string> envelope_notes;    ///< the column's groups outside the law's calibrated envelope
   std::vector<std::string> warnings;
