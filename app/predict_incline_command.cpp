@@ -49,7 +49,9 @@ public:
       inputs_.add_number(*sub_, name, "", "DEM numerics (accepted, not used by the prediction)");
     for (const char* name : {"threads", "damping", "out"})
       inputs_.add_text(*sub_, name, "DEM option (accepted, not used by the prediction)");
-    sub_->add_option("--law", law_path_, "Law file (default: the reference calibration, builtin:calibrated)");
+    sub_->add_option("--law", law_path_,
+                     "Law file, gated or temperature (default: the reference calibration, builtin:calibrated; "
+                     "builtin:temperature: the reference temperature law)");
     sub_->add_option("--config", config_path_, "TOML file with any of the keys above (flags override it)");
     sub_->add_flag("--json", json_, "Print the prediction as one JSON object");
   }
@@ -87,8 +89,22 @@ public:
     // Gamma_g is the paper's Gamma at the pressure rho g d, i.e. p_tilde = 1 / E_tilde.
     s.Gamma_g = given_Gamma(f_tilde, Gamma_g, s.A_tilde, 1.0 / s.E_tilde);
     if (inputs_.number("cells")) s.cells = static_cast<unsigned int>(integer_input(inputs_, "cells", 1, 100000));
-    const rheology::VibrationLaw law(rheology::load_law(law_path_));
-    const auto r = fem::predict_incline(s, law);
+    // A temperature law (its file's form, or builtin:temperature) solves the layer with Theta as a second field.
+    bool temperature = law_path_ == "builtin:temperature";
+    if (!law_path_.empty() && !rheology::names_builtin_law(law_path_))
+      temperature = rheology::law_file_kind(rheology::read_text_file("law", law_path_, "law file (JSON)"), law_path_) ==
+                    "temperature";
+    fem::InclinePrediction r;
+    std::string law_label;
+    if (temperature) {
+      const rheology::TemperatureLaw law(rheology::load_temperature_law(law_path_));
+      r = fem::predict_incline(s, law);
+      law_label = law.parameters().label;
+    } else {
+      const rheology::VibrationLaw law(rheology::load_law(law_path_));
+      r = fem::predict_incline(s, law);
+      law_label = law.parameters().label;
+    }
     const bool shaken = s.A_tilde > 0.0;
     const std::string vibration = vibration_description(s.A_tilde, s.decay_length, "");
     const double f_tilde_base = shaken ? rheology::f_tilde_from_groups(s.Gamma_g, s.A_tilde, 1.0 / s.E_tilde) : 0.0;
@@ -107,7 +123,7 @@ public:
                        {"phi", s.phi},
                        {"decay_length", s.decay_length},
                        {"vibration", vibration},
-                       {"law", law.parameters().label},
+                       {"law", law_label},
                        {"units", "d = rho = g = 1"},
                        {"active", r.solver.active},
                        {"solver", solver_json(r.solver)},
@@ -123,12 +139,13 @@ public:
                          {"f_tilde", r.f_tilde},
                          {"A2_over_p", r.A2_over_p},
                          {"mu_s_ratio", r.mu_s_ratio}}}};
+      if (!r.Theta.empty()) j["profile"]["Theta"] = r.Theta;
       fmt::print("{}\n", j.dump());
       return 0;
     }
     fmt::print("predicted incline (law \"{}\"): theta = {:.3g} deg, h = {:.3g} d (phi {:.3g}), E_tilde = {:.3g}, "
                "e_n = {:.3g}\n",
-               law.parameters().label, s.theta_deg, r.thickness, s.phi, s.E_tilde, s.e_n);
+               law_label, s.theta_deg, r.thickness, s.phi, s.E_tilde, s.e_n);
     fmt::print("  vibration: {}\n", vibration);
     if (shaken)
       fmt::print("  the base: A_tilde = {:.3g}, Gamma_g = {:.3g}, f_tilde = {:.3g}; the law sees Gamma = {:.3g} at "

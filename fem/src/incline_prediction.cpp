@@ -56,7 +56,11 @@ Layer1DScene incline_layer_scene(const InclineState& state) {
   return scene;
 }
 
-InclinePrediction predict_incline(const InclineState& state, const rheology::VibrationLaw& law) {
+namespace {
+
+// The steady solve of the incline's layer with either law, reported in the DEM's units.
+template <class Law>
+InclinePrediction solve_incline(const InclineState& state, const Law& law) {
   const Layer1DScene scene = incline_layer_scene(state);
   const double velocity_scale = std::sqrt(scene.gravity * scene.material.d);  // sqrt(g d) [m/s]
   const double pressure_scale = scene.material.rho_s * scene.gravity * scene.material.d;
@@ -86,7 +90,18 @@ InclinePrediction predict_incline(const InclineState& state, const rheology::Vib
   out.flux = flux / (d_si * velocity_scale);
   out.surface_velocity = solver.velocity(std::max(0.0, h - 1.0) * d_si) / velocity_scale;
   out.flowing = out.surface_velocity > 0.01;
+  out.Theta = s.Theta;
   return out;
+}
+
+}  // namespace
+
+InclinePrediction predict_incline(const InclineState& state, const rheology::VibrationLaw& law) {
+  return solve_incline(state, law);
+}
+
+InclinePrediction predict_incline(const InclineState& state, const rheology::TemperatureLaw& law) {
+  return solve_incline(state, law);
 }
 
 }  // namespace vibrheo::fem

@@ -624,6 +624,14 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
   ida.setup_jacobian = [&](const double t, const VectorType& y, const VectorType&, const double alpha) -> int {
     BlockVector<double> r;
     if (!assemble(t, y, r, true)) return 1;
+    if (!std::isfinite(alpha)) {
+      // IDA's step size has fallen to zero (alpha = 1/h times its BDF coefficient): the flow accelerates faster than
+      // any step follows. Say so, and stop, rather than factorise an infinite matrix.
+      failure = "at t = " + rheology::format_short(t) + " s IDA's step size fell to zero: the layer accelerates without "
+                "bound there (a weakened skin that no shear rate the steps can follow holds; with the temperature law, "
+                "a free surface where p -> 0 makes the bulk term ~1/p)";
+      return -1;  // unrecoverable
+    }
     jacobian.add(alpha, mass);  // J = alpha M + K
     apply_dirichlet(y, r, &jacobian);
     std::string singular;
@@ -711,8 +719,9 @@ bool DepthResolvedLayer::solve_transient(Layer1DResult& result) {
     result.solver_messages = sundials_output.finish();
   } catch (const std::exception& e) {
     result.solver_messages = sundials_output.finish();
-    result.diagnosis = "time integration failed" + (failure.empty() ? std::string() : " (" + failure + ")") +
-                       ": " + std::string(e.what()).substr(0, 400);
+    // Our own reason, when there is one, is the cause; the solver's message (e.g. UMFPACK's on the matrix that
+    // followed) then only repeats it.
+    result.diagnosis = "time integration failed: " + (failure.empty() ? one_line_message(e).substr(0, 400) : failure);
     return false;
   }
   solution = y;

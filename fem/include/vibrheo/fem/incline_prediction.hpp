@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "vibrheo/fem/layer_1d.hpp"
+#include "vibrheo/rheology/temperature_law.hpp"
 #include "vibrheo/rheology/vibration_law.hpp"
 
 namespace vibrheo::fem {
@@ -43,6 +44,7 @@ struct InclinePrediction {
   /// At the FEM's quadrature points, from the base up: velocity, inertial number, pressure, and what the
   /// law was given and returned.
   std::vector<double> z, u, I, p, p_tilde, mu_local, A_tilde, Gamma, f_tilde, A2_over_p, mu_s_ratio;
+  std::vector<double> Theta;      ///< the temperature law's granular temperature (empty for the gated law)
   Layer1DResult solver;
 };
 
@@ -52,5 +54,7 @@ Layer1DScene incline_layer_scene(const InclineState& state);
 
 /// The steady flow of `state` under `law`; std::runtime_error with the solver's diagnosis when it fails.
 InclinePrediction predict_incline(const InclineState& state, const rheology::VibrationLaw& law);
+/// The same with the temperature law: Theta a second field, heated by the shaken base and the bed's shaking.
+InclinePrediction predict_incline(const InclineState& state, const rheology::TemperatureLaw& law);
 
 }  // namespace vibrheo::fem
