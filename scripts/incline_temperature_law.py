@@ -13,9 +13,8 @@ sets them side by side.
 """
 import argparse
 import re
-import sys
 
-from vibrheo_json import vibrheo_json
+from vibrheo_json import vibrheo_json, write_text
 
 
 def dem_rows(path):
@@ -66,12 +65,7 @@ def main():
         lines.append(f"| {r['label']} | {r['theta']:g} | {state} | {r['flux']:.4g} +- {r['se']:.2g} | "
                      f"{r['uniform']:.4g} ({error(r['uniform'], r)}) | {decay} | {p['flux']:.4g} | {error(p['flux'], r)} "
                      f"| {theta[0]:.3g}, {theta[-1]:.3g} |")
-    text = "\n".join(lines) + "\n"
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
-    else:
-        sys.stdout.write(text)
+    write_text("\n".join(lines) + "\n", a.out)
 
 
 if __name__ == "__main__":

@@ -11,9 +11,8 @@ velocity jump in both. The numbers are the C++ commands'; this script only sets 
 """
 import argparse
 import json
-import sys
 
-from vibrheo_json import vibrheo_json
+from vibrheo_json import vibrheo_json, write_text
 
 STATES = [((0.0, 0.0), "unvibrated"), ((10.0, 30.0), "half-weakened (A2/p 10, Gamma 30)"),
           ((100.0, 64.633040701), "fully weakened (A2/p 100, Gamma 64.6)"),
@@ -50,12 +49,7 @@ def main():
         lines.append(f"| {state_of(r)} | {r['H_mean']:.1f} | {r['mu']:.4f} +- {r['mu_stderr']:.4f} | "
                      f"{p['mu']:.4f} {100 * err:+.0f}% ({se:+.1f} se) | {p['lower_half_share']:.2f} "
                      f"({r['lower_half_share']:.2f}) |")
-    text = "\n".join(lines) + "\n"
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
-    else:
-        sys.stdout.write(text)
+    write_text("\n".join(lines) + "\n", a.out)
 
 
 if __name__ == "__main__":
