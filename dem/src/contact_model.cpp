@@ -107,7 +107,7 @@ private:
       const double max_overlap =
           simd::linear_mean_pair_accumulate(buffers, m, pass.vel4, normal_.k_n, damping_.gamma_n, limit_damping_,
                                             pass.fx, pass.fy, pass.fz, dl, static_cast<std::uint32_t>(p.n_free),
-                                            free_free);
+                                            free_free, gx, gy, gz);
       record_contacts(ws, m, free_free, max_overlap, stats);
       return;
     } else {

@@ -28,12 +28,12 @@ std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* en
                              std::size_t k1, const double* pos4, double Lx, double Ly, const ContactBuffers& out);
 
 /// Passes 2 and 3 for the linear spring with mean-pair damping: for contacts [0, m) the force on i,
-/// g = (k_n delta - gamma_n m_eff v_n) n (clipped at 0 if `limit`), added to f_i and subtracted from f_j;
-/// the overlaps go to `delta` (m + 8 entries). Returns the largest overlap and counts the contacts
-/// whose j is a free particle (j < n_free) in `free_free`.
+/// g = (k_n delta - gamma_n m_eff v_n) n (clipped at 0 if `limit`), written to (gx, gy, gz) by the vector loop, then
+/// added to f_i and subtracted from f_j in a scalar pass; the overlaps go to `delta` (m + 8 entries, as gx, gy, gz).
+/// Returns the largest overlap and counts the contacts whose j is a free particle (j < n_free) in `free_free`.
 double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n,
                                    double gamma_n, bool limit, double* fx, double* fy, double* fz, double* delta,
-                                   std::uint32_t n_free, std::size_t& free_free);
+                                   std::uint32_t n_free, std::size_t& free_free, double* gx, double* gy, double* gz);
 
 /// Passes 2 and 3 for the linear spring with mean-pair damping and Cundall-Strack friction (the model of
 /// contact/tangential_cundall_strack.hpp, 8 contacts at a time on AVX-512, 4 or fewer elsewhere): for contacts

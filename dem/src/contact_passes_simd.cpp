@@ -257,12 +257,12 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
 double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const double* HWY_RESTRICT vel4, double k_n,
                                 double gamma_n, bool limit, double* HWY_RESTRICT fx, double* HWY_RESTRICT fy,
                                 double* HWY_RESTRICT fz, double* HWY_RESTRICT delta_out, std::uint32_t n_free,
-                                std::size_t& free_free) {
+                                std::size_t& free_free, double* HWY_RESTRICT gx, double* HWY_RESTRICT gy,
+                                double* HWY_RESTRICT gz) {
   const D d;
   constexpr std::size_t N = hn::MaxLanes(D());
   const V k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
   HWY_ALIGN std::uint32_t ii[N], jj[N];
-  HWY_ALIGN double gx[N], gy[N], gz[N];
   V max_delta = hn::Set(d, -1.0);
   std::size_t ff = 0;
   for (std::size_t q = 0; q < m; q += N) {
@@ -284,22 +284,26 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
     V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
     if (limit) fn = hn::Max(fn, zero);
-    hn::Store(hn::Mul(fn, nx), d, gx);
-    hn::Store(hn::Mul(fn, ny), d, gy);
-    hn::Store(hn::Mul(fn, nz), d, gz);
+    hn::StoreU(hn::Mul(fn, nx), d, gx + q);
+    hn::StoreU(hn::Mul(fn, ny), d, gy + q);
+    hn::StoreU(hn::Mul(fn, nz), d, gz + q);
     hn::StoreU(delta, d, delta_out + q);
-    const std::size_t lanes = std::min(N, m - q);
     // The padding lanes of the last block (pair 0, 0) carry delta = -0.5: they never win the maximum.
     max_delta = hn::Max(max_delta, delta);
-    for (std::size_t l = 0; l < lanes; ++l) {
-      fx[ii[l]] += gx[l];
-      fy[ii[l]] += gy[l];
-      fz[ii[l]] += gz[l];
-      fx[jj[l]] -= gx[l];
-      fy[jj[l]] -= gy[l];
-      fz[jj[l]] -= gz[l];
-      ff += static_cast<std::size_t>(jj[l] < n_free);
-    }
+  }
+  // Pass 3, out of the vector loop (as the frictional kernel's): the forces onto the grains, in the contacts'
+  // order (the sums are those of the loop that scattered each block of lanes in turn, bit for bit). Inside the
+  // loop the narrow reloads of a block just written by wide stores wait on them.
+  const std::uint64_t* HWY_RESTRICT ij = c.ij;
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto i = static_cast<std::uint32_t>(ij[q]), j = static_cast<std::uint32_t>(ij[q] >> 32);
+    fx[i] += gx[q];
+    fy[i] += gy[q];
+    fz[i] += gz[q];
+    fx[j] -= gx[q];
+    fy[j] -= gy[q];
+    fz[j] -= gz[q];
+    ff += static_cast<std::size_t>(j < n_free);
   }
   free_free = ff;
   return hn::GetLane(hn::MaxOfLanes(d, max_delta));
@@ -483,9 +487,9 @@ std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* en
 
 double linear_mean_pair_accumulate(const ContactBuffers& c, std::size_t m, const double* vel4, double k_n,
                                    double gamma_n, bool limit, double* fx, double* fy, double* fz, double* delta,
-                                   std::uint32_t n_free, std::size_t& free_free) {
+                                   std::uint32_t n_free, std::size_t& free_free, double* gx, double* gy, double* gz) {
   return HWY_DYNAMIC_DISPATCH(LinearMeanPairAccumulate)(c, m, vel4, k_n, gamma_n, limit, fx, fy, fz, delta, n_free,
-                                                         free_free);
+                                                         free_free, gx, gy, gz);
 }
 
 const char* active_target() {
