@@ -101,8 +101,8 @@ HWY_INLINE void store_records(DD d, VV a, VV b, VV c, VV w, double* HWY_RESTRICT
   }
 }
 
-// Eight lanes where the vectors hold eight doubles (AVX-512), for the frictional kernel: twice the contacts per
-// instruction shortens its chains of square roots and divisions per contact. (The compaction stays 4-wide: with
+// Eight lanes where the vectors hold eight doubles (AVX-512), for both force kernels: twice the contacts per
+// instruction shortens their chains of square roots and divisions per contact. (The compaction stays 4-wide: with
 // eight lanes it ran at half the speed, measured.)
 #if HWY_TARGET <= HWY_AVX3
 using DF = hn::CappedTag<double, 8>;
@@ -259,30 +259,32 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
                                 double* HWY_RESTRICT fz, double* HWY_RESTRICT delta_out, std::uint32_t n_free,
                                 std::size_t& free_free, double* HWY_RESTRICT gx, double* HWY_RESTRICT gy,
                                 double* HWY_RESTRICT gz) {
-  const D d;
-  constexpr std::size_t N = hn::MaxLanes(D());
-  const V k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
+  // Eight lanes on AVX-512 (DF), four elsewhere.
+  const DF d;
+  using VF = hn::Vec<DF>;
+  constexpr std::size_t N = hn::MaxLanes(DF());
+  const VF k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
   HWY_ALIGN std::uint32_t ii[N], jj[N];
-  V max_delta = hn::Set(d, -1.0);
+  VF max_delta = hn::Set(d, -1.0);
   std::size_t ff = 0;
   for (std::size_t q = 0; q < m; q += N) {
     for (std::size_t l = 0; l < N; ++l) {
       ii[l] = static_cast<std::uint32_t>(c.ij[q + l]);
       jj[l] = static_cast<std::uint32_t>(c.ij[q + l] >> 32);
     }
-    V vxi, vyi, vzi, mi, vxj, vyj, vzj, mj;
+    VF vxi, vyi, vzi, mi, vxj, vyj, vzj, mj;
     load_records(d, vel4, ii, vxi, vyi, vzi, mi);
     load_records(d, vel4, jj, vxj, vyj, vzj, mj);
-    const V r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
-    const V inv_r = hn::Div(one, r);
-    const V delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
-    const V nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
-    const V ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
-    const V nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
-    const V vn = hn::MulAdd(hn::Sub(vzi, vzj), nz, hn::MulAdd(hn::Sub(vyi, vyj), ny, hn::Mul(hn::Sub(vxi, vxj), nx)));
-    const V m_eff = hn::Div(one, hn::Add(mi, mj));
+    const VF r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
+    const VF inv_r = hn::Div(one, r);
+    const VF delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
+    const VF nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
+    const VF ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
+    const VF nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+    const VF vn = hn::MulAdd(hn::Sub(vzi, vzj), nz, hn::MulAdd(hn::Sub(vyi, vyj), ny, hn::Mul(hn::Sub(vxi, vxj), nx)));
+    const VF m_eff = hn::Div(one, hn::Add(mi, mj));
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
-    V fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
+    VF fn = hn::NegMulAdd(hn::Mul(g, m_eff), vn, hn::Mul(k, delta));
     if (limit) fn = hn::Max(fn, zero);
     hn::StoreU(hn::Mul(fn, nx), d, gx + q);
     hn::StoreU(hn::Mul(fn, ny), d, gy + q);
