@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -320,6 +321,20 @@ TEST_CASE("dem run --scene incline and predict incline: one word apart, with the
   CHECK(k.at("vibration").get<std::string>().find("every height") != std::string::npos);
   for (const char* key : {"z", "u", "p", "A_tilde", "Gamma", "f_tilde", "A2_over_p", "mu_s_ratio"})
     CHECK(k.at("profile").at(key).size() == k.at("profile").at("z").size());
+  CHECK_FALSE(k.at("profile").contains("Theta"));
+  // The same layer under the temperature law: Theta is a field of the prediction, positive everywhere and hottest at
+  // the free surface (its bulk term grows as 1/p there).
+  predict.insert(predict.end(), {"--law", "builtin:temperature"});
+  const Result t = run(predict);
+  INFO(t.err);
+  REQUIRE(t.rc == 0);
+  const auto kt = nlohmann::json::parse(t.out);
+  CHECK(kt.at("law").get<std::string>() == "temperature law");
+  const auto Theta = kt.at("profile").at("Theta").get<std::vector<double>>();
+  REQUIRE(Theta.size() == kt.at("profile").at("z").size());
+  CHECK(*std::min_element(Theta.begin(), Theta.end()) > 0.0);
+  CHECK(Theta.back() == *std::max_element(Theta.begin(), Theta.end()));
+  CHECK(kt.at("flux").get<double>() > 0.0);
   expect_bad_input({"predict", "incline", "--theta", "10", "--mu-g", "0.5"}, "mu-g", "allowed: 0");
   expect_bad_input({"dem", "run", "--scene", "incline", "--theta", "10", "--n-particles", "100"}, "n-particles",
                    "shear-cell input");
