@@ -58,7 +58,7 @@ void Layer1DScene::validate() const {
   if (cells < 1 || cells > 100000)
     throw rheology::InputError("numerics.cells", "got " + std::to_string(cells) + "; allowed: 1 - 100000");
   rheology::require_in_interval("numerics.grading", grading, 1.0, true, 4.0, true);
-  rheology::require_in_interval("law.bulk_temperature_share", bulk_temperature_share, 0.0, true, 1.0, true);
+  rheology::require_in_interval("bulk_temperature_share", bulk_temperature_share, 0.0, true, 1.0, true);
   if (!steady) {
     rheology::require_positive("numerics.t_end", t_end, "s");
     rheology::require_positive("numerics.output_every", output_every, "s");
