@@ -366,15 +366,17 @@ bool DepthResolvedLayer::assemble(double t, const BlockVector<double>& y, BlockV
       const double gdot = grad[qp][0], p = scene.pressure(z), A = local_amplitude(t, z);
       const auto v = rheology.viscosity(gdot, p, A, f, theta[qp]);
       const double tau = v.eta * gdot;
+      const double body_q = body + (scene.extra_body_force ? scene.extra_body_force(z) : 0.0);
       for (unsigned int i = 0; i < n; ++i) {
-        cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body * fv.shape_value(i, qp)) * JxW;
+        cell_r(i) += (tau * fv.shape_grad(i, qp)[0] - body_q * fv.shape_value(i, qp)) * JxW;
         if (tangent)
           for (unsigned int j = 0; j < n; ++j)
             cell_k(i, j) += v.tangent * fv.shape_grad(j, qp)[0] * fv.shape_grad(i, qp)[0] * JxW;
       }
       if (!thermal) continue;
       // Theta_b's derivative by the signed gamma_dot: d/d|gamma_dot| times its sign.
-      const auto b = rheology.bulk_temperature(gdot, p, A, f, scene.bulk_temperature_share);
+      auto b = rheology.bulk_temperature(gdot, p, A, f, scene.bulk_temperature_share);
+      if (scene.extra_heat_source) b.value += scene.extra_heat_source(z);
       const double db = b.d_gamma_dot * (gdot > 0.0 ? 1.0 : gdot < 0.0 ? -1.0 : 0.0);
       const double dtau_dtheta = gdot * v.d_eta_d_Theta;
       for (unsigned int i = 0; i < n; ++i) {
@@ -430,7 +432,7 @@ void DepthResolvedLayer::apply_temperature_base(double t, const BlockVector<doub
   const double c_s = law.parameters().shear_temperature;
   const double target = c_s * (std::isfinite(I0) ? I0 : 0.0) +
                         scene.bulk_temperature_share * rheology.vibration_temperature(p0, A0, f).value +
-                        rheology.wall_temperature(p0, A0, f).value;
+                        rheology.wall_temperature(p0, A0, f).value + scene.extra_base_temperature;
   const double s = pressure_scale;
   residual.block(1)(base_dof) = s * (Theta0 - target);
   if (!matrix) return;

@@ -1,6 +1,6 @@
 // The 1D layer with the temperature law: Theta as a second field. Its viscosity derivatives against differences, the
 // exact solution of a layer whose temperature is set by the vibrated base alone (both fields at their elements' rates),
-// the coupled problem's self-convergence, the shear cell against the law's own cell solution, a transient in which the
+// the coupled problem's self-convergence and a manufactured solution with every term on, the shear cell against the law's own cell solution, a transient in which the
 // shaking switches on, and the refusal of a regularisation the law cannot take.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -170,6 +170,61 @@ TEST_CASE("temperature layer with the shear's own heating: the coupled solution 
     // The shear's heating is there: the far field is hotter than Theta_v alone by c_s I.
     const auto g = base_groups(shaken_cell(degree, 8));
     CHECK(T[3].back() > law.bulk_temperature(g).value + 0.5 * law.parameters().shear_temperature * 1e-2);
+  }
+}
+
+TEST_CASE("temperature layer, manufactured solution: u and Theta converge at the elements' rates with the shear's "
+          "heating and a shaken base",
+          "[fem][layer1d][temperature]") {
+  // u_m = U [z/h + 0.2 sin(2 pi z/h)/(2 pi)] (gamma_dot > 0 everywhere: the layer flows) and Theta_m = 0.05 + 0.03
+  // cos(pi z/h) (insulating top), with the law's every term on (c_s I, Theta_v, Theta_w): the source terms that make
+  // them the solution come from the rheology's own functions, tau_m = eta(gamma_dot_m, p, A, f, Theta_m) gamma_dot_m.
+  const rheology::TemperatureLaw law(test::reference_like_temperature_parameters());
+  const auto base = shaken_cell(1, 8);
+  const fem::GranularRheology r(law, base.material, base.regularisation);
+  const double h = base.thickness, p = base.sigma_top, A = base.shaking.A, f = base.shaking.f, U = 1.26;
+  const double ell = r.diffusion_length(), k = 2.0 * M_PI / h, kt = M_PI / h;
+  auto u_m = [=](double z) { return U * (z / h + 0.2 * std::sin(k * z) / (2.0 * M_PI)); };
+  auto g_m = [=](double z) { return U / h * (1.0 + 0.2 * std::cos(k * z)); };
+  auto T_m = [=](double z) { return 0.05 + 0.03 * std::cos(kt * z); };
+  auto tau_m = [&](double z) { return r.viscosity(g_m(z), p, A, f, T_m(z)).eta * g_m(z); };
+  const double dz = 1e-6 * h;
+  auto force = [&](double z) { return -(tau_m(z + dz) - tau_m(z - dz)) / (2.0 * dz); };
+  auto heat = [&](double z) {
+    return T_m(z) + ell * ell * 0.03 * kt * kt * std::cos(kt * z) - r.bulk_temperature(g_m(z), p, A, f).value;
+  };
+  const double base_extra =
+      T_m(0.0) - r.bulk_temperature(g_m(0.0), p, A, f).value - r.wall_temperature(p, A, f).value;
+  REQUIRE(r.wall_temperature(p, A, f).value > 0.01);  // the shaken base's term is on
+  for (const unsigned degree : {1u, 2u}) {
+    std::vector<double> eu, eT;
+    for (const unsigned cells : {8u, 16u, 32u, 64u}) {
+      auto s = shaken_cell(degree, cells);
+      s.top_value = tau_m(h);
+      s.extra_body_force = force;
+      s.extra_heat_source = heat;
+      s.extra_base_temperature = base_extra;
+      fem::Layer1D layer(s, law);
+      const auto result = layer.run();
+      INFO("degree " << degree << ", cells " << cells << ": " << result.diagnosis);
+      REQUIRE(result.converged);
+      std::vector<double> z, w;
+      layer.error_quadrature(z, w);
+      std::vector<double> ue(z.size()), Te(z.size());
+      for (std::size_t q = 0; q < z.size(); ++q) {
+        ue[q] = u_m(z[q]);
+        Te[q] = T_m(z[q]);
+      }
+      eu.push_back(relative_l2(w, layer.values_at(z), ue));
+      eT.push_back(relative_l2(w, layer.temperature_values_at(z), Te));
+    }
+    for (std::size_t k2 = 2; k2 < eu.size(); ++k2) {
+      INFO("degree " << degree << ": u errors " << eu[k2 - 1] << " -> " << eu[k2] << ", Theta errors " << eT[k2 - 1]
+                     << " -> " << eT[k2]);
+      CHECK(std::log2(eu[k2 - 1] / eu[k2]) > degree + 1 - 0.3);
+      CHECK(std::log2(eT[k2 - 1] / eT[k2]) > degree + 1 - 0.3);
+    }
+    CHECK(eu.back() < (degree == 1 ? 1e-3 : 1e-5));
   }
 }
 

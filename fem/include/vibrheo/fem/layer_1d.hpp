@@ -22,6 +22,7 @@
 /// downslope (the sign convention of Newmark's sliding block, so that both see the same record).
 
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,6 +47,11 @@ struct Layer1DScene {
   /// [0, 1]; 1 is the law's own shear cell, a field scene sets it from whether its column loses its support
   /// (docs/theory.md, "The temperature law in a field column").
   double bulk_temperature_share = 1.0;
+  /// Source terms for a manufactured solution (programmatic only, no scene-file key; empty: none): a body force
+  /// per volume [N/m^3] added to the momentum balance, a term added to the temperature's bulk value Theta_b, and one
+  /// added to its base value.
+  std::function<double(double)> extra_body_force, extra_heat_source;
+  double extra_base_temperature = 0.0;
   /// The base's inertial forcing a_b(t) [m/s^2] at times base_acceleration_t [s] (strictly increasing),
   /// linear between samples, 0 outside; empty = none. Transient runs only.
   std::vector<double> base_acceleration_t, base_acceleration;
