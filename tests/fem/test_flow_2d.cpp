@@ -329,7 +329,7 @@ TEST_CASE("2D strip with the temperature law, heated by its base alone: u and Th
   CHECK(eT.back() < 3e-4);  // 32 cells of 0.35 ell: the base's boundary layer is the error
 }
 
-TEST_CASE("2D strip with the temperature law and the shear's own heating: the same flow and temperature as the 1D layer",
+TEST_CASE("2D strip, temperature law with the shear's heating: the same flow and temperature as the 1D layer",
           "[fem][flow2d][temperature]") {
   // The base value's shear part comes from the face's own shear rate in 2D and from the wall reaction in 1D: both
   // converge to the same continuum solution.
