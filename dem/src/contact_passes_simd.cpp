@@ -254,6 +254,18 @@ std::size_t CompactContacts(const std::uint32_t* HWY_RESTRICT owner, const std::
   return m;
 }
 
+// The overlaps and unit normals of the contacts [q, q + lanes) from the compaction's geometry: r = |x_i - x_j|,
+// delta = (r_i + r_j) - r, n = (x_i - x_j) / r (one square root and one division per contact).
+template <class DD, class VV = hn::Vec<DD>>
+HWY_INLINE void contact_geometry(DD d, const ContactBuffers& c, std::size_t q, VV& delta, VV& nx, VV& ny, VV& nz) {
+  const VV r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
+  const VV inv_r = hn::Div(hn::Set(d, 1.0), r);
+  delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
+  nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
+  ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
+  nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+}
+
 double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const double* HWY_RESTRICT vel4, double k_n,
                                 double gamma_n, bool limit, double* HWY_RESTRICT fx, double* HWY_RESTRICT fy,
                                 double* HWY_RESTRICT fz, double* HWY_RESTRICT delta_out, std::uint32_t n_free,
@@ -275,12 +287,8 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
     VF vxi, vyi, vzi, mi, vxj, vyj, vzj, mj;
     load_records(d, vel4, ii, vxi, vyi, vzi, mi);
     load_records(d, vel4, jj, vxj, vyj, vzj, mj);
-    const VF r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
-    const VF inv_r = hn::Div(one, r);
-    const VF delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
-    const VF nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
-    const VF ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
-    const VF nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+    VF delta, nx, ny, nz;
+    contact_geometry(d, c, q, delta, nx, ny, nz);
     const VF vn = hn::MulAdd(hn::Sub(vzi, vzj), nz, hn::MulAdd(hn::Sub(vyi, vyj), ny, hn::Mul(hn::Sub(vxi, vxj), nx)));
     const VF m_eff = hn::Div(one, hn::Add(mi, mj));
     // F_n = k_n delta - m_eff gamma_n v_n (Schaefer's convention, LAMMPS gran/hooke).
@@ -363,12 +371,8 @@ double LinearMeanPairFrictionAccumulate(const ContactBuffers& c, std::size_t m, 
     }
     hn::StoreU(ri, d, ri_ + q);
     hn::StoreU(rj, d, rj_ + q);
-    const VF r = hn::Sqrt(hn::LoadU(d, c.r2 + q));
-    const VF inv_r = hn::Div(one, r);
-    const VF delta = hn::Sub(hn::LoadU(d, c.rs + q), r);
-    const VF nx = hn::Mul(hn::LoadU(d, c.dx + q), inv_r);
-    const VF ny = hn::Mul(hn::LoadU(d, c.dy + q), inv_r);
-    const VF nz = hn::Mul(hn::LoadU(d, c.dz + q), inv_r);
+    VF delta, nx, ny, nz;
+    contact_geometry(d, c, q, delta, nx, ny, nz);
     const VF dvx = hn::Sub(vxi, vxj), dvy = hn::Sub(vyi, vyj), dvz = hn::Sub(vzi, vzj);
     const VF vn = hn::MulAdd(dvz, nz, hn::MulAdd(dvy, ny, hn::Mul(dvx, nx)));
     const VF m_eff = hn::Div(one, hn::Add(mi, mj));
