@@ -50,8 +50,8 @@ std::string temperature_law_section(const FieldResult& r) {
   const auto& v = *r.temperature;
   std::ostringstream m;
   m << "\n## The temperature law's verdict\n\n"
-    << "Law: " << v.law_origin << " (mu = mu_0(I, p_tilde) / [1 + (Theta / (K (I + I_c)))^n] with a heat equation "
-    << "for Theta, docs/theory.md). The column is shaken as a whole: no wall vibrates against it, so its temperature at "
+    << "Law: " << v.law_origin << "; mu = mu_0(I, p_tilde) / [1 + (Theta / (K (I + I_c)))^n] with a heat equation "
+    << "for Theta (docs/theory.md). The column is shaken as a whole: no wall vibrates against it, so its temperature at "
     << "rest is the law's bulk term Theta_v taken with the share s_v = Lambda^4 / (1 + Lambda^4) of its lift-off number "
     << "Lambda = (1 - n) Gamma z / d = a sigma_v / (g sigma'), the number at which the project's DEM cells lose their "
     << "support (docs/theory.md, \"The temperature law in a field column\").\n\n";
@@ -60,7 +60,11 @@ std::string temperature_law_section(const FieldResult& r) {
     lo = std::min(lo, row.lift_off);
     hi = std::max(hi, row.lift_off);
   }
-  m << "- Lift-off number down the column: " << fmt::format("{:.3g}", lo) << " - " << fmt::format("{:.3g}", hi) << "\n";
+  m << "- Lift-off number down the column: "
+    << (fmt::format("{:.3g}", lo) == fmt::format("{:.3g}", hi)
+            ? fmt::format("{:.3g} at every depth (a dry column: a_peak / g)", lo)
+            : fmt::format("{:.3g} - {:.3g}", lo, hi))
+    << "\n";
   m << "- **Weakened (mu/mu_0 < " << format_short(v.weakened_below) << " at rest)**: " << depth_intervals_text(v.weakened)
     << "\n";
   m << "- The gated law: " << depth_intervals_text(r.vibrheo) << "\n";

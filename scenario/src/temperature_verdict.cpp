@@ -71,6 +71,7 @@ void evaluate_column(const FieldScene& scene, const FieldResult& r, const rheolo
     if (!r.column[i].vibrheo && v.column[i].weakened) only_temperature.push_back(v.column[i].z);
   }
   auto span = [](const std::vector<double>& zs) {
+    if (zs.size() == 1) return rheology::format_short(zs.front()) + " m (1 depth)";
     return rheology::format_short(zs.front()) + " - " + rheology::format_short(zs.back()) + " m (" +
            std::to_string(zs.size()) + " depths)";
   };
