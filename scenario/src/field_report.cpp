@@ -62,7 +62,7 @@ std::string temperature_law_section(const FieldResult& r) {
   }
   m << "- Lift-off number down the column: "
     << (fmt::format("{:.3g}", lo) == fmt::format("{:.3g}", hi)
-            ? fmt::format("{:.3g} at every depth (a dry column: a_peak / g)", lo)
+            ? fmt::format("{:.3g} at every depth", lo)
             : fmt::format("{:.3g} - {:.3g}", lo, hi))
     << "\n";
   m << "- **Weakened (mu/mu_0 < " << format_short(v.weakened_below) << " at rest)**: " << depth_intervals_text(v.weakened)
