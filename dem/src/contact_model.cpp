@@ -138,30 +138,11 @@ private:
     double* fx = pass.fx;
     double* fy = pass.fy;
     double* fz = pass.fz;
-    const auto n_free = static_cast<std::uint32_t>(p.n_free);
-    std::size_t free_free = 0;
+    const std::size_t free_free =
+        simd::scatter_contact_forces(ws.ij.data(), m, gx, gy, gz, fx, fy, fz, static_cast<std::uint32_t>(p.n_free));
     double max_overlap = 0.0;
-    std::size_t max_at = 0;
-    for (std::size_t c = 0; c < m; ++c) {
-      const auto i = static_cast<std::uint32_t>(ws.ij[c]), j = static_cast<std::uint32_t>(ws.ij[c] >> 32);
-      fx[i] += gx[c];
-      fy[i] += gy[c];
-      fz[i] += gz[c];
-      fx[j] -= gx[c];
-      fy[j] -= gy[c];
-      fz[j] -= gz[c];
-      free_free += static_cast<std::size_t>(j < n_free);
-      if (dl[c] > max_overlap) {
-        max_overlap = dl[c];
-        max_at = i;
-      }
-    }
-    stats.contacts += m;
-    stats.free_free_contacts += free_free;
-    if (max_overlap > stats.max_overlap) {
-      stats.max_overlap = max_overlap;
-      stats.max_overlap_particle = max_at;
-    }
+    for (std::size_t c = 0; c < m; ++c) max_overlap = std::max(max_overlap, dl[c]);
+    record_contacts(ws, m, free_free, max_overlap, stats);
   }
 
   // Adds a vectorised block's contacts to the statistics; the particle of the largest overlap is found by a

@@ -22,6 +22,26 @@ struct ContactBuffers {
   std::uint32_t* entry = nullptr;  ///< the list index k of each contact (written only when not null)
 };
 
+/// Pass 3 of the frictionless kernels: the contacts' forces g = (gx, gy, gz) on i, in the contacts' order, added to
+/// f_i and subtracted from f_j; returns how many contacts have j < n_free (a free particle).
+inline std::size_t scatter_contact_forces(const std::uint64_t* __restrict ij, std::size_t m,
+                                          const double* __restrict gx, const double* __restrict gy,
+                                          const double* __restrict gz, double* __restrict fx, double* __restrict fy,
+                                          double* __restrict fz, std::uint32_t n_free) {
+  std::size_t free_free = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    const auto i = static_cast<std::uint32_t>(ij[q]), j = static_cast<std::uint32_t>(ij[q] >> 32);
+    fx[i] += gx[q];
+    fy[i] += gy[q];
+    fz[i] += gz[q];
+    fx[j] -= gx[q];
+    fy[j] -= gy[q];
+    fz[j] -= gz[q];
+    free_free += static_cast<std::size_t>(j < n_free);
+  }
+  return free_free;
+}
+
 /// Pass 1: the list entries [k0, k1) (packed j and image code, with their owner i) whose spheres overlap,
 /// appended to `out` from index 0; returns how many. `out` must hold (k1 - k0) + 8 entries.
 std::size_t compact_contacts(const std::uint32_t* owner, const std::uint32_t* entries, std::size_t k0,

@@ -278,7 +278,6 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
   const VF k = hn::Set(d, k_n), g = hn::Set(d, gamma_n), one = hn::Set(d, 1.0), zero = hn::Zero(d);
   HWY_ALIGN std::uint32_t ii[N], jj[N];
   VF max_delta = hn::Set(d, -1.0);
-  std::size_t ff = 0;
   for (std::size_t q = 0; q < m; q += N) {
     for (std::size_t l = 0; l < N; ++l) {
       ii[l] = static_cast<std::uint32_t>(c.ij[q + l]);
@@ -304,18 +303,7 @@ double LinearMeanPairAccumulate(const ContactBuffers& c, std::size_t m, const do
   // Pass 3, out of the vector loop (as the frictional kernel's): the forces onto the grains, in the contacts'
   // order (the sums are those of the loop that scattered each block of lanes in turn, bit for bit). Inside the
   // loop the narrow reloads of a block just written by wide stores wait on them.
-  const std::uint64_t* HWY_RESTRICT ij = c.ij;
-  for (std::size_t q = 0; q < m; ++q) {
-    const auto i = static_cast<std::uint32_t>(ij[q]), j = static_cast<std::uint32_t>(ij[q] >> 32);
-    fx[i] += gx[q];
-    fy[i] += gy[q];
-    fz[i] += gz[q];
-    fx[j] -= gx[q];
-    fy[j] -= gy[q];
-    fz[j] -= gz[q];
-    ff += static_cast<std::size_t>(j < n_free);
-  }
-  free_free = ff;
+  free_free = scatter_contact_forces(c.ij, m, gx, gy, gz, fx, fy, fz, n_free);
   return hn::GetLane(hn::MaxOfLanes(d, max_delta));
 }
 
