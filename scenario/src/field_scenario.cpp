@@ -301,6 +301,18 @@ GroundMotionInput prepare_ground_motion(const FieldScene& s) {
 // ---------------------------------------------------------------------------------------------------------
 // The column.
 
+rheology::PhysicalInputs inputs_at(const FieldScene& s, const ShakingState& st, double sigma) {
+  rheology::PhysicalInputs in;
+  in.A = st.A;
+  in.f = st.f;
+  in.d = s.d;
+  in.rho = s.rho_s;
+  in.E = s.E;
+  in.p = sigma;
+  in.e_n = s.e_n;
+  return in;
+}
+
 double effective_stress(const FieldScene& s, double z) {
   // Vertical total stress of a dry (above the water table) or saturated (below it) packing of porosity n:
   // rho_dry = (1 - n) rho_s, rho_sat = rho_dry + n rho_w; pore pressure hydrostatic below the water table,
@@ -328,18 +340,6 @@ std::vector<double> column_depths(const FieldScene& s) {
   for (unsigned int i = 0; i < s.depth_points; ++i)
     z[i] = std::pow(10.0, l0 + (l1 - l0) * static_cast<double>(i) / static_cast<double>(s.depth_points - 1));
   return z;
-}
-
-rheology::PhysicalInputs inputs_at(const FieldScene& s, const ShakingState& st, double sigma) {
-  rheology::PhysicalInputs in;
-  in.A = st.A;
-  in.f = st.f;
-  in.d = s.d;
-  in.rho = s.rho_s;
-  in.E = s.E;
-  in.p = sigma;
-  in.e_n = s.e_n;
-  return in;
 }
 
 

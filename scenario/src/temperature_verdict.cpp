@@ -24,16 +24,6 @@ double lift_off_number(const FieldScene& scene, double z, double sigma_eff, doub
 
 namespace {
 
-rheology::VibrationState groups_at(const FieldScene& s, double A, double f, double sigma) {
-  rheology::VibrationState g;
-  g.Gamma = rheology::Gamma(A, f, s.rho_s, s.d, sigma);
-  g.f_tilde = rheology::f_tilde(f, s.d, s.rho_s, s.E);
-  g.A_tilde = rheology::A_tilde(A, s.d);
-  g.p_tilde = rheology::p_tilde(sigma, s.E);
-  g.e_n = s.e_n;
-  return g;
-}
-
 // The column: at each depth of the gated run's column, the temperature at rest s_v(Lambda) Theta_v in every shaking
 // state, and the static friction's weakening it brings; the controlling state is the one that weakens most.
 void evaluate_column(const FieldScene& scene, const FieldResult& r, const rheology::TemperatureLaw& law,
@@ -47,7 +37,8 @@ void evaluate_column(const FieldScene& scene, const FieldResult& r, const rheolo
       if (!(st.A > 0.0 && st.f > 0.0)) continue;
       const double lift = lift_off_number(scene, row.z, row.sigma_eff, st.a_peak);
       const double share = bulk_temperature_share(lift);
-      const auto g = groups_at(scene, st.A, st.f, row.sigma_eff);
+      const auto g =
+          rheology::VibrationState::from(rheology::DimensionlessGroups::from(inputs_at(scene, st, row.sigma_eff)));
       const double Theta = share * law.bulk_temperature(g).value;
       const double ratio = law.mu(0.0, Theta, g.p_tilde).value / law.unvibrated(0.0, g.p_tilde);
       if (k == 0 || ratio < row.mu_ratio || (ratio == row.mu_ratio && lift > row.lift_off)) {

@@ -104,6 +104,9 @@ struct GroundMotionInput {
 /// Reads or synthesises the motion and analyses it (InputError naming motion.KEY or the record's line).
 GroundMotionInput prepare_ground_motion(const FieldScene& scene);
 
+/// The physical inputs of one depth under effective stress sigma' [Pa] in one shaking state (the scene's grains).
+rheology::PhysicalInputs inputs_at(const FieldScene& scene, const ShakingState& state, double sigma);
+
 /// The effective vertical stress sigma'(z) = sigma_v(z) - u(z) [Pa] of the column.
 double effective_stress(const FieldScene& scene, double z);
 
