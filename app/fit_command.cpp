@@ -47,7 +47,7 @@ public:
     cmd_->add_option("--form", form_text_,
                      "The law's form (docs/calibration.md, \"Law forms\"): paper (the default), shifted, shifted-curved, "
                      "full, temperature (the temperature law: docs/calibration.md, \"The temperature law\"), or key=value pairs: gates=multiply|shift, beta=constant|log-linear, mu_s0=constant|pressure, "
-                     "rate=independent|fade");
+                     "rate=independent|fade, f_gate=fixed|by-e_n, onset=Gamma|V2");
     cmd_->add_flag("--anchor-single-pressure", anchor_single_pressure_,
                    "Give every e_n with an identifiable sigmoid an anchor, even at one pressure only (the joint fit "
                    "determines its beta or holds it)");
@@ -271,8 +271,13 @@ private:
       by_en.push_back(e);
     }
     j["by_en"] = by_en;
-    j["gates"] = {{"Gamma_on", P.Gamma_on}, {"Gamma_full", P.Gamma_full},
-                  {"f_tilde_full", P.f_tilde_full}, {"f_tilde_off", P.f_tilde_off}};
+    if (P.form.onset == rheology::LawForm::Onset::V2)
+      j["gates"] = {{"V2_on", P.V2_on}, {"V2_full", P.V2_full}};
+    else
+      j["gates"] = {{"Gamma_on", P.Gamma_on}, {"Gamma_full", P.Gamma_full}};
+    j["gates"]["f_tilde_full"] = P.f_tilde_full;
+    j["gates"]["f_tilde_off"] = P.f_tilde_off;
+    if (P.form.f_gate == rheology::LawForm::FrequencyGate::by_e_n) j["gates"]["f_tilde_e_n_slope"] = P.f_tilde_e_n_slope;
     if (P.form.gates == rheology::LawForm::Gates::shift) {
       j["gates"]["Gamma_shift"] = P.Gamma_shift;
       j["gates"]["f_tilde_shift"] = P.f_tilde_shift;

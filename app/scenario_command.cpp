@@ -154,9 +154,10 @@ private:
     if (pt.mu) fmt::print(", mu(I) = {:.4f}", *pt.mu);
     fmt::print("\n");
     if (pt.vibration_active)
-      fmt::print("  gates: acceleration G(Gamma) = {:.3f}, frequency F(f_tilde) = {:.3f}, amplitude S = {:.3f} "
+      fmt::print("  gates: onset G({}) = {:.3f}, frequency F(f_tilde) = {:.3f}, amplitude S = {:.3f} "
                  "(A_tilde^2/p_tilde at half weakening: {:.3g})\n",
-                 law.Gamma_gate(g.Gamma), law.f_tilde_gate(g.f_tilde),
+                 law.parameters().form.onset == rheology::LawForm::Onset::V2 ? "V2 = Gamma A_tilde" : "Gamma",
+                 law.onset_gate(g.Gamma, g.A_tilde), law.f_tilde_gate(g.f_tilde, g.e_n),
                  law.amplitude_sigmoid(g.A_tilde, g.p_tilde, g.e_n), law.A2_over_p_half(g.p_tilde, g.e_n));
     fmt::print("\nModel\n");
     for (const auto& a : pt.active) fmt::print("  {}\n", a);

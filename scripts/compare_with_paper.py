@@ -156,15 +156,18 @@ def table(fit, dataset=None):
     not_joint = fit.get("values_from") != "joint"
     held_in_joint = set(joint.get("held") or [])
     # The joint fit's parameter of each gate (its interval is in log10: a gate is fitted as its log10).
-    joint_key = {"Gamma_on": "gates.log10_Gamma_on", "f_tilde_off": None}
-    for key, paper in (("Gamma_on", "0.1 (no weakening below)"), ("f_tilde_off", "1 (no weakening above)")):
+    joint_key = {"Gamma_on": "gates.log10_Gamma_on", "V2_on": "gates.log10_V2_on", "f_tilde_off": None}
+    for key, paper in (("Gamma_on", "0.1 (no weakening below)"),
+                       ("V2_on", "none (the paper's onset is in Gamma alone: 0.1)"),
+                       ("f_tilde_off", "1 (no weakening above)"),
+                       ("f_tilde_e_n_slope", "none (the paper's cut-off is f_tilde ~ 1 for every e_n)")):
         g = gates.get(key)
         if g is None:
             continue
         value = g.get("value") if isinstance(g, dict) else g
         if not_joint:
             note = " (held at the paper-figures value: the joint fit was not used)"
-        elif any(h.startswith("gates.log10_" + key.split("_")[0]) for h in held_in_joint):
+        elif any(h.startswith("gates.log10_" + key.split("_")[0]) or h == "gates." + key for h in held_in_joint):
             note = " (held at the paper-figures value in the joint fit: the data do not determine it)"
         else:
             note = " (joint fit)"
@@ -204,8 +207,12 @@ def law_table(law, other, law_name, other_name):
     out = [f"| parameter | {law_name} | {other_name} |", "|---|---|---|"]
     out.append(f"| mu_s0 | {mark('mu_s0', law['mu_s0'])} | {fmt(other['mu_s0'])} |")
     out.append(f"| rate part | {rate(law)} | {rate(other)} |")
-    for g in ("Gamma_on", "Gamma_full", "f_tilde_full", "f_tilde_off"):
-        out.append(f"| gates.{g} | {mark('gates.' + g, law['gates'][g])} | {fmt(other['gates'][g])} |")
+    # Each law's gates in its form's keys (onset in Gamma or V2; the frequency gate's e_n slope where it has one).
+    keys = list(dict.fromkeys(list(law["gates"]) + list(other["gates"])))
+    for g in keys:
+        a = mark("gates." + g, law["gates"][g]) if g in law["gates"] else "not in this form"
+        b = fmt(other["gates"][g]) if g in other["gates"] else "not in this form"
+        out.append(f"| gates.{g} | {a} | {b} |")
     anchors = lambda l: {round(a["en"], 6): a for a in l["amplitude"]["by_en"]}
     la, lo = anchors(law), anchors(other)
     for en in sorted(set(la) | set(lo)):

@@ -157,7 +157,8 @@ std::vector<rheology::LawForm> candidate_forms() {
   std::vector<LawForm> forms;
   for (const char* name : {"paper", "gates=shift", "mu_s0=pressure", "gates=shift,mu_s0=pressure",
                            "gates=shift,beta=log-linear,mu_s0=pressure",
-                           "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade"})
+                           "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade", "mu_s0=pressure,f_gate=by-e_n",
+                           "mu_s0=pressure,f_gate=by-e_n,onset=V2"})
     forms.push_back(LawForm::parse(name));
   return forms;
 }

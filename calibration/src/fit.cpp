@@ -131,7 +131,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
   };
   // The gates held fixed in the scan minima's model.
   std::optional<rheology::VibrationLaw> gate_law;
-  if (o.gated_sigmoid) gate_law.emplace(gate_law_parameters(o.gates));
+  if (o.gated_sigmoid) gate_law.emplace(o.stage_b_law ? *o.stage_b_law : gate_law_parameters(o.gates));
   // The unvibrated runs per (p_tilde, e_n, I): the groups' own mu_s0 (static part: mu less the rate part).
   std::map<Key, std::vector<const DatasetRow*>> unvibrated_by_group;
   for (const auto& r : unvibrated)
@@ -194,7 +194,7 @@ StagedFit fit_staged(const std::vector<DatasetRow>& rows, const CalibrationOptio
         }
       }
     }
-    if (gate_law) m.open = gate_law->Gamma_gate(m.Gamma) * gate_law->f_tilde_gate(m.f_tilde);
+    if (gate_law) m.open = gate_law->gates_open({m.Gamma, m.f_tilde, m.A_tilde, m.p_tilde, m.e_n});
     s.minima.push_back(m);
   }
   std::map<std::pair<long long, long long>, std::vector<ScanMinimum>> groups;
@@ -277,18 +277,24 @@ JointLayout joint_layout(const rheology::VibrationLawParameters& P) {
     L.output("rate.mu_2", L.add("rate.mu_2_minus_mu_s0", P.rate.mu_2 - P.mu_s0, 0.0, 3.0), false);
     L.output("rate.I_0", L.add("rate.log10_I_0", std::log10(P.rate.I_0), -6.0, 1.0), true);
   }
-  const std::size_t g_on = L.add("gates.log10_Gamma_on", std::log10(P.Gamma_on), -3.0, 3.0);
-  const std::size_t g_w = L.add("gates.log10_Gamma_full_over_on", std::log10(P.Gamma_full / P.Gamma_on), 0.05, 4.0);
+  // The onset gate in its form's variable: Gamma (Gamma_on -> Gamma_full) or V2 = Gamma A_tilde (V2_on -> V2_full).
+  const bool v2 = form.onset == LawForm::Onset::V2;
+  const std::string on_key = v2 ? "V2_on" : "Gamma_on", full_key = v2 ? "V2_full" : "Gamma_full";
+  const double on = v2 ? P.V2_on : P.Gamma_on, full = v2 ? P.V2_full : P.Gamma_full;
+  const std::size_t g_on = L.add("gates.log10_" + on_key, std::log10(on), v2 ? -5.0 : -3.0, 3.0);
+  const std::size_t g_w = L.add("gates.log10_" + full_key + "_over_on", std::log10(full / on), 0.05, 4.0);
   const std::size_t f_full = L.add("gates.log10_f_tilde_full", std::log10(P.f_tilde_full), -3.0, 1.0);
   const std::size_t f_w = L.add("gates.log10_f_tilde_off_over_full", std::log10(P.f_tilde_off / P.f_tilde_full), 0.05, 3.0);
-  L.output("gates.Gamma_on", g_on, true);
-  L.output("gates.Gamma_full", g_on, true, g_w);
+  L.output("gates." + on_key, g_on, true);
+  L.output("gates." + full_key, g_on, true, g_w);
   L.output("gates.f_tilde_full", f_full, true);
   L.output("gates.f_tilde_off", f_full, true, f_w);
   if (form.gates == LawForm::Gates::shift) {
     L.output("gates.Gamma_shift", L.add("gates.Gamma_shift", P.Gamma_shift, 0.02, 20.0), false);
     L.output("gates.f_tilde_shift", L.add("gates.f_tilde_shift", P.f_tilde_shift, 0.02, 20.0), false);
   }
+  if (form.f_gate == LawForm::FrequencyGate::by_e_n)
+    L.output("gates.f_tilde_e_n_slope", L.add("gates.f_tilde_e_n_slope", P.f_tilde_e_n_slope, -5.0, 5.0), false);
   if (form.mu_s0 == LawForm::StaticFriction::pressure) {
     L.output("mu_s0_pressure.p_tilde_c",
              L.add("mu_s0_pressure.log10_p_tilde_c", std::log10(P.mu_s0_p_tilde_c), -5.0, 1.0), true);
@@ -329,7 +335,7 @@ double gated_sigmoid_mu_min(double log10_A2, double log10_A2_star, double mu_s0,
 
 double gate_opening(double Gamma, double f_tilde, const GateParameters& gates) {
   const rheology::VibrationLaw law(gate_law_parameters(gates));
-  return law.Gamma_gate(Gamma) * law.f_tilde_gate(f_tilde);
+  return law.onset_gate(Gamma, 0.0) * law.f_tilde_gate(f_tilde, rheology::f_gate_e_n_ref);  // Gamma's gate, fixed in e_n
 }
 
 MuOfIFit fit_mu_of_I(const std::vector<DatasetRow>& rows, double min_stderr, bool group_offsets) {
@@ -664,7 +670,8 @@ rheology::VibrationLawParameters staged_law(const Dataset& dataset, const Staged
 
 // The uncertainties of the staged law: stage (a)'s mu(I) fit and stage (c)'s lines; the gates are not determined
 // by the staged fits (the joint fit may).
-std::vector<ParameterUncertainty> staged_uncertainties(const StagedFit& s, const std::vector<const RestitutionFit*>& good) {
+std::vector<ParameterUncertainty> staged_uncertainties(const StagedFit& s, const std::vector<const RestitutionFit*>& good,
+                                                       const rheology::LawForm& form) {
   std::vector<ParameterUncertainty> unc;
   if (s.mu_of_I.better == "power") {
     add_uncertainty(unc, "mu_s0", s.mu_of_I.power->at("mu_s"), false);
@@ -696,7 +703,9 @@ std::vector<ParameterUncertainty> staged_uncertainties(const StagedFit& s, const
     h.identifiable = r->identifiable;
     add_uncertainty(unc, key + ".A2_over_p_half", h, true);
   }
-  for (const char* g : {"gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full", "gates.f_tilde_off"}) {
+  const bool v2 = form.onset == rheology::LawForm::Onset::V2;
+  for (const char* g : {v2 ? "gates.V2_on" : "gates.Gamma_on", v2 ? "gates.V2_full" : "gates.Gamma_full",
+                        "gates.f_tilde_full", "gates.f_tilde_off"}) {
     ParameterUncertainty u;
     u.name = g;
     u.identifiable = false;  // the staged fits do not determine the gates; stage (d) may
@@ -927,7 +936,7 @@ Calibration calibrate_once(const Dataset& dataset, const CalibrationOptions& o) 
   const std::vector<const RestitutionFit*> good = staged_anchors(c, o, single_pressure);
   if (good.empty()) throw_no_anchor(c.sigmoids);
   auto P = staged_law(dataset, s, o, good);
-  std::vector<ParameterUncertainty> unc = staged_uncertainties(s, good);
+  std::vector<ParameterUncertainty> unc = staged_uncertainties(s, good, o.form);
   std::string method = "staged: mu(I) (" + (s.mu_of_I.better.empty() ? std::string("not fitted") : s.mu_of_I.better) +
                        "), sigmoid per (p_tilde, e_n), C p_tilde^beta per e_n; linearised 95 % intervals";
 
@@ -962,6 +971,8 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
   for (unsigned int pass = 1; restage && pass <= o.restage_passes && c.joint.used; ++pass) {
     CalibrationOptions next_o = o;
     next_o.gates = {c.law.Gamma_on, c.law.Gamma_full, c.law.f_tilde_full, c.law.f_tilde_off};
+    // Stage (b) reads the minima through the previous law's own gates, in its form's variables (V2, e_n).
+    next_o.stage_b_law = c.law;
     Calibration next = calibrate_once(dataset, next_o);
     if (!next.joint.used) {
       c.notes.push_back("restaging pass " + std::to_string(pass) + " (stage (b) through the joint fit's gates): its joint "
@@ -969,11 +980,18 @@ Calibration calibrate(const Dataset& dataset, const CalibrationOptions& o) {
       break;
     }
     auto moved = [](double a, double b) { return std::abs(std::log(a / b)) > 0.01; };
-    const bool settled = !moved(next.law.Gamma_on, c.law.Gamma_on) && !moved(next.law.Gamma_full, c.law.Gamma_full) &&
-                         !moved(next.law.f_tilde_full, c.law.f_tilde_full) && !moved(next.law.f_tilde_off, c.law.f_tilde_off);
+    const auto &a = next.law, &b = c.law;
+    const bool settled = !moved(a.Gamma_on, b.Gamma_on) && !moved(a.Gamma_full, b.Gamma_full) &&
+                         !moved(a.V2_on, b.V2_on) && !moved(a.V2_full, b.V2_full) &&
+                         !moved(a.f_tilde_full, b.f_tilde_full) && !moved(a.f_tilde_off, b.f_tilde_off) &&
+                         std::abs(a.f_tilde_e_n_slope - b.f_tilde_e_n_slope) <= 0.01;
+    const bool v2 = b.form.onset == rheology::LawForm::Onset::V2;
     const std::string line = "restaging pass " + std::to_string(pass) + ": stage (b) read through the previous joint "
-                             "fit's gates (Gamma " + rheology::format_short(next_o.gates.Gamma_on) + " - " +
-                             rheology::format_short(next_o.gates.Gamma_full) + ", f_tilde " +
+                             "fit's gates (" + (v2 ? "V2 " + rheology::format_short(b.V2_on) + " - " +
+                                                         rheology::format_short(b.V2_full)
+                                                   : "Gamma " + rheology::format_short(next_o.gates.Gamma_on) + " - " +
+                                                         rheology::format_short(next_o.gates.Gamma_full)) +
+                             ", f_tilde " +
                              rheology::format_short(next_o.gates.f_tilde_full) + " - " +
                              rheology::format_short(next_o.gates.f_tilde_off) + ")" +
                              (settled ? "; the gates settled" : "");

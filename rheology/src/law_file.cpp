@@ -36,14 +36,17 @@ std::string to_law_json(const VibrationLawParameters& P) {
   if (P.form.mu_s0 == LawForm::StaticFriction::pressure)
     j["mu_s0_pressure"] = {{"p_tilde_c", P.mu_s0_p_tilde_c}, {"exponent", P.mu_s0_exponent}};
   j["weakened_below"] = P.weakened_below;
-  j["gates"] = {{"Gamma_on", P.Gamma_on},
-                {"Gamma_full", P.Gamma_full},
-                {"f_tilde_full", P.f_tilde_full},
-                {"f_tilde_off", P.f_tilde_off}};
+  if (P.form.onset == LawForm::Onset::V2)
+    j["gates"] = {{"V2_on", P.V2_on}, {"V2_full", P.V2_full}};
+  else
+    j["gates"] = {{"Gamma_on", P.Gamma_on}, {"Gamma_full", P.Gamma_full}};
+  j["gates"]["f_tilde_full"] = P.f_tilde_full;
+  j["gates"]["f_tilde_off"] = P.f_tilde_off;
   if (P.form.gates == LawForm::Gates::shift) {
     j["gates"]["Gamma_shift"] = P.Gamma_shift;
     j["gates"]["f_tilde_shift"] = P.f_tilde_shift;
   }
+  if (P.form.f_gate == LawForm::FrequencyGate::by_e_n) j["gates"]["f_tilde_e_n_slope"] = P.f_tilde_e_n_slope;
   const bool log_linear = P.form.beta == LawForm::Beta::log_linear;
   json by_en = json::array();
   for (const auto& a : P.anchors) {
@@ -90,14 +93,20 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
     P.weakened_below = root.number("weakened_below");
     {
       StrictObject g = root.object("gates");
-      P.Gamma_on = g.number("Gamma_on");
-      P.Gamma_full = g.number("Gamma_full");
+      if (P.form.onset == LawForm::Onset::V2) {
+        P.V2_on = g.number("V2_on");
+        P.V2_full = g.number("V2_full");
+      } else {
+        P.Gamma_on = g.number("Gamma_on");
+        P.Gamma_full = g.number("Gamma_full");
+      }
       P.f_tilde_full = g.number("f_tilde_full");
       P.f_tilde_off = g.number("f_tilde_off");
       if (P.form.gates == LawForm::Gates::shift) {
         P.Gamma_shift = g.number("Gamma_shift");
         P.f_tilde_shift = g.number("f_tilde_shift");
       }
+      if (P.form.f_gate == LawForm::FrequencyGate::by_e_n) P.f_tilde_e_n_slope = g.number("f_tilde_e_n_slope");
       g.finish();
     }
     {
@@ -153,10 +162,13 @@ auto& parameter_slot(Parameters& P, const std::string& key) {
   if (key == "rate.I_0") return P.rate.I_0;
   if (key == "gates.Gamma_on") return P.Gamma_on;
   if (key == "gates.Gamma_full") return P.Gamma_full;
+  if (key == "gates.V2_on") return P.V2_on;
+  if (key == "gates.V2_full") return P.V2_full;
   if (key == "gates.f_tilde_full") return P.f_tilde_full;
   if (key == "gates.f_tilde_off") return P.f_tilde_off;
   if (key == "gates.Gamma_shift") return P.Gamma_shift;
   if (key == "gates.f_tilde_shift") return P.f_tilde_shift;
+  if (key == "gates.f_tilde_e_n_slope") return P.f_tilde_e_n_slope;
   if (key == "mu_s0_pressure.p_tilde_c") return P.mu_s0_p_tilde_c;
   if (key == "mu_s0_pressure.exponent") return P.mu_s0_exponent;
   if (key == "rate.I_fade") return P.I_fade;

@@ -28,13 +28,17 @@ constexpr FormChoice form_choices[] = {
     {"beta", "constant", "log-linear"},
     {"mu_s0", "constant", "pressure"},
     {"rate", "independent", "fade"},
+    {"f_gate", "fixed", "by-e_n"},
+    {"onset", "Gamma", "V2"},
 };
 bool second_choice(const LawForm& f, std::size_t i) {
   switch (i) {
     case 0: return f.gates == LawForm::Gates::shift;
     case 1: return f.beta == LawForm::Beta::log_linear;
     case 2: return f.mu_s0 == LawForm::StaticFriction::pressure;
-    default: return f.rate == LawForm::RateCoupling::fade;
+    case 3: return f.rate == LawForm::RateCoupling::fade;
+    case 4: return f.f_gate == LawForm::FrequencyGate::by_e_n;
+    default: return f.onset == LawForm::Onset::V2;
   }
 }
 void set_choice(LawForm& f, std::size_t i, bool second) {
@@ -42,7 +46,9 @@ void set_choice(LawForm& f, std::size_t i, bool second) {
     case 0: f.gates = second ? LawForm::Gates::shift : LawForm::Gates::multiply; break;
     case 1: f.beta = second ? LawForm::Beta::log_linear : LawForm::Beta::constant; break;
     case 2: f.mu_s0 = second ? LawForm::StaticFriction::pressure : LawForm::StaticFriction::constant; break;
-    default: f.rate = second ? LawForm::RateCoupling::fade : LawForm::RateCoupling::independent; break;
+    case 3: f.rate = second ? LawForm::RateCoupling::fade : LawForm::RateCoupling::independent; break;
+    case 4: f.f_gate = second ? LawForm::FrequencyGate::by_e_n : LawForm::FrequencyGate::fixed; break;
+    default: f.onset = second ? LawForm::Onset::V2 : LawForm::Onset::Gamma; break;
   }
 }
 std::string allowed_forms() {
@@ -147,6 +153,11 @@ void VibrationLawParameters::validate() const {
     require_in_interval("gates.Gamma_shift", Gamma_shift, 0.0, false, 100.0, true);
     require_in_interval("gates.f_tilde_shift", f_tilde_shift, 0.0, false, 100.0, true);
   }
+  if (form.f_gate == LawForm::FrequencyGate::by_e_n)
+    require_in_interval("gates.f_tilde_e_n_slope", f_tilde_e_n_slope, -10.0, true, 10.0, true);
+  else if (f_tilde_e_n_slope != 0.0)
+    throw InputError("gates.f_tilde_e_n_slope", "got " + format_number(f_tilde_e_n_slope) +
+                                                    "; allowed: 0 (only the f_gate=by-e_n form moves the frequency gate with e_n)");
   if (form.rate == LawForm::RateCoupling::fade) {
     require_positive("rate.I_fade", I_fade);
     require_in_interval("rate.fade_exponent", fade_exponent, 1.0, true, 20.0, true);
@@ -160,8 +171,13 @@ void VibrationLawParameters::validate() const {
                        "amplitude.beta_p_tilde_range [" + format_number(beta_p_tilde_range.lo) + ", " +
                        format_number(beta_p_tilde_range.hi) + "] (beta=log-linear)");
   }
-  require_positive("gates.Gamma_on", Gamma_on);
-  require_in_interval("gates.Gamma_full", Gamma_full, Gamma_on, false, infinity, false);
+  if (form.onset == LawForm::Onset::V2) {
+    require_positive("gates.V2_on", V2_on);
+    require_in_interval("gates.V2_full", V2_full, V2_on, false, infinity, false);
+  } else {
+    require_positive("gates.Gamma_on", Gamma_on);
+    require_in_interval("gates.Gamma_full", Gamma_full, Gamma_on, false, infinity, false);
+  }
   require_positive("gates.f_tilde_full", f_tilde_full);
   require_in_interval("gates.f_tilde_off", f_tilde_off, f_tilde_full, false, infinity, false);
   require_positive("amplitude.p_tilde_ref", p_tilde_ref);
@@ -280,12 +296,56 @@ VibrationLaw::VibrationLaw(VibrationLaw&&) noexcept = default;
 VibrationLaw& VibrationLaw::operator=(VibrationLaw&&) noexcept = default;
 VibrationLaw::~VibrationLaw() = default;
 
-double VibrationLaw::Gamma_gate(double Gamma) const {
-  return detail::log_smooth_step(Gamma, parameters_.Gamma_on, parameters_.Gamma_full).value;
+namespace {
+// The onset gate's variable x (Gamma, or V2 = Gamma A_tilde), its partial derivatives and the gate's ends.
+struct OnsetInput {
+  double x = 0.0, dx_dGamma = 1.0, dx_dA = 0.0, on = 0.0, full = 0.0;
+};
+OnsetInput onset_input(const VibrationLawParameters& P, double Gamma, double A_tilde) {
+  if (P.form.onset == LawForm::Onset::V2) return {Gamma * A_tilde, A_tilde, Gamma, P.V2_on, P.V2_full};
+  return {Gamma, 1.0, 0.0, P.Gamma_on, P.Gamma_full};
+}
+}  // namespace
+
+double VibrationLaw::onset_variable(double Gamma, double A_tilde) const {
+  return onset_input(parameters_, Gamma, A_tilde).x;
 }
 
-double VibrationLaw::f_tilde_gate(double f_tilde) const {
-  return 1.0 - detail::log_smooth_step(f_tilde, parameters_.f_tilde_full, parameters_.f_tilde_off).value;
+double VibrationLaw::onset_closed_at() const {
+  return parameters_.form.onset == LawForm::Onset::V2 ? parameters_.V2_on : parameters_.Gamma_on;
+}
+
+double VibrationLaw::onset_gate(double Gamma, double A_tilde) const {
+  const auto in = onset_input(parameters_, Gamma, A_tilde);
+  return detail::log_smooth_step(in.x, in.on, in.full).value;
+}
+
+double VibrationLaw::gates_open(const VibrationState& s) const {
+  return onset_gate(s.Gamma, s.A_tilde) * f_tilde_gate(s.f_tilde, s.e_n);
+}
+
+namespace {
+// The frequency the gate sees: f_tilde 10^(-k (e_n - e_ref)) with f_gate=by-e_n (the gate moved by k (e_n - e_ref)
+// decades), f_tilde itself otherwise; with d log f_seen / d e_n = -k ln 10.
+struct SeenFrequency {
+  double f = 0.0;
+  double d_log_f_d_e_n = 0.0;
+};
+SeenFrequency seen_frequency(const VibrationLawParameters& P, double f_tilde, double e_n) {
+  if (P.form.f_gate == LawForm::FrequencyGate::fixed) return {f_tilde, 0.0};
+  const double k = P.f_tilde_e_n_slope;
+  return {f_tilde * std::pow(10.0, -k * (e_n - f_gate_e_n_ref)), -k * ln10};
+}
+}  // namespace
+
+double VibrationLaw::f_tilde_off_at(double e_n) const {
+  // f_seen = f_tilde_off where f_tilde = f_tilde_off f_tilde / f_seen.
+  return parameters_.f_tilde_off / seen_frequency(parameters_, 1.0, e_n).f;
+}
+
+double VibrationLaw::f_tilde_gate(double f_tilde, double e_n) const {
+  const double f = seen_frequency(parameters_, f_tilde, e_n).f;
+  return 1.0 - detail::log_smooth_step(f, parameters_.f_tilde_full, parameters_.f_tilde_off).value;
 }
 
 double VibrationLaw::beta(double e_n) const { return interpolants_->beta(e_n).value; }
@@ -349,25 +409,33 @@ LawValue VibrationLaw::weakening(const VibrationState& s) const {
   const double z0 = 2.0 * std::log10(s.A_tilde) - c.value;
   const double dz_dA = 2.0 / (s.A_tilde * ln10), dz_dp = -c.d_log_p / (s.p_tilde * ln10), dz_de = -c.d_e_n;
 
+  // The frequency gate sees f_seen = f_tilde 10^(-k (e_n - e_ref)) (f_gate=by-e_n) or f_tilde: with
+  // df_seen/df_tilde = f_seen/f_tilde and df_seen/de_n = f_seen (-k ln 10), a gate's slope in f_seen gives both.
+  const auto seen = seen_frequency(P, s.f_tilde, s.e_n);
+  const double f_ratio = s.f_tilde > 0.0 ? seen.f / s.f_tilde : 1.0;
+  // The onset gate's variable x: Gamma, or V2 = Gamma A_tilde (which adds dx/dA = Gamma to the A_tilde derivative).
+  const auto onset = onset_input(P, s.Gamma, s.A_tilde);
   if (P.form.gates == LawForm::Gates::multiply) {
-    // w = 1 - G F (1 - S), S = (1 - tanh z0)/2.
-    const auto G = detail::log_smooth_step(s.Gamma, P.Gamma_on, P.Gamma_full);
-    const auto step_f = detail::log_smooth_step(s.f_tilde, P.f_tilde_full, P.f_tilde_off);
-    const double F = 1.0 - step_f.value, dF = -step_f.slope;
+    // w = 1 - G F (1 - S), S = (1 - tanh z0)/2, G = G(x), F = F0(f_seen).
+    const auto G = detail::log_smooth_step(onset.x, onset.on, onset.full);
+    const auto step_f = detail::log_smooth_step(seen.f, P.f_tilde_full, P.f_tilde_off);
+    const double F = 1.0 - step_f.value, dF_df_seen = -step_f.slope;
+    const double dF = dF_df_seen * f_ratio, dF_de = dF_df_seen * seen.f * seen.d_log_f_d_e_n;
     const double th = std::tanh(z0);
     const double S = 0.5 * (1.0 - th), dS_dz = -0.5 * (1.0 - th * th);
     const double open = G.value * F;
     w.value = 1.0 - open * (1.0 - S);
-    w.d_Gamma = -G.slope * F * (1.0 - S);
+    w.d_Gamma = -G.slope * onset.dx_dGamma * F * (1.0 - S);
     w.d_f_tilde = -G.value * dF * (1.0 - S);
-    w.d_A_tilde = open * dS_dz * dz_dA;
+    w.d_A_tilde = open * dS_dz * dz_dA - G.slope * onset.dx_dA * F * (1.0 - S);
     w.d_p_tilde = open * dS_dz * dz_dp;
-    w.d_e_n = open * dS_dz * dz_de;
+    w.d_e_n = open * dS_dz * dz_de - G.value * dF_de * (1.0 - S);
   } else {
-    // w = S(z), z = z0 - s_G(u_G) - s_f(u_f): u_G = 0 at Gamma_full, 1 at Gamma_on; u_f = 0 at f_tilde_full, 1 at f_tilde_off.
-    if (!(s.Gamma > 0.0) || !(s.f_tilde > 0.0)) return w;
-    const double span_G = std::log10(P.Gamma_full / P.Gamma_on), span_f = std::log10(P.f_tilde_off / P.f_tilde_full);
-    const double u_G = std::log10(P.Gamma_full / s.Gamma) / span_G, u_f = std::log10(s.f_tilde / P.f_tilde_full) / span_f;
+    // w = S(z), z = z0 - s_G(u_G) - s_f(u_f): u_G = 0 at the onset gate's full end, 1 at its closed end; u_f = 0 at
+    // f_tilde_full, 1 at f_tilde_off.
+    if (!(onset.x > 0.0) || !(s.f_tilde > 0.0)) return w;
+    const double span_G = std::log10(onset.full / onset.on), span_f = std::log10(P.f_tilde_off / P.f_tilde_full);
+    const double u_G = std::log10(onset.full / onset.x) / span_G, u_f = std::log10(seen.f / P.f_tilde_full) / span_f;
     const auto sG = centre_shift(u_G, P.Gamma_shift), sf = centre_shift(u_f, P.f_tilde_shift);
     if (sG.closed || sf.closed) return w;
     const double z = z0 - sG.value - sf.value;
@@ -375,12 +443,13 @@ LawValue VibrationLaw::weakening(const VibrationState& s) const {
     const double th = std::tanh(z);
     const double dS_dz = -0.5 * (1.0 - th * th);
     w.value = 0.5 * (1.0 - th);
-    // du_G/dGamma = -1/(Gamma ln10 span_G), du_f/df = 1/(f ln10 span_f).
-    w.d_Gamma = dS_dz * sG.slope / (s.Gamma * ln10 * span_G);
+    // du_G/dx = -1/(x ln10 span_G), du_f/df = 1/(f ln10 span_f), du_f/de_n = d ln f_seen/de_n / (ln10 span_f).
+    const double dz_dx = sG.slope / (onset.x * ln10 * span_G);
+    w.d_Gamma = dS_dz * dz_dx * onset.dx_dGamma;
     w.d_f_tilde = -dS_dz * sf.slope / (s.f_tilde * ln10 * span_f);
-    w.d_A_tilde = dS_dz * dz_dA;
+    w.d_A_tilde = dS_dz * (dz_dA + dz_dx * onset.dx_dA);
     w.d_p_tilde = dS_dz * dz_dp;
-    w.d_e_n = dS_dz * dz_de;
+    w.d_e_n = dS_dz * (dz_de - sf.slope * seen.d_log_f_d_e_n / (ln10 * span_f));
   }
   // Closed gates give exact zeros; "+ 0.0" turns a -0.0 into +0.0 for the reports.
   for (double* d : {&w.d_Gamma, &w.d_f_tilde, &w.d_A_tilde, &w.d_p_tilde, &w.d_e_n}) *d += 0.0;

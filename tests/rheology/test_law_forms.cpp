@@ -1,7 +1,8 @@
-// The law's forms (vibration_law.hpp, docs/theory.md "Law forms"): each of the sixteen combinations keeps what the
+// The law's forms (vibration_law.hpp, docs/theory.md "Law forms"): each of the 64 combinations keeps what the
 // FEM needs (analytic derivatives, C^1, no weakening as Gamma -> 0 or f_tilde -> f_tilde_off, monotone in A_tilde),
 // and each new piece does what it is for.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -15,15 +16,17 @@ using namespace vibrheo::rheology;
 
 namespace {
 
-// Every form: the four choices as bits of i.
+// Every form: the six choices as bits of i.
 std::vector<LawForm> all_forms() {
   std::vector<LawForm> forms;
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < 64; ++i) {
     LawForm f;
     f.gates = (i & 1) ? LawForm::Gates::shift : LawForm::Gates::multiply;
     f.beta = (i & 2) ? LawForm::Beta::log_linear : LawForm::Beta::constant;
     f.mu_s0 = (i & 4) ? LawForm::StaticFriction::pressure : LawForm::StaticFriction::constant;
     f.rate = (i & 8) ? LawForm::RateCoupling::fade : LawForm::RateCoupling::independent;
+    f.f_gate = (i & 16) ? LawForm::FrequencyGate::by_e_n : LawForm::FrequencyGate::fixed;
+    f.onset = (i & 32) ? LawForm::Onset::V2 : LawForm::Onset::Gamma;
     forms.push_back(f);
   }
   return forms;
@@ -40,6 +43,9 @@ VibrationLawParameters parameters_of(const LawForm& form) {
   P.I_fade = 0.03;
   P.fade_exponent = 2.5;
   P.beta_p_tilde_range = {1e-5, 1e-2};
+  if (form.f_gate == LawForm::FrequencyGate::by_e_n) P.f_tilde_e_n_slope = 0.9;
+  P.V2_on = 0.003;
+  P.V2_full = 1.0;
   if (form.beta == LawForm::Beta::log_linear) {
     const double slopes[] = {-0.25, -0.1, 0.05};
     for (std::size_t i = 0; i < P.anchors.size(); ++i) P.anchors[i].beta_slope = slopes[i];
@@ -56,7 +62,13 @@ VibrationState state(double Gamma, double f_tilde, double A_tilde, double p_tild
 TEST_CASE("form names round-trip and bad names are refused by field", "[law][forms]") {
   for (const auto& f : all_forms()) CHECK(LawForm::parse(f.name()) == f);
   CHECK(LawForm::parse("paper") == LawForm::paper());
-  CHECK(LawForm::parse("paper").name() == "gates=multiply,beta=constant,mu_s0=constant,rate=independent");
+  CHECK(LawForm::parse("paper").name() ==
+        "gates=multiply,beta=constant,mu_s0=constant,rate=independent,f_gate=fixed,onset=Gamma");
+  CHECK(LawForm::parse("onset=V2").onset == LawForm::Onset::V2);
+  // A name of four keys (a law file written before f_gate) keeps the fixed frequency gate.
+  CHECK(LawForm::parse("gates=multiply,beta=constant,mu_s0=pressure,rate=independent").f_gate ==
+        LawForm::FrequencyGate::fixed);
+  CHECK(LawForm::parse("mu_s0=pressure,f_gate=by-e_n").f_gate == LawForm::FrequencyGate::by_e_n);
   CHECK(LawForm::parse("gates=shift").gates == LawForm::Gates::shift);
   CHECK(LawForm::parse("gates=shift").beta == LawForm::Beta::constant);
   CHECK(LawForm::parse("shifted-curved").beta == LawForm::Beta::log_linear);
@@ -119,13 +131,14 @@ TEST_CASE("every form: no weakening as Gamma -> 0 or at f_tilde >= f_tilde_off, 
   auto U = [&rng](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
   for (const auto& form : all_forms()) {
     const VibrationLaw law(parameters_of(form));
-    const auto& P = law.parameters();
     INFO(form.name());
     for (int i = 0; i < 300; ++i) {
       const double A = std::pow(10.0, U(-5, 1)), p = std::pow(10.0, U(-6, -1)), e = U(0.05, 1.0);
       CHECK(law.weakening(state(0.0, 1e-3, A, p, e)).value == 1.0);
-      CHECK(law.weakening(state(P.Gamma_on * U(1e-6, 1.0), 1e-3, A, p, e)).value == 1.0);
-      CHECK(law.weakening(state(100.0, P.f_tilde_off * U(1.0, 1e3), A, p, e)).value == 1.0);
+      // The onset gate closed: Gamma <= Gamma_on, or Gamma A_tilde <= V2_on (onset=V2).
+      const double Gamma_closed = law.onset_closed_at() / (form.onset == LawForm::Onset::V2 ? A : 1.0);
+      CHECK(law.weakening(state(Gamma_closed * U(1e-6, 1.0), 1e-3, A, p, e)).value == 1.0);
+      CHECK(law.weakening(state(100.0, law.f_tilde_off_at(e) * U(1.0, 1e3), A, p, e)).value == 1.0);
       CHECK(law.weakening(state(100.0, 1e-3, 0.0, p, e)).value == 1.0);
       // Non-increasing in A_tilde at a state with both gates partly open.
       const double G = std::pow(10.0, U(-0.9, 1.2)), f = std::pow(10.0, U(-0.7, -0.01));
@@ -148,7 +161,7 @@ TEST_CASE("shifted gates: stronger shaking weakens closer to the elastic frequen
   // f_tilde 0.5 lies inside the frequency gate (0.3 -> 1): the multiplied gates cap the weakening at 1 - F(0.5);
   // the shifted ones move the sigmoid's centre, so that a large enough amplitude still weakens fully.
   const double p = 1e-4, e = 0.5, f = 0.5, Gamma = 100.0;
-  const double floor_multiplied = 1.0 - multiplied.f_tilde_gate(f);
+  const double floor_multiplied = 1.0 - multiplied.f_tilde_gate(f, e);
   CHECK(floor_multiplied > 0.2);
   CHECK(multiplied.weakening(state(Gamma, f, 3.0, p, e)).value >= floor_multiplied - 1e-12);
   CHECK(shifted.weakening(state(Gamma, f, 3.0, p, e)).value < 0.01);
@@ -216,6 +229,64 @@ TEST_CASE("log-linear beta, pressure-dependent mu_s0 and the rate fade do what t
   CHECK(law.mu(P.I_fade, s).value == Approx(m * (1.0 - 0.5 * (1.0 - w)) + law.rate_part(P.I_fade)).epsilon(1e-12));
   CHECK(law.mu(1e-6, s).value == Approx(m * w + law.rate_part(1e-6)).epsilon(1e-6));
   CHECK(law.weakening_survival(10.0 * P.I_fade) < 0.01);
+}
+
+TEST_CASE("f_gate=by-e_n: the frequency gate moves k (e_n - 0.5) decades", "[law][forms][f_gate]") {
+  const auto moved_P = parameters_of(LawForm::parse("f_gate=by-e_n"));
+  const auto fixed_P = parameters_of(LawForm::paper());
+  const VibrationLaw moved(moved_P), fixed(fixed_P);
+  const double k = moved_P.f_tilde_e_n_slope, p = 1e-4, Gamma = 100.0, A = 0.05;
+  REQUIRE(k > 0.0);
+  for (double e : {0.2, 0.5, 0.8}) {
+    const double factor = std::pow(10.0, k * (e - f_gate_e_n_ref));
+    INFO("e_n " << e);
+    // The gate at e_n is the fixed gate at f_tilde / 10^(k (e_n - 0.5)): its ends move by that factor.
+    CHECK(moved.f_tilde_off_at(e) == Approx(fixed_P.f_tilde_off * factor).epsilon(1e-12));
+    for (double f : {0.1, 0.3, 0.6, 1.0, 2.0}) {
+      CHECK(moved.f_tilde_gate(f, e) == Approx(fixed.f_tilde_gate(f / factor, e)).epsilon(1e-12).margin(1e-15));
+      CHECK(moved.weakening(state(Gamma, f, A, p, e)).value ==
+            Approx(fixed.weakening(state(Gamma, f / factor, A, p, e)).value).epsilon(1e-12));
+    }
+  }
+  // At f_tilde 0.8 the elastic grains (e_n 0.8) still weaken, the dissipative ones (e_n 0.2) no longer do.
+  CHECK(moved.f_tilde_gate(0.8, 0.8) > 0.5);
+  CHECK(moved.f_tilde_gate(0.8, 0.2) == 0.0);
+  CHECK(fixed.f_tilde_gate(0.8, 0.8) == fixed.f_tilde_gate(0.8, 0.2));
+  // Its slope belongs to this form only, inside [-10, 10].
+  auto P = fixed_P;
+  P.f_tilde_e_n_slope = 0.5;
+  CHECK_THROWS_WITH(P.validate(), Catch::Contains("gates.f_tilde_e_n_slope") && Catch::Contains("f_gate=by-e_n"));
+  P = moved_P;
+  P.f_tilde_e_n_slope = 12.0;
+  CHECK_THROWS_WITH(P.validate(), Catch::Contains("gates.f_tilde_e_n_slope") && Catch::Contains("[-10, 10]"));
+}
+
+TEST_CASE("onset=V2: the onset gate opens with Gamma A_tilde, the wall's velocity squared", "[law][forms][onset]") {
+  const auto P = parameters_of(LawForm::parse("onset=V2"));
+  const VibrationLaw law(P), paper(parameters_of(LawForm::paper()));
+  const double p = 1e-4, e = 0.5, f = 0.1;
+  // The gate is the paper's smooth step, in V2 = Gamma A_tilde between V2_on and V2_full.
+  for (double Gamma : {0.3, 3.0, 30.0})
+    for (double A : {1e-3, 1e-2, 0.1}) {
+      const double V2 = Gamma * A;
+      const double u = std::clamp(std::log10(V2 / P.V2_on) / std::log10(P.V2_full / P.V2_on), 0.0, 1.0);
+      INFO("Gamma " << Gamma << ", A_tilde " << A);
+      CHECK(law.onset_gate(Gamma, A) == Approx(u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)).margin(1e-12));
+    }
+  // At one Gamma a larger amplitude opens the gate: Gamma 30 weakens at A_tilde 0.1 (V2 3) fully and at
+  // 1e-4 (V2 0.003) not at all, where the paper's gate in Gamma alone is open for both.
+  CHECK(law.onset_gate(30.0, 0.1) == 1.0);
+  CHECK(law.onset_gate(30.0, 1e-4) == 0.0);
+  CHECK(paper.onset_gate(30.0, 1e-4) == paper.onset_gate(30.0, 0.1));
+  // No weakening where the wall's velocity is too small, however large Gamma.
+  CHECK(law.weakening(state(300.0, f, P.V2_on / 300.0, p, e)).value == 1.0);
+  CHECK(law.gates_open(state(30.0, f, 0.1, p, e)) == Approx(law.f_tilde_gate(f, e)).epsilon(1e-15));
+  // Its keys belong to its form: V2_on and V2_full refused out of order, by key.
+  auto Q = P;
+  Q.V2_full = 0.5 * Q.V2_on;
+  CHECK_THROWS_WITH(Q.validate(), Catch::Contains("gates.V2_full"));
+  const std::string text = to_law_json(P);
+  CHECK_THAT(text, Catch::Contains("\"V2_on\"") && !Catch::Contains("\"Gamma_on\""));
 }
 
 TEST_CASE("law files carry their form: every form round-trips, version 1 loads as the paper's", "[law][forms][law-file]") {

@@ -49,6 +49,9 @@ struct CalibrationOptions {
   /// false: the paper's sigmoid alone, w = S.
   bool gated_sigmoid = true;
   GateParameters gates;            ///< the gates stage (b) holds fixed
+  /// When set (restaging), stage (b) holds this law's gates instead, in its form's variables (the onset in Gamma
+  /// or V2, the frequency gate at each scan's e_n); `gates` is then only reported.
+  std::optional<rheology::VibrationLawParameters> stage_b_law;
   /// Stage (a): each (p_tilde, e_n) group of unvibrated runs gets its own static offset from the mu(I)
   /// curve's (the group with the most distinct I), the rate part being shared. Pooled without offsets, the
   /// single-I runs of the other groups (whose mu differs with p_tilde: 0.096 at 1e-2 against 0.12 below)

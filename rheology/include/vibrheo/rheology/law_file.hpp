@@ -21,8 +21,9 @@ VibrationLawParameters parse_law_json(const std::string& text, const std::string
 /// Reads and validates a law file.
 VibrationLawParameters read_law_file(const std::string& path);
 /// Sets the parameter named by its law-file key (the names of "calibration.parameters": "mu_s0",
-/// "rate.b", "rate.a", "rate.mu_2", "rate.I_0", "gates.Gamma_on", "gates.Gamma_full", "gates.f_tilde_full",
-/// "gates.f_tilde_off", "gates.Gamma_shift", "gates.f_tilde_shift", "mu_s0_pressure.p_tilde_c",
+/// "rate.b", "rate.a", "rate.mu_2", "rate.I_0", "gates.Gamma_on", "gates.Gamma_full", "gates.V2_on",
+/// "gates.V2_full", "gates.f_tilde_full", "gates.f_tilde_off", "gates.f_tilde_e_n_slope", "gates.Gamma_shift",
+/// "gates.f_tilde_shift", "mu_s0_pressure.p_tilde_c",
 /// "mu_s0_pressure.exponent", "rate.I_fade", "rate.fade_exponent", "amplitude.by_en[i].beta",
 /// "amplitude.by_en[i].A2_over_p_half", "amplitude.by_en[i].beta_slope"); throws InputError
 /// naming the key when there is no such parameter. Does not validate the result.

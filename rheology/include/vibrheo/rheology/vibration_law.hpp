@@ -21,6 +21,15 @@
 ///   s(u) = 2 D u^2 / (1 - u) decades (D the shift at the gate's middle, u its position, 0 at the open end and 1
 ///   at the closed end, s infinite beyond): a stronger shaking (larger A_tilde^2) reaches closer to the closed end.
 ///
+/// The onset gate's variable: "Gamma" (the paper's acceleration gate, Gamma_on -> Gamma_full), or "V2": the wall's
+/// peak velocity squared over the pressure, V2 = rho (2 pi f A)^2 / p = Gamma A_tilde (V2_on -> V2_full). At one
+/// Gamma a larger amplitude shakes harder; in the DEM the onsets of the three gate scans lie at V2 0.003 - 0.03
+/// and the small-amplitude scans at Gamma 30 - 300 (V2 0.1 - 3) are still on the gate's way up.
+///
+/// The frequency gate's place: "fixed" (f_tilde_full, f_tilde_off for every e_n), or "by-e_n": both move by
+/// k (e_n - 0.5) decades, F(f_tilde, e_n) = F0(f_tilde 10^(-k (e_n - 0.5))) (the DEM's cut-off lies higher for more
+/// elastic grains: weakening survives to f_tilde ~ 1 - 2 at e_n 0.8 and fades from f_tilde ~ 0.2 on at e_n 0.2).
+///
 /// mu_s0(p_tilde): "constant", or "pressure": mu_s0 / [1 + (p_tilde/p_tilde_c)^m] (softer contacts at large
 /// p_tilde, lower static friction).
 ///
@@ -52,21 +61,25 @@ struct RestitutionAnchor {
   double beta_slope = 0.0;       ///< d beta / d log10 p_tilde (the "log-linear" beta form; 0 otherwise)
 };
 
-/// The law's form: four independent choices (the file header above). Its name, e.g.
-/// "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade", is how the law file and `vibrheo fit --form` give it.
+/// The law's form: six independent choices (the file header above). Its name, e.g.
+/// "gates=shift,beta=log-linear,mu_s0=pressure,rate=fade,f_gate=by-e_n,onset=V2", is how the law file and `vibrheo fit --form` give it.
 struct LawForm {
   enum class Gates { multiply, shift };
   enum class Beta { constant, log_linear };
   enum class StaticFriction { constant, pressure };
   enum class RateCoupling { independent, fade };
+  enum class FrequencyGate { fixed, by_e_n };
+  enum class Onset { Gamma, V2 };
   Gates gates = Gates::multiply;
   Beta beta = Beta::constant;
   StaticFriction mu_s0 = StaticFriction::constant;
   RateCoupling rate = RateCoupling::independent;
+  FrequencyGate f_gate = FrequencyGate::fixed;
+  Onset onset = Onset::Gamma;
 
   /// The paper's form (every choice its first): the law file version 1's only form.
   static LawForm paper() { return {}; }
-  /// "gates=...,beta=...,mu_s0=...,rate=..." (every key, in this order).
+  /// "gates=...,beta=...,mu_s0=...,rate=...,f_gate=...,onset=..." (every key, in this order).
   std::string name() const;
   /// Reads a name: comma-separated key=value pairs (keys left out keep the paper's choice), or a shorthand:
   /// "paper", "shifted" (gates=shift), "shifted-curved" (and beta=log-linear), "full" (every second choice).
@@ -140,12 +153,15 @@ struct VibrationLawParameters {
   double mu_s0 = 0.12;           ///< static friction without vibration (its p_tilde -> 0 value with mu_s0=pressure)
   double mu_s0_p_tilde_c = 1.0;  ///< mu_s0=pressure: mu_s0 / [1 + (p_tilde/p_tilde_c)^m]
   double mu_s0_exponent = 1.0;   ///< mu_s0=pressure: m
-  double Gamma_on = 0.1;         ///< acceleration gate: no weakening at or below
-  double Gamma_full = 10.0;      ///< acceleration gate: fully open at or above
+  double Gamma_on = 0.1;         ///< acceleration gate (onset=Gamma): no weakening at or below
+  double Gamma_full = 10.0;      ///< acceleration gate (onset=Gamma): fully open at or above
+  double V2_on = 0.003;          ///< onset=V2: no weakening at or below V2 = Gamma A_tilde
+  double V2_full = 1.0;          ///< onset=V2: the gate fully open at or above
   double f_tilde_full = 0.3;     ///< frequency gate: fully open at or below
   double f_tilde_off = 1.0;      ///< frequency gate: closed (no weakening) at or above
   double Gamma_shift = 1.0;      ///< gates=shift: decades the centre moves at the acceleration gate's middle
   double f_tilde_shift = 1.0;    ///< gates=shift: the same for the frequency gate
+  double f_tilde_e_n_slope = 0.0;  ///< f_gate=by-e_n: k, the frequency gate moves by k (e_n - 0.5) decades
   double p_tilde_ref = 1e-3;     ///< reference pressure of the anchors' A2_over_p_half
   Range beta_p_tilde_range{1e-5, 1e-2};  ///< beta=log-linear: beta varies inside, is held outside
   std::vector<RestitutionAnchor> anchors;  ///< strictly increasing in e_n
@@ -206,8 +222,17 @@ public:
   double rate_part(double I) const;
 
   /// The pieces, for reports and plots.
-  double Gamma_gate(double Gamma) const;
-  double f_tilde_gate(double f_tilde) const;
+  /// The onset gate G: of Gamma (onset=Gamma) or of V2 = Gamma A_tilde (onset=V2).
+  double onset_gate(double Gamma, double A_tilde) const;
+  /// G F: the two gates' product at a state (what multiplies 1 - S with gates=multiply).
+  double gates_open(const VibrationState& s) const;
+  /// The onset gate's variable at a state (Gamma or Gamma A_tilde) and its closed end (Gamma_on or V2_on).
+  double onset_variable(double Gamma, double A_tilde) const;
+  double onset_closed_at() const;
+  /// The frequency gate F at e_n (f_gate=fixed: the same for every e_n).
+  double f_tilde_gate(double f_tilde, double e_n) const;
+  /// The frequency at and above which the frequency gate is closed at e_n (f_tilde_off with f_gate=fixed).
+  double f_tilde_off_at(double e_n) const;
   double amplitude_sigmoid(double A_tilde, double p_tilde, double e_n) const;
   /// beta(e_n) at p_tilde_ref, interpolated.
   double beta(double e_n) const;
@@ -234,6 +259,9 @@ private:
   std::unique_ptr<MuOfILaw> rate_law_;
   std::unique_ptr<Interpolants> interpolants_;
 };
+
+/// The restitution coefficient at which the f_gate=by-e_n frequency gate sits at f_tilde_full, f_tilde_off.
+inline constexpr double f_gate_e_n_ref = 0.5;
 
 /// Builds the rate part's mu(I) law with static friction mu_s0.
 std::unique_ptr<MuOfILaw> make_rate_law(const RatePart& rate, double mu_s0);
