@@ -120,8 +120,9 @@ public:
         for (std::size_t k = 0; k < comparison->scores.size(); ++k) {
           const auto& sc = comparison->scores[k];
           if (sc.fitted)
-            fmt::print("  {} {}: {} parameters, RMS {:.3f}, max {:.3f}\n", k == comparison->best ? "*" : " ",
-                       sc.form.name(), sc.n_parameters, sc.cv.all.rms, sc.cv.all.max);
+            fmt::print("  {} {}: {} parameters, RMS {:.3f}, max {:.3f}{}\n", k == comparison->best ? "*" : " ",
+                       sc.form.name(), sc.n_parameters, sc.cv.all.rms, sc.cv.all.max,
+                       sc.not_a_default.empty() ? "" : " (not a default: " + sc.not_a_default + ")");
           else
             fmt::print("    {}: not fitted ({})\n", sc.form.name(), sc.why_not);
         }
@@ -172,7 +173,7 @@ private:
            (sc.fitted ? " " + std::to_string(sc.n_parameters) + " parameters, RMS " + fmt::format("{:.3f}", sc.cv.all.rms) +
                             ", max " + fmt::format("{:.3f}", sc.cv.all.max)
                       : " not fitted") +
-           (k == fc.best ? " (chosen)" : "");
+           (k == fc.best ? " (chosen)" : "") + (sc.not_a_default.empty() ? "" : " (not a default: " + sc.not_a_default + ")");
     }
     return n;
   }
@@ -191,6 +192,7 @@ private:
                        {"chosen", k == fc.best},
                        {"fitted", sc.fitted},
                        {"why_not", sc.why_not},
+                       {"not_a_default", sc.not_a_default},
                        {"n_parameters", sc.n_parameters},
                        {"cv_rms", sc.cv.all.rms},
                        {"cv_max", sc.cv.all.max},

@@ -256,7 +256,8 @@ def forms_table(fit):
            "| form | parameters | runs | RMS | max | " + " | ".join(en + pt) + " |",
            "|---|---|---|---|---|" + "---|" * (len(en) + len(pt))]
     for f in forms:
-        label = short_form(f["form"]) + (" **(chosen)**" if f.get("chosen") else "")
+        label = short_form(f["form"]) + (" **(chosen)**" if f.get("chosen") else "") + \
+            (" (compared, not a default: `not_a_default` in the fit's output)" if f.get("not_a_default") else "")
         if not f.get("fitted"):
             out.append(f"| {label} | - | - | not fitted: {f.get('why_not', '')} | |" + " |" * (len(en) + len(pt)))
             continue

@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
-"""The vibrated incline's frictionless layers (docs/validation.md, "The vibrated incline") predicted by a temperature
-law, beside the DEM and the gated law's two predictions.
+"""The vibrated incline's frictionless layers (docs/validation.md, "The vibrated incline") predicted by a law (the
+temperature law by default, or any law file), beside the DEM and the table's two predictions.
 
 Usage: incline_temperature_law.py [--validation docs/validation.md] [--law builtin:temperature] [--vibrheo PATH]
-                                  [--out FILE]
+                                  [--decay-length ELL] [--label NAME] [--out FILE]
 
 The DEM fluxes and the gated law's predictions are read from the table scripts/incline_study.py wrote into
 docs/validation.md (between its `incline:begin` and `incline:end` markers); for every frictionless layer the script
-asks `vibrheo predict incline --law LAW` for the same layer (the design's flags, data/incline-sweep.toml) and writes a
-markdown table: the DEM's flux, each prediction and its error. The numbers are the C++ commands'; this script only
+asks `vibrheo predict incline --law LAW` for the same layer (the design's flags, data/incline-sweep.toml; with
+--decay-length, the amplitude decaying over ELL above the base) and writes a markdown table: the DEM's flux, each prediction and its error. The numbers are the C++ commands'; this script only
 sets them side by side.
 """
 import argparse
@@ -49,22 +49,26 @@ def main():
     ap.add_argument("--validation", default="docs/validation.md")
     ap.add_argument("--law", default="builtin:temperature")
     ap.add_argument("--vibrheo", default="vibrheo")
+    ap.add_argument("--decay-length", type=float, default=0.0)
+    ap.add_argument("--label", default="temperature law", help="the predicting law's name in the table's header")
     ap.add_argument("--out")
     a = ap.parse_args()
-    lines = ["| layer | theta | A~, Gamma_g | DEM flux Q (+- se) | gated, base's A everywhere | gated, A decaying over 3 d "
-             "| temperature law Q | error | Theta at the base, at the surface |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| layer | theta | A~, Gamma_g | DEM flux Q (+- se) | table: base's A everywhere | table: A decaying over 3 d "
+             f"| {a.label} Q | error | Theta at the base, at the surface |", "|---|---|---|---|---|---|---|---|---|"]
     for r in dem_rows(a.validation):
         args = ["predict", "incline", "--theta", repr(r["theta"]), "--height", repr(r["height"]), "--E-tilde", "1e4",
                 "--en", "0.5", "--law", a.law, "--json"]
         if r["A_tilde"] > 0:
             args += ["--A-tilde", repr(r["A_tilde"]), "--Gamma-g", repr(r["Gamma_g"])]
+            if a.decay_length > 0:
+                args += ["--decay-length", repr(a.decay_length)]
         p = vibrheo_json(a.vibrheo, args)
-        theta = p["profile"].get("Theta", [0.0])
+        theta = p["profile"].get("Theta")  # a gated law carries no temperature
         state = "0" if r["A_tilde"] == 0 else f"{r['A_tilde']:g}, {r['Gamma_g']:g}"
         decay = "(no shaking)" if r["decay"] is None else f"{r['decay']:.4g} ({error(r['decay'], r)})"
         lines.append(f"| {r['label']} | {r['theta']:g} | {state} | {r['flux']:.4g} +- {r['se']:.2g} | "
                      f"{r['uniform']:.4g} ({error(r['uniform'], r)}) | {decay} | {p['flux']:.4g} | {error(p['flux'], r)} "
-                     f"| {theta[0]:.3g}, {theta[-1]:.3g} |")
+                     f"| {f'{theta[0]:.3g}, {theta[-1]:.3g}' if theta else '-'} |")
     write_text("\n".join(lines) + "\n", a.out)
 
 

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""The tall cells (docs/validation.md, "Tall cells") predicted by a temperature law, beside the DEM.
+"""The tall cells (docs/validation.md, "Tall cells") predicted by a law (a temperature law, or a gated one), beside
+the DEM.
 
-Usage: tall_cells_temperature_law.py PROFILES_JSON --law LAW [--vibrheo PATH] [--out FILE]
+Usage: tall_cells_temperature_law.py PROFILES_JSON --law LAW [--label NAME] [--vibrheo PATH] [--out FILE]
 
 PROFILES_JSON is the tall-cell study's `vibrheo dem profile --json` of every run (data/tall-cells-profiles.json);
-LAW a temperature-law file (data/reference-temperature-law.json). For every run it asks `vibrheo predict
+LAW a law file (data/reference-temperature-law.json; a gated law sees the base's vibration at every height). For every run it asks `vibrheo predict
 shear-cell --law LAW` for the same cell (the run's measured I and H) and writes a markdown table: the DEM's mu with
 its bootstrap error, the law's mu, its error in per cent and in standard errors, the lower half's share of the
 velocity jump in both. The numbers are the C++ commands'; this script only sets them side by side.
@@ -31,12 +32,13 @@ def main():
     ap.add_argument("profiles")
     ap.add_argument("--law", required=True)
     ap.add_argument("--vibrheo", default="vibrheo")
+    ap.add_argument("--label", default="temperature law", help="the law's name in the table's header")
     ap.add_argument("--out")
     a = ap.parse_args()
     runs = json.load(open(a.profiles))
     order = {label: k for k, (_, label) in enumerate(STATES)}
     runs.sort(key=lambda r: (order.get(state_of(r), 99), r["H_mean"]))
-    lines = ["| state | H [d] | DEM mu +- se | temperature law: mu (error) | its lower-half share (DEM) |",
+    lines = [f"| state | H [d] | DEM mu +- se | {a.label}: mu (error) | its lower-half share (DEM) |",
              "|---|---|---|---|---|"]
     for r in runs:
         args = ["predict", "shear-cell", "--law", a.law, "--I", repr(r["I"]), "--p-tilde", repr(r["p_tilde"]),

@@ -163,6 +163,13 @@ std::vector<rheology::LawForm> candidate_forms() {
   return forms;
 }
 
+std::string default_refusal(const rheology::LawForm& form) {
+  if (form.onset == rheology::LawForm::Onset::V2)
+    return "its onset gate is in V2 = Gamma A_tilde, not in Gamma: at a field scene's amplitudes (A_tilde 1e3 - 1e5, the "
+           "DEM's at most 1) it weakens at Gamma ~ 1e-3, where the paper's law has no weakening below Gamma ~ 0.1";
+  return {};
+}
+
 FormComparison compare_forms(const Dataset& dataset, const std::vector<rheology::LawForm>& forms,
                              const CrossValidationOptions& options,
                              const std::function<void(std::size_t, std::size_t, const std::string&)>& on_form) {
@@ -176,6 +183,7 @@ FormComparison compare_forms(const Dataset& dataset, const std::vector<rheology:
     o.fit.note = nullptr;
     FormScore score;
     score.form = forms[k];
+    score.not_a_default = default_refusal(forms[k]);
     try {
       const Calibration c = calibrate(dataset, o.fit);
       score.fitted = c.joint.used;
@@ -189,18 +197,24 @@ FormComparison compare_forms(const Dataset& dataset, const std::vector<rheology:
     }
     out.scores.push_back(std::move(score));
   }
-  // The best: walk the fitted forms from the fewest parameters up; a form replaces the current best only when its
-  // RMS is lower by more than the tie.
-  std::vector<std::size_t> order;
-  for (std::size_t k = 0; k < out.scores.size(); ++k)
-    if (out.scores[k].fitted && out.scores[k].cv.all.n > 0) order.push_back(k);
-  if (order.empty()) throw std::runtime_error("compare forms: no form could be fitted and cross-validated");
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return out.scores[a].n_parameters < out.scores[b].n_parameters; });
-  out.best = order.front();
-  for (std::size_t k : order)
-    if (out.scores[k].cv.all.rms < out.scores[out.best].cv.all.rms - out.tie) out.best = k;
+  out.best = choose_form(out.scores, out.tie);
   return out;
+}
+
+std::size_t choose_form(const std::vector<FormScore>& scores, double tie) {
+  // Walk the fitted forms that may be a default from the fewest parameters up; a form replaces the current best
+  // only when its RMS is lower by more than the tie.
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < scores.size(); ++k)
+    if (scores[k].fitted && scores[k].cv.all.n > 0 && scores[k].not_a_default.empty()) order.push_back(k);
+  if (order.empty())
+    throw std::runtime_error("compare forms: no form that may be a default could be fitted and cross-validated");
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return scores[a].n_parameters < scores[b].n_parameters; });
+  std::size_t best = order.front();
+  for (std::size_t k : order)
+    if (scores[k].cv.all.rms < scores[best].cv.all.rms - tie) best = k;
+  return best;
 }
 
 }  // namespace vibrheo::calibration

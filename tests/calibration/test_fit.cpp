@@ -771,3 +771,34 @@ TEST_CASE("cross-validation gives the same folds on any number of threads, and a
   CHECK(fc.scores[1].n_parameters < fc.scores[0].n_parameters);
   CHECK(fc.best == 1);
 }
+
+TEST_CASE("the form chosen: fewest parameters within the tie, never a form that may not be a default", "[fit][forms]") {
+  using vibrheo::rheology::LawForm;
+  auto score = [](const char* form, std::size_t n, double rms) {
+    cal::FormScore s;
+    s.form = LawForm::parse(form);
+    s.not_a_default = cal::default_refusal(s.form);
+    s.n_parameters = n;
+    s.fitted = true;
+    s.cv.all.n = 10;
+    s.cv.all.rms = rms;
+    return s;
+  };
+  // The paper's Gamma onset may be a default; an onset in V2 = Gamma A_tilde may not, and the reason names Gamma.
+  CHECK(cal::default_refusal(LawForm::paper()).empty());
+  CHECK(cal::default_refusal(LawForm::parse("mu_s0=pressure,f_gate=by-e_n")).empty());
+  CHECK_THAT(cal::default_refusal(LawForm::parse("onset=V2")), Catch::Contains("Gamma") && Catch::Contains("field"));
+  std::vector<cal::FormScore> scores{score("paper", 13, 0.167), score("mu_s0=pressure", 15, 0.129),
+                                     score("mu_s0=pressure,f_gate=by-e_n", 16, 0.120),
+                                     score("mu_s0=pressure,f_gate=by-e_n,onset=V2", 16, 0.112)};
+  // The lowest RMS belongs to the V2 form: it is compared, not chosen.
+  CHECK(cal::choose_form(scores, cal::form_tie_rms) == 2);
+  // Within the tie the fewer parameters win; beyond it the lower RMS does.
+  scores[2].cv.all.rms = 0.126;
+  CHECK(cal::choose_form(scores, cal::form_tie_rms) == 1);
+  scores[1].fitted = false;
+  CHECK(cal::choose_form(scores, cal::form_tie_rms) == 2);
+  // No form that may be a default: an error, not the V2 form.
+  std::vector<cal::FormScore> only_v2{scores[3]};
+  CHECK_THROWS_WITH(cal::choose_form(only_v2, cal::form_tie_rms), Catch::Contains("may be a default"));
+}

@@ -89,11 +89,14 @@ struct FormScore {
   std::size_t n_parameters = 0;
   bool fitted = false;            ///< the fit to every run succeeded and its joint fit was used
   std::string why_not;            ///< when not fitted
+  /// Why the form may not become the default although it was compared (default_refusal); empty when it may.
+  std::string not_a_default;
   CrossValidation cv;
 };
 
-/// The forms compared and the one chosen: the lowest cross-validated RMS, except that a form with more parameters
-/// must beat one with fewer by more than `tie` (fewer parameters win a tie).
+/// The forms compared and the one chosen: among the fitted forms that may be a default (default_refusal), the
+/// lowest cross-validated RMS, except that a form with more parameters must beat one with fewer by more than `tie`
+/// (fewer parameters win a tie).
 struct FormComparison {
   std::vector<FormScore> scores;
   std::size_t best = 0;
@@ -104,6 +107,14 @@ struct FormComparison {
 /// gates; a pressure-dependent mu_s0 alone and with the shifted gates; and these with a log-linear beta, then with
 /// the rate fade as well.
 std::vector<rheology::LawForm> candidate_forms();
+
+/// Why a form may be compared but not chosen as the default, or empty. The paper's law has no weakening for Gamma
+/// below its onset whatever the amplitude; an onset in V2 = Gamma A_tilde breaks that where a field scene's
+/// amplitudes (A_tilde 1e3 - 1e5, far beyond the DEM's 1) meet its accelerations (Gamma 1e-4 - 1e-2).
+std::string default_refusal(const rheology::LawForm& form);
+
+/// The index of the form FormComparison keeps among `scores` (the rule above); throws when no score qualifies.
+std::size_t choose_form(const std::vector<FormScore>& scores, double tie);
 
 /// The cross-validated RMS within which two forms tie.
 inline constexpr double form_tie_rms = 0.005;
