@@ -307,10 +307,6 @@ OnsetInput onset_input(const VibrationLawParameters& P, double Gamma, double A_t
 }
 }  // namespace
 
-double VibrationLaw::onset_variable(double Gamma, double A_tilde) const {
-  return onset_input(parameters_, Gamma, A_tilde).x;
-}
-
 double VibrationLaw::onset_closed_at() const {
   return parameters_.form.onset == LawForm::Onset::V2 ? parameters_.V2_on : parameters_.Gamma_on;
 }

@@ -14,10 +14,11 @@
 /// held at its end values outside (Q is the integral of that clamped line). log10 h, beta and c are monotone-cubic
 /// (C^1) interpolants of the per-e_n anchors (log10 h extended linearly beyond them, beta and c held).
 ///
-/// The gates (no weakening for Gamma <= Gamma_on, none for f_tilde >= f_tilde_off):
-/// - "multiply" (the paper's, separable): w = 1 - G(Gamma) F(f_tilde) [1 - S(z)], G and 1 - F quintic smooth
-///   steps in log10 Gamma (Gamma_on -> Gamma_full) and log10 f_tilde (f_tilde_full -> f_tilde_off).
-/// - "shift": the gates move the sigmoid's centre instead, w = S(z - s_G(Gamma) - s_f(f_tilde)), with
+/// The gates (no weakening where the onset gate is closed, none for f_tilde >= f_tilde_off at e_n), the onset gate
+/// in x = Gamma or V2 (below):
+/// - "multiply" (the paper's, separable): w = 1 - G(x) F(f_tilde) [1 - S(z)], G and 1 - F quintic smooth
+///   steps in log10 x (Gamma_on -> Gamma_full, or V2_on -> V2_full) and log10 f_tilde (f_tilde_full -> f_tilde_off).
+/// - "shift": the gates move the sigmoid's centre instead, w = S(z - s_G(x) - s_f(f_tilde)), with
 ///   s(u) = 2 D u^2 / (1 - u) decades (D the shift at the gate's middle, u its position, 0 at the open end and 1
 ///   at the closed end, s infinite beyond): a stronger shaking (larger A_tilde^2) reaches closer to the closed end.
 ///
@@ -226,8 +227,7 @@ public:
   double onset_gate(double Gamma, double A_tilde) const;
   /// G F: the two gates' product at a state (what multiplies 1 - S with gates=multiply).
   double gates_open(const VibrationState& s) const;
-  /// The onset gate's variable at a state (Gamma or Gamma A_tilde) and its closed end (Gamma_on or V2_on).
-  double onset_variable(double Gamma, double A_tilde) const;
+  /// The onset gate's closed end: Gamma_on (onset=Gamma) or V2_on (onset=V2).
   double onset_closed_at() const;
   /// The frequency gate F at e_n (f_gate=fixed: the same for every e_n).
   double f_tilde_gate(double f_tilde, double e_n) const;
